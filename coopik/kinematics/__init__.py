@@ -1,0 +1,57 @@
+"""Batched forward kinematics backends, all held against Pinocchio in the tests.
+
+``make_backend`` picks the compiled kernel when the model's joints allow it and falls back
+to Pinocchio, with a warning, otherwise.
+"""
+
+from __future__ import annotations
+
+import warnings
+from typing import Callable
+
+import numpy as np
+import pinocchio as pin
+
+from ..exceptions import ModelError, SettingsError
+from .compiled import fk_placements, fk_positions
+from .pinocchio_backend import PinocchioFK
+from .tree import KinematicTree, UnsupportedJoint
+
+__all__ = ["CompiledFK", "PinocchioFK", "KinematicTree", "make_backend", "BACKENDS"]
+
+BACKENDS = ("auto", "compiled", "pinocchio")
+
+
+class CompiledFK:
+    """Batched FK by the numba kernel compiled from the model's kinematic tree."""
+
+    name = "compiled"
+
+    def __init__(self, tree: KinematicTree):
+        self.tree = tree
+        self._arrays = tree.arrays()
+
+    def positions(self, X: np.ndarray) -> np.ndarray:
+        """Positions (N, n_ee, 3) [m] for X (N, D)."""
+        return fk_positions(np.ascontiguousarray(X, dtype=np.float64), *self._arrays)
+
+    def placements(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Positions (N, n_ee, 3) [m] and rotations (N, n_ee, 3, 3) for X (N, D)."""
+        return fk_placements(np.ascontiguousarray(X, dtype=np.float64), *self._arrays)
+
+
+def make_backend(
+    model: pin.Model, frame_ids: list[int], to_q: Callable[[np.ndarray], np.ndarray], backend: str = "auto"
+) -> CompiledFK | PinocchioFK:
+    """The FK backend for ``model``'s frames: ``auto`` (compiled if possible), ``compiled`` or ``pinocchio``."""
+    if backend not in BACKENDS:
+        raise SettingsError(f"unknown kinematics backend '{backend}'; choose one of {', '.join(BACKENDS)}")
+    if backend == "pinocchio":
+        return PinocchioFK(model, frame_ids, to_q)
+    try:
+        return CompiledFK(KinematicTree.from_model(model, frame_ids))
+    except UnsupportedJoint as err:
+        if backend == "compiled":
+            raise ModelError(f"the compiled kinematics does not cover this model: {err}") from None
+        warnings.warn(f"{err}, which the compiled kinematics does not cover; using Pinocchio (slower)", stacklevel=3)
+        return PinocchioFK(model, frame_ids, to_q)

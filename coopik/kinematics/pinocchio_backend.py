@@ -1,0 +1,39 @@
+"""Reference forward kinematics: Pinocchio's ``framesForwardKinematics``, one row at a time."""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+import pinocchio as pin
+
+__all__ = ["PinocchioFK"]
+
+
+class PinocchioFK:
+    """Batched FK by calling Pinocchio per configuration (the reference, and the fallback)."""
+
+    name = "pinocchio"
+
+    def __init__(self, model: pin.Model, frame_ids: list[int], to_q: Callable[[np.ndarray], np.ndarray]):
+        self._model = model
+        self._data = model.createData()
+        self._frame_ids = list(frame_ids)
+        self._to_q = to_q
+
+    def placements(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Positions (N, n_ee, 3) [m] and rotations (N, n_ee, 3, 3) for X (N, D)."""
+        N, n_ee = X.shape[0], len(self._frame_ids)
+        pos = np.empty((N, n_ee, 3))
+        rot = np.empty((N, n_ee, 3, 3))
+        for n in range(N):
+            pin.framesForwardKinematics(self._model, self._data, self._to_q(X[n]))
+            for k, fid in enumerate(self._frame_ids):
+                oMf = self._data.oMf[fid]
+                pos[n, k] = oMf.translation
+                rot[n, k] = oMf.rotation
+        return pos, rot
+
+    def positions(self, X: np.ndarray) -> np.ndarray:
+        """Positions (N, n_ee, 3) [m] for X (N, D)."""
+        return self.placements(X)[0]

@@ -1,0 +1,1 @@
+"""Robot descriptions shipped with coopik (installed as the package ``coopik.urdf``)."""

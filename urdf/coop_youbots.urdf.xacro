@@ -1,0 +1,9 @@
+<?xml version="1.0"?>
+<!-- Two youBots holding one object (the paper's cooperative system); mm1_ is the master. -->
+<robot name="coop_youbots" xmlns:xacro="http://www.ros.org/wiki/xacro">
+  <xacro:include filename="youbot.xacro"/>
+  <xacro:youbot_materials/>
+  <link name="world"/>
+  <xacro:youbot prefix="mm1_" parent="world"/>
+  <xacro:youbot prefix="mm2_" parent="world"/>
+</robot>
