@@ -16,35 +16,67 @@ __all__ = ["fk_positions", "fk_placements", "world_placements"]
 
 
 @njit(cache=True, nogil=True)
-def world_placements(x, parent, kind, x_index, R0, B, C, p0, t, R, P):
+def _rotate_columns(R, j, a, b, c, s):
+    # R[j][:, a], R[j][:, b] <- (c col_a + s col_b, -s col_a + c col_b): right-multiplying by an
+    # elementary rotation about the third axis touches two columns only.
+    for r in range(3):
+        va = R[j, r, a]
+        vb = R[j, r, b]
+        R[j, r, a] = c * va + s * vb
+        R[j, r, b] = c * vb - s * va
+
+
+@njit(cache=True, nogil=True)
+def world_placements(x, parent, kind, x_index, R0, p0, axis, plain, R, P):
     """Fill ``R`` (nj, 3, 3) and ``P`` (nj, 3) with every joint's world placement for ``x``."""
-    M = np.empty((3, 3))
-    lp = np.empty(3)
     for j in range(parent.shape[0]):
         q = x[x_index[j]]
-        if kind[j] == 0:
-            s = math.sin(q)
-            c1 = 1.0 - math.cos(q)
-            for a in range(3):
-                for b in range(3):
-                    M[a, b] = R0[j, a, b] + s * B[j, a, b] + c1 * C[j, a, b]
-                lp[a] = p0[j, a]
-        else:
-            for a in range(3):
-                for b in range(3):
-                    M[a, b] = R0[j, a, b]
-                lp[a] = p0[j, a] + t[j, a] * q
         par = parent[j]
+        # A = oM(parent) * jointPlacement, written straight into R[j], P[j]
         if par < 0:
-            for a in range(3):
-                for b in range(3):
-                    R[j, a, b] = M[a, b]
-                P[j, a] = lp[a]
+            for r in range(3):
+                for k in range(3):
+                    R[j, r, k] = R0[j, r, k]
+                P[j, r] = p0[j, r]
         else:
-            for a in range(3):
-                for b in range(3):
-                    R[j, a, b] = R[par, a, 0] * M[0, b] + R[par, a, 1] * M[1, b] + R[par, a, 2] * M[2, b]
-                P[j, a] = P[par, a] + R[par, a, 0] * lp[0] + R[par, a, 1] * lp[1] + R[par, a, 2] * lp[2]
+            for r in range(3):
+                if plain[j]:
+                    for k in range(3):
+                        R[j, r, k] = R[par, r, k]
+                else:
+                    for k in range(3):
+                        R[j, r, k] = R[par, r, 0] * R0[j, 0, k] + R[par, r, 1] * R0[j, 1, k] + R[par, r, 2] * R0[j, 2, k]
+                P[j, r] = P[par, r] + R[par, r, 0] * p0[j, 0] + R[par, r, 1] * p0[j, 1] + R[par, r, 2] * p0[j, 2]
+        kd = kind[j]
+        if kd == 0:  # prismatic: p += A axis q
+            for r in range(3):
+                P[j, r] += q * (R[j, r, 0] * axis[j, 0] + R[j, r, 1] * axis[j, 1] + R[j, r, 2] * axis[j, 2])
+            continue
+        c = math.cos(q)
+        s = math.sin(q)
+        if kd == 3:
+            _rotate_columns(R, j, 0, 1, c, s)
+        elif kd == 1:
+            _rotate_columns(R, j, 1, 2, c, s)
+        elif kd == 2:
+            _rotate_columns(R, j, 2, 0, c, s)
+        else:  # Rodrigues: A (I + s K + (1 - c) K^2)
+            ux, uy, uz = axis[j, 0], axis[j, 1], axis[j, 2]
+            c1 = 1.0 - c
+            m00 = c + c1 * ux * ux
+            m01 = c1 * ux * uy - s * uz
+            m02 = c1 * ux * uz + s * uy
+            m10 = c1 * uy * ux + s * uz
+            m11 = c + c1 * uy * uy
+            m12 = c1 * uy * uz - s * ux
+            m20 = c1 * uz * ux - s * uy
+            m21 = c1 * uz * uy + s * ux
+            m22 = c + c1 * uz * uz
+            for r in range(3):
+                a0, a1, a2 = R[j, r, 0], R[j, r, 1], R[j, r, 2]
+                R[j, r, 0] = a0 * m00 + a1 * m10 + a2 * m20
+                R[j, r, 1] = a0 * m01 + a1 * m11 + a2 * m21
+                R[j, r, 2] = a0 * m02 + a1 * m12 + a2 * m22
 
 
 @njit(cache=True, nogil=True)
@@ -60,7 +92,7 @@ def frame_position(k, ee_joint, ee_p, R, P, out):
 
 
 @njit(cache=True, nogil=True)
-def fk_positions(X, parent, kind, x_index, R0, B, C, p0, t, ee_joint, ee_R, ee_p):
+def fk_positions(X, parent, kind, x_index, R0, p0, axis, plain, ee_joint, ee_R, ee_p):
     """End-effector positions (N, n_ee, 3) [m] of a population X (N, D)."""
     N = X.shape[0]
     nj = parent.shape[0]
@@ -69,14 +101,14 @@ def fk_positions(X, parent, kind, x_index, R0, B, C, p0, t, ee_joint, ee_R, ee_p
     R = np.empty((nj, 3, 3))
     P = np.empty((nj, 3))
     for n in range(N):
-        world_placements(X[n], parent, kind, x_index, R0, B, C, p0, t, R, P)
+        world_placements(X[n], parent, kind, x_index, R0, p0, axis, plain, R, P)
         for k in range(n_ee):
             frame_position(k, ee_joint, ee_p, R, P, out[n, k])
     return out
 
 
 @njit(cache=True, nogil=True)
-def fk_placements(X, parent, kind, x_index, R0, B, C, p0, t, ee_joint, ee_R, ee_p):
+def fk_placements(X, parent, kind, x_index, R0, p0, axis, plain, ee_joint, ee_R, ee_p):
     """End-effector positions (N, n_ee, 3) [m] and rotations (N, n_ee, 3, 3) of X (N, D)."""
     N = X.shape[0]
     nj = parent.shape[0]
@@ -86,7 +118,7 @@ def fk_placements(X, parent, kind, x_index, R0, B, C, p0, t, ee_joint, ee_R, ee_
     R = np.empty((nj, 3, 3))
     P = np.empty((nj, 3))
     for n in range(N):
-        world_placements(X[n], parent, kind, x_index, R0, B, C, p0, t, R, P)
+        world_placements(X[n], parent, kind, x_index, R0, p0, axis, plain, R, P)
         for k in range(n_ee):
             frame_position(k, ee_joint, ee_p, R, P, pos[n, k])
             j = ee_joint[k]

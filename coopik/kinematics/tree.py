@@ -7,21 +7,26 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-__all__ = ["KinematicTree", "UnsupportedJoint", "REVOLUTE", "PRISMATIC"]
+__all__ = ["KinematicTree", "UnsupportedJoint", "PRISMATIC", "REVOLUTE_X", "REVOLUTE_Y", "REVOLUTE_Z", "REVOLUTE"]
 
-REVOLUTE = 0
-PRISMATIC = 1
+# Joint kinds of the kernel. Axis-aligned revolute joints get their own kinds because
+# rotating two columns costs far less than a general Rodrigues product.
+PRISMATIC = 0
+REVOLUTE_X = 1
+REVOLUTE_Y = 2
+REVOLUTE_Z = 3
+REVOLUTE = 4  # any other axis
 
 # Pinocchio joint short names the compiled kernel covers, with their axis (None: read it
 # from the joint model). Continuous joints (RUB*) have one angle in the decision vector,
 # exactly like bounded revolute joints; only their q (cos, sin) differs.
 _SUPPORTED = {
-    "JointModelRX": (REVOLUTE, (1.0, 0.0, 0.0)),
-    "JointModelRY": (REVOLUTE, (0.0, 1.0, 0.0)),
-    "JointModelRZ": (REVOLUTE, (0.0, 0.0, 1.0)),
-    "JointModelRUBX": (REVOLUTE, (1.0, 0.0, 0.0)),
-    "JointModelRUBY": (REVOLUTE, (0.0, 1.0, 0.0)),
-    "JointModelRUBZ": (REVOLUTE, (0.0, 0.0, 1.0)),
+    "JointModelRX": (REVOLUTE_X, (1.0, 0.0, 0.0)),
+    "JointModelRY": (REVOLUTE_Y, (0.0, 1.0, 0.0)),
+    "JointModelRZ": (REVOLUTE_Z, (0.0, 0.0, 1.0)),
+    "JointModelRUBX": (REVOLUTE_X, (1.0, 0.0, 0.0)),
+    "JointModelRUBY": (REVOLUTE_Y, (0.0, 1.0, 0.0)),
+    "JointModelRUBZ": (REVOLUTE_Z, (0.0, 0.0, 1.0)),
     "JointModelRevoluteUnaligned": (REVOLUTE, None),
     "JointModelRevoluteUnboundedUnaligned": (REVOLUTE, None),
     "JointModelPX": (PRISMATIC, (1.0, 0.0, 0.0)),
@@ -35,28 +40,22 @@ class UnsupportedJoint(Exception):
     """The model has a joint type the compiled kernel does not cover (internal signal)."""
 
 
-def _skew(a: np.ndarray) -> np.ndarray:
-    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
-
-
 @dataclass(frozen=True)
 class KinematicTree:
     """Arrays that describe a model's joints and end-effector frames.
 
-    A revolute joint's motion is written as ``R0 @ Rot(axis, q) = R0 + sin q B + (1 - cos q) C``
-    with ``B = R0 K`` and ``C = R0 K^2`` (Rodrigues, K the axis' skew matrix), so the kernel
-    composes one matrix per joint with no trigonometry beyond sin and cos.
+    Joint j's world placement is ``oMj = oM(parent) * (R0_j, p0_j) * motion_j(q)``, with the
+    motion a rotation about, or a translation along, ``axis_j`` in the joint frame.
     """
 
     parent: np.ndarray  # (nj,) int64: index of the parent joint, -1 for the universe
-    kind: np.ndarray  # (nj,) int64: REVOLUTE or PRISMATIC
+    kind: np.ndarray  # (nj,) int64: PRISMATIC, REVOLUTE_X/Y/Z or REVOLUTE (general axis)
     x_index: np.ndarray  # (nj,) int64: the joint's column in the decision vector
     R0: np.ndarray  # (nj, 3, 3) joint placement rotation in the parent joint frame
-    B: np.ndarray  # (nj, 3, 3) R0 K (revolute), zeros (prismatic)
-    C: np.ndarray  # (nj, 3, 3) R0 K^2 (revolute), zeros (prismatic)
     p0: np.ndarray  # (nj, 3) joint placement translation [m]
-    t: np.ndarray  # (nj, 3) R0 axis (prismatic), zeros (revolute)
-    ee_joint: np.ndarray  # (n_ee,) int64: joint index each end-effector frame hangs from
+    axis: np.ndarray  # (nj, 3) unit axis in the joint frame
+    plain: np.ndarray  # (nj,) bool: R0 is the identity (skips a matrix product)
+    ee_joint: np.ndarray  # (n_ee,) int64: joint index each end-effector frame hangs from (-1: universe)
     ee_R: np.ndarray  # (n_ee, 3, 3) frame placement rotation in its joint frame
     ee_p: np.ndarray  # (n_ee, 3) frame placement translation [m]
 
@@ -72,10 +71,8 @@ class KinematicTree:
         kind = np.empty(nj, dtype=np.int64)
         x_index = np.empty(nj, dtype=np.int64)
         R0 = np.empty((nj, 3, 3))
-        B = np.zeros((nj, 3, 3))
-        C = np.zeros((nj, 3, 3))
         p0 = np.empty((nj, 3))
-        t = np.zeros((nj, 3))
+        axes = np.empty((nj, 3))
         for j in range(1, model.njoints):
             joint = model.joints[j]
             name = joint.shortname()
@@ -84,30 +81,22 @@ class KinematicTree:
             jkind, axis = _SUPPORTED[name]
             if axis is None:
                 axis = np.asarray(joint.extract().axis, dtype=float)
-            axis = np.asarray(axis, dtype=float)
-            placement = model.jointPlacements[j]
             i = j - 1
             parent[i] = model.parents[j] - 1
             kind[i] = jkind
             x_index[i] = joint.idx_v
-            R0[i] = placement.rotation
-            p0[i] = placement.translation
-            if jkind == REVOLUTE:
-                K = _skew(axis)
-                B[i] = placement.rotation @ K
-                C[i] = placement.rotation @ K @ K
-            else:
-                t[i] = placement.rotation @ axis
+            R0[i] = model.jointPlacements[j].rotation
+            p0[i] = model.jointPlacements[j].translation
+            axes[i] = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
         frames = [model.frames[f] for f in frame_ids]
         return cls(
             parent=parent,
             kind=kind,
             x_index=x_index,
             R0=R0,
-            B=B,
-            C=C,
             p0=p0,
-            t=t,
+            axis=axes,
+            plain=np.array([np.array_equal(R, np.eye(3)) for R in R0], dtype=np.bool_),
             ee_joint=np.array([f.parentJoint - 1 for f in frames], dtype=np.int64),
             ee_R=np.array([f.placement.rotation for f in frames]).reshape(-1, 3, 3),
             ee_p=np.array([f.placement.translation for f in frames]).reshape(-1, 3),
@@ -120,10 +109,9 @@ class KinematicTree:
             self.kind,
             self.x_index,
             self.R0,
-            self.B,
-            self.C,
             self.p0,
-            self.t,
+            self.axis,
+            self.plain,
             self.ee_joint,
             self.ee_R,
             self.ee_p,

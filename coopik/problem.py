@@ -1,0 +1,223 @@
+"""The cooperative IK objective of the paper (eqs. 11-18) over a whole population.
+
+For targets ``p_1*`` (master) and ``p_k* = p_1* + relative_k`` and a population X (N, D):
+
+    e_k(x)    = || p_k* - p_k(x) ||                      (eqs. 12-13)  [m]
+    x_error   = || x - x_prev ||                          (eq. 14)      [mixed m, rad]
+    f(x)      = alpha * sum_k e_k + beta * x_error        (eq. 15)
+    P_l, P_u  = one-sided quadratic limit penalties       (eqs. 16-17)
+    f'(x)     = f(x) + delta * (P_l + P_u)                (eq. 18)
+
+The paper's relative vector d enters as ``relative = -d`` (p_2* = p_1* - d). Norms, not
+squares: with alpha > beta the minimiser reaches e_k = 0 exactly and is the minimum-motion IK
+solution (reconstruction.md section 3). The whole evaluation is one compiled kernel, so the
+optimizers' compiled drivers call it without leaving machine code.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from numba import njit
+
+from .exceptions import InputError, SettingsError
+from .kinematics.compiled import frame_position, world_placements
+from .robot import CooperativeRobot
+
+__all__ = ["ProblemSettings", "CooperativeIKProblem", "STOP_RULES", "NORMS"]
+
+STOP_RULES = ("max", "sum", "fprime")
+NORMS = ("norm", "squared")
+
+
+@dataclass(frozen=True)
+class ProblemSettings:
+    """Weights, tolerance and stop rule of the cooperative objective (paper defaults)."""
+
+    alpha: float = 1.5  # weight of the position errors [1/m]
+    beta: float = 0.6  # weight of the joint motion ||x - x_prev|| [1/(m or rad)]
+    delta: float = 1000.0  # weight of the quadratic joint-limit penalty [1/(m or rad)^2]
+    tolerance: float = 1e-4  # position tolerance s_stop of every end-effector [m]
+    stop_rule: str = "max"  # "max": every e_k < tol (paper); "sum": sum e_k < tol; "fprime": f' < tol
+    objective_norm: str = "norm"  # "norm" (paper) or "squared" (a known-wrong variant, kept for the test that shows it)
+    strict_bounds: bool = True  # a solution counts as found only inside the bounds (off: the paper's rule)
+
+    def __post_init__(self):
+        for name in ("alpha", "beta", "delta", "tolerance"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+                raise SettingsError(f"objective setting '{name}' must be a finite number >= 0, got {value!r}")
+        if self.tolerance <= 0:
+            raise SettingsError(f"objective setting 'tolerance' must be > 0 [m], got {self.tolerance!r}")
+        if self.stop_rule not in STOP_RULES:
+            raise SettingsError(f"objective setting 'stop_rule' must be one of {', '.join(STOP_RULES)}, got {self.stop_rule!r}")
+        if self.objective_norm not in NORMS:
+            raise SettingsError(f"objective setting 'objective_norm' must be one of {', '.join(NORMS)}, got {self.objective_norm!r}")
+        if not isinstance(self.strict_bounds, bool):
+            raise SettingsError(f"objective setting 'strict_bounds' must be true or false, got {self.strict_bounds!r}")
+
+    def to_dict(self) -> dict:
+        """The settings as a plain dict (for summaries)."""
+        return asdict(self)
+
+
+@njit(cache=True, nogil=True)
+def evaluate_population(X, prob, f_out, e_out):
+    """f'(X) into ``f_out`` (N,) and e_k(X) into ``e_out`` (N, n_ee); ``prob`` from the problem."""
+    (parent, kind, x_index, R0, p0, axis, plain, ee_joint, ee_R, ee_p,
+     targets, x_prev, lower, upper, alpha, beta, delta, squared) = prob  # fmt: skip
+    N, D = X.shape
+    nj = parent.shape[0]
+    n_ee = ee_joint.shape[0]
+    R = np.empty((nj, 3, 3))
+    P = np.empty((nj, 3))
+    p = np.empty(3)
+    for n in range(N):
+        x = X[n]
+        world_placements(x, parent, kind, x_index, R0, p0, axis, plain, R, P)
+        position = 0.0
+        for k in range(n_ee):
+            frame_position(k, ee_joint, ee_p, R, P, p)
+            d2 = (targets[k, 0] - p[0]) ** 2 + (targets[k, 1] - p[1]) ** 2 + (targets[k, 2] - p[2]) ** 2
+            e = math.sqrt(d2)
+            e_out[n, k] = e
+            position += d2 if squared else e
+        motion2 = 0.0
+        penalty = 0.0
+        for j in range(D):
+            motion2 += (x[j] - x_prev[j]) ** 2
+            if x[j] <= lower[j]:
+                penalty += (x[j] - lower[j]) ** 2
+            elif x[j] >= upper[j]:
+                penalty += (x[j] - upper[j]) ** 2
+        motion = motion2 if squared else math.sqrt(motion2)
+        f_out[n] = alpha * position + beta * motion + delta * penalty
+
+
+@njit(cache=True, nogil=True)
+def problem_bounds(prob):
+    """``(lower, upper, n_ee)`` of a problem's kernel tuple (kept beside its unpacking above)."""
+    (parent, kind, x_index, R0, p0, axis, plain, ee_joint, ee_R, ee_p,
+     targets, x_prev, lower, upper, alpha, beta, delta, squared) = prob  # fmt: skip
+    return lower, upper, ee_joint.shape[0]
+
+
+@njit(cache=True, nogil=True)
+def stop_test(best_x, best_f, best_e, lower, upper, tolerance, rule, strict):
+    """The paper's stop test on the best individual (rule 0 max, 1 sum, 2 f'), optionally inside the bounds."""
+    if rule == 0:
+        met = True
+        for k in range(best_e.shape[0]):
+            if not best_e[k] < tolerance:
+                met = False
+    elif rule == 1:
+        met = best_e.sum() < tolerance
+    else:
+        met = best_f < tolerance
+    if met and strict:
+        for j in range(best_x.shape[0]):
+            if best_x[j] < lower[j] or best_x[j] > upper[j]:
+                return False
+    return met
+
+
+def _vector(value, shape: tuple[int, ...], name: str) -> np.ndarray:
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.shape != shape:
+        raise InputError(f"{name} must have shape {shape}, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"{name} has NaN or infinite entries: {arr.tolist()}")
+    return np.ascontiguousarray(arr)
+
+
+class CooperativeIKProblem:
+    """f'(X) for one path point: the master target, the relative vectors and the previous x.
+
+    Calling the problem on a population X (N, D) returns f'(X) (N,); the compiled drivers of
+    :mod:`coopik.optimizers` use :attr:`kernel_args` to evaluate it without Python.
+    """
+
+    def __init__(
+        self,
+        robot: CooperativeRobot,
+        target: np.ndarray,
+        relative: np.ndarray,
+        x_prev: np.ndarray,
+        settings: ProblemSettings | None = None,
+    ):
+        """Set up the objective.
+
+        Args:
+            robot: the cooperative robot (its compiled kinematics is required).
+            target: (3,) master end-effector target p_1* [m].
+            relative: (n_ee - 1, 3) vectors p_k* - p_1* in the world frame [m].
+            x_prev: (D,) previous configuration (x0 at the first path point).
+            settings: weights, tolerance and stop rule.
+
+        Raises:
+            InputError: wrong shapes, non-finite values, or x_prev outside the bounds.
+        """
+        self.robot = robot
+        self.settings = settings or ProblemSettings()
+        self.target = _vector(target, (3,), "target")
+        self.relative = _vector(np.reshape(relative, (-1, 3)) if np.size(relative) else np.zeros((0, 3)),
+                                (robot.n_ee - 1, 3), "relative")  # fmt: skip
+        self.x_prev = _vector(x_prev, (robot.dof,), "x_prev")
+        lower, upper = robot.bounds
+        outside = [(n, v, lo, hi) for n, v, lo, hi in zip(robot.joint_names, self.x_prev, lower, upper) if not lo <= v <= hi]
+        if outside:
+            listed = "; ".join(f"{n} = {v:.6g} not in [{lo:.6g}, {hi:.6g}]" for n, v, lo, hi in outside)
+            raise InputError(f"x_prev lies outside the bounds: {listed}")
+        self.targets = np.ascontiguousarray(np.vstack([self.target, self.target + self.relative]))
+        self.lower, self.upper = lower, upper
+        if robot.tree is None:
+            raise InputError("the cooperative objective needs the compiled kinematics backend (backend='auto' or 'compiled')")
+        s = self.settings
+        self.kernel_args = robot.tree.arrays() + (
+            self.targets,
+            self.x_prev,
+            np.ascontiguousarray(lower),
+            np.ascontiguousarray(upper),
+            float(s.alpha),
+            float(s.beta),
+            float(s.delta),
+            s.objective_norm == "squared",
+        )
+        self.stop_args = (float(s.tolerance), STOP_RULES.index(s.stop_rule), bool(s.strict_bounds))
+
+    @property
+    def dof(self) -> int:
+        """D."""
+        return self.robot.dof
+
+    @property
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(lower, upper)`` of the decision vector."""
+        return self.lower.copy(), self.upper.copy()
+
+    def evaluate(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """f'(X) (N,) and the position errors e_k (N, n_ee) [m]."""
+        X = self.robot.check_population(X)
+        f = np.empty(X.shape[0])
+        e = np.empty((X.shape[0], self.robot.n_ee))
+        evaluate_population(X, self.kernel_args, f, e)
+        return f, e
+
+    def __call__(self, X: np.ndarray) -> np.ndarray:
+        """f'(X) (N,) for X (N, D)."""
+        return self.evaluate(X)[0]
+
+    def errors(self, X: np.ndarray) -> np.ndarray:
+        """Position errors e_k (N, n_ee) [m]."""
+        return self.evaluate(X)[1]
+
+    def motion(self, X: np.ndarray) -> np.ndarray:
+        """||x - x_prev|| (N,)."""
+        return np.linalg.norm(np.atleast_2d(X) - self.x_prev, axis=1)
+
+    def is_solution(self, x: np.ndarray) -> bool:
+        """Whether ``x`` meets the stop rule (and the bounds, with ``strict_bounds``)."""
+        f, e = self.evaluate(x)
+        return bool(stop_test(np.asarray(x, dtype=float), f[0], e[0], self.lower, self.upper, *self.stop_args))

@@ -1,0 +1,909 @@
+"""Meshcat views of cooperative mobile manipulators: a live browser tab and HTML exports.
+
+The scene holds the robots (their URDF visuals, placed by Pinocchio's
+:class:`~pinocchio.visualize.MeshcatVisualizer`), the desired path of every end-effector
+(green line), the path obtained by the solver (blue line), the current targets (green
+spheres) and the held object, drawn as a bar from the master end-effector to each other one.
+
+Two ways to look at it:
+
+* :class:`Viewer` talks to a meshcat server on 127.0.0.1 (started here, or an existing one)
+  for a live view: :meth:`Viewer.show`, :meth:`Viewer.add_point` while a path is solved,
+  :meth:`Viewer.animate` (meshcat's play / pause / scrub controls) and :func:`play_live`.
+* :func:`animation_html` and :func:`export_html` build one self-contained ``animation.html``
+  with no server at all: a recording meshcat "window" keeps the scene's commands, and the page
+  inlines meshcat's viewer script and replays them. Geometry is sent once; the animation only
+  holds per-frame transforms, so a 200-point youBot run stays near 2 MB.
+
+Open an exported page at a given frame with ``animation.html#frame=K`` (paused there).
+"""
+
+from __future__ import annotations
+
+import atexit
+import base64
+import contextlib
+import io
+import json
+import math
+import os
+import queue
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import urllib.parse
+import warnings
+import webbrowser
+from functools import lru_cache
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Sequence
+
+import numpy as np
+
+from .exceptions import CoopikError, InputError
+
+if TYPE_CHECKING:  # imported lazily at run time: meshcat pulls in zmq, IPython and Pillow
+    import meshcat
+
+    from .robot import CooperativeRobot
+
+__all__ = [
+    "Viewer",
+    "VizError",
+    "animation_html",
+    "export_html",
+    "offline_visualizer",
+    "play_live",
+    "COLORS",
+]
+
+#: Colours of the scene's markers (hex RGB). The robots keep their URDF colours.
+COLORS = {
+    "desired": 0x1B9E3E,  # desired end-effector paths and the target spheres
+    "obtained": 0x1F5FD1,  # paths the end-effectors actually followed
+    "object": 0x8E44AD,  # the held object (bars between end-effectors)
+}
+
+ROOT = "coopik"
+ROBOT_NODE = f"{ROOT}/robot"
+PATHS_NODE = f"{ROOT}/paths"
+TARGETS_NODE = f"{ROOT}/targets"
+OBJECT_NODE = f"{ROOT}/object"
+CAMERA_NODE = "/Cameras/default"
+CAMERA_OBJECT_NODE = "/Cameras/default/rotated/<object>"
+
+TARGET_RADIUS = 0.025  # [m] big enough to see at room scale, small next to a gripper
+BAR_RADIUS = 0.012  # [m]
+CAMERA_FOV = 75.0  # [deg] vertical field of view of meshcat's default camera
+SERVER_START_TIMEOUT = 20.0  # [s]
+
+# Per-frame tracks below this change are dropped: the static transform already holds them.
+_STATIC_TOLERANCE = 1e-9
+
+
+class VizError(CoopikError):
+    """The meshcat server cannot be started or reached, or a view cannot be built."""
+
+
+# ---- offline recording ---------------------------------------------------------------------
+
+
+@lru_cache(maxsize=1)
+def _viewer_script() -> str:
+    """meshcat's bundled viewer (three.js and friends), read once per process."""
+    import meshcat
+
+    path = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
+    if not path.is_file():
+        raise VizError(f"meshcat's viewer script is missing: {path} (reinstall meshcat)")
+    return path.read_text(encoding="utf-8")
+
+
+def _path_key(path: str) -> tuple[str, ...]:
+    return tuple(p for p in path.split("/") if p)
+
+
+class _Node:
+    __slots__ = ("object", "properties", "transform")
+
+    def __init__(self) -> None:
+        self.object: dict | None = None
+        self.properties: dict[str, dict] = {}
+        self.transform: dict | None = None
+
+
+class _SceneRecorder:
+    """A meshcat "window" that keeps the scene instead of sending it to a server.
+
+    It mirrors what meshcat's server stores (the last object, properties and transform of
+    every path, and the last animation), so the page it builds shows the same scene a browser
+    connected to a server would. ``meshcat.Visualizer(window=_SceneRecorder())`` is a complete
+    visualizer whose :meth:`static_html` works offline.
+    """
+
+    web_url = None
+
+    def __init__(self) -> None:
+        self.nodes: dict[tuple[str, ...], _Node] = {}
+        self.animation: dict | None = None
+
+    def send(self, command: Any) -> None:
+        data = command.lower()
+        kind = data["type"]
+        key = _path_key(data.get("path", ""))
+        if kind == "set_animation":
+            self.animation = data
+        elif kind == "delete":
+            if not key:
+                self.nodes.clear()
+                self.animation = None
+            else:
+                for k in [k for k in self.nodes if k[: len(key)] == key]:
+                    del self.nodes[k]
+        else:
+            node = self.nodes.setdefault(key, _Node())
+            if kind == "set_object":
+                node.object = data
+                node.properties = {}  # as meshcat's server does: a new object starts afresh
+            elif kind == "set_property":
+                node.properties[data["property"]] = data
+            elif kind == "set_transform":
+                node.transform = data
+
+    def commands(self) -> list[dict]:
+        """The scene as an ordered command list: objects, properties, transforms, animation."""
+        out: list[dict] = []
+        for node in self.nodes.values():
+            if node.object is not None:
+                out.append(node.object)
+            out.extend(node.properties.values())
+            if node.transform is not None:
+                out.append(node.transform)
+        if self.animation is not None:
+            out.append(self.animation)
+        return out
+
+    def node_names(self) -> list[str]:
+        """Every path in the scene, ``/``-joined."""
+        return ["/" + "/".join(k) for k in self.nodes]
+
+    def get_scene(self, start_time: float | None = None, title: str = "coopik") -> str:
+        return _page(self.commands(), start_time=start_time, title=title)
+
+    def open(self) -> "_SceneRecorder":
+        raise VizError("an offline visualizer has no server to open; write static_html() to a file instead")
+
+    def wait(self) -> str:
+        return "offline"
+
+
+def _pack(command: dict) -> str:
+    import umsgpack
+
+    # Single precision halves the animation (the bulk of the file) and is far finer than a
+    # pixel; geometry stays in double precision as meshcat sends it.
+    precision = "single" if command.get("type") == "set_animation" else "double"
+    return base64.b64encode(umsgpack.packb(command, force_float_precision=precision)).decode("ascii")
+
+
+_LEGEND = """<div id="coopik-legend">
+<span style="color:#1b9e3e">&#9644;</span> desired path &nbsp;
+<span style="color:#1f5fd1">&#9644;</span> obtained path &nbsp;
+<span style="color:#1b9e3e">&#9679;</span> targets &nbsp;
+<span style="color:#8e44ad">&#9644;</span> held object
+</div>"""
+
+
+def _page(commands: Sequence[dict], *, start_time: float | None, title: str, legend: bool = True) -> str:
+    """One HTML page replaying ``commands`` in meshcat's inlined viewer.
+
+    The commands are decoded and run synchronously, in order (meshcat's own export goes
+    through ``fetch`` of data URLs, whose promises may settle out of order), then the
+    animation is paused at ``start_time`` if one is given, or at ``#frame=K`` from the URL.
+    """
+    blobs = ",\n".join(json.dumps(_pack(c)) for c in commands)
+    start = "null" if start_time is None else repr(float(start_time))
+    fps = next((a["clip"]["fps"] for c in commands if c["type"] == "set_animation" for a in c["animations"]), 0)
+    return f"""<!DOCTYPE html>
+<html>
+<head>
+<meta charset="utf-8">
+<title>{title}</title>
+<style>
+body {{ margin: 0; }}
+#meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}
+#coopik-legend {{ position: fixed; left: 8px; bottom: 8px; padding: 4px 8px; font: 12px sans-serif;
+  color: #333; background: rgba(255, 255, 255, 0.75); border-radius: 4px; }}
+</style>
+</head>
+<body>
+<div id="meshcat-pane"></div>
+{_LEGEND if legend else ""}
+<script>
+{_viewer_script()}
+</script>
+<script>
+var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+(function () {{
+  var commands = [
+{blobs}
+  ];
+  for (var i = 0; i < commands.length; i++) {{
+    var s = atob(commands[i]);
+    var bytes = new Uint8Array(s.length);
+    for (var j = 0; j < s.length; j++) bytes[j] = s.charCodeAt(j);
+    viewer.handle_command_bytearray(bytes);
+  }}
+  var start = {start};
+  var fps = {fps};
+  var match = /(?:^|[#&?])frame=(\\d+)/.exec(window.location.hash + "&" + window.location.search.slice(1));
+  if (match && fps > 0) start = parseInt(match[1], 10) / fps;
+  var animator = viewer.animator;
+  if (start !== null && animator.actions.length > 0) {{
+    // Actions only apply once played: play, seek, then pause, so the scrubber works from here.
+    animator.play();
+    animator.seek(Math.min(start, animator.duration));
+    animator.pause();
+    animator.display_progress(Math.min(start, animator.duration));
+  }}
+}})();
+</script>
+</body>
+</html>
+"""
+
+
+def offline_visualizer() -> "meshcat.Visualizer":
+    """A meshcat :class:`~meshcat.Visualizer` that needs no server.
+
+    Everything drawn into it is recorded; its ``static_html()`` returns a self-contained page
+    (meshcat's viewer script inlined) that opens from disk.
+    """
+    import meshcat
+
+    return meshcat.Visualizer(window=_SceneRecorder())
+
+
+# ---- the scene -----------------------------------------------------------------------------
+
+
+def _as_points(value: Any, n_ee: int, name: str, m: int | None = None) -> np.ndarray:
+    """``value`` as an (M, n_ee, 3) float array, or an :class:`InputError`."""
+    a = np.asarray(value, dtype=float)
+    if a.ndim == 2 and n_ee == 1 and a.shape[1] == 3:
+        a = a[:, None, :]
+    if a.ndim != 3 or a.shape[1:] != (n_ee, 3):
+        raise InputError(f"{name} must have shape (M, {n_ee}, 3) for {n_ee} end-effector(s), got {a.shape}")
+    if m is not None and a.shape[0] != m:
+        raise InputError(f"{name} has {a.shape[0]} points but the joint trajectory has {m}")
+    if not np.all(np.isfinite(a)):
+        raise InputError(f"{name} has NaN or infinite entries")
+    return a
+
+
+def _bar_pose(p: np.ndarray, q: np.ndarray) -> tuple[list[float], list[float], list[float]]:
+    """Position, quaternion (x, y, z, w) and scale of a unit cylinder spanning p -> q.
+
+    meshcat's cylinder lies along its local y axis (three.js convention).
+    """
+    import pinocchio as pin
+
+    d = q - p
+    length = float(np.linalg.norm(d))
+    if length < 1e-9:
+        quat = [0.0, 0.0, 0.0, 1.0]
+    else:
+        rot = pin.Quaternion.FromTwoVectors(np.array([0.0, 1.0, 0.0]), d / length)
+        quat = [float(c) for c in rot.coeffs()]
+    mid = 0.5 * (p + q)
+    return [float(c) for c in mid], quat, [1.0, max(length, 1e-6), 1.0]
+
+
+def _pose_matrix(position: Sequence[float], quat: Sequence[float], scale: Sequence[float]) -> np.ndarray:
+    import pinocchio as pin
+
+    x, y, z, w = quat
+    T = np.eye(4)
+    T[:3, :3] = pin.Quaternion(w, x, y, z).toRotationMatrix() @ np.diag(scale)
+    T[:3, 3] = position
+    return T
+
+
+class _Scene:
+    """The robots and markers drawn into one meshcat visualizer (live or recording)."""
+
+    def __init__(self, robot: "CooperativeRobot", vis: "meshcat.Visualizer"):
+        import pinocchio as pin
+        from pinocchio.visualize import MeshcatVisualizer
+
+        self.robot = robot
+        self.vis = vis
+        self.model, self.geom = robot.visual_model()
+        self.data = self.model.createData()
+        self.gdata = self.geom.createData()
+        self.pin_viz = MeshcatVisualizer(self.model, None, self.geom)
+        self.pin_viz.initViewer(viewer=vis)
+        with warnings.catch_warnings():
+            # Pinocchio warns per geometry it cannot draw; the rest of the robot still shows.
+            warnings.simplefilter("ignore")
+            self.pin_viz.loadViewerModel(rootNodeName=ROBOT_NODE)
+        self.node_names = [
+            self.pin_viz.getViewerNodeName(g, pin.GeometryType.VISUAL) for g in self.geom.geometryObjects
+        ]
+        self._markers: set[str] = set()
+        self._camera_set = False
+
+    # -- robot placements
+
+    def placements(self, X: np.ndarray) -> np.ndarray:
+        """World placements (M, n_geom, 4, 4) of every visual, without the mesh scale."""
+        import pinocchio as pin
+
+        out = np.empty((len(X), len(self.node_names), 4, 4))
+        for i, x in enumerate(X):
+            pin.forwardKinematics(self.model, self.data, self.robot.full_q(x))
+            pin.updateGeometryPlacements(self.model, self.data, self.geom, self.gdata)
+            for k, M in enumerate(self.gdata.oMg):
+                out[i, k] = M.homogeneous
+        return out
+
+    def show(self, x: np.ndarray) -> None:
+        self.pin_viz.display(self.robot.full_q(x))
+
+    # -- markers
+
+    def _marker(self, kind: str, name: str) -> Any:
+        """The node of a target sphere or object bar, its geometry sent on first use only."""
+        import meshcat.geometry as g
+
+        path = f"{TARGETS_NODE if kind == 'target' else OBJECT_NODE}/{name}"
+        if path not in self._markers:
+            if kind == "target":
+                self.vis[path].set_object(g.Sphere(TARGET_RADIUS), g.MeshLambertMaterial(color=COLORS["desired"]))
+            else:
+                self.vis[path].set_object(g.Cylinder(1.0, BAR_RADIUS), g.MeshLambertMaterial(color=COLORS["object"]))
+            self._markers.add(path)
+        return self.vis[path]
+
+    def place_markers(self, target: np.ndarray | None, ee: np.ndarray | None) -> None:
+        """Static placement of the target spheres and the object bars (ee: obtained positions)."""
+        names = self.robot.end_effectors
+        if target is not None:
+            for name, p in zip(names, target):
+                self._marker("target", name).set_transform(_pose_matrix(p, [0, 0, 0, 1], [1, 1, 1]))
+        if ee is not None:
+            for name, p in zip(names[1:], ee[1:]):
+                self._marker("bar", name).set_transform(_pose_matrix(*_bar_pose(ee[0], p)))
+
+    def remove_targets(self) -> None:
+        self.vis[TARGETS_NODE].delete()
+        self._markers = {m for m in self._markers if not m.startswith(TARGETS_NODE)}
+
+    def draw_paths(self, kind: str, points: np.ndarray | None) -> None:
+        """One line per end-effector through ``points`` (M, n_ee, 3); ``kind`` names the colour."""
+        import meshcat.geometry as g
+
+        if points is None:
+            return
+        for k, name in enumerate(self.robot.end_effectors):
+            node = self.vis[f"{PATHS_NODE}/{kind}/{name}"]
+            if len(points) < 2:
+                node.delete()
+                continue
+            pos = np.ascontiguousarray(points[:, k, :].T, dtype=np.float32)
+            node.set_object(g.Line(g.PointsGeometry(pos), g.LineBasicMaterial(color=COLORS[kind], linewidth=2)))
+
+    def clear_paths(self) -> None:
+        self.vis[PATHS_NODE].delete()
+
+    # -- camera
+
+    def frame_camera(self, points: np.ndarray, force: bool = False) -> None:
+        """Point the default camera at the bounding sphere of ``points`` (K, 3)."""
+        if self._camera_set and not force:
+            return
+        points = np.asarray(points, dtype=float).reshape(-1, 3)
+        lo, hi = points.min(axis=0), points.max(axis=0)
+        center = 0.5 * (lo + hi)
+        radius = max(0.5 * float(np.linalg.norm(hi - lo)), 0.5)
+        distance = 1.05 * radius / math.sin(math.radians(CAMERA_FOV) / 2)
+        # From the front-left and above: the robots face each other along x in the examples.
+        direction = np.array([0.55, -1.0, 0.62])
+        offset = distance * direction / np.linalg.norm(direction)
+        T = np.eye(4)
+        T[:3, 3] = center
+        self.vis[CAMERA_NODE].set_transform(T)
+        # The camera lives in meshcat's y-up frame under "rotated": world (x, y, z) -> (x, z, -y).
+        self.vis[CAMERA_OBJECT_NODE].set_property("position", [float(offset[0]), float(offset[2]), float(-offset[1])])
+        self._camera_set = True
+
+    # -- animation
+
+    def animation(
+        self,
+        X: np.ndarray,
+        targets: np.ndarray | None,
+        ee: np.ndarray,
+        fps: float,
+        placements: np.ndarray,
+    ) -> "meshcat.animation.Animation":
+        """Per-frame transforms of the robot visuals, target spheres and object bars."""
+        import meshcat.animation as ma
+        import pinocchio as pin
+
+        anim = ma.Animation(default_framerate=fps)
+        moving = (np.abs(placements - placements[:1]).max(axis=(0, 2, 3)) > _STATIC_TOLERANCE)
+        quats = np.empty(placements.shape[:2] + (4,))
+        for i in range(placements.shape[0]):
+            for k in np.flatnonzero(moving):
+                quats[i, k] = pin.Quaternion(placements[i, k, :3, :3]).coeffs()
+        names = self.robot.end_effectors
+        for i in range(len(X)):
+            frame = anim.at_frame(self.vis, i)
+            for k in np.flatnonzero(moving):
+                node = frame[self.node_names[k]]
+                node.set_property("position", "vector3", placements[i, k, :3, 3].tolist())
+                node.set_property("quaternion", "quaternion", quats[i, k].tolist())
+            if targets is not None:
+                for name, p in zip(names, targets[i]):
+                    frame[f"{TARGETS_NODE}/{name}"].set_property("position", "vector3", p.tolist())
+            for name, p in zip(names[1:], ee[i, 1:]):
+                pos, quat, scale = _bar_pose(ee[i, 0], p)
+                bar = frame[f"{OBJECT_NODE}/{name}"]
+                bar.set_property("position", "vector3", pos)
+                bar.set_property("quaternion", "quaternion", quat)
+                bar.set_property("scale", "vector3", scale)
+        return anim
+
+    def load_motion(
+        self,
+        X: np.ndarray,
+        targets: np.ndarray | None,
+        obtained: np.ndarray | None,
+        fps: float,
+        start_frame: int = 0,
+    ) -> "meshcat.animation.Animation | None":
+        """Draw paths, markers and the robots at ``start_frame``; return the animation (M > 1)."""
+        ee = self.robot.positions(X)
+        obtained = ee if obtained is None else obtained
+        placements = self.placements(X)
+        self.draw_paths("desired", targets)
+        self.draw_paths("obtained", obtained)
+        if targets is None:
+            self.remove_targets()
+        self.show(X[start_frame])
+        self.place_markers(None if targets is None else targets[start_frame], ee[start_frame])
+        everything = [placements[:, :, :3, 3].reshape(-1, 3), ee.reshape(-1, 3)]
+        if targets is not None:
+            everything.append(targets.reshape(-1, 3))
+        self.frame_camera(np.concatenate(everything), force=True)
+        if len(X) < 2:
+            return None
+        return self.animation(X, targets, ee, fps, placements)
+
+
+def _motion_inputs(
+    robot: "CooperativeRobot", X: Any, targets: Any, obtained: Any, fps: float
+) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
+    X = robot.check_population(X, "X")
+    if not (np.isfinite(fps) and fps > 0):
+        raise InputError(f"fps must be a positive number, got {fps}")
+    m = len(X)
+    targets = None if targets is None else _as_points(targets, robot.n_ee, "targets", m)
+    obtained = None if obtained is None else _as_points(obtained, robot.n_ee, "obtained", m)
+    return X, targets, obtained
+
+
+def _check_start(start_frame: int | None, m: int) -> int | None:
+    if start_frame is None:
+        return None
+    k = int(start_frame)
+    if not 0 <= k < m:
+        raise InputError(f"start_frame must be in [0, {m - 1}], got {start_frame}")
+    return k
+
+
+# ---- HTML export ---------------------------------------------------------------------------
+
+
+def animation_html(
+    robot: "CooperativeRobot",
+    X: np.ndarray,
+    targets: np.ndarray | None = None,
+    obtained: np.ndarray | None = None,
+    fps: float = 20,
+    *,
+    start_frame: int | None = None,
+    loop: bool = True,
+    title: str = "coopik animation",
+) -> str:
+    """A self-contained HTML page animating a joint trajectory (no server needed).
+
+    Args:
+        robot: the robot the trajectory is for.
+        X: joint trajectory (M, D), one decision vector per path point.
+        targets: desired end-effector positions (M, n_ee, 3) [m], drawn as a green line and
+            spheres; None draws no desired path.
+        obtained: end-effector positions reached (M, n_ee, 3) [m]; by default the forward
+            kinematics of ``X``.
+        fps: animation frames (path points) per second.
+        start_frame: open paused at this frame; None plays from the start on load.
+        loop: repeat the animation forever (otherwise it plays once).
+        title: the page title.
+
+    Returns:
+        The HTML text (meshcat's viewer script inlined).
+
+    Raises:
+        InputError: arrays of the wrong shape, non-finite values, or a bad ``fps``/``start_frame``.
+    """
+    X, targets, obtained = _motion_inputs(robot, X, targets, obtained, fps)
+    start = _check_start(start_frame, len(X))
+    vis = offline_visualizer()
+    scene = _Scene(robot, vis)
+    anim = scene.load_motion(X, targets, obtained, fps, start or 0)
+    if anim is not None:
+        # Infinity packs as a msgpack float and becomes JS Infinity: THREE.LoopRepeat forever.
+        vis.set_animation(anim, play=start is None, repetitions=math.inf if loop else 1)
+    return vis.window.get_scene(start_time=None if start is None else start / fps, title=title)
+
+
+def export_html(
+    result: Any,
+    path: str | os.PathLike,
+    *,
+    robot: "CooperativeRobot | None" = None,
+    fps: float = 20,
+    start_frame: int | None = None,
+    loop: bool = True,
+) -> Path:
+    """Write a tracking result's animation to one self-contained HTML file.
+
+    Args:
+        result: a :class:`~coopik.tracking.TrackingResult` (or anything with ``x`` (M, D),
+            ``targets`` (M, n_ee, 3), ``positions`` (M, n_ee, 3) and ``robot()``).
+        path: the file to write, or an existing folder (``animation.html`` is written in it).
+        robot: the robot, if not ``result.robot()``.
+        fps: path points per second.
+        start_frame: open paused at this frame (None: play on load).
+        loop: repeat the animation forever.
+
+    Returns:
+        The path written.
+
+    Raises:
+        InputError: the result's arrays do not match the robot.
+        VizError: the file cannot be written.
+    """
+    robot = result.robot() if robot is None else robot
+    obtained = getattr(result, "positions", None)
+    html = animation_html(
+        robot, result.x, getattr(result, "targets", None), obtained, fps, start_frame=start_frame, loop=loop
+    )
+    out = Path(path)
+    if out.is_dir():
+        out = out / "animation.html"
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(html, encoding="utf-8")
+    except OSError as err:
+        raise VizError(f"cannot write {out}: {err}") from None
+    return out
+
+
+# ---- live viewer ---------------------------------------------------------------------------
+
+# Run in a fresh interpreter: meshcat's server, but its web server bound to 127.0.0.1 only
+# (meshcat binds its zmq socket to 127.0.0.1 and its HTTP/websocket port to every interface).
+_SERVER_CODE = r"""
+from meshcat.servers.zmqserver import ZMQWebSocketBridge
+
+class LocalBridge(ZMQWebSocketBridge):
+    def make_app(self):
+        app = super().make_app()
+        listen = app.listen
+        app.listen = lambda port, **kwargs: listen(port, address="127.0.0.1", **kwargs)
+        return app
+
+bridge = LocalBridge(host="127.0.0.1")
+print("zmq_url=" + bridge.zmq_url, flush=True)
+print("web_url=" + bridge.web_url, flush=True)
+bridge.run()
+"""
+
+
+def _check_local(zmq_url: str) -> None:
+    host = urllib.parse.urlparse(zmq_url).hostname
+    if host not in ("127.0.0.1", "localhost"):
+        raise InputError(f"zmq_url must point to a meshcat server on 127.0.0.1, got {zmq_url!r}")
+
+
+class _Server:
+    """A meshcat server subprocess on 127.0.0.1, stopped by :meth:`close` or at exit."""
+
+    def __init__(self) -> None:
+        self._log = tempfile.TemporaryFile()
+        self.proc = subprocess.Popen(
+            [sys.executable, "-u", "-c", _SERVER_CODE],
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.PIPE,
+            stderr=self._log,
+            start_new_session=True,  # a Ctrl-C meant for the caller's loop should not kill it first
+        )
+        lines: queue.Queue[str] = queue.Queue()
+
+        def read() -> None:
+            for raw in self.proc.stdout:  # type: ignore[union-attr]
+                lines.put(raw.decode("utf-8", "replace").strip())
+
+        threading.Thread(target=read, daemon=True).start()
+        found: dict[str, str] = {}
+        deadline = time.monotonic() + SERVER_START_TIMEOUT
+        while len(found) < 2:
+            try:
+                line = lines.get(timeout=max(0.0, deadline - time.monotonic()))
+            except queue.Empty:
+                self.close()
+                raise VizError(f"the meshcat server did not start within {SERVER_START_TIMEOUT:.0f} s") from None
+            for key in ("zmq_url", "web_url"):
+                if line.startswith(key + "="):
+                    found[key] = line.split("=", 1)[1]
+            if self.proc.poll() is not None and len(found) < 2:
+                err = self._stderr()
+                self.close()
+                raise VizError(f"the meshcat server exited with status {self.proc.returncode}: {err}")
+        self.zmq_url, self.web_url = found["zmq_url"], found["web_url"]
+        atexit.register(self.close)
+
+    def _stderr(self) -> str:
+        self._log.seek(0)
+        return self._log.read().decode("utf-8", "replace").strip()[-2000:]
+
+    def close(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.terminate()
+            try:
+                self.proc.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        if self.proc.stdout is not None:
+            self.proc.stdout.close()
+        self._log.close()
+        atexit.unregister(self.close)
+
+
+class _TeeWindow:
+    """Sends to a live meshcat window and keeps a recording of the scene alongside."""
+
+    def __init__(self, live: Any, recorder: _SceneRecorder):
+        self.live = live
+        self.recorder = recorder
+
+    def send(self, command: Any) -> None:
+        self.live.send(command)
+        self.recorder.send(command)
+
+    def get_scene(self) -> str:
+        return self.recorder.get_scene()
+
+    def __getattr__(self, name: str) -> Any:  # web_url, open, wait, get_image, zmq_socket
+        return getattr(self.live, name)
+
+
+class Viewer:
+    """A live meshcat view of a robot, in a browser tab served from 127.0.0.1.
+
+    Example::
+
+        with coopik.viz.Viewer(robot) as viewer:
+            print("open", viewer.url)
+            viewer.show_paths(targets)
+            for x in solutions:
+                viewer.add_point(x)
+
+    Args:
+        robot: the robot to draw.
+        zmq_url: an existing meshcat server's zmq URL (``tcp://127.0.0.1:6000``); None starts
+            a server here (stopped by :meth:`close` or at exit).
+        open: open the page in the default web browser.
+
+    Raises:
+        VizError: the server cannot be started or reached.
+        InputError: ``zmq_url`` is not on 127.0.0.1.
+    """
+
+    def __init__(self, robot: "CooperativeRobot", *, zmq_url: str | None = None, open: bool = False):
+        import meshcat
+        from meshcat.visualizer import ViewerWindow
+
+        self.robot = robot
+        self._server: _Server | None = None
+        if zmq_url is None:
+            self._server = _Server()
+            zmq_url = self._server.zmq_url
+        else:
+            _check_local(zmq_url)
+        try:
+            with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints the URL; we expose .url
+                self._live = ViewerWindow(zmq_url=zmq_url, start_server=False, server_args=[])
+        except Exception as err:
+            self.close()
+            raise VizError(f"cannot reach the meshcat server at {zmq_url}: {err}") from None
+        self._recorder = _SceneRecorder()
+        self._vis = meshcat.Visualizer(window=_TeeWindow(self._live, self._recorder))
+        self._vis.delete()  # a reused server may hold an older scene
+        self._scene = _Scene(robot, self._vis)
+        self._desired: list[np.ndarray] = []
+        self._obtained: list[np.ndarray] = []
+        self._closed = False
+        if open:
+            webbrowser.open(self.url, new=2)
+
+    # -- information
+
+    @property
+    def url(self) -> str:
+        """The page to open in a browser (http://127.0.0.1:PORT/static/)."""
+        return self._live.web_url
+
+    @property
+    def zmq_url(self) -> str:
+        """The server's zmq URL, to connect another :class:`Viewer` to the same tab."""
+        return self._live.zmq_url
+
+    @property
+    def meshcat(self) -> "meshcat.Visualizer":
+        """The underlying meshcat visualizer, to draw anything else into the scene."""
+        return self._vis
+
+    def static_html(self, start_frame: int | None = None) -> str:
+        """The current scene (and animation, if any) as a self-contained page."""
+        start = None
+        anim = self._recorder.animation
+        if start_frame is not None and anim is not None and anim["animations"]:
+            start = int(start_frame) / anim["animations"][0]["clip"]["fps"]
+        return self._recorder.get_scene(start_time=start)
+
+    def server_html(self) -> str:
+        """The scene as the meshcat server holds it (meshcat's own static HTML)."""
+        return self._live.get_scene()
+
+    # -- drawing
+
+    def show(self, x: np.ndarray) -> None:
+        """Put the robots at configuration ``x`` (D,), with the object bar between the grippers."""
+        x = self.robot.check_population(x, "x")[0]
+        self._scene.show(x)
+        ee = self.robot.positions(x)[0]
+        self._scene.place_markers(None, ee)
+        if not self._scene._camera_set:
+            self._scene.frame_camera(np.concatenate([self._scene.placements(x[None])[0, :, :3, 3], ee]))
+
+    def show_paths(self, targets: np.ndarray, obtained: np.ndarray | None = None) -> None:
+        """Draw the desired paths (M, n_ee, 3) [m] and, optionally, the obtained ones."""
+        targets = _as_points(targets, self.robot.n_ee, "targets")
+        obtained = None if obtained is None else _as_points(obtained, self.robot.n_ee, "obtained")
+        self._desired = list(targets)
+        self._obtained = [] if obtained is None else list(obtained)
+        self._scene.draw_paths("desired", targets)
+        self._scene.draw_paths("obtained", obtained)
+        self._scene.place_markers(targets[0], None)
+        pts = targets.reshape(-1, 3) if obtained is None else np.concatenate([targets, obtained]).reshape(-1, 3)
+        self._scene.frame_camera(np.concatenate([pts, self.robot.positions(self.robot.middle)[0]]), force=True)
+
+    def add_point(self, x: np.ndarray, target: np.ndarray | None = None) -> None:
+        """Show a newly solved configuration and extend the obtained paths by its end-effectors.
+
+        Args:
+            x: the solution (D,).
+            target: the desired end-effector positions (n_ee, 3) [m] for this point; moves the
+                target spheres there, and extends the desired paths if :meth:`show_paths` was
+                not given them up front.
+        """
+        x = self.robot.check_population(x, "x")[0]
+        self.show(x)
+        self._obtained.append(self.robot.positions(x)[0])
+        self._scene.draw_paths("obtained", np.asarray(self._obtained))
+        if target is not None:
+            target = _as_points(np.asarray(target, dtype=float)[None], self.robot.n_ee, "target")[0]
+            self._scene.place_markers(target, None)
+            if len(self._desired) < len(self._obtained):
+                self._desired.append(target)
+                self._scene.draw_paths("desired", np.asarray(self._desired))
+
+    def clear_paths(self) -> None:
+        """Remove the drawn paths (the robots and markers stay)."""
+        self._desired, self._obtained = [], []
+        self._scene.clear_paths()
+
+    def animate(
+        self,
+        X: np.ndarray,
+        targets: np.ndarray | None = None,
+        obtained: np.ndarray | None = None,
+        fps: float = 20,
+        *,
+        play: bool = True,
+        loop: bool = False,
+    ) -> None:
+        """Send a joint trajectory (M, D) as a meshcat animation (play / pause / scrub controls).
+
+        Args:
+            X: joint trajectory (M, D).
+            targets: desired end-effector positions (M, n_ee, 3) [m].
+            obtained: reached positions (M, n_ee, 3) [m]; by default FK of ``X``.
+            fps: path points per second.
+            play: start playing at once.
+            loop: repeat forever.
+        """
+        X, targets, obtained = _motion_inputs(self.robot, X, targets, obtained, fps)
+        self._desired = [] if targets is None else list(targets)
+        self._obtained = list(self.robot.positions(X) if obtained is None else obtained)
+        anim = self._scene.load_motion(X, targets, obtained, fps)
+        if anim is not None:
+            self._vis.set_animation(anim, play=play, repetitions=math.inf if loop else 1)
+
+    def close(self) -> None:
+        """Disconnect, and stop the server if this viewer started it."""
+        if getattr(self, "_closed", False):
+            return
+        self._closed = True
+        live = getattr(self, "_live", None)
+        if live is not None:
+            live.zmq_socket.close(linger=0)
+        if self._server is not None:
+            self._server.close()
+
+    def __enter__(self) -> "Viewer":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        return f"Viewer(url={self.url!r})"
+
+
+def play_live(
+    viewer: Viewer,
+    result_or_X: Any,
+    *,
+    targets: np.ndarray | None = None,
+    fps: float = 20,
+    stream: bool = False,
+    loop: bool = False,
+) -> None:
+    """Replay a saved run (or a joint trajectory) in a live viewer.
+
+    Args:
+        viewer: the live viewer.
+        result_or_X: a tracking result (``x``, ``targets``, ``positions``) or an (M, D) array.
+        targets: desired positions (M, n_ee, 3) when ``result_or_X`` is an array.
+        fps: path points per second.
+        stream: send the points one by one, in real time, as :meth:`Viewer.add_point` does
+            while solving (returns when done); otherwise send one meshcat animation with
+            play / pause / scrub controls (returns at once).
+        loop: repeat the animation forever (animation mode only).
+    """
+    if hasattr(result_or_X, "x"):
+        X = result_or_X.x
+        targets = getattr(result_or_X, "targets", None) if targets is None else targets
+        obtained = getattr(result_or_X, "positions", None)
+    else:
+        X, obtained = result_or_X, None
+    X, targets, obtained = _motion_inputs(viewer.robot, X, targets, obtained, fps)
+    if not stream:
+        viewer.animate(X, targets, obtained, fps, play=True, loop=loop)
+        return
+    viewer.clear_paths()
+    if targets is not None:
+        viewer.show_paths(targets)
+    period = 1.0 / fps
+    next_time = time.monotonic()
+    for i, x in enumerate(X):
+        viewer.add_point(x, None if targets is None else targets[i])
+        next_time += period
+        time.sleep(max(0.0, next_time - time.monotonic()))
