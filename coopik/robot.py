@@ -118,14 +118,15 @@ def load_model_source(
     """Expand and validate a robot description.
 
     Args:
-        model: a ``.urdf``/``.xacro`` path, or the name of an example-robot-data robot.
+        model: a ``.urdf``/``.xacro`` path, the name of an example-robot-data robot, or
+            ``"youbots"`` for the paper's pair shipped with coopik.
         xacro_args: xacro arguments (``name: value``).
         package_dirs: folders in which ``package://`` URIs are looked up.
 
     Raises:
         ModelError: the file is missing, xacro fails, or the URDF is invalid.
     """
-    path = Path(model)
+    path = youbots_xacro_path() if str(model) == "youbots" else Path(model)
     dirs = [str(p) for p in package_dirs]
     if path.is_file():
         xml = _expand(path, xacro_args or {})
@@ -221,6 +222,8 @@ class CooperativeRobot:
         self.joint_names = self._variable_names()
         self.lower, self.upper = self._bounds(bounds or {}, origin)
         self._fk = make_backend(self.model, self.frame_ids, self.to_q, backend)
+        # how to rebuild this robot (set by the file loaders; None for a bare Pinocchio model)
+        self.spec: dict | None = None
 
     # ---- construction -------------------------------------------------------------------
 
@@ -245,8 +248,7 @@ class CooperativeRobot:
             bounds: ``joint name -> (lower, upper)`` overrides.
             backend: forward kinematics backend.
         """
-        source = load_model_source(path, xacro_args, package_dirs)
-        return cls(_build_model(source), end_effectors, bounds=bounds, source=source, backend=backend)
+        return cls.load(path, end_effectors, xacro_args, package_dirs, bounds=bounds, backend=backend)
 
     @classmethod
     def from_example_robot_data(
@@ -261,13 +263,12 @@ class CooperativeRobot:
         files = _example_robot_data_files()
         if name not in files:
             raise ModelError(f"no example-robot-data robot '{name}'; known robots: {', '.join(sorted(files))}")
-        source = load_model_source(name)
-        return cls(_build_model(source), end_effectors, bounds=bounds, source=source, backend=backend)
+        return cls.load(name, end_effectors, bounds=bounds, backend=backend)
 
     @classmethod
     def youbots(cls, *, backend: str = "auto", xacro_args: Mapping[str, str] | None = None) -> "CooperativeRobot":
         """The paper's two KUKA youBots (``urdf/coop_youbots.urdf.xacro``), ``mm1_`` the master."""
-        return cls.from_file(youbots_xacro_path(), YOUBOT_END_EFFECTORS, xacro_args, backend=backend)
+        return cls.load("youbots", YOUBOT_END_EFFECTORS, xacro_args, backend=backend)
 
     @classmethod
     def load(
@@ -282,7 +283,23 @@ class CooperativeRobot:
     ) -> "CooperativeRobot":
         """A file path or an example-robot-data name, whichever ``model`` is."""
         source = load_model_source(model, xacro_args, package_dirs)
-        return cls(_build_model(source), end_effectors, bounds=bounds, source=source, backend=backend)
+        robot = cls(_build_model(source), end_effectors, bounds=bounds, source=source, backend=backend)
+        robot.spec = {
+            "model": str(Path(model).resolve()) if str(model) != "youbots" and Path(model).is_file() else str(model),
+            "end_effectors": list(robot.end_effectors),
+            "xacro_args": dict(xacro_args or {}),
+            "package_dirs": [str(Path(p).resolve()) for p in package_dirs],
+            "bounds": {k: [float(v) for v in b] for k, b in (bounds or {}).items()},
+        }
+        return robot
+
+    @classmethod
+    def from_spec(cls, spec: Mapping) -> "CooperativeRobot":
+        """Rebuild a robot from its :attr:`spec` (as saved with a tracking result)."""
+        return cls.load(
+            spec["model"], spec["end_effectors"], spec.get("xacro_args"), spec.get("package_dirs", ()),
+            bounds=spec.get("bounds") or None,
+        )  # fmt: skip
 
     # ---- decision variables -------------------------------------------------------------
 
@@ -410,6 +427,28 @@ class CooperativeRobot:
     def placements(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """End-effector positions (N, n_ee, 3) [m] and rotations (N, n_ee, 3, 3)."""
         return self._fk.placements(self.check_population(X))
+
+    def reach(self) -> np.ndarray:
+        """(n_ee,) an upper bound of each end-effector's distance from the world origin [m].
+
+        The sum of every joint offset, prismatic stroke and frame offset along the chain: no
+        configuration within the bounds can place the end-effector farther.
+        """
+        model = self.model
+        out = np.empty(self.n_ee)
+        for k, fid in enumerate(self.frame_ids):
+            frame = model.frames[fid]
+            total = float(np.linalg.norm(frame.placement.translation))
+            j = frame.parentJoint
+            while j > 0:
+                total += float(np.linalg.norm(model.jointPlacements[j].translation))
+                joint = model.joints[j]
+                if joint.shortname().startswith("JointModelP"):
+                    i = joint.idx_v
+                    total += max(abs(self.lower[i]), abs(self.upper[i]))
+                j = model.parents[j]
+            out[k] = total
+        return out
 
     def frame_names(self) -> list[str]:
         """Every frame of the full model."""

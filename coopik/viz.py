@@ -64,6 +64,7 @@ COLORS = {
     "desired": 0x1B9E3E,  # desired end-effector paths and the target spheres
     "obtained": 0x1F5FD1,  # paths the end-effectors actually followed
     "object": 0x8E44AD,  # the held object (bars between end-effectors)
+    "floor": 0xB4B4B4,  # the floor grid
 }
 
 ROOT = "coopik"
@@ -71,9 +72,10 @@ ROBOT_NODE = f"{ROOT}/robot"
 PATHS_NODE = f"{ROOT}/paths"
 TARGETS_NODE = f"{ROOT}/targets"
 OBJECT_NODE = f"{ROOT}/object"
-CAMERA_NODE = "/Cameras/default"
 CAMERA_OBJECT_NODE = "/Cameras/default/rotated/<object>"
+FLOOR_NODE = f"{ROOT}/floor"
 
+FLOOR_SPACING = 0.25  # [m] between floor grid lines
 TARGET_RADIUS = 0.025  # [m] big enough to see at room scale, small next to a gripper
 BAR_RADIUS = 0.012  # [m]
 CAMERA_FOV = 75.0  # [deg] vertical field of view of meshcat's default camera
@@ -334,6 +336,11 @@ class _Scene:
         ]
         self._markers: set[str] = set()
         self._camera_set = False
+        # A light background keeps the robots' dark parts apart from it. meshcat's own 20 m
+        # grid and origin axes give way to a floor grid sized to the motion (draw_floor).
+        self.pin_viz.setBackgroundColor("gray")
+        vis["/Grid"].set_property("visible", False)
+        vis["/Axes"].set_property("visible", False)
 
     # -- robot placements
 
@@ -398,25 +405,42 @@ class _Scene:
     def clear_paths(self) -> None:
         self.vis[PATHS_NODE].delete()
 
-    # -- camera
+    # -- floor and camera
+
+    def draw_floor(self, points: np.ndarray) -> None:
+        """A floor grid (z = 0) covering the ``points`` (K, 3) seen from above, plus a margin."""
+        import meshcat.geometry as g
+
+        points = np.asarray(points, dtype=float).reshape(-1, 3)
+        lo = np.floor((points[:, :2].min(axis=0) - 0.5) / 0.5) * 0.5
+        hi = np.ceil((points[:, :2].max(axis=0) + 0.5) / 0.5) * 0.5
+        xs = np.arange(lo[0], hi[0] + 1e-9, FLOOR_SPACING)
+        ys = np.arange(lo[1], hi[1] + 1e-9, FLOOR_SPACING)
+        segments = [[(x, lo[1], 0.0), (x, hi[1], 0.0)] for x in xs] + [[(lo[0], y, 0.0), (hi[0], y, 0.0)] for y in ys]
+        pos = np.ascontiguousarray(np.asarray(segments, dtype=np.float32).reshape(-1, 3).T)
+        self.vis[FLOOR_NODE].set_object(g.LineSegments(g.PointsGeometry(pos), g.LineBasicMaterial(color=COLORS["floor"])))
 
     def frame_camera(self, points: np.ndarray, force: bool = False) -> None:
-        """Point the default camera at the bounding sphere of ``points`` (K, 3)."""
+        """Point the default camera at the bounding sphere of ``points`` (K, 3) and lay the floor."""
         if self._camera_set and not force:
             return
         points = np.asarray(points, dtype=float).reshape(-1, 3)
         lo, hi = points.min(axis=0), points.max(axis=0)
         center = 0.5 * (lo + hi)
-        radius = max(0.5 * float(np.linalg.norm(hi - lo)), 0.5)
-        distance = 1.05 * radius / math.sin(math.radians(CAMERA_FOV) / 2)
+        radius = max(0.5 * float(np.linalg.norm(hi - lo)), 0.3)
+        # The sphere is a loose bound of a scene that is flat and wide: come closer than it asks.
+        distance = 0.85 * radius / math.sin(math.radians(CAMERA_FOV) / 2)
         # From the front-left and above: the robots face each other along x in the examples.
-        direction = np.array([0.55, -1.0, 0.62])
+        direction = np.array([0.2, -1.0, 0.6])
         offset = distance * direction / np.linalg.norm(direction)
+        # meshcat's orbit controls turn around the world origin whatever the camera's parent
+        # transform, so the scene moves instead: its centre goes to the origin.
         T = np.eye(4)
-        T[:3, 3] = center
-        self.vis[CAMERA_NODE].set_transform(T)
+        T[:3, 3] = -center
+        self.vis[ROOT].set_transform(T)
         # The camera lives in meshcat's y-up frame under "rotated": world (x, y, z) -> (x, z, -y).
         self.vis[CAMERA_OBJECT_NODE].set_property("position", [float(offset[0]), float(offset[2]), float(-offset[1])])
+        self.draw_floor(points)
         self._camera_set = True
 
     # -- animation

@@ -1,0 +1,426 @@
+"""Cooperative path tracking (the paper's Fig. 4) and its results on disk.
+
+For every point k of the master's path, the IK is solved with x_prev = x(k-1) (x0 at the
+first point), so the motion term keeps the trajectory smooth. With an output folder, every
+solved point is appended to ``trajectory.csv`` and ``metrics.csv`` at once and
+``summary.json`` is rewritten, so an interrupted run keeps what it solved and ``resume=True``
+continues it with the same numbers an uninterrupted run gives (each point has its own seed,
+spawned from the run's seed).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import platform
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from .exceptions import InputError, ResultsError
+from .ik import IKSolution, check_reach, solve_ik
+from .optimizers import OptimizerSettings, get, make_settings
+from .problem import ProblemSettings
+from .robot import CooperativeRobot
+
+__all__ = ["TrackingResult", "track_path", "load_result"]
+
+TRAJECTORY = "trajectory.csv"
+METRICS = "metrics.csv"
+SUMMARY = "summary.json"
+
+
+@dataclass
+class TrackingResult:
+    """A tracked path: per-point configurations and metrics, and how the run was set up."""
+
+    path: np.ndarray  # (M, 3) master end-effector targets p_1*(k) [m]
+    relative: np.ndarray  # (n_ee - 1, 3) p_k* - p_1* in the world frame [m]
+    x0: np.ndarray  # (D,) initial configuration
+    x: np.ndarray  # (K, D) solved configurations, K <= M points done
+    errors: np.ndarray  # (K, n_ee) position error per end-effector [m]
+    positions: np.ndarray  # (K, n_ee, 3) obtained end-effector positions [m]
+    motion: np.ndarray  # (K,) ||x(k) - x(k-1)|| [mixed m and rad]
+    max_step: np.ndarray  # (K,) largest single-joint change [m or rad]
+    time: np.ndarray  # (K,) solve time per point [s]
+    generations: np.ndarray  # (K,) optimizer generations per point
+    evaluations: np.ndarray  # (K,) objective evaluations per point
+    found: np.ndarray  # (K,) bool, the tolerance was met
+    in_bounds: np.ndarray  # (K,) bool, the configuration lies within the bounds
+    joint_names: list[str]
+    end_effectors: list[str]
+    algorithm: str
+    seed: int
+    settings: dict  # the optimizer's settings
+    objective: dict  # the objective's settings (ProblemSettings)
+    model: dict | None = None  # CooperativeRobot.spec, to rebuild the robot
+    warm_start: bool = False
+    _robot: CooperativeRobot | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def n_points(self) -> int:
+        """M, the number of path points."""
+        return int(self.path.shape[0])
+
+    @property
+    def completed(self) -> int:
+        """K, the number of points solved so far."""
+        return int(self.x.shape[0])
+
+    @property
+    def targets(self) -> np.ndarray:
+        """(M, n_ee, 3) desired positions of every end-effector [m]."""
+        return np.concatenate([self.path[:, None, :], self.path[:, None, :] + self.relative[None]], axis=1)
+
+    @property
+    def rms(self) -> np.ndarray:
+        """(n_ee,) RMS position error over the solved points [m] (the paper's Table 2)."""
+        if self.completed == 0:
+            return np.full(len(self.end_effectors), np.nan)
+        return np.sqrt(np.mean(self.errors**2, axis=0))
+
+    @property
+    def tolerance(self) -> float:
+        """The position tolerance of the run [m]."""
+        return float(self.objective.get("tolerance", ProblemSettings().tolerance))
+
+    @property
+    def failed(self) -> np.ndarray:
+        """Indices (0-based) of the solved points that missed the tolerance."""
+        return np.flatnonzero(~self.found)
+
+    def robot(self) -> CooperativeRobot:
+        """The robot the path was tracked with (rebuilt from :attr:`model` when loaded)."""
+        if self._robot is None:
+            if self.model is None:
+                raise ResultsError("this result does not record its robot model")
+            self._robot = CooperativeRobot.from_spec(self.model)
+        return self._robot
+
+    def summary(self) -> dict:
+        """The figures of ``summary.json``."""
+        import numba
+        import pinocchio
+
+        from . import __version__
+
+        k = self.completed
+        return {
+            "status": "complete" if k == self.n_points else "partial",
+            "points": self.n_points,
+            "completed": k,
+            "algorithm": self.algorithm,
+            "seed": self.seed,
+            "warm_start": self.warm_start,
+            "end_effectors": self.end_effectors,
+            "rms_error": dict(zip(self.end_effectors, _floats(self.rms))),  # [m]
+            "max_error": dict(zip(self.end_effectors, _floats(self.errors.max(axis=0) if k else self.rms))),  # [m]
+            "motion_mean": _float(self.motion.mean()) if k else None,
+            "motion_max": _float(self.motion.max()) if k else None,
+            "max_step_max": _float(self.max_step.max()) if k else None,  # [m or rad]
+            "time_mean": _float(self.time.mean()) if k else None,  # [s]
+            "time_median": _float(np.median(self.time)) if k else None,  # [s]
+            "time_total": _float(self.time.sum()),  # [s]
+            "generations_mean": _float(self.generations.mean()) if k else None,
+            "tolerance": self.tolerance,  # [m]
+            "points_below_tolerance": int(self.found.sum()),
+            "points_missing_tolerance": [int(i) for i in self.failed],
+            "points_outside_bounds": [int(i) for i in np.flatnonzero(~self.in_bounds)],
+            "settings": self.settings,
+            "objective": self.objective,
+            "model": self.model,
+            "joint_names": self.joint_names,
+            "relative": self.relative.tolist(),
+            "x0": self.x0.tolist(),
+            "path": self.path.tolist(),
+            "versions": {
+                "coopik": __version__,
+                "pinocchio": pinocchio.__version__,
+                "numpy": np.__version__,
+                "numba": numba.__version__,
+                "python": platform.python_version(),
+            },
+        }
+
+    def save(self, folder: str | Path) -> Path:
+        """Write ``trajectory.csv``, ``metrics.csv`` and ``summary.json`` into ``folder``."""
+        writer = _ResultWriter(Path(folder), self, fresh=True)
+        for k in range(self.completed):
+            writer.append_rows(self, k)
+        writer.write_summary(self)
+        return Path(folder)
+
+    @classmethod
+    def load(cls, folder: str | Path) -> "TrackingResult":
+        """Read a results folder written by :meth:`save` or by :func:`track_path` (even a partial one)."""
+        return load_result(folder)
+
+
+def _float(v) -> float | None:
+    v = float(v)
+    return v if np.isfinite(v) else None
+
+
+def _floats(a) -> list:
+    return [_float(v) for v in np.asarray(a).ravel()]
+
+
+class _ResultWriter:
+    """Appends one point at a time, so a run that stops keeps every point it solved."""
+
+    def __init__(self, folder: Path, result: TrackingResult, fresh: bool):
+        self.folder = folder
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError as err:
+            raise ResultsError(f"cannot create the results folder {folder}: {err}") from None
+        if fresh:
+            with open(folder / TRAJECTORY, "w", newline="") as f:
+                csv.writer(f).writerow(["k"] + result.joint_names)
+            with open(folder / METRICS, "w", newline="") as f:
+                csv.writer(f).writerow(_metric_columns(result.end_effectors))
+
+    def append_rows(self, result: TrackingResult, k: int) -> None:
+        with open(self.folder / TRAJECTORY, "a", newline="") as f:
+            csv.writer(f).writerow([k] + [repr(float(v)) for v in result.x[k]])
+        row = [k] + [repr(float(v)) for v in result.path[k]]
+        row += [repr(float(v)) for v in result.errors[k]]
+        row += [repr(float(v)) for v in result.positions[k].ravel()]
+        row += [repr(float(result.motion[k])), repr(float(result.max_step[k])), repr(float(result.time[k]))]
+        row += [int(result.generations[k]), int(result.evaluations[k]), int(result.found[k]), int(result.in_bounds[k])]
+        with open(self.folder / METRICS, "a", newline="") as f:
+            csv.writer(f).writerow(row)
+
+    def write_summary(self, result: TrackingResult) -> None:
+        tmp = self.folder / (SUMMARY + ".tmp")
+        tmp.write_text(json.dumps(result.summary(), indent=2))
+        os.replace(tmp, self.folder / SUMMARY)
+
+
+def _metric_columns(end_effectors: list[str]) -> list[str]:
+    cols = ["k", "target_x", "target_y", "target_z"]
+    cols += [f"error_{e}" for e in end_effectors]
+    cols += [f"{e}_{a}" for e in end_effectors for a in "xyz"]
+    return cols + ["motion", "max_step", "time", "generations", "evaluations", "found", "in_bounds"]
+
+
+def _read_csv(path: Path) -> tuple[list[str], np.ndarray]:
+    try:
+        with open(path, newline="") as f:
+            rows = list(csv.reader(f))
+    except OSError as err:
+        raise ResultsError(f"cannot read {path}: {err}") from None
+    if not rows:
+        raise ResultsError(f"{path} is empty (no header)")
+    try:
+        data = np.array([[float(v) for v in r] for r in rows[1:] if r], dtype=float)
+    except ValueError as err:
+        raise ResultsError(f"{path}: a row is not numeric: {err}") from None
+    return rows[0], data.reshape(-1, len(rows[0]))
+
+
+def load_result(folder: str | Path) -> TrackingResult:
+    """Read a results folder (see :meth:`TrackingResult.load`)."""
+    folder = Path(folder)
+    if not (folder / SUMMARY).is_file():
+        raise ResultsError(f"{folder} is not a coopik results folder (no {SUMMARY})")
+    try:
+        s = json.loads((folder / SUMMARY).read_text())
+    except (OSError, json.JSONDecodeError) as err:
+        raise ResultsError(f"{folder / SUMMARY}: cannot be read: {err}") from None
+    header, traj = _read_csv(folder / TRAJECTORY)
+    _, met = _read_csv(folder / METRICS)
+    k = min(len(traj), len(met))  # a run stopped between the two appends keeps the shorter
+    traj, met = traj[:k], met[:k]
+    ees = list(s["end_effectors"])
+    n = len(ees)
+    c = 4
+    errors = met[:, c : c + n]
+    c += n
+    positions = met[:, c : c + 3 * n].reshape(k, n, 3)
+    c += 3 * n
+    return TrackingResult(
+        path=np.array(s["path"], dtype=float),
+        relative=np.array(s["relative"], dtype=float).reshape(-1, 3),
+        x0=np.array(s["x0"], dtype=float),
+        x=traj[:, 1:],
+        errors=errors,
+        positions=positions,
+        motion=met[:, c],
+        max_step=met[:, c + 1],
+        time=met[:, c + 2],
+        generations=met[:, c + 3].astype(int),
+        evaluations=met[:, c + 4].astype(int),
+        found=met[:, c + 5].astype(bool),
+        in_bounds=met[:, c + 6].astype(bool),
+        joint_names=header[1:],
+        end_effectors=ees,
+        algorithm=s["algorithm"],
+        seed=int(s["seed"]),
+        settings=s["settings"],
+        objective=s["objective"],
+        model=s.get("model"),
+        warm_start=bool(s.get("warm_start", False)),
+    )
+
+
+def _empty_result(robot, path, relative, x0, algorithm, seed, settings, objective, warm_start) -> TrackingResult:
+    D, n = robot.dof, robot.n_ee
+    return TrackingResult(
+        path=path, relative=relative, x0=x0,
+        x=np.empty((0, D)), errors=np.empty((0, n)), positions=np.empty((0, n, 3)),
+        motion=np.empty(0), max_step=np.empty(0), time=np.empty(0),
+        generations=np.empty(0, dtype=int), evaluations=np.empty(0, dtype=int),
+        found=np.empty(0, dtype=bool), in_bounds=np.empty(0, dtype=bool),
+        joint_names=list(robot.joint_names), end_effectors=list(robot.end_effectors),
+        algorithm=algorithm, seed=seed, settings=settings.to_dict(), objective=objective.to_dict(),
+        model=robot.spec, warm_start=warm_start, _robot=robot,
+    )  # fmt: skip
+
+
+def _append(result: TrackingResult, sol: IKSolution, position: np.ndarray) -> None:
+    result.x = np.vstack([result.x, sol.x])
+    result.errors = np.vstack([result.errors, sol.errors])
+    result.positions = np.concatenate([result.positions, position[None]])
+    for name, value in (("motion", sol.motion), ("max_step", sol.max_step), ("time", sol.time),
+                        ("generations", sol.generations), ("evaluations", sol.evaluations),
+                        ("found", sol.found), ("in_bounds", sol.in_bounds)):  # fmt: skip
+        setattr(result, name, np.append(getattr(result, name), value))
+
+
+def _resumable(previous: TrackingResult, fresh: TrackingResult, folder: Path) -> None:
+    checks = {
+        "algorithm": (previous.algorithm, fresh.algorithm),
+        "seed": (previous.seed, fresh.seed),
+        "settings": (previous.settings, fresh.settings),
+        "objective": (previous.objective, fresh.objective),
+        "joint names": (previous.joint_names, fresh.joint_names),
+        "warm_start": (previous.warm_start, fresh.warm_start),
+    }
+    for name, (old, new) in checks.items():
+        if old != new:
+            raise ResultsError(f"cannot resume {folder}: its {name} {old!r} differs from this run's {new!r}")
+    for name in ("path", "relative", "x0"):
+        old, new = getattr(previous, name), getattr(fresh, name)
+        if old.shape != new.shape or not np.allclose(old, new, rtol=0, atol=1e-12):
+            raise ResultsError(f"cannot resume {folder}: its {name} differs from this run's")
+
+
+def track_path(
+    robot: CooperativeRobot,
+    path: np.ndarray,
+    relative: np.ndarray,
+    x0: np.ndarray,
+    algorithm: str = "sde",
+    settings: OptimizerSettings | None = None,
+    rng: np.random.Generator | int | None = 0,
+    progress: bool = True,
+    *,
+    objective: ProblemSettings | None = None,
+    warm_start: bool = False,
+    out: str | Path | None = None,
+    resume: bool = False,
+    on_point: Callable[[int, IKSolution], None] | None = None,
+) -> TrackingResult:
+    """Track a master path with the cooperative IK, point by point (paper Fig. 4).
+
+    Args:
+        robot: the cooperative robot.
+        path: (M, 3) master end-effector targets [m].
+        relative: (n_ee - 1, 3) vectors p_k* - p_1* in the world frame [m].
+        x0: (D,) initial configuration, within the bounds.
+        algorithm: optimizer name.
+        settings: its settings (paper defaults when None).
+        rng: seed or Generator; every point gets its own stream spawned from it.
+        progress: show a progress bar (points, current error, ETA).
+        objective: weights, tolerance and stop rule.
+        warm_start: seed each point's population with the previous solution (an extension).
+        out: results folder, written point by point.
+        resume: continue the run saved in ``out`` instead of starting over.
+        on_point: ``on_point(k, solution)`` after each solved point (e.g. a live viewer).
+
+    Returns:
+        The tracked path. A point that misses the tolerance is kept and reported in
+        ``result.found`` / ``result.failed``; tracking goes on from it.
+    """
+    opt = get(algorithm)
+    settings = settings if settings is not None else opt.settings_class()
+    objective = objective if objective is not None else ProblemSettings()
+    path = np.asarray(path, dtype=float)
+    if path.ndim != 2 or path.shape[1] != 3 or path.shape[0] < 1:
+        raise InputError(f"path must have shape (M, 3) with M >= 1, got {path.shape}")
+    if not np.all(np.isfinite(path)):
+        bad = int(np.flatnonzero(~np.all(np.isfinite(path), axis=1))[0])
+        raise InputError(f"path point {bad} is not finite: {path[bad].tolist()}")
+    relative = np.asarray(relative, dtype=float).reshape(-1, 3)
+    if relative.shape[0] != robot.n_ee - 1:
+        raise InputError(f"relative must have {robot.n_ee - 1} row(s) of 3 (one per non-master end-effector), got {relative.shape[0]}")
+    x0 = robot.check_population(x0, "x0")[0]
+    for k in range(path.shape[0]):  # every target is checked before the first solve, so no run dies midway
+        check_reach(robot, np.vstack([path[k], path[k] + relative]))
+    if isinstance(rng, np.random.Generator):
+        seed = int(rng.integers(0, 2**63))
+    elif rng is None:
+        seed = int(np.random.SeedSequence().entropy % 2**63)
+    else:
+        seed = int(rng)
+    result = _empty_result(robot, path, relative, x0, algorithm, seed, settings, objective, warm_start)
+    writer = None
+    if out is not None:
+        out = Path(out)
+        if resume and (out / SUMMARY).is_file():
+            previous = load_result(out)
+            _resumable(previous, result, out)
+            previous._robot = robot
+            previous.model = robot.spec
+            result = previous
+            writer = _ResultWriter(out, result, fresh=False)
+            # rewrite the files so a half-written last line cannot survive
+            writer = _ResultWriter(out, result, fresh=True)
+            for k in range(result.completed):
+                writer.append_rows(result, k)
+        else:
+            writer = _ResultWriter(out, result, fresh=True)
+        writer.write_summary(result)
+
+    streams = np.random.SeedSequence(seed).spawn(path.shape[0])
+    lower, upper = robot.bounds
+    start = result.completed
+    # a slightly infeasible solution (strict_bounds off) must not make the next x_prev invalid
+    x_prev = np.clip(result.x[-1], lower, upper) if start else x0
+    bar = _progress(path.shape[0], start, algorithm, progress)
+    try:
+        for k in range(start, path.shape[0]):
+            sol = solve_ik(robot, path[k], relative, x_prev, algorithm, settings, np.random.default_rng(streams[k]),
+                           objective=objective, warm_start=warm_start)  # fmt: skip
+            _append(result, sol, robot.positions(sol.x)[0])
+            if writer is not None:
+                writer.append_rows(result, k)
+                writer.write_summary(result)
+            if on_point is not None:
+                on_point(k, sol)
+            if bar is not None:
+                bar.set_postfix(err=f"{sol.errors.max():.1e}", missed=int((~result.found).sum()), refresh=False)
+                bar.update(1)
+            x_prev = np.clip(sol.x, lower, upper)
+    finally:
+        if bar is not None:
+            bar.close()
+    return result
+
+
+def _progress(total: int, initial: int, algorithm: str, enabled: bool):
+    if not enabled:
+        return None
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, initial=initial, desc=f"tracking ({algorithm})", unit="pt", dynamic_ncols=True)
+
+
+def settings_from_dict(algorithm: str, values: dict | None) -> OptimizerSettings:
+    """Optimizer settings from a plain dict (a task file's ``solver.settings``)."""
+    return make_settings(algorithm, **(values or {}))
