@@ -17,7 +17,7 @@ optimizers' compiled drivers call it without leaving machine code.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 from numba import njit
@@ -61,6 +61,15 @@ class ProblemSettings:
     def to_dict(self) -> dict:
         """The settings as a plain dict (for summaries)."""
         return asdict(self)
+
+    @classmethod
+    def from_dict(cls, values: dict | None) -> "ProblemSettings":
+        """Settings from a plain dict (a task file's ``solver.objective``), rejecting unknown keys."""
+        known = [f.name for f in fields(cls)]
+        unknown = [k for k in (values or {}) if k not in known]
+        if unknown:
+            raise SettingsError(f"unknown objective setting(s) {', '.join(unknown)}; valid: {', '.join(known)}")
+        return cls(**(values or {}))
 
 
 @njit(cache=True, nogil=True)

@@ -9,6 +9,7 @@ populations through a compiled kernel built from the model's own tree.
 
 from __future__ import annotations
 
+import difflib
 import importlib.metadata
 import importlib.resources
 import io
@@ -196,10 +197,14 @@ class CooperativeRobot:
         self.end_effectors = [str(e) for e in end_effectors]
         if not self.end_effectors:
             raise FrameNotFound(f"{origin}: give at least one end-effector frame")
-        frames = [f.name for f in full_model.frames]
+        links = [f.name for f in full_model.frames if f.type == pin.FrameType.BODY]
         for name in self.end_effectors:
             if not full_model.existFrame(name):
-                raise FrameNotFound(f"{origin}: no frame named '{name}'; the model's frames are: {', '.join(frames)}")
+                close = difflib.get_close_matches(name, [f.name for f in full_model.frames], n=3)
+                hint = f" (did you mean {', '.join(close)}?)" if close else ""
+                raise FrameNotFound(
+                    f"{origin}: no frame named '{name}'{hint}; the model's link frames are: {', '.join(links)}"
+                )
         if len(set(self.end_effectors)) != len(self.end_effectors):
             raise FrameNotFound(f"{origin}: end-effector frames repeat: {self.end_effectors}")
 

@@ -23,6 +23,7 @@ from __future__ import annotations
 import atexit
 import base64
 import contextlib
+import html as html_lib
 import io
 import json
 import math
@@ -80,6 +81,7 @@ TARGET_RADIUS = 0.025  # [m] big enough to see at room scale, small next to a gr
 BAR_RADIUS = 0.012  # [m]
 CAMERA_FOV = 75.0  # [deg] vertical field of view of meshcat's default camera
 SERVER_START_TIMEOUT = 20.0  # [s]
+SERVER_REPLY_TIMEOUT = 60.0  # [s] a whole scene with meshes can take a few seconds
 
 # Per-frame tracks below this change are dropped: the static transform already holds them.
 _STATIC_TOLERANCE = 1e-9
@@ -92,11 +94,22 @@ class VizError(CoopikError):
 # ---- offline recording ---------------------------------------------------------------------
 
 
+def _meshcat() -> Any:
+    """meshcat, imported quietly: its server module installs a pyzmq event loop that pyzmq
+    reports as deprecated, on every import, in every program that shows a robot."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=".*zmq.eventloop.ioloop is deprecated.*")
+        import meshcat
+        import meshcat.animation
+        import meshcat.geometry
+        import meshcat.visualizer
+    return meshcat
+
+
 @lru_cache(maxsize=1)
 def _viewer_script() -> str:
     """meshcat's bundled viewer (three.js and friends), read once per process."""
-    import meshcat
-
+    meshcat = _meshcat()
     path = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
     if not path.is_file():
         raise VizError(f"meshcat's viewer script is missing: {path} (reinstall meshcat)")
@@ -130,6 +143,7 @@ class _SceneRecorder:
     def __init__(self) -> None:
         self.nodes: dict[tuple[str, ...], _Node] = {}
         self.animation: dict | None = None
+        self.legend = False  # set by a coopik scene drawn into it
 
     def send(self, command: Any) -> None:
         data = command.lower()
@@ -171,8 +185,9 @@ class _SceneRecorder:
         """Every path in the scene, ``/``-joined."""
         return ["/" + "/".join(k) for k in self.nodes]
 
-    def get_scene(self, start_time: float | None = None, title: str = "coopik") -> str:
-        return _page(self.commands(), start_time=start_time, title=title)
+    def get_scene(self, start_time: float | None = None, title: str = "meshcat") -> str:
+        """The page showing the scene, paused at ``start_time`` [s] of the animation if given."""
+        return _page(self.commands(), start_time=start_time, title=title, legend=self.legend)
 
     def open(self) -> "_SceneRecorder":
         raise VizError("an offline visualizer has no server to open; write static_html() to a file instead")
@@ -212,7 +227,7 @@ def _page(commands: Sequence[dict], *, start_time: float | None, title: str, leg
 <html>
 <head>
 <meta charset="utf-8">
-<title>{title}</title>
+<title>{html_lib.escape(title)}</title>
 <style>
 body {{ margin: 0; }}
 #meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}
@@ -263,9 +278,7 @@ def offline_visualizer() -> "meshcat.Visualizer":
     Everything drawn into it is recorded; its ``static_html()`` returns a self-contained page
     (meshcat's viewer script inlined) that opens from disk.
     """
-    import meshcat
-
-    return meshcat.Visualizer(window=_SceneRecorder())
+    return _meshcat().Visualizer(window=_SceneRecorder())
 
 
 # ---- the scene -----------------------------------------------------------------------------
@@ -318,6 +331,8 @@ class _Scene:
 
     def __init__(self, robot: "CooperativeRobot", vis: "meshcat.Visualizer"):
         import pinocchio as pin
+
+        _meshcat()
         from pinocchio.visualize import MeshcatVisualizer
 
         self.robot = robot
@@ -335,7 +350,10 @@ class _Scene:
             self.pin_viz.getViewerNodeName(g, pin.GeometryType.VISUAL) for g in self.geom.geometryObjects
         ]
         self._markers: set[str] = set()
-        self._camera_set = False
+        self.camera_framed = False
+        recorder = getattr(vis.window, "recorder", vis.window)
+        if isinstance(recorder, _SceneRecorder):
+            recorder.legend = True
         # A light background keeps the robots' dark parts apart from it. meshcat's own 20 m
         # grid and origin axes give way to a floor grid sized to the motion (draw_floor).
         self.pin_viz.setBackgroundColor("gray")
@@ -363,7 +381,7 @@ class _Scene:
 
     def _marker(self, kind: str, name: str) -> Any:
         """The node of a target sphere or object bar, its geometry sent on first use only."""
-        import meshcat.geometry as g
+        g = _meshcat().geometry
 
         path = f"{TARGETS_NODE if kind == 'target' else OBJECT_NODE}/{name}"
         if path not in self._markers:
@@ -390,7 +408,7 @@ class _Scene:
 
     def draw_paths(self, kind: str, points: np.ndarray | None) -> None:
         """One line per end-effector through ``points`` (M, n_ee, 3); ``kind`` names the colour."""
-        import meshcat.geometry as g
+        g = _meshcat().geometry
 
         if points is None:
             return
@@ -409,7 +427,7 @@ class _Scene:
 
     def draw_floor(self, points: np.ndarray) -> None:
         """A floor grid (z = 0) covering the ``points`` (K, 3) seen from above, plus a margin."""
-        import meshcat.geometry as g
+        g = _meshcat().geometry
 
         points = np.asarray(points, dtype=float).reshape(-1, 3)
         lo = np.floor((points[:, :2].min(axis=0) - 0.5) / 0.5) * 0.5
@@ -422,7 +440,7 @@ class _Scene:
 
     def frame_camera(self, points: np.ndarray, force: bool = False) -> None:
         """Point the default camera at the bounding sphere of ``points`` (K, 3) and lay the floor."""
-        if self._camera_set and not force:
+        if self.camera_framed and not force:
             return
         points = np.asarray(points, dtype=float).reshape(-1, 3)
         lo, hi = points.min(axis=0), points.max(axis=0)
@@ -441,7 +459,7 @@ class _Scene:
         # The camera lives in meshcat's y-up frame under "rotated": world (x, y, z) -> (x, z, -y).
         self.vis[CAMERA_OBJECT_NODE].set_property("position", [float(offset[0]), float(offset[2]), float(-offset[1])])
         self.draw_floor(points)
-        self._camera_set = True
+        self.camera_framed = True
 
     # -- animation
 
@@ -454,10 +472,9 @@ class _Scene:
         placements: np.ndarray,
     ) -> "meshcat.animation.Animation":
         """Per-frame transforms of the robot visuals, target spheres and object bars."""
-        import meshcat.animation as ma
         import pinocchio as pin
 
-        anim = ma.Animation(default_framerate=fps)
+        anim = _meshcat().animation.Animation(default_framerate=fps)
         moving = (np.abs(placements - placements[:1]).max(axis=(0, 2, 3)) > _STATIC_TOLERANCE)
         quats = np.empty(placements.shape[:2] + (4,))
         for i in range(placements.shape[0]):
@@ -601,7 +618,12 @@ def export_html(
         InputError: the result's arrays do not match the robot.
         VizError: the file cannot be written.
     """
-    robot = result.robot() if robot is None else robot
+    if robot is None:
+        if not callable(getattr(result, "robot", None)):
+            raise InputError("the result does not know its robot (no robot() method): pass robot=...")
+        robot = result.robot()
+    if getattr(result, "x", None) is None:
+        raise InputError("the result has no joint trajectory x (M, D)")
     obtained = getattr(result, "positions", None)
     html = animation_html(
         robot, result.x, getattr(result, "targets", None), obtained, fps, start_frame=start_frame, loop=loop
@@ -642,6 +664,25 @@ def _check_local(zmq_url: str) -> None:
     host = urllib.parse.urlparse(zmq_url).hostname
     if host not in ("127.0.0.1", "localhost"):
         raise InputError(f"zmq_url must point to a meshcat server on 127.0.0.1, got {zmq_url!r}")
+
+
+def _probe(zmq_url: str, timeout: float = 5.0) -> None:
+    """Ask the server at ``zmq_url`` for its URL, or raise :class:`VizError` after ``timeout``.
+
+    meshcat's own client waits forever for a server that is not there.
+    """
+    import zmq
+
+    socket = zmq.Context.instance().socket(zmq.REQ)
+    socket.setsockopt(zmq.LINGER, 0)
+    try:
+        socket.connect(zmq_url)
+        socket.send(b"url")
+        if not socket.poll(int(timeout * 1000)):
+            raise VizError(f"no meshcat server answers at {zmq_url} (start one with meshcat-server, or pass zmq_url=None)")
+        socket.recv()
+    finally:
+        socket.close()
 
 
 class _Server:
@@ -740,8 +781,10 @@ class Viewer:
     """
 
     def __init__(self, robot: "CooperativeRobot", *, zmq_url: str | None = None, open: bool = False):
-        import meshcat
-        from meshcat.visualizer import ViewerWindow
+        import zmq
+
+        meshcat = _meshcat()
+        ViewerWindow = meshcat.visualizer.ViewerWindow
 
         self.robot = robot
         self._server: _Server | None = None
@@ -750,12 +793,15 @@ class Viewer:
             zmq_url = self._server.zmq_url
         else:
             _check_local(zmq_url)
+            _probe(zmq_url)
         try:
             with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints the URL; we expose .url
                 self._live = ViewerWindow(zmq_url=zmq_url, start_server=False, server_args=[])
         except Exception as err:
             self.close()
             raise VizError(f"cannot reach the meshcat server at {zmq_url}: {err}") from None
+        # A dead server would otherwise block every call forever.
+        self._live.zmq_socket.setsockopt(zmq.RCVTIMEO, int(SERVER_REPLY_TIMEOUT * 1000))
         self._recorder = _SceneRecorder()
         self._vis = meshcat.Visualizer(window=_TeeWindow(self._live, self._recorder))
         self._vis.delete()  # a reused server may hold an older scene
@@ -803,7 +849,7 @@ class Viewer:
         self._scene.show(x)
         ee = self.robot.positions(x)[0]
         self._scene.place_markers(None, ee)
-        if not self._scene._camera_set:
+        if not self._scene.camera_framed:
             self._scene.frame_camera(np.concatenate([self._scene.placements(x[None])[0, :, :3, 3], ee]))
 
     def show_paths(self, targets: np.ndarray, obtained: np.ndarray | None = None) -> None:

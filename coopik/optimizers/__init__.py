@@ -3,7 +3,8 @@
 ``coopik.optimizers.names()`` lists them; ``minimize(objective, bounds, algorithm=...)`` runs one.
 """
 
-from . import sde  # noqa: F401  (registers sde and de)
+from . import sde  # noqa: F401  (registers sde and de; imported first so names() lists them first)
+from . import cfpso, fpa, kabc  # noqa: F401  (register the paper's baselines)
 from .base import (
     OptimizeResult,
     Optimizer,
@@ -15,6 +16,9 @@ from .base import (
     names,
     register,
 )
+from .cfpso import CFPSOSettings
+from .fpa import FPASettings
+from .kabc import KABCSettings
 from .sde import DESettings, SDESettings
 
 __all__ = [
@@ -23,6 +27,9 @@ __all__ = [
     "OptimizerSettings",
     "SDESettings",
     "DESettings",
+    "CFPSOSettings",
+    "FPASettings",
+    "KABCSettings",
     "as_generator",
     "get",
     "make_settings",

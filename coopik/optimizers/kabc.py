@@ -81,7 +81,11 @@ class KABCSettings(OptimizerSettings):
 
 @njit(cache=True, nogil=True)
 def _fitness(f):
-    return 1.0 / (1.0 + f) if f >= 0.0 else 1.0 + abs(f)
+    if f >= 0.0:
+        return 1.0 / (1.0 + f)
+    if f < 0.0:
+        return 1.0 + abs(f)
+    return 0.0  # NaN: never chosen by the roulette
 
 
 @njit(cache=True, nogil=True)

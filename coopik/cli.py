@@ -1,0 +1,268 @@
+"""The ``coopik`` command: thin commands over the library.
+
+Exit status: 0 done; 1 solved, but some points missed the tolerance (they are listed);
+2 bad input (a one-line message, no traceback); 130 interrupted (what was solved is kept).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import warnings
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from .exceptions import CoopikError, SettingsError
+
+__all__ = ["main", "build_parser"]
+
+EXIT_OK, EXIT_MISSED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+
+def _pairs(values: Sequence[str], flag: str) -> dict[str, str]:
+    out = {}
+    for item in values or ():
+        if "=" not in item:
+            raise SettingsError(f"{flag} takes NAME=VALUE, got '{item}'")
+        key, value = item.split("=", 1)
+        out[key] = value
+    return out
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``coopik`` (every command's help is complete)."""
+    parser = argparse.ArgumentParser(
+        prog="coopik",
+        description="Inverse kinematics of cooperative mobile manipulators by self-adaptive differential evolution.",
+        epilog="Exit status: 0 done, 1 some points missed the tolerance, 2 bad input, 130 interrupted.",
+    )
+    parser.add_argument("--version", action="store_true", help="print the version and exit")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    p = sub.add_parser("track", help="track a path from a YAML task file",
+                       description="Track the task's path point by point, writing results as they are solved.")  # fmt: skip
+    p.add_argument("task", help="the YAML task file (see examples/tasks)")
+    p.add_argument("--out", help="results folder (default: the task's output.dir)")
+    p.add_argument("--algorithm", help="optimizer, overriding solver.algorithm (see `coopik info --algorithms`)")
+    p.add_argument("--seed", type=int, help="random seed, overriding solver.seed")
+    p.add_argument("--points", type=int, help="number of path points M, overriding task.path.points")
+    p.add_argument("--resume", action="store_true", help="continue an interrupted run saved in the results folder")
+    p.add_argument("--warm-start", action="store_true", help="seed each point's population with the previous solution (extension)")
+    p.add_argument("--no-html", action="store_true", help="do not write animation.html")
+    p.add_argument("--view", action="store_true", help="open a live meshcat tab (127.0.0.1) and play the motion as it is solved")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+    p = sub.add_parser("view", help="replay a saved run in meshcat, or re-export its HTML animation",
+                       description="Replay a results folder live in a meshcat tab, or write it as one HTML file.")  # fmt: skip
+    p.add_argument("results", help="a results folder written by `coopik track`")
+    p.add_argument("--html", metavar="OUT", help="write a self-contained HTML animation here instead of opening a tab")
+    p.add_argument("--fps", type=float, default=20.0, help="animation frames per second (default 20)")
+
+    p = sub.add_parser("info", help="print a model's decision variables, bounds and frames",
+                       description="Load a URDF/xacro file or an example-robot-data robot and describe it.")  # fmt: skip
+    p.add_argument("model", nargs="?", default="youbots",
+                   help="a .urdf/.xacro path, an example-robot-data name, or 'youbots' (default)")  # fmt: skip
+    p.add_argument("--end-effectors", nargs="+", metavar="FRAME", help="end-effector frames, master first")
+    p.add_argument("--xacro-arg", action="append", default=[], metavar="NAME=VALUE", help="a xacro argument (repeatable)")
+    p.add_argument("--package-dir", action="append", default=[], metavar="DIR", help="a folder for package:// URIs (repeatable)")
+    p.add_argument("--frames", action="store_true", help="also list every frame of the model")
+    p.add_argument("--algorithms", action="store_true", help="list the optimizers and exit")
+
+    p = sub.add_parser("urdf", help="expand a xacro file to URDF", description="Expand a xacro file to plain URDF.")
+    p.add_argument("xacro", help="the .xacro file")
+    p.add_argument("-o", "--output", required=True, help="the URDF file to write")
+    p.add_argument("--xacro-arg", action="append", default=[], metavar="NAME=VALUE", help="a xacro argument (repeatable)")
+
+    p = sub.add_parser("study", help="reproduce the paper's comparison study (Table 2, Figs. 6-13)",
+                       description="Run algorithms x paths (part 1) and repeated SDE runs (part 2), then write tables and plots.")  # fmt: skip
+    p.add_argument("--paths", nargs="+", help="paths to run (default: the paper's four)")
+    p.add_argument("--algorithms", nargs="+", help="algorithms of part 1 (default: sde cfpso fpa kabc)")
+    p.add_argument("--runs", type=int, default=25, help="SDE runs per path in part 2 (default 25; 0 skips part 2)")
+    p.add_argument("--points", type=int, default=200, help="points per path M (default 200)")
+    p.add_argument("--seed", type=int, default=1, help="base random seed (default 1)")
+    p.add_argument("--workers", type=int, default=None, help="parallel processes (default: the CPU count)")
+    p.add_argument("--out", default="results/study", help="output folder (default results/study)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``coopik`` with ``argv``; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.version:
+        from . import __version__
+
+        print(f"coopik {__version__}")
+        return EXIT_OK
+    if args.command is None:
+        parser.print_help()
+        return EXIT_BAD_INPUT
+    handler = {"track": _track, "view": _view, "info": _info, "urdf": _urdf, "study": _study}[args.command]
+    try:
+        return handler(args)
+    except CoopikError as err:
+        print(f"coopik {args.command}: error: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print(f"\ncoopik {args.command}: interrupted; what was solved is saved (continue with --resume)", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+def _settings_for(task, algorithm: str):
+    from .optimizers import get, make_settings
+
+    values = dict(task.solver.settings)
+    if algorithm != task.solver.algorithm:
+        # the task's settings were written for another algorithm: keep the ones this one has
+        known = {f for f in get(algorithm).settings_class.__dataclass_fields__}
+        dropped = sorted(k for k in values if k not in known)
+        if dropped:
+            print(f"note: settings {', '.join(dropped)} do not apply to '{algorithm}' and are ignored", file=sys.stderr)
+        values = {k: v for k, v in values.items() if k in known}
+    return make_settings(algorithm, **values)
+
+
+def _track(args) -> int:
+    from .problem import ProblemSettings
+    from .task import load_task
+    from .tracking import track_path
+
+    task = load_task(args.task).with_overrides(algorithm=args.algorithm, seed=args.seed, points=args.points, out=args.out)
+    robot = task.build_robot()
+    path = task.path_points()
+    relative = task.relative_array(robot)
+    x0 = task.initial_x(robot)
+    algorithm = task.solver.algorithm
+    settings = _settings_for(task, algorithm)
+    objective = ProblemSettings.from_dict(task.solver.objective)
+    out = task.output_dir()
+    print(f"coopik track: {task.source} -> {out} ({path.shape[0]} points, {algorithm}, seed {task.solver.seed})")
+
+    on_point = None
+    if args.view:
+        from .viz import Viewer
+
+        viewer = Viewer(robot)
+        print(f"meshcat: {viewer.url}")
+        viewer.show_paths(np.concatenate([path[:, None], path[:, None] + relative[None]], axis=1))
+        viewer.show(x0)
+        on_point = lambda k, sol: viewer.show(sol.x)  # noqa: E731
+    result = track_path(robot, path, relative, x0, algorithm, settings, task.solver.seed, progress=not args.no_progress,
+                        objective=objective, warm_start=args.warm_start, out=out, resume=args.resume, on_point=on_point)  # fmt: skip
+    print(_summary_table(result))
+    if not args.no_html:
+        from .viz import export_html
+
+        html = export_html(result, out / "animation.html")
+        print(f"animation: {html}")
+    if args.view:
+        viewer.animate(result.x, result.targets)
+    missed = result.failed
+    if missed.size:
+        listed = ", ".join(str(int(k)) for k in missed[:20]) + (" ..." if missed.size > 20 else "")
+        print(f"{missed.size} point(s) missed the tolerance {result.tolerance:g} m: {listed}")
+        return EXIT_MISSED
+    return EXIT_OK
+
+
+def _summary_table(result) -> str:
+    rows = [f"{'end-effector':<20} {'RMS error [m]':>14} {'max error [m]':>14}"]
+    for name, rms, worst in zip(result.end_effectors, result.rms, result.errors.max(axis=0)):
+        rows.append(f"{name:<20} {rms:>14.3e} {worst:>14.3e}")
+    k = result.completed
+    rows.append(f"points within tolerance: {int(result.found.sum())}/{k} (tolerance {result.tolerance:g} m)")
+    rows.append(f"motion ||x(k) - x(k-1)||: mean {result.motion.mean():.4f}, max {result.motion.max():.4f}; "
+                f"largest joint step {result.max_step.max():.4f}")  # fmt: skip
+    rows.append(f"time per point: median {np.median(result.time) * 1e3:.2f} ms, mean {result.time.mean() * 1e3:.2f} ms; "
+                f"total {result.time.sum():.2f} s; mean generations {result.generations.mean():.0f}")  # fmt: skip
+    return "\n".join(rows)
+
+
+def _view(args) -> int:
+    from .tracking import TrackingResult
+
+    result = TrackingResult.load(args.results)
+    if args.html:
+        from .viz import export_html
+
+        print(f"animation: {export_html(result, Path(args.html), fps=args.fps)}")
+        return EXIT_OK
+    from .viz import Viewer
+
+    viewer = Viewer(result.robot())
+    print(f"meshcat: {viewer.url}  (Ctrl+C to quit)")
+    viewer.show_paths(result.targets, result.positions)
+    viewer.animate(result.x, result.targets, fps=args.fps)
+    try:
+        input("press Enter to quit\n")
+    except EOFError:
+        pass
+    return EXIT_OK
+
+
+def _info(args) -> int:
+    from .robot import YOUBOT_END_EFFECTORS, CooperativeRobot, load_model_source
+
+    if args.algorithms:
+        from .optimizers import get, names
+
+        for name in names():
+            print(f"{name:<8} {get(name).summary}")
+        return EXIT_OK
+    xacro_args = _pairs(args.xacro_arg, "--xacro-arg")
+    end_effectors = args.end_effectors
+    if end_effectors is None:
+        if args.model != "youbots":
+            return _describe_model(load_model_source(args.model, xacro_args, args.package_dir))
+        end_effectors = list(YOUBOT_END_EFFECTORS)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        robot = CooperativeRobot.load(args.model, end_effectors, xacro_args, args.package_dir)
+    print(robot.describe())
+    if args.frames:
+        print("frames: " + ", ".join(robot.frame_names()))
+    return EXIT_OK
+
+
+def _describe_model(source) -> int:
+    from .robot import _build_model
+
+    model = _build_model(source)
+    print(f"model: {source.origin}")
+    print(f"joints ({model.njoints - 1}; give --end-effectors to see the decision variables of their chains):")
+    for j in range(1, model.njoints):
+        joint = model.joints[j]
+        lo, hi = model.lowerPositionLimit[joint.idx_q], model.upperPositionLimit[joint.idx_q]
+        print(f"  {model.names[j]:<32} {joint.shortname():<28} [{lo: .4g}, {hi: .4g}]")
+    print("frames: " + ", ".join(f.name for f in model.frames))
+    return EXIT_OK
+
+
+def _urdf(args) -> int:
+    from .robot import load_model_source
+
+    path = Path(args.xacro)
+    source = load_model_source(path, _pairs(args.xacro_arg, "--xacro-arg"))
+    out = Path(args.output)
+    try:
+        out.write_text(source.xml)
+    except OSError as err:
+        raise SettingsError(f"cannot write {out}: {err}") from None
+    print(f"wrote {out}")
+    return EXIT_OK
+
+
+def _study(args) -> int:
+    from .study import run_study
+
+    return run_study(
+        paths=args.paths, algorithms=args.algorithms, runs=args.runs, points=args.points, seed=args.seed,
+        workers=args.workers, out=Path(args.out), progress=not args.no_progress,
+    )  # fmt: skip
+
+
+if __name__ == "__main__":
+    sys.exit(main())
