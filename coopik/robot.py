@@ -38,7 +38,11 @@ YOUBOT_END_EFFECTORS = ("mm1_tool", "mm2_tool")
 
 def youbots_xacro_path() -> Path:
     """Path of the paper's two-youBot description shipped with coopik."""
-    return Path(str(importlib.resources.files("coopik.urdf") / "coop_youbots.urdf.xacro"))
+    try:
+        return Path(str(importlib.resources.files("coopik.urdf") / "coop_youbots.urdf.xacro"))
+    except ModuleNotFoundError:
+        # a source checkout imported without installing: urdf/ sits beside the package
+        return Path(__file__).resolve().parent.parent / "urdf" / "coop_youbots.urdf.xacro"
 
 
 def example_robot_data_dir() -> Path:

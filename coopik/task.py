@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import re
 from pathlib import Path
 from typing import Annotated, Any, Literal, Mapping, Optional, Union
 
@@ -635,6 +636,17 @@ def _duplicate_keys(node: yaml.Node | None, seen: set[int] | None = None) -> tup
     return None
 
 
+class _TaskLoader(yaml.SafeLoader):
+    """SafeLoader that also reads YAML 1.2 floats such as ``1e-4`` (YAML 1.1 wants ``1.0e-4``)."""
+
+
+_TaskLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
+)
+
+
 def load_task(path: str | Path) -> Task:
     """Read and validate a YAML task file.
 
@@ -657,7 +669,7 @@ def load_task(path: str | Path) -> Task:
     except (OSError, UnicodeDecodeError) as err:
         raise TaskError(f"{display}: cannot read the task file: {err}") from None
     # One parse gives both the nodes (with line marks, for messages) and the data.
-    loader = yaml.SafeLoader(text)
+    loader = _TaskLoader(text)
     try:
         root = loader.get_single_node()
         data = loader.construct_document(root) if root is not None else None

@@ -29,6 +29,7 @@ import json
 import math
 import os
 import queue
+import re
 import subprocess
 import sys
 import tempfile
@@ -57,6 +58,7 @@ __all__ = [
     "export_html",
     "offline_visualizer",
     "play_live",
+    "read_scene",
     "COLORS",
 ]
 
@@ -213,6 +215,9 @@ _LEGEND = """<div id="coopik-legend">
 </div>"""
 
 
+_SCENE_ID = "coopik-scene"
+
+
 def _page(commands: Sequence[dict], *, start_time: float | None, title: str, legend: bool = True) -> str:
     """One HTML page replaying ``commands`` in meshcat's inlined viewer.
 
@@ -220,7 +225,7 @@ def _page(commands: Sequence[dict], *, start_time: float | None, title: str, leg
     through ``fetch`` of data URLs, whose promises may settle out of order), then the
     animation is paused at ``start_time`` if one is given, or at ``#frame=K`` from the URL.
     """
-    blobs = ",\n".join(json.dumps(_pack(c)) for c in commands)
+    blobs = ",\n".join(json.dumps(_pack(c)) for c in commands)  # base64: nothing to escape in HTML
     start = "null" if start_time is None else repr(float(start_time))
     fps = next((a["clip"]["fps"] for c in commands if c["type"] == "set_animation" for a in c["animations"]), 0)
     return f"""<!DOCTYPE html>
@@ -238,15 +243,18 @@ body {{ margin: 0; }}
 <body>
 <div id="meshcat-pane"></div>
 {_LEGEND if legend else ""}
+<script type="application/json" id="{_SCENE_ID}">
+[
+{blobs}
+]
+</script>
 <script>
 {_viewer_script()}
 </script>
 <script>
 var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
 (function () {{
-  var commands = [
-{blobs}
-  ];
+  var commands = JSON.parse(document.getElementById("{_SCENE_ID}").textContent);
   for (var i = 0; i < commands.length; i++) {{
     var s = atob(commands[i]);
     var bytes = new Uint8Array(s.length);
@@ -270,6 +278,22 @@ var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
 </body>
 </html>
 """
+
+
+def read_scene(page: str) -> list[dict]:
+    """The meshcat commands a page from :func:`animation_html` replays, in order.
+
+    Handy to check what an exported file holds without a browser.
+
+    Raises:
+        InputError: ``page`` is not such a page.
+    """
+    import umsgpack
+
+    match = re.search(f'<script type="application/json" id="{_SCENE_ID}">(.*?)</script>', page, re.S)
+    if match is None:
+        raise InputError("not a coopik animation page (no embedded scene)")
+    return [umsgpack.unpackb(base64.b64decode(blob)) for blob in json.loads(match.group(1))]
 
 
 def offline_visualizer() -> "meshcat.Visualizer":

@@ -54,7 +54,7 @@ solver:
     alpha: 1.5             # weight of the position errors
     beta: 0.6              # weight of the joint motion ("gamma" in the paper's text)
     delta: 1000.0          # weight of the joint-limit penalty
-    tolerance: 1.0e-4      # s_stop [m]; write 1.0e-4, YAML 1.1 reads 1e-4 as text
+    tolerance: 1.0e-4      # s_stop [m]
 
 output:
   dir: ../../results/circular
