@@ -75,7 +75,7 @@ class ProblemSettings:
 @njit(cache=True, nogil=True)
 def evaluate_population(X, prob, f_out, e_out):
     """f'(X) into ``f_out`` (N,) and e_k(X) into ``e_out`` (N, n_ee); ``prob`` from the problem."""
-    (parent, kind, x_index, R0, p0, axis, plain, ee_joint, ee_R, ee_p,
+    (parent, kind, x_index, R0, p0, axis, plain, spin, ee_joint, ee_R, ee_p,
      targets, x_prev, lower, upper, alpha, beta, delta, squared) = prob  # fmt: skip
     N, D = X.shape
     nj = parent.shape[0]
@@ -85,7 +85,7 @@ def evaluate_population(X, prob, f_out, e_out):
     p = np.empty(3)
     for n in range(N):
         x = X[n]
-        world_placements(x, parent, kind, x_index, R0, p0, axis, plain, R, P)
+        world_placements(x, parent, kind, x_index, R0, p0, axis, plain, spin, True, R, P)
         position = 0.0
         for k in range(n_ee):
             frame_position(k, ee_joint, ee_p, R, P, p)
@@ -108,7 +108,7 @@ def evaluate_population(X, prob, f_out, e_out):
 @njit(cache=True, nogil=True)
 def problem_bounds(prob):
     """``(lower, upper, n_ee)`` of a problem's kernel tuple (kept beside its unpacking above)."""
-    (parent, kind, x_index, R0, p0, axis, plain, ee_joint, ee_R, ee_p,
+    (parent, kind, x_index, R0, p0, axis, plain, spin, ee_joint, ee_R, ee_p,
      targets, x_prev, lower, upper, alpha, beta, delta, squared) = prob  # fmt: skip
     return lower, upper, ee_joint.shape[0]
 

@@ -27,8 +27,12 @@ def _rotate_columns(R, j, a, b, c, s):
 
 
 @njit(cache=True, nogil=True)
-def world_placements(x, parent, kind, x_index, R0, p0, axis, plain, R, P):
-    """Fill ``R`` (nj, 3, 3) and ``P`` (nj, 3) with every joint's world placement for ``x``."""
+def world_placements(x, parent, kind, x_index, R0, p0, axis, plain, spin, positions_only, R, P):
+    """Fill ``R`` (nj, 3, 3) and ``P`` (nj, 3) with every joint's world placement for ``x``.
+
+    With ``positions_only`` the rotation of ``spin`` joints is skipped: it cannot move a frame
+    that lies on the joint's axis, so the end-effector positions stay exact.
+    """
     for j in range(parent.shape[0]):
         q = x[x_index[j]]
         par = parent[j]
@@ -51,6 +55,8 @@ def world_placements(x, parent, kind, x_index, R0, p0, axis, plain, R, P):
         if kd == 0:  # prismatic: p += A axis q
             for r in range(3):
                 P[j, r] += q * (R[j, r, 0] * axis[j, 0] + R[j, r, 1] * axis[j, 1] + R[j, r, 2] * axis[j, 2])
+            continue
+        if positions_only and spin[j]:
             continue
         c = math.cos(q)
         s = math.sin(q)
@@ -92,7 +98,7 @@ def frame_position(k, ee_joint, ee_p, R, P, out):
 
 
 @njit(cache=True, nogil=True)
-def fk_positions(X, parent, kind, x_index, R0, p0, axis, plain, ee_joint, ee_R, ee_p):
+def fk_positions(X, parent, kind, x_index, R0, p0, axis, plain, spin, ee_joint, ee_R, ee_p):
     """End-effector positions (N, n_ee, 3) [m] of a population X (N, D)."""
     N = X.shape[0]
     nj = parent.shape[0]
@@ -101,14 +107,14 @@ def fk_positions(X, parent, kind, x_index, R0, p0, axis, plain, ee_joint, ee_R, 
     R = np.empty((nj, 3, 3))
     P = np.empty((nj, 3))
     for n in range(N):
-        world_placements(X[n], parent, kind, x_index, R0, p0, axis, plain, R, P)
+        world_placements(X[n], parent, kind, x_index, R0, p0, axis, plain, spin, True, R, P)
         for k in range(n_ee):
             frame_position(k, ee_joint, ee_p, R, P, out[n, k])
     return out
 
 
 @njit(cache=True, nogil=True)
-def fk_placements(X, parent, kind, x_index, R0, p0, axis, plain, ee_joint, ee_R, ee_p):
+def fk_placements(X, parent, kind, x_index, R0, p0, axis, plain, spin, ee_joint, ee_R, ee_p):
     """End-effector positions (N, n_ee, 3) [m] and rotations (N, n_ee, 3, 3) of X (N, D)."""
     N = X.shape[0]
     nj = parent.shape[0]
@@ -118,7 +124,7 @@ def fk_placements(X, parent, kind, x_index, R0, p0, axis, plain, ee_joint, ee_R,
     R = np.empty((nj, 3, 3))
     P = np.empty((nj, 3))
     for n in range(N):
-        world_placements(X[n], parent, kind, x_index, R0, p0, axis, plain, R, P)
+        world_placements(X[n], parent, kind, x_index, R0, p0, axis, plain, spin, False, R, P)
         for k in range(n_ee):
             frame_position(k, ee_joint, ee_p, R, P, pos[n, k])
             j = ee_joint[k]

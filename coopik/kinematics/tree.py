@@ -55,6 +55,7 @@ class KinematicTree:
     p0: np.ndarray  # (nj, 3) joint placement translation [m]
     axis: np.ndarray  # (nj, 3) unit axis in the joint frame
     plain: np.ndarray  # (nj,) bool: R0 is the identity (skips a matrix product)
+    spin: np.ndarray  # (nj,) bool: a leaf revolute joint whose frames lie on its axis (no effect on positions)
     ee_joint: np.ndarray  # (n_ee,) int64: joint index each end-effector frame hangs from (-1: universe)
     ee_R: np.ndarray  # (n_ee, 3, 3) frame placement rotation in its joint frame
     ee_p: np.ndarray  # (n_ee, 3) frame placement translation [m]
@@ -89,6 +90,15 @@ class KinematicTree:
             p0[i] = model.jointPlacements[j].translation
             axes[i] = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
         frames = [model.frames[f] for f in frame_ids]
+        has_child = np.zeros(nj, dtype=bool)
+        for i in range(nj):
+            if parent[i] >= 0:
+                has_child[parent[i]] = True
+        spin = np.zeros(nj, dtype=np.bool_)
+        for i in range(nj):
+            if kind[i] != PRISMATIC and not has_child[i]:
+                offsets = [f.placement.translation for f in frames if f.parentJoint - 1 == i]
+                spin[i] = all(np.linalg.norm(np.cross(axes[i], p)) < 1e-12 for p in offsets)
         return cls(
             parent=parent,
             kind=kind,
@@ -97,6 +107,7 @@ class KinematicTree:
             p0=p0,
             axis=axes,
             plain=np.array([np.array_equal(R, np.eye(3)) for R in R0], dtype=np.bool_),
+            spin=spin,
             ee_joint=np.array([f.parentJoint - 1 for f in frames], dtype=np.int64),
             ee_R=np.array([f.placement.rotation for f in frames]).reshape(-1, 3, 3),
             ee_p=np.array([f.placement.translation for f in frames]).reshape(-1, 3),
@@ -112,6 +123,7 @@ class KinematicTree:
             self.p0,
             self.axis,
             self.plain,
+            self.spin,
             self.ee_joint,
             self.ee_R,
             self.ee_p,
