@@ -257,6 +257,8 @@ class CooperativeRobot:
             bounds: ``joint name -> (lower, upper)`` overrides.
             backend: forward kinematics backend.
         """
+        if not Path(path).is_file():
+            raise ModelError(f"robot description not found: {path} (no such file)")
         return cls.load(path, end_effectors, xacro_args, package_dirs, bounds=bounds, backend=backend)
 
     @classmethod
