@@ -147,9 +147,10 @@ def _track(args) -> int:
 
         viewer = Viewer(robot)
         print(f"meshcat: {viewer.url}")
-        viewer.show_paths(np.concatenate([path[:, None], path[:, None] + relative[None]], axis=1))
+        targets = np.concatenate([path[:, None], path[:, None] + relative[None]], axis=1)
+        viewer.show_paths(targets)
         viewer.show(x0)
-        on_point = lambda k, sol: viewer.show(sol.x)  # noqa: E731
+        on_point = lambda k, sol: viewer.add_point(sol.x, targets[k])  # noqa: E731
     result = track_path(robot, path, relative, x0, algorithm, settings, task.solver.seed, progress=not args.no_progress,
                         objective=objective, warm_start=args.warm_start, out=out, resume=args.resume, on_point=on_point)  # fmt: skip
     print(_summary_table(result))
@@ -159,7 +160,12 @@ def _track(args) -> int:
         html = export_html(result, out / "animation.html")
         print(f"animation: {html}")
     if args.view:
-        viewer.animate(result.x, result.targets)
+        viewer.animate(result.x, result.targets, result.positions)
+        print(f"meshcat: {viewer.url} plays the whole motion; press Enter to quit")
+        try:
+            input()
+        except EOFError:
+            pass
     missed = result.failed
     if missed.size:
         listed = ", ".join(str(int(k)) for k in missed[:20]) + (" ..." if missed.size > 20 else "")
@@ -190,12 +196,11 @@ def _view(args) -> int:
 
         print(f"animation: {export_html(result, Path(args.html), fps=args.fps)}")
         return EXIT_OK
-    from .viz import Viewer
+    from .viz import Viewer, play_live
 
     viewer = Viewer(result.robot())
     print(f"meshcat: {viewer.url}  (Ctrl+C to quit)")
-    viewer.show_paths(result.targets, result.positions)
-    viewer.animate(result.x, result.targets, fps=args.fps)
+    play_live(viewer, result, fps=args.fps)
     try:
         input("press Enter to quit\n")
     except EOFError:

@@ -90,7 +90,7 @@ def _expand(path: Path, xacro_args: Mapping[str, str]) -> str:
     try:
         doc = xacro.process_file(str(path), mappings={str(k): str(v) for k, v in xacro_args.items()})
     except Exception as err:  # xacro raises XacroException, XML and substitution errors alike
-        raise ModelError(f"{path}: xacro could not expand the file: {err}") from None
+        raise ModelError(f"{path}: xacro could not expand the file: {' '.join(str(err).split())}") from None
     return doc.toprettyxml(indent="  ")
 
 
@@ -100,7 +100,8 @@ def _validate_urdf(xml: str, origin: str) -> None:
     # yourdfpy logs what it skips; its errors come back through validate().
     logging.getLogger("yourdfpy").setLevel(logging.ERROR)
     try:
-        urdf = yourdfpy.URDF.load(io.StringIO(xml), build_scene_graph=False, load_meshes=False)
+        # bytes, not text: lxml refuses a str that carries an encoding declaration
+        urdf = yourdfpy.URDF.load(io.BytesIO(xml.encode("utf-8")), build_scene_graph=False, load_meshes=False)
     except Exception as err:
         raise ModelError(f"{origin}: not a valid URDF: {err}") from None
     errors: list = []
@@ -147,7 +148,9 @@ def load_model_source(
             )
         xml = files[str(model)].read_text()
         origin = f"example-robot-data:{model}"
-        dirs = dirs + [str(example_robot_data_dir())]
+        # its URDFs use both package://<robot>_description/... and package://example-robot-data/...
+        robots = example_robot_data_dir()
+        dirs = dirs + [str(robots), str(robots.parent.parent)]
     _validate_urdf(xml, origin)
     return ModelSource(xml, origin, dirs)
 

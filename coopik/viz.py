@@ -13,7 +13,7 @@ Two ways to look at it:
 * :func:`animation_html` and :func:`export_html` build one self-contained ``animation.html``
   with no server at all: a recording meshcat "window" keeps the scene's commands, and the page
   inlines meshcat's viewer script and replays them. Geometry is sent once; the animation only
-  holds per-frame transforms, so a 200-point youBot run stays near 2 MB.
+  holds per-frame poses (as Float32Arrays), so a 200-point youBot run takes about 1.3 MB.
 
 Open an exported page at a given frame with ``animation.html#frame=K`` (paused there).
 """
@@ -82,6 +82,7 @@ FLOOR_SPACING = 0.25  # [m] between floor grid lines
 TARGET_RADIUS = 0.025  # [m] big enough to see at room scale, small next to a gripper
 BAR_RADIUS = 0.012  # [m]
 CAMERA_FOV = 75.0  # [deg] vertical field of view of meshcat's default camera
+CAMERA_ELEVATION = 32.0  # [deg] above the horizon: the floor shows without flattening the arms
 SERVER_START_TIMEOUT = 20.0  # [s]
 SERVER_REPLY_TIMEOUT = 60.0  # [s] a whole scene with meshes can take a few seconds
 
@@ -198,13 +199,45 @@ class _SceneRecorder:
         return "offline"
 
 
+# msgpack extension codes that meshcat's decoder (msgpack-lite) turns into JS typed arrays.
+_FLOAT32_EXT = 0x17
+_TYPED_ARRAYS = {0x12: np.uint8, 0x15: np.int32, 0x16: np.uint32, _FLOAT32_EXT: np.float32}
+
+
+def _compact_animation(command: dict) -> dict:
+    """meshcat's animation command with each track's keys as two Float32Arrays.
+
+    meshcat lowers a track to one ``{time, value}`` map per frame; three.js also parses a
+    track given as flat ``times`` and ``values`` arrays, which pack about 3x smaller and an
+    order of magnitude faster. Single precision is far finer than a pixel here.
+    """
+    import umsgpack
+
+    animations = []
+    for animation in command["animations"]:
+        clip = animation["clip"]
+        tracks = []
+        for track in clip["tracks"]:
+            times = np.array([k["time"] for k in track["keys"]], dtype=np.float32)
+            values = np.array([k["value"] for k in track["keys"]], dtype=np.float32).ravel()
+            tracks.append(
+                {
+                    "name": track["name"],
+                    "type": track["type"],
+                    "times": umsgpack.Ext(_FLOAT32_EXT, times.tobytes()),
+                    "values": umsgpack.Ext(_FLOAT32_EXT, values.tobytes()),
+                }
+            )
+        animations.append({"path": animation["path"], "clip": {**clip, "tracks": tracks}})
+    return {**command, "animations": animations}
+
+
 def _pack(command: dict) -> str:
     import umsgpack
 
-    # Single precision halves the animation (the bulk of the file) and is far finer than a
-    # pixel; geometry stays in double precision as meshcat sends it.
-    precision = "single" if command.get("type") == "set_animation" else "double"
-    return base64.b64encode(umsgpack.packb(command, force_float_precision=precision)).decode("ascii")
+    if command.get("type") == "set_animation":
+        command = _compact_animation(command)
+    return base64.b64encode(umsgpack.packb(command)).decode("ascii")
 
 
 _LEGEND = """<div id="coopik-legend">
@@ -283,7 +316,8 @@ var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
 def read_scene(page: str) -> list[dict]:
     """The meshcat commands a page from :func:`animation_html` replays, in order.
 
-    Handy to check what an exported file holds without a browser.
+    Handy to check what an exported file holds without a browser. Typed arrays (vertices,
+    animation ``times`` and ``values``) come back as numpy arrays.
 
     Raises:
         InputError: ``page`` is not such a page.
@@ -293,7 +327,8 @@ def read_scene(page: str) -> list[dict]:
     match = re.search(f'<script type="application/json" id="{_SCENE_ID}">(.*?)</script>', page, re.S)
     if match is None:
         raise InputError("not a coopik animation page (no embedded scene)")
-    return [umsgpack.unpackb(base64.b64decode(blob)) for blob in json.loads(match.group(1))]
+    handlers = {code: (lambda ext, t=dtype: np.frombuffer(ext.data, dtype=t)) for code, dtype in _TYPED_ARRAYS.items()}
+    return [umsgpack.unpackb(base64.b64decode(blob), ext_handlers=handlers) for blob in json.loads(match.group(1))]
 
 
 def offline_visualizer() -> "meshcat.Visualizer":
@@ -340,6 +375,34 @@ def _bar_pose(p: np.ndarray, q: np.ndarray) -> tuple[list[float], list[float], l
     return [float(c) for c in mid], quat, [1.0, max(length, 1e-6), 1.0]
 
 
+def _view_azimuth(centroids: np.ndarray, path: np.ndarray) -> float:
+    """The camera's azimuth [rad] that spreads the robots and the paths across the picture.
+
+    Scores every azimuth by how much of the robots' separations and of each end-effector's
+    path extent (``path`` is (P, n_ee, 3)) lies along the picture's horizontal axis, takes the
+    worse of the two (both should show). It prefers a camera in front of the robots (on the
+    side their end-effectors reach out to), so that the arms do not hide the paths, and among
+    equals one on the -y side (meshcat's usual front view).
+    """
+    azimuths = np.radians(np.arange(0.0, 360.0, 5.0))
+    across = np.stack([-np.sin(azimuths), np.cos(azimuths)], axis=1)  # the picture's horizontal
+    scores = []
+    gaps = np.array([a[:2] - b[:2] for i, a in enumerate(centroids) for b in centroids[i + 1 :]]).reshape(-1, 2)
+    gaps = gaps[np.linalg.norm(gaps, axis=1) > 1e-3]
+    if len(gaps):
+        scores.append(np.abs(gaps @ across.T).sum(axis=0) / np.linalg.norm(gaps, axis=1).sum())
+    extent = np.ptp(path[..., :2] @ across.T, axis=0).mean(axis=0) if len(path) else np.zeros(len(azimuths))
+    if extent.max() > 1e-6:
+        scores.append(extent / extent.max())
+    score = np.min(scores, axis=0) if scores else np.zeros(len(azimuths))
+    score -= 0.05 * np.sin(azimuths)
+    if len(path) and len(centroids):
+        front = path[..., :2].reshape(-1, 2).mean(axis=0) - centroids[:, :2].mean(axis=0)
+        if np.linalg.norm(front) > 0.1:  # [m] robots reaching out, not standing around the path
+            score += 0.3 * np.cos(azimuths - math.atan2(front[1], front[0]))
+    return float(azimuths[np.argmax(score)])
+
+
 def _pose_matrix(position: Sequence[float], quat: Sequence[float], scale: Sequence[float]) -> np.ndarray:
     import pinocchio as pin
 
@@ -373,6 +436,16 @@ class _Scene:
         self.node_names = [
             self.pin_viz.getViewerNodeName(g, pin.GeometryType.VISUAL) for g in self.geom.geometryObjects
         ]
+        # The visuals of each end-effector's chain, to tell where each robot stands.
+        self._chain_geoms = []
+        for name in robot.end_effectors:
+            j = self.model.frames[self.model.getFrameId(name)].parentJoint
+            chain = set()
+            while j > 0:
+                chain.add(j)
+                j = self.model.parents[j]
+            idx = [i for i, g in enumerate(self.geom.geometryObjects) if g.parentJoint in chain]
+            self._chain_geoms.append(np.array(idx, dtype=int))
         self._markers: set[str] = set()
         self.camera_framed = False
         recorder = getattr(vis.window, "recorder", vis.window)
@@ -460,10 +533,27 @@ class _Scene:
         ys = np.arange(lo[1], hi[1] + 1e-9, FLOOR_SPACING)
         segments = [[(x, lo[1], 0.0), (x, hi[1], 0.0)] for x in xs] + [[(lo[0], y, 0.0), (hi[0], y, 0.0)] for y in ys]
         pos = np.ascontiguousarray(np.asarray(segments, dtype=np.float32).reshape(-1, 3).T)
-        self.vis[FLOOR_NODE].set_object(g.LineSegments(g.PointsGeometry(pos), g.LineBasicMaterial(color=COLORS["floor"])))
+        floor = g.LineSegments(g.PointsGeometry(pos), g.LineBasicMaterial(color=COLORS["floor"]))
+        self.vis[FLOOR_NODE].set_object(floor)
 
-    def frame_camera(self, points: np.ndarray, force: bool = False) -> None:
-        """Point the default camera at the bounding sphere of ``points`` (K, 3) and lay the floor."""
+    def centroids(self, placements: np.ndarray) -> np.ndarray:
+        """Mean position (n_ee, 3) of each end-effector chain's visuals over the frames given."""
+        centers = placements[:, :, :3, 3]
+        return np.array(
+            [centers[:, idx if idx.size else slice(None)].reshape(-1, 3).mean(axis=0) for idx in self._chain_geoms]
+        )
+
+    def frame_camera(
+        self, points: np.ndarray, centroids: np.ndarray, path: np.ndarray, force: bool = False
+    ) -> None:
+        """Point the default camera at everything and lay the floor under it.
+
+        Args:
+            points: everything to keep in view (K, 3).
+            centroids: where each robot (end-effector chain) stands (n_ee, 3).
+            path: the end-effector paths (P, n_ee, 3).
+            force: frame again even if the camera was framed before.
+        """
         if self.camera_framed and not force:
             return
         points = np.asarray(points, dtype=float).reshape(-1, 3)
@@ -472,9 +562,11 @@ class _Scene:
         radius = max(0.5 * float(np.linalg.norm(hi - lo)), 0.3)
         # The sphere is a loose bound of a scene that is flat and wide: come closer than it asks.
         distance = 0.85 * radius / math.sin(math.radians(CAMERA_FOV) / 2)
-        # From the front-left and above: the robots face each other along x in the examples.
-        direction = np.array([0.2, -1.0, 0.6])
-        offset = distance * direction / np.linalg.norm(direction)
+        azimuth = _view_azimuth(np.asarray(centroids, dtype=float), np.asarray(path, dtype=float))
+        elevation = math.radians(CAMERA_ELEVATION)
+        offset = distance * np.array(
+            [math.cos(azimuth) * math.cos(elevation), math.sin(azimuth) * math.cos(elevation), math.sin(elevation)]
+        )
         # meshcat's orbit controls turn around the world origin whatever the camera's parent
         # transform, so the scene moves instead: its centre goes to the origin.
         T = np.eye(4)
@@ -530,7 +622,11 @@ class _Scene:
         fps: float,
         start_frame: int = 0,
     ) -> "meshcat.animation.Animation | None":
-        """Draw paths, markers and the robots at ``start_frame``; return the animation (M > 1)."""
+        """Draw paths, markers and the robots at ``start_frame``; return the animation (M > 1).
+
+        ``targets`` may run past ``X`` (a run stopped part way): the whole desired path is
+        drawn, the target spheres follow the points solved.
+        """
         ee = self.robot.positions(X)
         obtained = ee if obtained is None else obtained
         placements = self.placements(X)
@@ -540,23 +636,27 @@ class _Scene:
             self.remove_targets()
         self.show(X[start_frame])
         self.place_markers(None if targets is None else targets[start_frame], ee[start_frame])
-        everything = [placements[:, :, :3, 3].reshape(-1, 3), ee.reshape(-1, 3)]
-        if targets is not None:
-            everything.append(targets.reshape(-1, 3))
-        self.frame_camera(np.concatenate(everything), force=True)
+        path = ee if targets is None else np.concatenate([ee, targets])
+        everything = np.concatenate([placements[:, :, :3, 3].reshape(-1, 3), path.reshape(-1, 3)])
+        self.frame_camera(everything, self.centroids(placements), path, force=True)
         if len(X) < 2:
             return None
-        return self.animation(X, targets, ee, fps, placements)
+        return self.animation(X, None if targets is None else targets[: len(X)], ee, fps, placements)
 
 
 def _motion_inputs(
     robot: "CooperativeRobot", X: Any, targets: Any, obtained: Any, fps: float
 ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
     X = robot.check_population(X, "X")
+    if len(X) == 0:
+        raise InputError("the joint trajectory is empty: no configuration to show")
     if not (np.isfinite(fps) and fps > 0):
         raise InputError(f"fps must be a positive number, got {fps}")
     m = len(X)
-    targets = None if targets is None else _as_points(targets, robot.n_ee, "targets", m)
+    if targets is not None:
+        targets = _as_points(targets, robot.n_ee, "targets")
+        if len(targets) < m:
+            raise InputError(f"targets has {len(targets)} points but the joint trajectory has {m}")
     obtained = None if obtained is None else _as_points(obtained, robot.n_ee, "obtained", m)
     return X, targets, obtained
 
@@ -589,8 +689,8 @@ def animation_html(
     Args:
         robot: the robot the trajectory is for.
         X: joint trajectory (M, D), one decision vector per path point.
-        targets: desired end-effector positions (M, n_ee, 3) [m], drawn as a green line and
-            spheres; None draws no desired path.
+        targets: desired end-effector positions (M', n_ee, 3) [m], M' >= M (the whole path of
+            a run stopped part way), drawn as a green line and spheres; None draws none.
         obtained: end-effector positions reached (M, n_ee, 3) [m]; by default the forward
             kinematics of ``X``.
         fps: animation frames (path points) per second.
@@ -629,7 +729,8 @@ def export_html(
     Args:
         result: a :class:`~coopik.tracking.TrackingResult` (or anything with ``x`` (M, D),
             ``targets`` (M, n_ee, 3), ``positions`` (M, n_ee, 3) and ``robot()``).
-        path: the file to write, or an existing folder (``animation.html`` is written in it).
+        path: the ``.html`` file to write, or a folder (made if missing) to write
+            ``animation.html`` in.
         robot: the robot, if not ``result.robot()``.
         fps: path points per second.
         start_frame: open paused at this frame (None: play on load).
@@ -653,7 +754,7 @@ def export_html(
         robot, result.x, getattr(result, "targets", None), obtained, fps, start_frame=start_frame, loop=loop
     )
     out = Path(path)
-    if out.is_dir():
+    if out.is_dir() or out.suffix.lower() not in (".html", ".htm"):
         out = out / "animation.html"
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
@@ -703,7 +804,9 @@ def _probe(zmq_url: str, timeout: float = 5.0) -> None:
         socket.connect(zmq_url)
         socket.send(b"url")
         if not socket.poll(int(timeout * 1000)):
-            raise VizError(f"no meshcat server answers at {zmq_url} (start one with meshcat-server, or pass zmq_url=None)")
+            raise VizError(
+                f"no meshcat server answers at {zmq_url} (start one with meshcat-server, or pass zmq_url=None)"
+            )
         socket.recv()
     finally:
         socket.close()
@@ -727,7 +830,8 @@ class _Server:
             for raw in self.proc.stdout:  # type: ignore[union-attr]
                 lines.put(raw.decode("utf-8", "replace").strip())
 
-        threading.Thread(target=read, daemon=True).start()
+        self._reader = threading.Thread(target=read, daemon=True)
+        self._reader.start()
         found: dict[str, str] = {}
         deadline = time.monotonic() + SERVER_START_TIMEOUT
         while len(found) < 2:
@@ -758,6 +862,7 @@ class _Server:
             except subprocess.TimeoutExpired:
                 self.proc.kill()
                 self.proc.wait()
+        self._reader.join(timeout=2)  # it ends at the pipe's EOF; then the pipe can close
         if self.proc.stdout is not None:
             self.proc.stdout.close()
         self._log.close()
@@ -832,6 +937,8 @@ class Viewer:
         self._scene = _Scene(robot, self._vis)
         self._desired: list[np.ndarray] = []
         self._obtained: list[np.ndarray] = []
+        self._last_x: np.ndarray | None = None
+        self._animated = False
         self._closed = False
         if open:
             webbrowser.open(self.url, new=2)
@@ -867,14 +974,30 @@ class Viewer:
 
     # -- drawing
 
+    def _frame(self, path: np.ndarray | None, force: bool) -> None:
+        """Frame the camera on the robots at the last configuration shown and on ``path``."""
+        x = self.robot.middle if self._last_x is None else self._last_x
+        placements = self._scene.placements(x[None])
+        path = self.robot.positions(x) if path is None else np.asarray(path)
+        points = np.concatenate([placements[0, :, :3, 3], path.reshape(-1, 3)])
+        self._scene.frame_camera(points, self._scene.centroids(placements), path, force=force)
+
+    def _stop_animation(self) -> None:
+        # A loaded animation keeps driving the robots in the browser; poses sent point by
+        # point would flicker against it.
+        if self._animated:
+            self._vis.set_animation(_meshcat().animation.Animation(), play=False)
+            self._animated = False
+
     def show(self, x: np.ndarray) -> None:
         """Put the robots at configuration ``x`` (D,), with the object bar between the grippers."""
         x = self.robot.check_population(x, "x")[0]
+        self._stop_animation()
+        self._last_x = x
         self._scene.show(x)
-        ee = self.robot.positions(x)[0]
-        self._scene.place_markers(None, ee)
+        self._scene.place_markers(None, self.robot.positions(x)[0])
         if not self._scene.camera_framed:
-            self._scene.frame_camera(np.concatenate([self._scene.placements(x[None])[0, :, :3, 3], ee]))
+            self._frame(None, force=False)
 
     def show_paths(self, targets: np.ndarray, obtained: np.ndarray | None = None) -> None:
         """Draw the desired paths (M, n_ee, 3) [m] and, optionally, the obtained ones."""
@@ -885,8 +1008,8 @@ class Viewer:
         self._scene.draw_paths("desired", targets)
         self._scene.draw_paths("obtained", obtained)
         self._scene.place_markers(targets[0], None)
-        pts = targets.reshape(-1, 3) if obtained is None else np.concatenate([targets, obtained]).reshape(-1, 3)
-        self._scene.frame_camera(np.concatenate([pts, self.robot.positions(self.robot.middle)[0]]), force=True)
+        self._stop_animation()
+        self._frame(targets if obtained is None else np.concatenate([targets, obtained]), force=True)
 
     def add_point(self, x: np.ndarray, target: np.ndarray | None = None) -> None:
         """Show a newly solved configuration and extend the obtained paths by its end-effectors.
@@ -937,8 +1060,10 @@ class Viewer:
         self._desired = [] if targets is None else list(targets)
         self._obtained = list(self.robot.positions(X) if obtained is None else obtained)
         anim = self._scene.load_motion(X, targets, obtained, fps)
+        self._last_x = X[0]
         if anim is not None:
             self._vis.set_animation(anim, play=play, repetitions=math.inf if loop else 1)
+            self._animated = True
 
     def close(self) -> None:
         """Disconnect, and stop the server if this viewer started it."""

@@ -34,7 +34,8 @@ WINDOW = (640, 480)
 
 def find_chromium() -> str | None:
     """COOPIK_CHROMIUM, else chromium / chromium-browser / google-chrome on the PATH."""
-    for candidate in (os.environ.get("COOPIK_CHROMIUM"), "/usr/bin/chromium", "chromium", "chromium-browser", "google-chrome"):
+    names = ("/usr/bin/chromium", "chromium", "chromium-browser", "google-chrome")
+    for candidate in (os.environ.get("COOPIK_CHROMIUM"), *names):
         if candidate and (path := shutil.which(candidate)):
             return path
     return None
@@ -75,22 +76,33 @@ def youbots() -> coopik.CooperativeRobot:
 # ---- rendering in a real browser -----------------------------------------------------------
 
 
-def screenshot(chromium: str, page: Path, out: Path, profile: Path) -> np.ndarray:
-    """Render ``page`` headless and return the screenshot as an (H, W, 3) int array."""
+def screenshots(chromium: str, pages: dict[str, Path], folder: Path) -> dict[str, np.ndarray]:
+    """Render every page headless (in parallel) and return the screenshots as (H, W, 3) arrays."""
     from PIL import Image
 
-    cmd = [
-        chromium,
-        *CHROMIUM_FLAGS,
-        f"--user-data-dir={profile}",
-        f"--window-size={WINDOW[0]},{WINDOW[1]}",
-        "--virtual-time-budget=4000",
-        f"--screenshot={out}",
-        page.resolve().as_uri(),
-    ]
-    proc = subprocess.run(cmd, capture_output=True, timeout=90)
-    assert out.is_file(), f"chromium wrote no screenshot (status {proc.returncode}): {proc.stderr[-2000:]!r}"
-    return np.asarray(Image.open(out).convert("RGB")).astype(int)
+    procs = {}
+    for name, page in pages.items():
+        cmd = [
+            chromium,
+            *CHROMIUM_FLAGS,
+            f"--user-data-dir={folder / f'profile-{name}'}",
+            f"--window-size={WINDOW[0]},{WINDOW[1]}",
+            "--virtual-time-budget=4000",
+            f"--screenshot={folder / f'{name}.png'}",
+            page.resolve().as_uri(),
+        ]
+        procs[name] = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    shots = {}
+    for name, proc in procs.items():
+        try:
+            _, err = proc.communicate(timeout=90)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            _, err = proc.communicate()
+        out = folder / f"{name}.png"
+        assert out.is_file(), f"chromium wrote no screenshot of {name} (status {proc.returncode}): {err[-2000:]!r}"
+        shots[name] = np.asarray(Image.open(out).convert("RGB")).astype(int)
+    return shots
 
 
 def robot_colour_shares(image: np.ndarray) -> tuple[float, float]:
@@ -107,14 +119,11 @@ def test_exported_html_renders_robots_at_two_times(youbots, tmp_path):
         pytest.skip("no Chromium found (looked for COOPIK_CHROMIUM, /usr/bin/chromium, chromium, google-chrome)")
     run = smooth_run(youbots, 40)
     early = viz.export_html(run, tmp_path / "early.html", start_frame=0)
-    late = viz.export_html(run, tmp_path / "late.html", start_frame=20)
+    late = viz.export_html(run, tmp_path / "late.html", start_frame=10)  # sin(t) = 1: the widest sway
     empty = tmp_path / "empty.html"
     empty.write_text(viz.offline_visualizer().static_html())
 
-    shots = {
-        name: screenshot(chromium, page, tmp_path / f"{name}.png", tmp_path / f"profile-{name}")
-        for name, page in (("early", early), ("late", late), ("empty", empty))
-    }
+    shots = screenshots(chromium, {"early": early, "late": late, "empty": empty}, tmp_path)
     assert all(s.shape[:2] == (WINDOW[1], WINDOW[0]) for s in shots.values())
 
     empty_orange, empty_dark = robot_colour_shares(shots["empty"])
@@ -124,9 +133,9 @@ def test_exported_html_renders_robots_at_two_times(youbots, tmp_path):
         assert orange > 2e-3 and orange > 10 * max(empty_orange, 1e-5), f"{name}: robots' orange covers {orange:.4f}"
         assert dark > empty_dark + 5e-3, f"{name}: robots' dark parts cover {dark:.4f} (empty scene {empty_dark:.4f})"
 
-    # The robots have moved between frames 0 and 20: the pictures differ where they are drawn.
+    # The robots have moved between frames 0 and 10: the pictures differ where they are drawn.
     changed = (np.abs(shots["early"] - shots["late"]).max(axis=-1) > 40).mean()
-    assert changed > 0.01, f"only {changed:.4f} of the pixels differ between frames 0 and 20"
+    assert changed > 0.02, f"only {changed:.4f} of the pixels differ between frames 0 and 10"
 
 
 # ---- the HTML itself -----------------------------------------------------------------------
@@ -134,8 +143,8 @@ def test_exported_html_renders_robots_at_two_times(youbots, tmp_path):
 
 def test_export_of_200_points_is_small_and_self_contained(youbots, tmp_path):
     run = smooth_run(youbots, 200)
-    out = viz.export_html(run, tmp_path)  # a folder: animation.html inside it
-    assert out == tmp_path / "animation.html"
+    out = viz.export_html(run, tmp_path / "results")  # a folder: animation.html inside it
+    assert out == tmp_path / "results" / "animation.html"
     size = out.stat().st_size
     assert size < 5_000_000, f"animation.html is {size / 1e6:.2f} MB"
     html = out.read_text()
@@ -150,7 +159,10 @@ def test_export_of_200_points_is_small_and_self_contained(youbots, tmp_path):
     animation = commands[-1]["animations"]
     tracks = {t["name"] for a in animation for t in a["clip"]["tracks"]}
     assert tracks <= {".position", ".quaternion", ".scale"}
-    assert all(len(t["keys"]) == 200 for a in animation for t in a["clip"]["tracks"])
+    for a in animation:
+        for t in a["clip"]["tracks"]:
+            assert t["times"].shape == (200,) and len(t["values"]) == 200 * (4 if t["name"] == ".quaternion" else 3)
+            assert np.all(np.isfinite(t["values"]))
     paths = {a["path"] for a in animation}
     assert any(p.endswith("/mm1_base_link_0") for p in paths)  # the master's base moves
     assert "/meshcat/coopik/object/mm2_tool" in paths  # the held bar
@@ -163,6 +175,13 @@ def test_animation_html_checks_its_inputs(youbots):
         viz.animation_html(youbots, run.x[:, :5])
     with pytest.raises(InputError, match="targets"):
         viz.animation_html(youbots, run.x, targets=run.targets[:3])
+    with pytest.raises(InputError, match="empty"):
+        viz.animation_html(youbots, run.x[:0])
+    # A run stopped part way: the whole desired path, the motion of the points solved.
+    partial = viz.read_scene(viz.animation_html(youbots, run.x[:3], targets=run.targets))
+    desired = next(c for c in partial if c["path"] == "/meshcat/coopik/paths/desired/mm1_tool")
+    assert desired["object"]["geometries"][0]["data"]["attributes"]["position"]["array"].size == 5 * 3
+    assert all(t["times"].size == 3 for a in partial[-1]["animations"] for t in a["clip"]["tracks"])
     with pytest.raises(InputError, match="start_frame"):
         viz.animation_html(youbots, run.x, start_frame=5)
     with pytest.raises(InputError, match="fps"):

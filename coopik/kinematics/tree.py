@@ -74,6 +74,7 @@ class KinematicTree:
         R0 = np.empty((nj, 3, 3))
         p0 = np.empty((nj, 3))
         axes = np.empty((nj, 3))
+        data = q_ref = None
         for j in range(1, model.njoints):
             joint = model.joints[j]
             name = joint.shortname()
@@ -81,7 +82,12 @@ class KinematicTree:
                 raise UnsupportedJoint(f"joint '{model.names[j]}' has type {name}")
             jkind, axis = _SUPPORTED[name]
             if axis is None:
-                axis = np.asarray(joint.extract().axis, dtype=float)
+                # Not every unaligned joint exposes .axis to Python; its motion subspace, the
+                # joint's column of the local Jacobian, gives the axis for any of them.
+                if data is None:
+                    data, q_ref = model.createData(), pin.neutral(model)
+                column = pin.computeJointJacobian(model, data, q_ref, j)[:, joint.idx_v]
+                axis = column[:3] if jkind == PRISMATIC else column[3:]
             i = j - 1
             parent[i] = model.parents[j] - 1
             kind[i] = jkind

@@ -1,0 +1,120 @@
+"""Tests of coopik.solve_ik: SDE on the youBot pair (the paper's Algorithm 1)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import coopik
+from coopik.exceptions import InputError, SettingsError
+from coopik.optimizers import SDESettings
+
+from conftest import PAPER_RELATIVE, PART1_X0
+
+N_TARGETS = 10
+
+
+def reachable_targets(robot, n, seed):
+    """FK-sampled targets: x uniform in the bounds, target = p1(x), relative = p2(x) - p1(x).
+
+    Kept are samples whose grippers lie in the well-conditioned part of the workspace,
+    0.1 m < z < 0.6 m and |x|, |y| < 1.6 m. Near the top of the reach (z -> 0.753 m, the
+    vertical singularity) a height change costs joint motion of the order of sqrt(dz), so the
+    minimiser of f' there keeps an error; near the edge of the ±2 m platform box the penalty
+    competes with the error. Both are properties of the paper's objective, not of the solver.
+    """
+    X = robot.sample(40 * n, np.random.default_rng(seed))
+    P = robot.positions(X)
+    keep = np.all((P[:, :, 2] > 0.1) & (P[:, :, 2] < 0.6) & (np.abs(P[:, :, :2]) < 1.6).all(axis=2), axis=1)
+    X, P = X[keep][:n], P[keep][:n]
+    assert X.shape[0] == n
+    return X, P
+
+
+def test_sde_solves_fk_sampled_targets_from_the_middle_to_1e4_strictly_inside_the_bounds(youbot_pair):
+    lower, upper = youbot_pair.bounds
+    _, P = reachable_targets(youbot_pair, N_TARGETS, seed=2021)
+    # starting from the middle the platforms travel up to ~2 m: more generations than the paper's 1000
+    settings = SDESettings(max_generations=3000)
+    for i in range(N_TARGETS):
+        target, relative = P[i, 0], P[i, 1:] - P[i, 0]
+        sol = coopik.solve_ik(youbot_pair, target, relative, youbot_pair.middle, "sde", settings, rng=i)
+        p = youbot_pair.positions(sol.x)[0]
+        errors = np.linalg.norm(p - np.vstack([target, target + relative]), axis=1)
+        assert sol.found, (i, sol.errors)
+        assert np.all(errors < 1e-4), (i, errors)
+        np.testing.assert_allclose(sol.errors, errors, atol=1e-12)
+        assert np.all((sol.x > lower) & (sol.x < upper)), i
+        assert sol.in_bounds
+        assert sol.motion == pytest.approx(np.linalg.norm(sol.x - youbot_pair.middle), rel=1e-12)
+        assert sol.max_step == pytest.approx(np.abs(sol.x - youbot_pair.middle).max(), rel=1e-12)
+        assert 0 < sol.generations <= 3000
+        assert sol.evaluations == 30 * (sol.generations + 1)
+        assert sol.time > 0
+
+
+def test_sde_solves_the_first_circle_point_from_part1_x0_with_paper_settings(youbot_pair):
+    target = coopik.paths.circular(200)[0]
+    sol = coopik.solve_ik(youbot_pair, target, PAPER_RELATIVE, PART1_X0, rng=1)
+    assert sol.found and np.all(sol.errors < 1e-4)
+    assert sol.generations < 1000
+    assert sol.fun == pytest.approx(1.5 * sol.errors.sum() + 0.6 * sol.motion, rel=1e-9)
+
+
+def test_same_seed_gives_identical_x_and_another_seed_another_x(youbot_pair):
+    target = np.array([0.6, 0.1, 0.35])
+    a = coopik.solve_ik(youbot_pair, target, PAPER_RELATIVE, PART1_X0, rng=7)
+    b = coopik.solve_ik(youbot_pair, target, PAPER_RELATIVE, PART1_X0, rng=7)
+    c = coopik.solve_ik(youbot_pair, target, PAPER_RELATIVE, PART1_X0, rng=8)
+    np.testing.assert_array_equal(a.x, b.x)
+    assert a.generations == b.generations and a.fun == b.fun
+    assert not np.array_equal(a.x, c.x)
+    d = coopik.solve_ik(youbot_pair, target, PAPER_RELATIVE, PART1_X0, rng=np.random.default_rng(7))
+    np.testing.assert_array_equal(a.x, d.x)
+
+
+def test_nan_target_raises_input_error(youbot_pair):
+    with pytest.raises(InputError, match="target"):
+        coopik.solve_ik(youbot_pair, [np.nan, 0.0, 0.35], PAPER_RELATIVE, PART1_X0)
+
+
+def test_target_20m_away_raises_input_error_mentioning_reach(youbot_pair):
+    with pytest.raises(InputError, match="reach") as err:
+        coopik.solve_ik(youbot_pair, [20.0, 0.0, 0.35], PAPER_RELATIVE, PART1_X0)
+    assert "mm1_tool" in str(err.value)
+
+
+def test_slave_target_out_of_reach_names_the_slave_frame(youbot_pair):
+    with pytest.raises(InputError, match="mm2_tool"):
+        coopik.solve_ik(youbot_pair, [0.6, 0.0, 0.35], [[0.0, -20.0, 0.0]], PART1_X0)
+
+
+def test_reach_bounds_every_sampled_end_effector_distance(youbot_pair):
+    reach = youbot_pair.reach()
+    P = youbot_pair.positions(youbot_pair.sample(2000, 3))
+    assert np.all(np.linalg.norm(P, axis=2) <= reach)
+    assert np.all(reach < 5.0)  # and it is not vacuous: a ±2 m box plus a 0.75 m arm
+
+
+def test_unknown_algorithm_raises_settings_error_listing_the_names(youbot_pair):
+    with pytest.raises(SettingsError) as err:
+        coopik.solve_ik(youbot_pair, [0.6, 0.0, 0.35], PAPER_RELATIVE, PART1_X0, algorithm="simplex")
+    message = str(err.value)
+    assert "simplex" in message
+    for name in coopik.optimizers.names():
+        assert name in message
+    assert "sde" in coopik.optimizers.names()
+
+
+def test_x_prev_outside_the_bounds_raises_input_error(youbot_pair):
+    x_prev = PART1_X0.copy()
+    x_prev[0] = 3.0
+    with pytest.raises(InputError, match="mm1_base_x"):
+        coopik.solve_ik(youbot_pair, [0.6, 0.0, 0.35], PAPER_RELATIVE, x_prev)
+
+
+def test_generation_budget_of_one_reports_not_found_honestly(youbot_pair):
+    sol = coopik.solve_ik(youbot_pair, [0.9, 0.3, 0.2], PAPER_RELATIVE, PART1_X0, settings=SDESettings(max_generations=1), rng=0)
+    assert sol.generations <= 1
+    assert not sol.found
+    assert np.any(sol.errors >= 1e-4)

@@ -1,0 +1,279 @@
+"""Tests of coopik.kinematics: the compiled batched FK held against Pinocchio.
+
+The reference is ``PinocchioFK(robot.model, robot.frame_ids, robot.to_q)``, i.e. Pinocchio's
+own ``framesForwardKinematics`` one configuration at a time.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import coopik
+from coopik.exceptions import ModelError
+from coopik.kinematics import PinocchioFK
+from coopik.kinematics.tree import PRISMATIC, REVOLUTE, REVOLUTE_X, REVOLUTE_Y, REVOLUTE_Z
+
+TOL = 1e-12  # [m] and rotation entries
+
+
+def _assert_matches_pinocchio(robot: coopik.CooperativeRobot, n: int = 300, seed: int = 0) -> None:
+    assert robot.backend == "compiled"
+    X = robot.sample(n, np.random.default_rng(seed))
+    ref = PinocchioFK(robot.model, robot.frame_ids, robot.to_q)
+    P, R = robot.placements(X)
+    P_ref, R_ref = ref.placements(X)
+    assert P.shape == (n, robot.n_ee, 3) and R.shape == (n, robot.n_ee, 3, 3)
+    assert np.abs(P - P_ref).max() < TOL
+    assert np.abs(R - R_ref).max() < TOL
+    assert np.abs(robot.positions(X) - P_ref).max() < TOL
+
+
+def _silently(load):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return load()
+
+
+@pytest.fixture(scope="module")
+def tiago_dual():
+    return _silently(
+        lambda: coopik.CooperativeRobot.from_example_robot_data("tiago_dual", ["arm_left_tool_link", "arm_right_tool_link"])
+    )
+
+
+PR2_CONTINUOUS = ("l_forearm_roll_joint", "l_wrist_roll_joint", "r_forearm_roll_joint", "r_wrist_roll_joint")
+
+
+@pytest.fixture(scope="module")
+def pr2():
+    # a two-armed robot whose roll joints are continuous: they need bounds=
+    return _silently(
+        lambda: coopik.CooperativeRobot.from_example_robot_data(
+            "pr2", ["l_gripper_tool_frame", "r_gripper_tool_frame"], bounds={n: (-3.0, 3.0) for n in PR2_CONTINUOUS}
+        )
+    )
+
+
+# ---- example models ----------------------------------------------------------------------------
+
+
+def test_compiled_fk_matches_pinocchio_on_the_youbot_pair(youbot_pair):
+    _assert_matches_pinocchio(youbot_pair, n=500)
+
+
+def test_compiled_fk_matches_pinocchio_on_tiago_dual(tiago_dual):
+    _assert_matches_pinocchio(tiago_dual)
+
+
+def test_pr2_continuous_joints_need_bounds(pr2):
+    with pytest.raises(coopik.exceptions.BoundsError, match="l_forearm_roll_joint"):
+        _silently(lambda: coopik.CooperativeRobot.from_example_robot_data("pr2", ["l_gripper_tool_frame"]))
+    lower, upper = pr2.bounds
+    for name in PR2_CONTINUOUS:
+        i = pr2.joint_names.index(name)
+        assert (lower[i], upper[i]) == (-3.0, 3.0)
+
+
+def test_compiled_fk_matches_pinocchio_on_pr2_with_continuous_joints(pr2):
+    kinds = {pr2.model.joints[j].shortname() for j in range(1, pr2.model.njoints)}
+    assert "JointModelRUBX" in kinds  # the continuous joints are on the chains
+    assert pr2.model.nq == pr2.dof + len(PR2_CONTINUOUS)  # cos/sin per continuous joint
+    _assert_matches_pinocchio(pr2)
+
+
+def test_compiled_fk_matches_pinocchio_on_panda_single_end_effector():
+    robot = coopik.CooperativeRobot.from_example_robot_data("panda", ["panda_hand"])
+    assert robot.dof == 7 and robot.n_ee == 1
+    _assert_matches_pinocchio(robot)
+
+
+def test_compiled_fk_matches_pinocchio_on_ur5_robot():
+    robot = coopik.CooperativeRobot.from_example_robot_data("ur5_robot", ["tool0"])
+    assert robot.dof == 6
+    _assert_matches_pinocchio(robot)
+
+
+# ---- general joint kinds -----------------------------------------------------------------------
+
+GENERAL_URDF = """\
+<?xml version="1.0"?>
+<robot name="general">
+  <link name="base"/>
+  <link name="l1"/><link name="l2"/><link name="l3"/><link name="l4"/><link name="l5"/><link name="l6"/>
+  <link name="tip"/><link name="side"/>
+  <joint name="r_unaligned" type="revolute">
+    <parent link="base"/><child link="l1"/>
+    <origin xyz="0.05 -0.02 0.1" rpy="0.1 -0.2 0.3"/><axis xyz="0.6 0 0.8"/>
+    <limit lower="-2" upper="2" effort="1" velocity="1"/>
+  </joint>
+  <joint name="p_unaligned" type="prismatic">
+    <parent link="l1"/><child link="l2"/>
+    <origin xyz="0 0.1 0.2" rpy="0.4 0 -0.5"/><axis xyz="0 0.6 -0.8"/>
+    <limit lower="-0.3" upper="0.4" effort="1" velocity="1"/>
+  </joint>
+  <joint name="r_negative_z" type="revolute">
+    <parent link="l2"/><child link="l3"/>
+    <origin xyz="0.2 0 0" rpy="0 0.7 0"/><axis xyz="0 0 -1"/>
+    <limit lower="-2" upper="2" effort="1" velocity="1"/>
+  </joint>
+  <joint name="r_x" type="revolute">
+    <parent link="l3"/><child link="l4"/>
+    <origin xyz="0 0 0.15" rpy="0.3 0.2 0.1"/><axis xyz="1 0 0"/>
+    <limit lower="-2" upper="2" effort="1" velocity="1"/>
+  </joint>
+  <joint name="r_y" type="revolute">
+    <parent link="l4"/><child link="l5"/>
+    <origin xyz="0.1 0 0" rpy="0 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-2" upper="2" effort="1" velocity="1"/>
+  </joint>
+  <joint name="p_y" type="prismatic">
+    <parent link="l5"/><child link="l6"/>
+    <origin xyz="0 0 0.1" rpy="0 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-0.2" upper="0.2" effort="1" velocity="1"/>
+  </joint>
+  <joint name="tip_mount" type="fixed">
+    <parent link="l6"/><child link="tip"/>
+    <origin xyz="0.1 0.05 0.02" rpy="0.5 0.6 0.7"/>
+  </joint>
+  <joint name="side_mount" type="fixed">
+    <parent link="l3"/><child link="side"/>
+    <origin xyz="0 0.2 0" rpy="0 0 1.0"/>
+  </joint>
+</robot>
+"""
+
+
+@pytest.fixture
+def general(tmp_path):
+    path = tmp_path / "general.urdf"
+    path.write_text(GENERAL_URDF)
+    return coopik.CooperativeRobot.from_file(path, ["tip", "side"])
+
+
+def test_general_urdf_exercises_every_branch_of_the_kernel(general):
+    tree = general.tree
+    assert set(tree.kind.tolist()) == {PRISMATIC, REVOLUTE, REVOLUTE_X, REVOLUTE_Y}
+    assert tree.plain.any() and not tree.plain.all()  # both the identity and the rotated joint placement
+    i = general.joint_names.index("r_unaligned")
+    np.testing.assert_allclose(tree.axis[i], [0.6, 0.0, 0.8], atol=1e-15)
+
+
+def test_compiled_fk_matches_pinocchio_on_unaligned_revolute_and_prismatic_joints(general):
+    _assert_matches_pinocchio(general, n=500, seed=4)
+
+
+def test_unaligned_prismatic_joint_moves_the_tip_along_its_axis(general):
+    # independent of Pinocchio: only p_unaligned changes, so the tip translates by Δq * axis (world)
+    x = general.middle
+    y = x.copy()
+    i = general.joint_names.index("p_unaligned")
+    y[i] += 0.25
+    delta = general.positions(y)[0, 0] - general.positions(x)[0, 0]
+    model, data = general.model, general.model.createData()
+    pin.framesForwardKinematics(model, data, general.to_q(x))
+    axis_world = data.oMi[model.getJointId("p_unaligned")].rotation @ np.array([0.0, 0.6, -0.8])
+    np.testing.assert_allclose(delta, 0.25 * axis_world, atol=1e-12)
+
+
+def test_youbot_tree_uses_only_the_prismatic_and_cheap_z_revolute_kinds(youbot_pair):
+    kinds = youbot_pair.tree.kind
+    assert set(kinds.tolist()) == {PRISMATIC, REVOLUTE_Z}
+
+
+def test_compiled_fk_matches_pinocchio_on_a_continuous_unaligned_joint(tmp_path):
+    text = GENERAL_URDF.replace(
+        '<joint name="r_unaligned" type="revolute">', '<joint name="r_unaligned" type="continuous">'
+    ).replace('<axis xyz="0.6 0 0.8"/>\n    <limit lower="-2" upper="2" effort="1" velocity="1"/>', '<axis xyz="0.6 0 0.8"/>')
+    path = tmp_path / "continuous_unaligned.urdf"
+    path.write_text(text)
+    robot = coopik.CooperativeRobot.from_file(path, ["tip", "side"], bounds={"r_unaligned": (-3.0, 3.0)})
+    assert robot.model.joints[1].shortname() == "JointModelRevoluteUnboundedUnaligned"
+    _assert_matches_pinocchio(robot)
+
+
+# ---- unsupported joints: fallback --------------------------------------------------------------
+
+PLANAR_URDF = """\
+<?xml version="1.0"?>
+<robot name="planar_arm">
+  <link name="world"/>
+  <link name="base"/>
+  <link name="l1"/>
+  <link name="tip"/>
+  <joint name="base_planar" type="planar">
+    <parent link="world"/><child link="base"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="0 0 1"/>
+  </joint>
+  <joint name="shoulder" type="revolute">
+    <parent link="base"/><child link="l1"/>
+    <origin xyz="0.1 0 0.2" rpy="0 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/>
+  </joint>
+  <joint name="tip_mount" type="fixed">
+    <parent link="l1"/><child link="tip"/>
+    <origin xyz="0.3 0 0" rpy="0 0 0"/>
+  </joint>
+</robot>
+"""
+PLANAR_BOUNDS = {"base_planar:0": (-1.0, 1.0), "base_planar:1": (-1.0, 1.0), "base_planar:2": (-3.0, 3.0)}
+
+
+@pytest.fixture
+def planar_file(tmp_path):
+    path = tmp_path / "planar.urdf"
+    path.write_text(PLANAR_URDF)
+    return path
+
+
+def test_planar_joint_falls_back_to_pinocchio_with_a_warning_and_right_positions(planar_file):
+    with pytest.warns(UserWarning, match="base_planar"):
+        robot = coopik.CooperativeRobot.from_file(planar_file, ["tip"], bounds=PLANAR_BOUNDS)
+    assert robot.backend == "pinocchio"
+    assert robot.tree is None
+    assert robot.joint_names == ["base_planar:0", "base_planar:1", "base_planar:2", "shoulder"]
+    # by hand, with the planar angle at 0: base moved by (a, b), shoulder about y, tool 0.3 m along x
+    for a, b, q in [(0.3, 0.2, 0.5), (-0.4, 0.7, -0.9), (0.0, 0.0, 0.0)]:
+        p = robot.positions(np.array([a, b, 0.0, q]))[0, 0]
+        np.testing.assert_allclose(p, [a + 0.1 + 0.3 * math.cos(q), b, 0.2 - 0.3 * math.sin(q)], atol=1e-12)
+    # and against Pinocchio on the full model everywhere
+    X = robot.sample(50, 9)
+    model, data = robot.full_model, robot.full_model.createData()
+    fid = model.getFrameId("tip")
+    P = robot.positions(X)
+    for n in range(X.shape[0]):
+        pin.framesForwardKinematics(model, data, robot.full_q(X[n]))
+        np.testing.assert_allclose(P[n, 0], data.oMf[fid].translation, atol=1e-12)
+
+
+def test_planar_joint_with_backend_compiled_raises_model_error(planar_file):
+    with pytest.raises(ModelError, match="base_planar"):
+        coopik.CooperativeRobot.from_file(planar_file, ["tip"], bounds=PLANAR_BOUNDS, backend="compiled")
+
+
+def test_floating_joint_falls_back_to_pinocchio_with_a_warning(tmp_path):
+    path = tmp_path / "floating.urdf"
+    path.write_text(PLANAR_URDF.replace('type="planar"', 'type="floating"'))
+    bounds = {f"base_planar:{k}": (-1.0, 1.0) for k in range(6)}
+    with pytest.warns(UserWarning, match="compiled"):
+        robot = coopik.CooperativeRobot.from_file(path, ["tip"], bounds=bounds)
+    assert robot.backend == "pinocchio" and robot.dof == 7
+    x = np.zeros(7)
+    np.testing.assert_allclose(robot.positions(x)[0, 0], [0.4, 0.0, 0.2], atol=1e-12)
+
+
+def test_backend_pinocchio_on_request_and_unknown_backend_is_a_settings_error(tmp_path):
+    path = tmp_path / "general.urdf"
+    path.write_text(GENERAL_URDF)
+    robot = coopik.CooperativeRobot.from_file(path, ["tip"], backend="pinocchio")
+    assert robot.backend == "pinocchio"
+    with pytest.raises(coopik.exceptions.SettingsError, match="compiled"):
+        coopik.CooperativeRobot.from_file(path, ["tip"], backend="gpu")
+
+
+def test_compiled_fk_of_an_empty_population_has_shape_0(youbot_pair):
+    assert youbot_pair.positions(np.empty((0, 16))).shape == (0, 2, 3)

@@ -1,0 +1,180 @@
+"""Tests of coopik.tracking: path tracking (paper Fig. 4), results on disk, interrupt and resume."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import coopik
+from coopik.exceptions import InputError, ResultsError
+from coopik.tracking import METRICS, SUMMARY, TRAJECTORY
+
+from conftest import PAPER_RELATIVE, PART1_X0
+
+M = 10
+SEED = 5
+ARRAYS = ("x", "errors", "positions", "motion", "max_step", "generations", "evaluations", "found", "in_bounds")
+
+
+@pytest.fixture(scope="module")
+def circle10():
+    return coopik.paths.circular(200)[:M]
+
+
+@pytest.fixture(scope="module")
+def tracked(youbot_pair, circle10, tmp_path_factory):
+    """An uninterrupted run of the first 10 circle points, written to disk as it goes."""
+    out = tmp_path_factory.mktemp("uninterrupted")
+    result = coopik.track_path(youbot_pair, circle10, PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False, out=out)
+    return result, out
+
+
+def assert_same_run(a, b, *, time_too=False):
+    for name in ARRAYS + (("time",) if time_too else ()):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+
+
+def test_first_10_circle_points_are_all_found_with_rms_below_1e4(tracked, youbot_pair, circle10):
+    result, _ = tracked
+    assert result.completed == result.n_points == M
+    assert result.found.all() and result.in_bounds.all()
+    assert np.all(result.rms < 1e-4)
+    assert result.x.shape == (M, 16) and result.errors.shape == (M, 2)
+    # the errors are the real distances to p1*(k) and p1*(k) + relative
+    P = youbot_pair.positions(result.x)
+    np.testing.assert_allclose(result.positions, P, atol=1e-12)
+    targets = np.stack([circle10, circle10 + PAPER_RELATIVE[0]], axis=1)
+    np.testing.assert_allclose(result.errors, np.linalg.norm(P - targets, axis=2), atol=1e-12)
+    np.testing.assert_allclose(result.targets, targets, atol=0)
+    assert result.failed.size == 0
+
+
+def test_motion_and_max_step_are_consistent_with_x(tracked, youbot_pair):
+    result, _ = tracked
+    lower, upper = youbot_pair.bounds
+    previous = np.vstack([PART1_X0, np.clip(result.x[:-1], lower, upper)])
+    step = result.x - previous
+    np.testing.assert_allclose(result.motion, np.linalg.norm(step, axis=1), rtol=1e-12)
+    np.testing.assert_allclose(result.max_step, np.abs(step).max(axis=1), rtol=1e-12)
+    # after the first step from x0, consecutive points 6 mm apart need small motions (§5.5)
+    assert np.all(result.motion[1:] < 0.2)
+
+
+def test_results_folder_holds_csvs_and_a_summary_as_the_run_goes(tracked):
+    result, out = tracked
+    for name in (TRAJECTORY, METRICS, SUMMARY):
+        assert (out / name).is_file()
+    summary = json.loads((out / SUMMARY).read_text())
+    assert summary["status"] == "complete" and summary["completed"] == M and summary["seed"] == SEED
+    assert summary["joint_names"] == result.joint_names
+    assert summary["points_below_tolerance"] == M
+    header = (out / TRAJECTORY).read_text().splitlines()[0].split(",")
+    assert header == ["k"] + result.joint_names
+
+
+def test_save_load_round_trip_gives_equal_arrays(tracked, tmp_path):
+    result, _ = tracked
+    folder = result.save(tmp_path / "saved")
+    loaded = coopik.TrackingResult.load(folder)
+    assert_same_run(result, loaded, time_too=True)
+    np.testing.assert_array_equal(loaded.path, result.path)
+    np.testing.assert_array_equal(loaded.relative, result.relative)
+    np.testing.assert_array_equal(loaded.x0, result.x0)
+    assert loaded.joint_names == result.joint_names and loaded.end_effectors == result.end_effectors
+    assert loaded.algorithm == "sde" and loaded.seed == SEED
+    assert loaded.settings == result.settings and loaded.objective == result.objective
+
+
+def test_folder_written_while_tracking_loads_equal_to_the_returned_result(tracked):
+    result, out = tracked
+    assert_same_run(result, coopik.TrackingResult.load(out), time_too=True)
+
+
+def test_loaded_result_rebuilds_its_robot_from_the_saved_model(tracked):
+    result, out = tracked
+    loaded = coopik.TrackingResult.load(out)
+    robot = loaded.robot()
+    assert robot.joint_names == result.joint_names
+    np.testing.assert_allclose(robot.positions(loaded.x), loaded.positions, atol=1e-12)
+
+
+def test_same_seed_without_output_folder_gives_identical_results(tracked, youbot_pair, circle10):
+    result, _ = tracked
+    again = coopik.track_path(youbot_pair, circle10, PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False)
+    assert_same_run(result, again)
+
+
+def _interrupt_at(k_stop):
+    def on_point(k, sol):
+        if k == k_stop:
+            raise KeyboardInterrupt
+
+    return on_point
+
+
+def test_interrupted_run_keeps_points_0_to_4_and_resume_matches_the_uninterrupted_run(tracked, youbot_pair, circle10, tmp_path):
+    reference, _ = tracked
+    out = tmp_path / "interrupted"
+    with pytest.raises(KeyboardInterrupt):
+        coopik.track_path(youbot_pair, circle10, PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False,
+                          out=out, on_point=_interrupt_at(4))  # fmt: skip
+    partial = coopik.TrackingResult.load(out)
+    assert partial.completed == 5
+    assert json.loads((out / SUMMARY).read_text())["status"] == "partial"
+    np.testing.assert_array_equal(partial.x, reference.x[:5])
+
+    seen = []
+    resumed = coopik.track_path(youbot_pair, circle10, PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False,
+                                out=out, resume=True, on_point=lambda k, sol: seen.append(k))  # fmt: skip
+    assert seen == list(range(5, M))  # only the missing points are solved again
+    assert resumed.completed == M
+    assert_same_run(reference, resumed)
+    assert_same_run(reference, coopik.TrackingResult.load(out))
+    assert json.loads((out / SUMMARY).read_text())["status"] == "complete"
+
+
+def test_resume_with_a_different_seed_raises_results_error(youbot_pair, circle10, tmp_path):
+    out = tmp_path / "run"
+    with pytest.raises(KeyboardInterrupt):
+        coopik.track_path(youbot_pair, circle10, PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False,
+                          out=out, on_point=_interrupt_at(1))  # fmt: skip
+    with pytest.raises(ResultsError, match="seed"):
+        coopik.track_path(youbot_pair, circle10, PAPER_RELATIVE, PART1_X0, rng=SEED + 1, progress=False,
+                          out=out, resume=True)  # fmt: skip
+    # the folder is left as it was
+    assert coopik.TrackingResult.load(out).completed == 2
+
+
+def test_resume_with_a_different_path_raises_results_error(youbot_pair, circle10, tmp_path):
+    out = tmp_path / "run"
+    with pytest.raises(KeyboardInterrupt):
+        coopik.track_path(youbot_pair, circle10, PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False,
+                          out=out, on_point=_interrupt_at(0))  # fmt: skip
+    with pytest.raises(ResultsError, match="path"):
+        coopik.track_path(youbot_pair, circle10 + [0.01, 0.0, 0.0], PAPER_RELATIVE, PART1_X0, rng=SEED,
+                          progress=False, out=out, resume=True)  # fmt: skip
+
+
+def test_load_of_a_folder_without_summary_raises_results_error(tmp_path):
+    (tmp_path / TRAJECTORY).write_text("k,a\n0,1.0\n")
+    with pytest.raises(ResultsError, match=SUMMARY):
+        coopik.TrackingResult.load(tmp_path)
+    with pytest.raises(ResultsError):
+        coopik.TrackingResult.load(tmp_path / "does_not_exist")
+
+
+def test_bad_path_and_unreachable_points_fail_before_any_solve(youbot_pair, circle10, tmp_path):
+    with pytest.raises(InputError, match="shape"):
+        coopik.track_path(youbot_pair, circle10[:, :2], PAPER_RELATIVE, PART1_X0, progress=False)
+    bad = circle10.copy()
+    bad[3, 1] = np.nan
+    with pytest.raises(InputError, match="3"):
+        coopik.track_path(youbot_pair, bad, PAPER_RELATIVE, PART1_X0, progress=False)
+    far = circle10.copy()
+    far[7] = [30.0, 0.0, 0.35]
+    out = tmp_path / "never"
+    with pytest.raises(InputError, match="reach"):
+        coopik.track_path(youbot_pair, far, PAPER_RELATIVE, PART1_X0, progress=False, out=out)
+    assert not (out / SUMMARY).exists()
