@@ -138,7 +138,7 @@ def _track(args) -> int:
     algorithm = task.solver.algorithm
     settings = _settings_for(task, algorithm)
     objective = ProblemSettings.from_dict(task.solver.objective)
-    out = task.output_dir()
+    out = task.output_dir().resolve()
     print(f"coopik track: {task.source} -> {out} ({path.shape[0]} points, {algorithm}, seed {task.solver.seed})")
 
     on_point = None

@@ -11,7 +11,7 @@ from .optimizers import OptimizerSettings, get, minimize
 from .problem import CooperativeIKProblem, ProblemSettings
 from .robot import CooperativeRobot
 
-__all__ = ["IKSolution", "solve_ik", "check_reach"]
+__all__ = ["IKSolution", "solve_ik", "check_reach", "warm_up"]
 
 
 @dataclass
@@ -40,6 +40,15 @@ def check_reach(robot: CooperativeRobot, targets: np.ndarray) -> None:
                 f"the target of '{name}' {np.round(target, 4).tolist()} is {distance:.3f} m from the world origin, "
                 f"beyond the {bound:.3f} m that the chain can reach at most"
             )
+
+
+def warm_up(robot: CooperativeRobot, algorithm: str = "sde") -> None:
+    """Compile (or load from numba's cache) the kernels ``algorithm`` needs, so that timed
+    solves measure solving, not just-in-time compilation."""
+    opt = get(algorithm)
+    settings = opt.settings_class(max_generations=1)
+    problem = CooperativeIKProblem(robot, robot.positions(robot.middle)[0, 0], np.zeros((robot.n_ee - 1, 3)), robot.middle)
+    minimize(problem, robot.bounds, algorithm=algorithm, settings=settings, rng=0)
 
 
 def solve_ik(

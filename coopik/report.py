@@ -29,6 +29,7 @@ __all__ = [
     "PAPER_MOTION",
     "PAPER_TIME",
     "ALGORITHM_LABELS",
+    "JUMP_STEP",
     "table2",
     "rms_table",
     "motion_time_table",
@@ -87,6 +88,11 @@ PAPER_TIME: dict[str, float] = {"cfpso": 4.9043, "fpa": 4.4768, "sde": 1.5828, "
 
 ALGORITHM_LABELS: dict[str, str] = {"cfpso": "CFPSO", "fpa": "FPA", "sde": "SDE", "kabc": "KABC", "de": "DE"}
 
+# A single joint that moves more than this between consecutive points [m or rad] counts as a
+# reconfiguration jump: the path points are 6-13 mm apart, so smooth tracking moves every joint
+# by a few hundredths at most (reconstruction §5.5, §8).
+JUMP_STEP = 0.3
+
 _ALGORITHM_COLORS = {"cfpso": "tab:red", "fpa": "tab:orange", "sde": "tab:blue", "kabc": "tab:green", "de": "tab:purple"}
 _EE_COLORS = ("tab:blue", "tab:red", "tab:green", "tab:purple")
 _DASH = "—"
@@ -131,6 +137,14 @@ def _rms(result: Any) -> np.ndarray:
     if errors.size == 0:
         return np.full(errors.shape[-1] if errors.ndim == 2 else 2, np.nan)
     return np.sqrt(np.mean(errors**2, axis=0))
+
+
+def _jumps(result: Any) -> int:
+    """Points k >= 2 where some joint moved more than :data:`JUMP_STEP` (the step from x0 is left out)."""
+    x = np.asarray(result.x, dtype=float)
+    if x.shape[0] < 2:
+        return 0
+    return int((np.abs(np.diff(x, axis=0)).max(axis=1) > JUMP_STEP).sum())
 
 
 def _sci(value: float | None) -> str:
@@ -247,27 +261,28 @@ def motion_time_table(results: Results) -> str:
 
 
 def tolerance_table(results: Results) -> str:
-    """Points that met the tolerance and mean generations, per algorithm and path.
+    """Points that met the tolerance, mean generations and jumps, per algorithm and path.
 
     Args:
         results: ``results[algorithm][path]`` tracking results.
 
     Returns:
-        A markdown table with cells ``found/M (mean G)``.
+        A markdown table with cells ``found/M (mean G, jumps)``, where jumps counts the points
+        k >= 2 at which some joint moved more than :data:`JUMP_STEP`.
     """
     algorithms, paths = _algorithms(results), _paths(results)
-    header = ["trajectory"] + [f"{_label(a)} found (mean G)" for a in algorithms]
+    header = ["trajectory"] + [f"{_label(a)} found (G, jumps)" for a in algorithms]
     rows = []
     for path in paths:
         row = [_path_label(path)]
         for a in algorithms:
             r = results[a].get(path)
-            if r is None:
+            found = np.asarray(r.found, dtype=bool) if r is not None else np.empty(0)
+            if not found.size:
                 row.append(_DASH)
                 continue
-            found = np.asarray(r.found, dtype=bool)
             gens = np.asarray(r.generations, dtype=float)
-            row.append(f"{int(found.sum())}/{found.size} ({gens.mean():.0f})" if found.size else _DASH)
+            row.append(f"{int(found.sum())}/{found.size} ({gens.mean():.0f}, {_jumps(r)})")
         rows.append(row)
     return _md(header, rows)
 
@@ -289,7 +304,7 @@ def table2(results_by_alg_path: Results) -> str:
         rms_table(results_by_alg_path),
         "### Mean motion error ||x(k) − x(k−1)|| and mean time per IK point, over all paths",
         motion_time_table(results_by_alg_path),
-        "### Points within the tolerance (and mean generations per point)",
+        f"### Points within the tolerance (mean generations per point, jumps > {JUMP_STEP:g} of a joint)",
         tolerance_table(results_by_alg_path),
     ]) + "\n"  # fmt: skip
 
@@ -303,11 +318,12 @@ def part2_table(runs: Runs) -> str:
     Returns:
         A markdown table: per path the number of runs, the mean and the largest RMS of each
         end-effector, the points that missed the tolerance over all runs, the mean motion and
-        time per point, and the largest standard deviation of a joint over the runs (how much
-        the runs' joint motions differ; Fig. 13).
+        time per point, the runs with a reconfiguration jump (a joint moving more than
+        :data:`JUMP_STEP` between two points, k >= 2) and the largest standard deviation of a
+        joint over the runs (how much the runs' joint motions differ; Fig. 13).
     """
-    header = ["trajectory", "runs", "RMS e1 mean", "RMS e1 max", "RMS e2 mean", "RMS e2 max",
-              "points missed", "motion mean", "time/point [s]", "max joint std over runs"]  # fmt: skip
+    header = ["trajectory", "runs", "RMS e1 mean", "RMS e1 max", "RMS e2 mean", "RMS e2 max", "points missed",
+              "motion mean", "time/point [s]", "runs with a jump (jumps)", "max joint std over runs"]  # fmt: skip
     rows = []
     for path in _ordered(runs, PAPER_PATHS):
         rs = list(runs[path])
@@ -319,11 +335,13 @@ def part2_table(runs: Runs) -> str:
         motion = np.concatenate([np.asarray(r.motion, dtype=float) for r in rs])
         times = np.concatenate([np.asarray(r.time, dtype=float) for r in rs])
         k = min(np.asarray(r.x).shape[0] for r in rs)
+        jumps = [_jumps(r) for r in rs]
         spread = float(np.max(np.std(np.stack([np.asarray(r.x)[:k] for r in rs]), axis=0))) if k and len(rs) > 1 else float("nan")
         rows.append([
             _path_label(path), str(len(rs)), _sci(rms[:, 0].mean()), _sci(rms[:, 0].max()),
             _sci(rms[:, 1].mean() if rms.shape[1] > 1 else None), _sci(rms[:, 1].max() if rms.shape[1] > 1 else None),
-            f"{missed}/{total}", _num(motion.mean(), ".4f"), _num(times.mean(), ".4g"), _num(spread, ".3f"),
+            f"{missed}/{total}", _num(motion.mean(), ".4f"), _num(times.mean(), ".4g"),
+            f"{sum(j > 0 for j in jumps)} ({sum(jumps)})", _num(spread, ".3f"),
         ])  # fmt: skip
     return _md(header, rows)
 

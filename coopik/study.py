@@ -310,7 +310,7 @@ def run_study(
     Raises:
         CoopikError: bad input, or some jobs failed (their errors are listed; the others are kept).
     """
-    from .report import table2, write_report
+    from .report import part2_table, table2, write_report
 
     paths = list(paths) if paths else list(STUDY_PATHS)
     algorithms = list(algorithms) if algorithms else list(PART1_ALGORITHMS)
@@ -323,16 +323,27 @@ def run_study(
     print(f"coopik study: {len(jobs)} jobs ({todo} to run) -> {out} with {workers} worker(s); "
           f"M = {points}, runs = {runs}, seed = {seed}")  # fmt: skip
 
+    started = time.strftime("%Y-%m-%dT%H:%M:%S%z")
     start = time.perf_counter()
     outcomes, failures = _execute(jobs, workers, progress)
     wall = time.perf_counter() - start
 
     results, part2 = load_study(jobs)
     written = write_report(out, results, part2)
-    record = {
-        "wall_time": wall,  # [s] of this invocation (skipped jobs cost nothing)
+    counts = {s: sum(o["status"] == s for o in outcomes) for s in ("ran", "resumed", "skipped")}
+    this = {
+        "started": started,
+        "wall_time": wall,  # [s] of the jobs (skipped jobs cost nothing), the report not included
+        "report_time": time.perf_counter() - start - wall,  # [s]
         "compute_time": float(sum(o.get("wall_time", 0.0) for o in outcomes)),  # [s] summed over the jobs
         "workers": workers,
+        "load_average": list(os.getloadavg()) if hasattr(os, "getloadavg") else None,  # other work slows the jobs
+    } | counts
+    # a re-run that only skips or resumes must not hide how long the study took the first time
+    invocations = _previous_invocations(out) + [this]
+    record = {
+        **this,
+        "invocations": invocations,
         "cpu_count": os.cpu_count(),
         "machine": platform.processor() or platform.machine(),
         "python": platform.python_version(),
@@ -347,7 +358,9 @@ def run_study(
     if results:
         print()
         print(table2(results))
-    counts = {s: sum(o["status"] == s for o in outcomes) for s in ("ran", "resumed", "skipped")}
+    if part2:
+        print(f"### Part 2: {runs} {PART2_ALGORITHM.upper()} runs per path from the part-2 x0\n")
+        print(part2_table(part2) + "\n")
     print(f"jobs: {counts['ran']} ran, {counts['resumed']} resumed, {counts['skipped']} already complete; "
           f"wall time {wall:.1f} s ({workers} worker(s))")  # fmt: skip
     print(f"tables and figures in {out}: " + ", ".join(p.name for p in written))
@@ -361,6 +374,14 @@ def run_study(
               file=sys.stderr)  # fmt: skip
         return 1
     return 0
+
+
+def _previous_invocations(out: Path) -> list[dict]:
+    try:
+        previous = json.loads((out / STUDY_FILE).read_text()).get("invocations", [])
+    except (OSError, ValueError, AttributeError):
+        return []
+    return previous if isinstance(previous, list) else []
 
 
 def _sde_misses(results: dict, runs: dict) -> list[str]:

@@ -22,7 +22,7 @@ from typing import Callable
 import numpy as np
 
 from .exceptions import InputError, ResultsError
-from .ik import IKSolution, check_reach, solve_ik
+from .ik import IKSolution, check_reach, solve_ik, warm_up
 from .optimizers import OptimizerSettings, get, make_settings
 from .problem import ProblemSettings
 from .robot import CooperativeRobot
@@ -392,6 +392,7 @@ def track_path(
     start = result.completed
     # a slightly infeasible solution (strict_bounds off) must not make the next x_prev invalid
     x_prev = np.clip(result.x[-1], lower, upper) if start else x0
+    warm_up(robot, algorithm)  # so the first point's time is solving, not compiling
     bar = _progress(path.shape[0], start, algorithm, progress)
     try:
         for k in range(start, path.shape[0]):

@@ -36,6 +36,11 @@ __all__ = [
     "make_settings",
     "minimize",
     "as_generator",
+    "greedy_init",
+    "greedy_tell",
+    "run_start",
+    "run_step",
+    "running",
 ]
 
 
@@ -269,6 +274,25 @@ def _evaluate(objective, X) -> np.ndarray:
         raise InputError(f"the objective must return shape ({X.shape[0]},) for X of shape {X.shape}, got {f.shape}")
     # NaN would never lose a comparison and poison the population; treat it as worst.
     return np.where(np.isnan(f), np.inf, f)
+
+
+@njit(cache=True, nogil=True)
+def greedy_init(X0, f0, params, rng):
+    """State of a population with greedy one-to-one replacement: ``(X, f, best index (1,))``."""
+    best = np.zeros(1, dtype=np.int64)
+    best[0] = np.argmin(f0)
+    return X0.copy(), f0.copy(), best
+
+
+@njit(cache=True, nogil=True)
+def greedy_tell(state, U, fU, params, g, rng):
+    """Greedy selection (paper eq. 21): trial i replaces individual i if it is no worse."""
+    X, f, best = state
+    for i in range(X.shape[0]):
+        if fU[i] <= f[i]:
+            X[i] = U[i]
+            f[i] = fU[i]
+    best[0] = np.argmin(f)
 
 
 # The compiled drivers. Each algorithm module writes its own few-line loop around these two

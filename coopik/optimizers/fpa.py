@@ -34,6 +34,8 @@ from numba import njit
 
 from ..exceptions import SettingsError
 from .base import Optimizer, OptimizerSettings, register, run_start, run_step, running
+from .base import greedy_init as _init
+from .base import greedy_tell as _tell
 
 __all__ = ["FPASettings", "GLOBAL_IF", "mantegna_sigma"]
 
@@ -74,13 +76,6 @@ class FPASettings(OptimizerSettings):
 
 
 @njit(cache=True, nogil=True)
-def _init(X0, f0, params, rng):
-    best = np.zeros(1, dtype=np.int64)
-    best[0] = np.argmin(f0)
-    return X0.copy(), f0.copy(), best
-
-
-@njit(cache=True, nogil=True)
 def _ask(state, lower, upper, params, g, gmax, rng):
     X, fX, best = state
     p, lam, sigma_u, levy_scale, global_if = params
@@ -108,16 +103,6 @@ def _ask(state, lower, upper, params, g, gmax, rng):
             for j in range(D):
                 U[i, j] = X[i, j] + eps * (X[a, j] - X[b, j])
     return U
-
-
-@njit(cache=True, nogil=True)
-def _tell(state, U, fU, params, g, rng):
-    X, fX, best = state
-    for i in range(X.shape[0]):
-        if fU[i] <= fX[i]:
-            X[i] = U[i]
-            fX[i] = fU[i]
-    best[0] = np.argmin(fX)
 
 
 @njit(cache=True, nogil=True)

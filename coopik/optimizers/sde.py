@@ -22,6 +22,8 @@ import numpy as np
 from numba import njit
 
 from .base import Optimizer, OptimizerSettings, register, run_start, run_step, running
+from .base import greedy_init as _init
+from .base import greedy_tell as _tell
 
 __all__ = ["SDESettings", "DESettings", "MUTATIONS", "SWITCHES"]
 
@@ -57,13 +59,6 @@ class DESettings(SDESettings):
 
     mutation: str = "rand1"
     min_population: ClassVar[int] = 4
-
-
-@njit(cache=True, nogil=True)
-def _init(X0, f0, params, rng):
-    best = np.zeros(1, dtype=np.int64)
-    best[0] = np.argmin(f0)
-    return X0.copy(), f0.copy(), best
 
 
 @njit(cache=True, nogil=True)
@@ -111,16 +106,6 @@ def _ask(state, lower, upper, params, g, gmax, rng):
             else:
                 U[i, j] = pop[i, j]
     return U
-
-
-@njit(cache=True, nogil=True)
-def _tell(state, U, fU, params, g, rng):
-    pop, fit, best = state
-    for i in range(pop.shape[0]):
-        if fU[i] <= fit[i]:
-            pop[i] = U[i]
-            fit[i] = fU[i]
-    best[0] = np.argmin(fit)
 
 
 @njit(cache=True, nogil=True)
