@@ -34,7 +34,7 @@ from numba import njit
 
 import coopik
 from coopik.kinematics import PinocchioFK
-from coopik.kinematics.compiled import frame_position, world_placements
+from coopik.kinematics.compiled import fk_positions
 from coopik.problem import CooperativeIKProblem, evaluate_population
 
 RATIO_TARGET = 3.0  # compiled at least this many times faster than Pinocchio at batch 30
@@ -42,19 +42,11 @@ US_TARGET = 0.7  # compiled under this many microseconds per configuration
 
 
 @njit(cache=False, nogil=True)
-def _fk_repeat(X, repeats, parent, kind, x_index, R0, p0, axis, plain, ee_joint, ee_R, ee_p):
-    """FK of every row of X, ``repeats`` times, inside one compiled call; returns a checksum."""
-    nj = parent.shape[0]
-    R = np.empty((nj, 3, 3))
-    P = np.empty((nj, 3))
-    p = np.empty(3)
+def _fk_repeat(X, repeats, arrays):
+    """``fk_positions`` on the batch X, ``repeats`` times, inside one compiled call; a checksum."""
     acc = 0.0
     for _ in range(repeats):
-        for n in range(X.shape[0]):
-            world_placements(X[n], parent, kind, x_index, R0, p0, axis, plain, R, P)
-            for k in range(ee_joint.shape[0]):
-                frame_position(k, ee_joint, ee_p, R, P, p)
-                acc += p[0]
+        acc += fk_positions(X, *arrays)[0, 0, 0]
     return acc
 
 
@@ -176,7 +168,7 @@ def main(argv: list[str] | None = None) -> int:
     # In-kernel cost: one compiled call evaluates a batch of 30 many times.
     X30 = robot.sample(30, rng)
     inner = 2000
-    fk_kernel = _median_us(lambda: _fk_repeat(X30, inner, *arrays), 30 * inner, args.repeats, args.seconds)
+    fk_kernel = _median_us(lambda: _fk_repeat(X30, inner, arrays), 30 * inner, args.repeats, args.seconds)
     problem = CooperativeIKProblem(robot, [0.6, 0.0, 0.35], [[0.0, -0.5, 0.0]], robot.middle)
     f, e = np.empty(30), np.empty((30, robot.n_ee))
     obj_kernel = _median_us(lambda: _objective_repeat(X30, inner, problem.kernel_args, f, e), 30 * inner,
@@ -186,7 +178,7 @@ def main(argv: list[str] | None = None) -> int:
     head = f"{'what':<44}  {'µs/config':>10}"
     print(head)
     print("-" * len(head))
-    print(f"{'FK only (world_placements + frame_position)':<44}  {fk_kernel[0]:>10.3f}")
+    print(f"{'FK only (fk_positions, incl. its output)':<44}  {fk_kernel[0]:>10.3f}")
     print(f"{'objective f-prime (evaluate_population)':<44}  {obj_kernel[0]:>10.3f}")
     if c30 is not None:
         overhead = (c30[0] - fk_kernel[0]) * 30

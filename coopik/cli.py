@@ -51,6 +51,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--resume", action="store_true", help="continue an interrupted run saved in the results folder")
     p.add_argument("--warm-start", action="store_true", help="seed each point's population with the previous solution (extension)")
     p.add_argument("--no-html", action="store_true", help="do not write animation.html")
+    p.add_argument("--no-plots", action="store_true", help="do not write the tracking plots (PNG)")
     p.add_argument("--view", action="store_true", help="open a live meshcat tab (127.0.0.1) and play the motion as it is solved")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
@@ -107,7 +108,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"coopik {args.command}: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
-        print(f"\ncoopik {args.command}: interrupted; what was solved is saved (continue with --resume)", file=sys.stderr)
+        again = "run the same command with --resume" if args.command == "track" else "run the same command again"
+        print(f"\ncoopik {args.command}: interrupted; what was solved is saved ({again} to continue)", file=sys.stderr)
         return EXIT_INTERRUPTED
 
 
@@ -154,6 +156,11 @@ def _track(args) -> int:
     result = track_path(robot, path, relative, x0, algorithm, settings, task.solver.seed, progress=not args.no_progress,
                         objective=objective, warm_start=args.warm_start, out=out, resume=args.resume, on_point=on_point)  # fmt: skip
     print(_summary_table(result))
+    if not args.no_plots:
+        from .report import plot_tracking
+
+        written = plot_tracking(result, out)
+        print("plots: " + ", ".join(p.name for p in written))
     if not args.no_html:
         from .viz import export_html
 

@@ -158,12 +158,6 @@ def job_status(job: StudyJob) -> str:
 _ROBOT = None
 
 
-def _init_worker() -> None:
-    # one process per core already: BLAS threads inside each would only fight over the cores
-    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
-        os.environ.setdefault(var, "1")
-
-
 def _robot():
     global _ROBOT
     if _ROBOT is None:
@@ -238,7 +232,6 @@ def _execute(jobs: list[StudyJob], workers: int, progress: bool) -> tuple[list[d
 
     try:
         if workers == 1:
-            _init_worker()
             for job in jobs:
                 try:
                     done(job, _run_job(job), None)
@@ -247,7 +240,7 @@ def _execute(jobs: list[StudyJob], workers: int, progress: bool) -> tuple[list[d
         else:
             # spawn, not fork: a forked child would inherit the parent's threads (tqdm's monitor)
             # and locks; each worker builds its robot once and keeps it for all its jobs
-            with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"), initializer=_init_worker) as pool:
+            with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
                 pending: dict[Future, StudyJob] = {pool.submit(_run_job, job): job for job in jobs}
                 try:
                     while pending:

@@ -85,8 +85,10 @@ def test_motion_time_table_has_the_speed_up(results) -> None:
 
 
 def test_table2_handles_algorithms_outside_the_paper() -> None:
-    text = report.table2({"de": {"circular": fake_result(rms=2e-4, algorithm="de")}})
-    assert "DE ours" in text and "DE paper" not in text and "2.0000e-04" in text
+    results = {"de": {"circular": fake_result(rms=2e-4, algorithm="de")}}
+    rms = report.rms_table(results)
+    assert "| DE ours |" in rms and "DE paper" not in rms and "2.0000e-04" in rms
+    assert "| DE |" in report.motion_time_table(results)  # no paper values, no SDE to compare with
 
 
 def test_part2_table_summarises_the_runs(runs) -> None:
@@ -136,14 +138,3 @@ def test_plot_tracking_of_a_partial_run(tmp_path: Path) -> None:
         setattr(result, name, getattr(result, name)[:4])  # 4 of 10 points solved
     for f in report.plot_tracking(result, tmp_path):
         assert_png(f)
-
-
-def test_write_report_writes_every_file(results, runs, tmp_path: Path) -> None:
-    files = {f.name for f in report.write_report(tmp_path, results, runs)}
-    assert files == {
-        "table2.md", "part2_runs.md", "fig06_position_error.png", "fig07_motion_error.png",
-        "fig08_time_per_point.png", "fig09_paths_xy_sde.png", "fig10_paths_3d_sde.png",
-        "fig11_joints_mm1_sde.png", "fig12_joints_mm2_sde.png", "fig11_joints_mm1_cfpso.png",
-        "fig12_joints_mm2_cfpso.png", "fig13_runs_overlay_sde.png",
-    }  # fmt: skip
-    assert "6.8059e-05" in (tmp_path / "table2.md").read_text()

@@ -50,8 +50,13 @@ def test_tiny_study_writes_every_job_and_the_report(tiny) -> None:
         seeds = [coopik.TrackingResult.load(out / "part2" / p / f"run_{i:02d}").seed for i in (1, 2)]
         assert seeds == [3, 4]  # seed + i - 1
         assert np.allclose(coopik.TrackingResult.load(out / "part2" / p / "run_01").x0, study.PART2_X0)
-    for name in ("table2.md", "part2_runs.md", "study.json", "fig06_position_error.png",
-                 "fig08_time_per_point.png", "fig09_paths_xy_sde.png", "fig13_runs_overlay_sde.png"):  # fmt: skip
+    report = {p.name for p in out.iterdir() if p.is_file()}
+    assert report == {
+        "study.json", "table2.md", "part2_runs.md", "fig06_position_error.png", "fig07_motion_error.png",
+        "fig08_time_per_point.png", "fig09_paths_xy_sde.png", "fig10_paths_3d_sde.png",
+        "fig11_joints_mm1_sde.png", "fig12_joints_mm2_sde.png", "fig13_runs_overlay_sde.png",
+    } | ({"fig11_joints_mm1_cfpso.png", "fig12_joints_mm2_cfpso.png"} if BASELINE == "cfpso" else set())  # fmt: skip
+    for name in report:
         assert (out / name).stat().st_size > 0, name
     table = (out / "table2.md").read_text()
     assert "6.8059e-05" in table and "SDE ours" in table
