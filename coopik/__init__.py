@@ -7,8 +7,12 @@ The paper's method (Hernandez-Barragan et al., PeerJ CS 2021) on Pinocchio model
 >>> sol = coopik.solve_ik(robot, [0.5, 0.0, 0.35], [[0.0, -0.5, 0.0]], robot.middle)
 """
 
-from . import exceptions, optimizers, paths
-from .exceptions import CoopikError
+from ._numba_cache import configure as _configure_numba_cache
+
+_configure_numba_cache()
+
+from . import exceptions, optimizers, paths  # noqa: E402  (after the cache is set up)
+from .exceptions import CoopikError  # noqa: E402
 from .ik import IKSolution, solve_ik
 from .problem import CooperativeIKProblem, ProblemSettings
 from .robot import CooperativeRobot

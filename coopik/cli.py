@@ -113,11 +113,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_INTERRUPTED
 
 
-def _settings_for(task, algorithm: str):
+def _settings_for(task, written_for: str):
+    """The task's optimizer settings for ``task.solver.algorithm``; they were written for ``written_for``."""
     from .optimizers import get, make_settings
 
+    algorithm = task.solver.algorithm
     values = dict(task.solver.settings)
-    if algorithm != task.solver.algorithm:
+    if algorithm != written_for:
         # the task's settings were written for another algorithm: keep the ones this one has
         known = {f for f in get(algorithm).settings_class.__dataclass_fields__}
         dropped = sorted(k for k in values if k not in known)
@@ -132,13 +134,14 @@ def _track(args) -> int:
     from .task import load_task
     from .tracking import track_path
 
-    task = load_task(args.task).with_overrides(algorithm=args.algorithm, seed=args.seed, points=args.points, out=args.out)
+    written = load_task(args.task)
+    task = written.with_overrides(algorithm=args.algorithm, seed=args.seed, points=args.points, out=args.out)
     robot = task.build_robot()
     path = task.path_points()
     relative = task.relative_array(robot)
     x0 = task.initial_x(robot)
     algorithm = task.solver.algorithm
-    settings = _settings_for(task, algorithm)
+    settings = _settings_for(task, written.solver.algorithm)
     objective = ProblemSettings.from_dict(task.solver.objective)
     out = task.output_dir().resolve()
     print(f"coopik track: {task.source} -> {out} ({path.shape[0]} points, {algorithm}, seed {task.solver.seed})")

@@ -22,11 +22,11 @@ from dataclasses import asdict, dataclass, fields
 import numpy as np
 from numba import njit
 
-from .exceptions import InputError, SettingsError
+from .exceptions import InputError, ModelError, SettingsError
 from .kinematics.compiled import frame_position, world_placements
 from .robot import CooperativeRobot
 
-__all__ = ["ProblemSettings", "CooperativeIKProblem", "STOP_RULES", "NORMS"]
+__all__ = ["ProblemSettings", "CooperativeIKProblem", "relative_array", "STOP_RULES", "NORMS"]
 
 STOP_RULES = ("max", "sum", "fprime")
 NORMS = ("norm", "squared")
@@ -133,12 +133,26 @@ def stop_test(best_x, best_f, best_e, lower, upper, tolerance, rule, strict):
 
 
 def _vector(value, shape: tuple[int, ...], name: str) -> np.ndarray:
-    arr = np.asarray(value, dtype=np.float64)
+    try:
+        arr = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be numbers of shape {shape}, got {value!r}") from None
     if arr.shape != shape:
         raise InputError(f"{name} must have shape {shape}, got {arr.shape}")
     if not np.all(np.isfinite(arr)):
         raise InputError(f"{name} has NaN or infinite entries: {arr.tolist()}")
     return np.ascontiguousarray(arr)
+
+
+def relative_array(relative, n_ee: int) -> np.ndarray:
+    """``relative`` as an (n_ee - 1, 3) array [m]; a flat vector of 3 (n_ee - 1) numbers is accepted."""
+    try:
+        arr = np.asarray(relative, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError(f"relative must be numbers of shape ({n_ee - 1}, 3), got {relative!r}") from None
+    if arr.size == 3 * (n_ee - 1) and arr.ndim <= 2:
+        arr = arr.reshape(n_ee - 1, 3)
+    return _vector(arr, (n_ee - 1, 3), "relative (one row p_k* - p_1* per non-master end-effector)")
 
 
 class CooperativeIKProblem:
@@ -169,10 +183,11 @@ class CooperativeIKProblem:
             InputError: wrong shapes, non-finite values, or x_prev outside the bounds.
         """
         self.robot = robot
-        self.settings = settings or ProblemSettings()
+        self.settings = settings if settings is not None else ProblemSettings()
+        if not isinstance(self.settings, ProblemSettings):
+            raise SettingsError(f"objective settings must be a ProblemSettings (see ProblemSettings.from_dict), got {type(self.settings).__name__}")
         self.target = _vector(target, (3,), "target")
-        self.relative = _vector(np.reshape(relative, (-1, 3)) if np.size(relative) else np.zeros((0, 3)),
-                                (robot.n_ee - 1, 3), "relative")  # fmt: skip
+        self.relative = relative_array(relative, robot.n_ee)
         self.x_prev = _vector(x_prev, (robot.dof,), "x_prev")
         lower, upper = robot.bounds
         outside = [(n, v, lo, hi) for n, v, lo, hi in zip(robot.joint_names, self.x_prev, lower, upper) if not lo <= v <= hi]
@@ -182,7 +197,10 @@ class CooperativeIKProblem:
         self.targets = np.ascontiguousarray(np.vstack([self.target, self.target + self.relative]))
         self.lower, self.upper = lower, upper
         if robot.tree is None:
-            raise InputError("the cooperative objective needs the compiled kinematics backend (backend='auto' or 'compiled')")
+            raise ModelError(
+                "the cooperative objective runs on the compiled kinematics, which does not cover this model's "
+                "joint types (see the warning at load time); revolute, continuous and prismatic joints are covered"
+            )
         s = self.settings
         self.kernel_args = robot.tree.arrays() + (
             self.targets,

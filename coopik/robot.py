@@ -201,6 +201,8 @@ class CooperativeRobot:
         """
         origin = source.origin if source is not None else full_model.name
         self.source = source
+        if isinstance(end_effectors, str):
+            end_effectors = [end_effectors]
         self.end_effectors = [str(e) for e in end_effectors]
         if not self.end_effectors:
             raise FrameNotFound(f"{origin}: give at least one end-effector frame")
@@ -394,12 +396,24 @@ class CooperativeRobot:
         return 0.5 * (self.lower + self.upper)
 
     def to_q(self, x: np.ndarray) -> np.ndarray:
-        """Decision vector (D,) -> Pinocchio configuration (nq,) of the reduced model."""
-        return pin.integrate(self.model, self._neutral_q, np.asarray(x, dtype=float))
+        """Decision vector (D,) -> Pinocchio configuration (nq,) of the reduced model.
+
+        One real per velocity DOF, mapped by Pinocchio's ``integrate`` from the neutral
+        configuration: the joint value for revolute and prismatic joints, the angle for a
+        continuous joint (q holds its cos and sin), tangent (exponential-map) coordinates for
+        multi-DOF joints such as planar or free-flyer ones.
+        """
+        x = np.asarray(x, dtype=float)
+        if x.shape != (self.dof,):
+            raise InputError(f"x must have shape ({self.dof},), got {x.shape}")
+        return pin.integrate(self.model, self._neutral_q, x)
 
     def from_q(self, q: np.ndarray) -> np.ndarray:
         """Pinocchio configuration (nq,) of the reduced model -> decision vector (D,)."""
-        return pin.difference(self.model, self._neutral_q, np.asarray(q, dtype=float))
+        q = np.asarray(q, dtype=float)
+        if q.shape != (self.model.nq,):
+            raise InputError(f"q must have shape ({self.model.nq},), got {q.shape}")
+        return pin.difference(self.model, self._neutral_q, q)
 
     def full_q(self, x: np.ndarray) -> np.ndarray:
         """Decision vector -> configuration of the full model (locked joints at neutral)."""
@@ -429,7 +443,9 @@ class CooperativeRobot:
 
     def sample(self, n: int, rng: np.random.Generator | int | None = None) -> np.ndarray:
         """``n`` configurations uniform within the bounds (n, D)."""
-        rng = np.random.default_rng(rng)
+        from .optimizers.base import as_generator  # late: the optimizers import the robot
+
+        rng = as_generator(rng)
         return self.lower + rng.random((n, self.dof)) * (self.upper - self.lower)
 
     # ---- kinematics ---------------------------------------------------------------------

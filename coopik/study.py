@@ -248,6 +248,8 @@ def _execute(jobs: list[StudyJob], workers: int, progress: bool) -> tuple[list[d
                         for future in finished:
                             job = pending.pop(future)
                             error = future.exception()
+                            if error is not None and not isinstance(error, CoopikError):
+                                raise error  # a bug, not bad input: the same as with one worker
                             done(job, None if error else future.result(), error)
                 except BaseException:
                     pool.shutdown(wait=False, cancel_futures=True)

@@ -21,10 +21,10 @@ from typing import Callable
 
 import numpy as np
 
-from .exceptions import InputError, ResultsError
+from .exceptions import InputError, ResultsError, SettingsError
 from .ik import IKSolution, check_reach, solve_ik, warm_up
-from .optimizers import OptimizerSettings, get, make_settings
-from .problem import ProblemSettings
+from .optimizers import OptimizerSettings, as_seed, check_settings, get
+from .problem import ProblemSettings, relative_array
 from .robot import CooperativeRobot
 
 __all__ = ["TrackingResult", "track_path", "load_result"]
@@ -148,10 +148,7 @@ class TrackingResult:
 
     def save(self, folder: str | Path) -> Path:
         """Write ``trajectory.csv``, ``metrics.csv`` and ``summary.json`` into ``folder``."""
-        writer = _ResultWriter(Path(folder), self, fresh=True)
-        for k in range(self.completed):
-            writer.append_rows(self, k)
-        writer.write_summary(self)
+        _ResultWriter(Path(folder), self).write_summary(self)
         return Path(folder)
 
     @classmethod
@@ -169,31 +166,45 @@ def _floats(a) -> list:
     return [_float(v) for v in np.asarray(a).ravel()]
 
 
-class _ResultWriter:
-    """Appends one point at a time, so a run that stops keeps every point it solved."""
+def _trajectory_row(result: TrackingResult, k: int) -> list:
+    return [k] + [repr(float(v)) for v in result.x[k]]
 
-    def __init__(self, folder: Path, result: TrackingResult, fresh: bool):
+
+def _metrics_row(result: TrackingResult, k: int) -> list:
+    row = [k] + [repr(float(v)) for v in result.path[k]]
+    row += [repr(float(v)) for v in result.errors[k]]
+    row += [repr(float(v)) for v in result.positions[k].ravel()]
+    row += [repr(float(result.motion[k])), repr(float(result.max_step[k])), repr(float(result.time[k]))]
+    return row + [int(result.generations[k]), int(result.evaluations[k]), int(result.found[k]), int(result.in_bounds[k])]
+
+
+class _ResultWriter:
+    """Appends one point at a time, so a run that stops keeps every point it solved.
+
+    Opening it (re)writes both CSV files with the points ``result`` already holds, through a
+    temporary file and a rename, so a half-written row of an interrupted run never survives.
+    """
+
+    def __init__(self, folder: Path, result: TrackingResult):
         self.folder = folder
         try:
             folder.mkdir(parents=True, exist_ok=True)
+            for name, header, row in ((TRAJECTORY, ["k"] + result.joint_names, _trajectory_row),
+                                      (METRICS, _metric_columns(result.end_effectors), _metrics_row)):  # fmt: skip
+                tmp = folder / (name + ".tmp")
+                with open(tmp, "w", newline="") as f:
+                    writer = csv.writer(f)
+                    writer.writerow(header)
+                    writer.writerows(row(result, k) for k in range(result.completed))
+                os.replace(tmp, folder / name)
         except OSError as err:
-            raise ResultsError(f"cannot create the results folder {folder}: {err}") from None
-        if fresh:
-            with open(folder / TRAJECTORY, "w", newline="") as f:
-                csv.writer(f).writerow(["k"] + result.joint_names)
-            with open(folder / METRICS, "w", newline="") as f:
-                csv.writer(f).writerow(_metric_columns(result.end_effectors))
+            raise ResultsError(f"cannot write the results folder {folder}: {err}") from None
 
     def append_rows(self, result: TrackingResult, k: int) -> None:
         with open(self.folder / TRAJECTORY, "a", newline="") as f:
-            csv.writer(f).writerow([k] + [repr(float(v)) for v in result.x[k]])
-        row = [k] + [repr(float(v)) for v in result.path[k]]
-        row += [repr(float(v)) for v in result.errors[k]]
-        row += [repr(float(v)) for v in result.positions[k].ravel()]
-        row += [repr(float(result.motion[k])), repr(float(result.max_step[k])), repr(float(result.time[k]))]
-        row += [int(result.generations[k]), int(result.evaluations[k]), int(result.found[k]), int(result.in_bounds[k])]
+            csv.writer(f).writerow(_trajectory_row(result, k))
         with open(self.folder / METRICS, "a", newline="") as f:
-            csv.writer(f).writerow(row)
+            csv.writer(f).writerow(_metrics_row(result, k))
 
     def write_summary(self, result: TrackingResult) -> None:
         tmp = self.folder / (SUMMARY + ".tmp")
@@ -208,19 +219,24 @@ def _metric_columns(end_effectors: list[str]) -> list[str]:
     return cols + ["motion", "max_step", "time", "generations", "evaluations", "found", "in_bounds"]
 
 
-def _read_csv(path: Path) -> tuple[list[str], np.ndarray]:
+def _read_rows(path: Path, count: int, width: int) -> tuple[list[str], np.ndarray]:
+    # Only the first `count` rows are trusted: summary.json is written after the rows of a
+    # point, so a row past its count may be half-written by an interrupted run.
     try:
         with open(path, newline="") as f:
             rows = list(csv.reader(f))
     except OSError as err:
         raise ResultsError(f"cannot read {path}: {err}") from None
-    if not rows:
-        raise ResultsError(f"{path} is empty (no header)")
+    if not rows or len(rows[0]) != width:
+        raise ResultsError(f"{path}: expected a header of {width} columns")
+    body = [r for r in rows[1:] if r][:count]
+    if len(body) < count:
+        raise ResultsError(f"{path} holds {len(body)} rows, but {SUMMARY} records {count} solved points")
     try:
-        data = np.array([[float(v) for v in r] for r in rows[1:] if r], dtype=float)
+        data = np.array([[float(v) for v in r] for r in body], dtype=float).reshape(count, width)
     except ValueError as err:
-        raise ResultsError(f"{path}: a row is not numeric: {err}") from None
-    return rows[0], data.reshape(-1, len(rows[0]))
+        raise ResultsError(f"{path}: a row is malformed: {err}") from None
+    return rows[0], data
 
 
 def load_result(folder: str | Path) -> TrackingResult:
@@ -230,42 +246,40 @@ def load_result(folder: str | Path) -> TrackingResult:
         raise ResultsError(f"{folder} is not a coopik results folder (no {SUMMARY})")
     try:
         s = json.loads((folder / SUMMARY).read_text())
-    except (OSError, json.JSONDecodeError) as err:
-        raise ResultsError(f"{folder / SUMMARY}: cannot be read: {err}") from None
-    header, traj = _read_csv(folder / TRAJECTORY)
-    _, met = _read_csv(folder / METRICS)
-    k = min(len(traj), len(met))  # a run stopped between the two appends keeps the shorter
-    traj, met = traj[:k], met[:k]
-    ees = list(s["end_effectors"])
-    n = len(ees)
-    c = 4
-    errors = met[:, c : c + n]
-    c += n
-    positions = met[:, c : c + 3 * n].reshape(k, n, 3)
-    c += 3 * n
-    return TrackingResult(
-        path=np.array(s["path"], dtype=float),
-        relative=np.array(s["relative"], dtype=float).reshape(-1, 3),
-        x0=np.array(s["x0"], dtype=float),
-        x=traj[:, 1:],
-        errors=errors,
-        positions=positions,
-        motion=met[:, c],
-        max_step=met[:, c + 1],
-        time=met[:, c + 2],
-        generations=met[:, c + 3].astype(int),
-        evaluations=met[:, c + 4].astype(int),
-        found=met[:, c + 5].astype(bool),
-        in_bounds=met[:, c + 6].astype(bool),
-        joint_names=header[1:],
-        end_effectors=ees,
-        algorithm=s["algorithm"],
-        seed=int(s["seed"]),
-        settings=s["settings"],
-        objective=s["objective"],
-        model=s.get("model"),
-        warm_start=bool(s.get("warm_start", False)),
-    )
+        ees = [str(e) for e in s["end_effectors"]]
+        joints = [str(j) for j in s["joint_names"]]
+        k = int(s["completed"])
+        n = len(ees)
+        header, traj = _read_rows(folder / TRAJECTORY, k, 1 + len(joints))
+        _, met = _read_rows(folder / METRICS, k, len(_metric_columns(ees)))
+        c = 4 + n
+        return TrackingResult(
+            path=np.array(s["path"], dtype=float).reshape(-1, 3),
+            relative=np.array(s["relative"], dtype=float).reshape(-1, 3),
+            x0=np.array(s["x0"], dtype=float),
+            x=traj[:, 1:],
+            errors=met[:, 4:c],
+            positions=met[:, c : c + 3 * n].reshape(k, n, 3),
+            motion=met[:, c + 3 * n],
+            max_step=met[:, c + 3 * n + 1],
+            time=met[:, c + 3 * n + 2],
+            generations=met[:, c + 3 * n + 3].astype(int),
+            evaluations=met[:, c + 3 * n + 4].astype(int),
+            found=met[:, c + 3 * n + 5].astype(bool),
+            in_bounds=met[:, c + 3 * n + 6].astype(bool),
+            joint_names=header[1:],
+            end_effectors=ees,
+            algorithm=str(s["algorithm"]),
+            seed=int(s["seed"]),
+            settings=dict(s["settings"]),
+            objective=dict(s["objective"]),
+            model=s.get("model"),
+            warm_start=bool(s.get("warm_start", False)),
+        )
+    except ResultsError:
+        raise
+    except (OSError, json.JSONDecodeError, KeyError, TypeError, ValueError, IndexError) as err:
+        raise ResultsError(f"{folder / SUMMARY}: not a valid coopik summary ({type(err).__name__}: {err})") from None
 
 
 def _empty_result(robot, path, relative, x0, algorithm, seed, settings, objective, warm_start) -> TrackingResult:
@@ -300,6 +314,7 @@ def _resumable(previous: TrackingResult, fresh: TrackingResult, folder: Path) ->
         "objective": (previous.objective, fresh.objective),
         "joint names": (previous.joint_names, fresh.joint_names),
         "warm_start": (previous.warm_start, fresh.warm_start),
+        "robot model": (previous.model, fresh.model),
     }
     for name, (old, new) in checks.items():
         if old != new:
@@ -349,25 +364,31 @@ def track_path(
     """
     opt = get(algorithm)
     settings = settings if settings is not None else opt.settings_class()
+    check_settings(opt, settings)
+    settings.validate()
     objective = objective if objective is not None else ProblemSettings()
-    path = np.asarray(path, dtype=float)
+    if not isinstance(objective, ProblemSettings):
+        raise SettingsError(f"objective must be a ProblemSettings (see ProblemSettings.from_dict), got {type(objective).__name__}")
+    try:
+        path = np.asarray(path, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError("path must be numbers of shape (M, 3)") from None
     if path.ndim != 2 or path.shape[1] != 3 or path.shape[0] < 1:
         raise InputError(f"path must have shape (M, 3) with M >= 1, got {path.shape}")
     if not np.all(np.isfinite(path)):
         bad = int(np.flatnonzero(~np.all(np.isfinite(path), axis=1))[0])
         raise InputError(f"path point {bad} is not finite: {path[bad].tolist()}")
-    relative = np.asarray(relative, dtype=float).reshape(-1, 3)
-    if relative.shape[0] != robot.n_ee - 1:
-        raise InputError(f"relative must have {robot.n_ee - 1} row(s) of 3 (one per non-master end-effector), got {relative.shape[0]}")
+    relative = relative_array(relative, robot.n_ee)
+    x0 = np.asarray(x0, dtype=float)
+    if x0.shape != (robot.dof,):
+        raise InputError(f"x0 must have shape ({robot.dof},), got {x0.shape}")
     x0 = robot.check_population(x0, "x0")[0]
+    outside = [f"{n} = {v:.6g} not in [{lo:.6g}, {hi:.6g}]" for n, v, lo, hi in zip(robot.joint_names, x0, robot.lower, robot.upper) if not lo <= v <= hi]  # fmt: skip
+    if outside:
+        raise InputError("x0 lies outside the bounds: " + "; ".join(outside))
     for k in range(path.shape[0]):  # every target is checked before the first solve, so no run dies midway
         check_reach(robot, np.vstack([path[k], path[k] + relative]))
-    if isinstance(rng, np.random.Generator):
-        seed = int(rng.integers(0, 2**63))
-    elif rng is None:
-        seed = int(np.random.SeedSequence().entropy % 2**63)
-    else:
-        seed = int(rng)
+    seed = as_seed(rng)
     result = _empty_result(robot, path, relative, x0, algorithm, seed, settings, objective, warm_start)
     writer = None
     if out is not None:
@@ -376,15 +397,8 @@ def track_path(
             previous = load_result(out)
             _resumable(previous, result, out)
             previous._robot = robot
-            previous.model = robot.spec
             result = previous
-            writer = _ResultWriter(out, result, fresh=False)
-            # rewrite the files so a half-written last line cannot survive
-            writer = _ResultWriter(out, result, fresh=True)
-            for k in range(result.completed):
-                writer.append_rows(result, k)
-        else:
-            writer = _ResultWriter(out, result, fresh=True)
+        writer = _ResultWriter(out, result)
         writer.write_summary(result)
 
     streams = np.random.SeedSequence(seed).spawn(path.shape[0])
@@ -420,8 +434,3 @@ def _progress(total: int, initial: int, algorithm: str, enabled: bool):
     from tqdm.auto import tqdm
 
     return tqdm(total=total, initial=initial, desc=f"tracking ({algorithm})", unit="pt", dynamic_ncols=True)
-
-
-def settings_from_dict(algorithm: str, values: dict | None) -> OptimizerSettings:
-    """Optimizer settings from a plain dict (a task file's ``solver.settings``)."""
-    return make_settings(algorithm, **(values or {}))

@@ -143,9 +143,6 @@ def test_track_overrides_seed_and_algorithm(capsys, tmp_path):
 
 
 def test_track_writes_animation_html_without_no_html(capsys, tmp_path):
-    viz = pytest.importorskip("coopik.viz")
-    if not hasattr(viz, "export_html"):  # the HTML export is another module's work
-        pytest.skip("coopik.viz.export_html is not there yet")
     out_dir = tmp_path / "anim"
     code, _, err = run(capsys, "track", EXAMPLES / "circular.yaml", "--points", 3, "--out", out_dir, "--no-progress")
     assert code == 0, err

@@ -34,8 +34,10 @@ __all__ = [
     "get",
     "names",
     "make_settings",
+    "check_settings",
     "minimize",
     "as_generator",
+    "as_seed",
     "greedy_init",
     "greedy_tell",
     "run_start",
@@ -140,8 +142,17 @@ def get(name: str) -> Optimizer:
     """The registered algorithm ``name`` (raises :class:`SettingsError` listing the valid names)."""
     try:
         return _REGISTRY[name]
-    except KeyError:
+    except (KeyError, TypeError):
         raise SettingsError(f"unknown algorithm '{name}'; choose one of {', '.join(_REGISTRY)}") from None
+
+
+def check_settings(opt: Optimizer, settings) -> None:
+    """Raise :class:`SettingsError` unless ``settings`` is an instance of ``opt``'s settings class."""
+    if not isinstance(settings, opt.settings_class):
+        raise SettingsError(
+            f"settings for '{opt.name}' must be {opt.settings_class.__name__} (see coopik.optimizers.make_settings), "
+            f"got {type(settings).__name__}"
+        )
 
 
 def make_settings(algorithm: str, **values) -> OptimizerSettings:
@@ -154,13 +165,28 @@ def make_settings(algorithm: str, **values) -> OptimizerSettings:
     return cls(**values)
 
 
+def _check_seed(rng) -> None:
+    if isinstance(rng, bool) or not isinstance(rng, (int, np.integer)) or rng < 0:
+        raise InputError(f"rng must be a seed (an int >= 0), a numpy.random.Generator or None, got {rng!r}")
+
+
 def as_generator(rng: np.random.Generator | int | None) -> np.random.Generator:
-    """A ``numpy.random.Generator`` from a seed, a Generator or None."""
+    """A ``numpy.random.Generator`` from a seed (int >= 0), a Generator or None (fresh entropy)."""
     if isinstance(rng, np.random.Generator):
         return rng
-    if rng is None or isinstance(rng, (int, np.integer)) and not isinstance(rng, bool):
-        return np.random.default_rng(rng)
-    raise InputError(f"rng must be a seed (int), a numpy.random.Generator or None, got {type(rng).__name__}")
+    if rng is not None:
+        _check_seed(rng)
+    return np.random.default_rng(rng)
+
+
+def as_seed(rng: np.random.Generator | int | None) -> int:
+    """An int seed that reproduces a run: the seed itself, one drawn from a Generator, or fresh entropy."""
+    if isinstance(rng, np.random.Generator):
+        return int(rng.integers(0, 2**63))
+    if rng is None:
+        return int(np.random.SeedSequence().entropy % 2**63)
+    _check_seed(rng)
+    return int(rng)
 
 
 def _initial_population(lower, upper, n: int, rng: np.random.Generator, x0) -> np.ndarray:
@@ -214,8 +240,7 @@ def minimize(
     """
     opt = get(algorithm)
     settings = settings if settings is not None else opt.settings_class()
-    if not isinstance(settings, opt.settings_class):
-        raise SettingsError(f"settings for '{algorithm}' must be {opt.settings_class.__name__}, got {type(settings).__name__}")
+    check_settings(opt, settings)
     settings.validate()
     lower, upper = _check_bounds(bounds)
     rng = as_generator(rng)
