@@ -150,7 +150,7 @@ def relative_array(relative, n_ee: int) -> np.ndarray:
         arr = np.asarray(relative, dtype=np.float64)
     except (TypeError, ValueError):
         raise InputError(f"relative must be numbers of shape ({n_ee - 1}, 3), got {relative!r}") from None
-    if arr.size == 3 * (n_ee - 1) and arr.ndim <= 2:
+    if arr.ndim == 1 and arr.size == 3 * (n_ee - 1):
         arr = arr.reshape(n_ee - 1, 3)
     return _vector(arr, (n_ee - 1, 3), "relative (one row p_k* - p_1* per non-master end-effector)")
 

@@ -237,3 +237,37 @@ def test_executable_exits_2_on_a_missing_model_without_a_traceback(tmp_path):
     assert proc.returncode == 2
     assert_clean_error(proc.stderr, "gone.xacro")
     assert proc.stdout == ""
+
+
+# ---- settings written for another algorithm, corrupted results ----------------------------------
+
+
+def test_track_with_kabc_exits_1_for_missed_points_not_2_and_notes_that_f_and_cr_are_ignored(capsys, tmp_path):
+    out_dir = tmp_path / "kabc"
+    code, out, err = run(capsys, "track", EXAMPLES / "circular.yaml", "--algorithm", "kabc", "--points", 2,
+                         "--out", out_dir, "--no-html", "--no-plots", "--no-progress")  # fmt: skip
+    assert code == 1, err  # KABC misses the 1e-4 m tolerance; the task's F and CR are not an error
+    assert "Traceback" not in err
+    notes = [line for line in err.splitlines() if line.startswith("note:")]
+    assert len(notes) == 1, err
+    words = set(notes[0].replace(",", " ").split())
+    assert {"F", "CR", "'kabc'", "ignored"} <= words, notes[0]
+    assert "missed the tolerance" in out
+    summary = json.loads((out_dir / "summary.json").read_text())
+    assert summary["algorithm"] == "kabc" and summary["completed"] == 2
+    assert "F" not in summary["settings"] and "CR" not in summary["settings"]
+
+
+@pytest.mark.parametrize("text", ['{"status": "complete", "points": 3, ', "{not json", "[1, 2, 3]", '"a string"'])
+@pytest.mark.parametrize("html", [True, False])
+def test_view_of_a_folder_with_a_corrupted_summary_exits_2_without_traceback(capsys, tmp_path, text, html):
+    folder = tmp_path / "corrupt"
+    folder.mkdir()
+    (folder / "summary.json").write_text(text)
+    (folder / "trajectory.csv").write_text("k\n")
+    (folder / "metrics.csv").write_text("k\n")
+    argv = ["view", folder] + (["--html", tmp_path / "a.html"] if html else [])
+    code, _, err = run(capsys, *argv)
+    assert code == 2
+    assert_clean_error(err, "summary.json")
+    assert not (tmp_path / "a.html").exists()

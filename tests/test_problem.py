@@ -268,3 +268,21 @@ def test_x_prev_outside_the_bounds_raises_input_error_naming_the_joint(youbot_pa
 def test_input_error_is_a_coopik_error_and_a_value_error():
     assert issubclass(InputError, CoopikError) and issubclass(InputError, ValueError)
     assert coopik.exceptions.InputError is InputError
+
+
+# ---- settings of the wrong type, non-numeric targets ----------------------------------------------
+
+
+def test_settings_given_as_a_dict_raise_settings_error_pointing_to_from_dict(youbot_pair):
+    values = ProblemSettings().to_dict()
+    with pytest.raises(SettingsError, match="ProblemSettings") as err:
+        CooperativeIKProblem(youbot_pair, TARGET, PAPER_RELATIVE, PART1_X0, settings=values)
+    assert "from_dict" in str(err.value)
+    # the same values through from_dict are fine
+    CooperativeIKProblem(youbot_pair, TARGET, PAPER_RELATIVE, PART1_X0, settings=ProblemSettings.from_dict(values))
+
+
+@pytest.mark.parametrize("target", ["abc", ["a", "b", "c"], [0.5, "x", 0.35], {"x": 0.5}, [None, 0.0, 0.35], object()])
+def test_non_numeric_target_raises_input_error_naming_target(youbot_pair, target):
+    with pytest.raises(InputError, match="target"):
+        CooperativeIKProblem(youbot_pair, target, PAPER_RELATIVE, PART1_X0)

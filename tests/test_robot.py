@@ -345,3 +345,23 @@ def test_tiago_dual_from_example_robot_data_has_15_decision_variables():
 def test_unknown_example_robot_data_name_raises_model_error_listing_robots():
     with pytest.raises(ModelError, match="tiago_dual"):
         coopik.CooperativeRobot.from_example_robot_data("no_such_robot", ["tool"])
+
+
+# ---- a single end-effector given as a string, wrong-width decision vectors -----------------------
+
+
+def test_load_with_one_end_effector_given_as_a_string_gives_one_end_effector_and_its_chain():
+    robot = coopik.CooperativeRobot.load("youbots", "mm1_tool")
+    assert robot.n_ee == 1 and robot.end_effectors == ["mm1_tool"]
+    assert robot.dof == 8 and all(name.startswith("mm1_") for name in robot.joint_names)
+    assert robot.spec["end_effectors"] == ["mm1_tool"]
+    x = PART1_X0[:8]
+    assert robot.positions(x).shape == (1, 1, 3)
+    np.testing.assert_allclose(robot.positions(x)[0, 0], [0.5517, 0.0, 0.4009], atol=1e-4)
+    assert coopik.CooperativeRobot.from_spec(robot.spec).n_ee == 1
+
+
+@pytest.mark.parametrize("shape", [(3,), (15,), (17,), (1, 16)])
+def test_to_q_with_a_vector_of_the_wrong_shape_raises_input_error(youbot_pair, shape):
+    with pytest.raises(coopik.exceptions.InputError, match="16"):
+        youbot_pair.to_q(np.zeros(shape))

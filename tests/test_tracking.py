@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import csv
 import json
+import shutil
 
 import numpy as np
 import pytest
@@ -178,3 +180,120 @@ def test_bad_path_and_unreachable_points_fail_before_any_solve(youbot_pair, circ
     with pytest.raises(InputError, match="reach"):
         coopik.track_path(youbot_pair, far, PAPER_RELATIVE, PART1_X0, progress=False, out=out)
     assert not (out / SUMMARY).exists()
+
+
+# ---- torn rows, mismatched robots, bad summaries and inputs -----------------------------------
+
+SIX = 6
+
+
+@pytest.fixture(scope="module")
+def tracked6(youbot_pair, circle10, tmp_path_factory):
+    """An uninterrupted 6-point run, written to disk."""
+    out = tmp_path_factory.mktemp("six")
+    result = coopik.track_path(youbot_pair, circle10[:SIX], PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False, out=out)
+    return result, out
+
+
+def _set_completed(folder, k):
+    summary = json.loads((folder / SUMMARY).read_text())
+    summary["completed"] = k
+    (folder / SUMMARY).write_text(json.dumps(summary))
+
+
+def _keep_rows(path, k):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    with open(path, "w", newline="") as f:
+        csv.writer(f).writerows(rows[: 1 + k])
+
+
+@pytest.mark.parametrize("point_5_rows", ["kept", "dropped"])
+def test_resume_after_a_torn_last_row_completes_identical_to_an_uninterrupted_run(
+    tracked6, youbot_pair, circle10, tmp_path, point_5_rows
+):
+    reference, folder = tracked6
+    out = tmp_path / "torn"
+    shutil.copytree(folder, out)
+    if point_5_rows == "dropped":  # interrupted while writing point 5's trajectory row
+        _keep_rows(out / TRAJECTORY, 5)
+        _keep_rows(out / METRICS, 5)
+    with open(out / TRAJECTORY, "a", newline="") as f:
+        f.write("5,0.12")
+    _set_completed(out, 5)
+    assert coopik.TrackingResult.load(out).completed == 5  # the torn row is not trusted
+
+    seen = []
+    resumed = coopik.track_path(youbot_pair, circle10[:SIX], PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False,
+                                out=out, resume=True, on_point=lambda k, sol: seen.append(k))  # fmt: skip
+    assert seen == [5]
+    assert_same_run(reference, resumed)
+    assert_same_run(reference, coopik.TrackingResult.load(out))
+    for name in (TRAJECTORY, METRICS):
+        with open(out / name, newline="") as f:
+            rows = [r for r in csv.reader(f) if r]
+        assert [r[0] for r in rows[1:]] == [str(k) for k in range(SIX)], name  # no torn row left
+        assert all(len(r) == len(rows[0]) for r in rows), name
+    assert json.loads((out / SUMMARY).read_text())["status"] == "complete"
+
+
+def test_resume_with_a_robot_of_different_bounds_raises_results_error_naming_the_robot_model(
+    tracked6, circle10, tmp_path
+):
+    _, folder = tracked6
+    out = tmp_path / "run"
+    shutil.copytree(folder, out)
+    _set_completed(out, 3)
+    narrower = coopik.CooperativeRobot.load("youbots", ["mm1_tool", "mm2_tool"], bounds={"mm1_base_x": (-1.5, 1.5)})
+    with pytest.raises(ResultsError, match="robot model"):
+        coopik.track_path(narrower, circle10[:SIX], PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False,
+                          out=out, resume=True)  # fmt: skip
+    assert coopik.TrackingResult.load(out).completed == 3  # the folder is left as it was
+
+
+@pytest.mark.parametrize("end_effectors", ["missing", [], None])
+def test_load_of_a_summary_without_end_effectors_raises_results_error(tracked6, tmp_path, end_effectors):
+    _, folder = tracked6
+    out = tmp_path / "bad"
+    shutil.copytree(folder, out)
+    summary = json.loads((out / SUMMARY).read_text())
+    if end_effectors == "missing":
+        del summary["end_effectors"]
+    else:
+        summary["end_effectors"] = end_effectors
+    (out / SUMMARY).write_text(json.dumps(summary))
+    with pytest.raises(ResultsError):
+        coopik.TrackingResult.load(out)
+
+
+def test_x0_outside_the_bounds_raises_input_error_naming_x0_and_the_joint_and_writes_nothing(
+    youbot_pair, circle10, tmp_path
+):
+    x0 = PART1_X0.copy()
+    x0[12] = -0.3  # mm2_arm_joint_2, lower bound 0
+    out = tmp_path / "never"
+    with pytest.raises(InputError, match="x0") as err:
+        coopik.track_path(youbot_pair, circle10[:2], PAPER_RELATIVE, x0, progress=False, out=out)
+    assert "mm2_arm_joint_2" in str(err.value) and "mm1_arm_joint_2" not in str(err.value)
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("rng", [-1, 1.5])
+def test_negative_or_fractional_seed_raises_input_error(youbot_pair, circle10, tmp_path, rng):
+    out = tmp_path / "never"
+    with pytest.raises(InputError, match="rng"):
+        coopik.track_path(youbot_pair, circle10[:2], PAPER_RELATIVE, PART1_X0, rng=rng, progress=False, out=out)
+    assert not out.exists()
+
+
+def test_flat_relative_vector_tracks_like_the_one_row_array(youbot_pair, circle10):
+    nested = coopik.track_path(youbot_pair, circle10[:2], [[0.0, -0.5, 0.0]], PART1_X0, rng=SEED, progress=False)
+    flat = coopik.track_path(youbot_pair, circle10[:2], [0.0, -0.5, 0.0], PART1_X0, rng=SEED, progress=False)
+    assert flat.relative.shape == (1, 3)
+    np.testing.assert_array_equal(flat.relative, nested.relative)
+    assert_same_run(nested, flat)
+
+
+def test_relative_of_two_numbers_raises_input_error(youbot_pair, circle10):
+    with pytest.raises(InputError, match="relative"):
+        coopik.track_path(youbot_pair, circle10[:2], [0.0, 0.5], PART1_X0, progress=False)
