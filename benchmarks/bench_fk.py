@@ -194,6 +194,8 @@ def main(argv: list[str] | None = None) -> int:
             print(f"  batch {n:>5}: compiled >= {RATIO_TARGET:.0f}x faster than {label:<15} {ratio:6.1f}x  {verdict}")
         verdict = "PASS" if c[0] < US_TARGET else "MISS"
         print(f"  batch {n:>5}: compiled under {US_TARGET} µs per configuration     {c[0]:8.3f}  {verdict}")
+    verdict = "PASS" if fk_kernel[0] < US_TARGET else "MISS"
+    print(f"  in-kernel, batch 30 (no Python call): under {US_TARGET} µs      {fk_kernel[0]:8.3f}  {verdict}")
     print()
     load = ", ".join(f"{v:.2f}" for v in os.getloadavg())
     print(f"load avg at end: {load}; wall time {time.perf_counter() - wall0:.1f} s")

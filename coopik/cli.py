@@ -14,7 +14,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .exceptions import CoopikError, SettingsError
+from .exceptions import CoopikError, InputError, SettingsError
 
 __all__ = ["main", "build_parser"]
 
@@ -49,6 +49,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, help="random seed, overriding solver.seed")
     p.add_argument("--points", type=int, help="number of path points M, overriding task.path.points")
     p.add_argument("--resume", action="store_true", help="continue an interrupted run saved in the results folder")
+    p.add_argument("--overwrite", action="store_true", help="replace a run saved in the results folder")
     p.add_argument("--warm-start", action="store_true", help="seed each point's population with the previous solution (extension)")
     p.add_argument("--no-html", action="store_true", help="do not write animation.html")
     p.add_argument("--no-plots", action="store_true", help="do not write the tracking plots (PNG)")
@@ -107,6 +108,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except CoopikError as err:
         print(f"coopik {args.command}: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except OSError as err:  # the file system said no (permissions, a full disk): not a coopik bug
+        print(f"coopik {args.command}: error: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         again = "run the same command with --resume" if args.command == "track" else "run the same command again"
         print(f"\ncoopik {args.command}: interrupted; what was solved is saved ({again} to continue)", file=sys.stderr)
@@ -130,6 +134,8 @@ def _settings_for(task, written_for: str):
 
 
 def _track(args) -> int:
+    from .exceptions import TaskError
+    from .optimizers import get
     from .problem import ProblemSettings
     from .task import load_task
     from .tracking import track_path
@@ -141,8 +147,18 @@ def _track(args) -> int:
     relative = task.relative_array(robot)
     x0 = task.initial_x(robot)
     algorithm = task.solver.algorithm
-    settings = _settings_for(task, written.solver.algorithm)
-    objective = ProblemSettings.from_dict(task.solver.objective)
+    try:
+        get(algorithm)
+    except SettingsError as err:
+        raise TaskError(f"{task.source}: solver.algorithm: {err}") from None
+    try:
+        settings = _settings_for(task, written.solver.algorithm)
+    except SettingsError as err:
+        raise TaskError(f"{task.source}: solver.settings: {err}") from None
+    try:
+        objective = ProblemSettings.from_dict(task.solver.objective)
+    except SettingsError as err:
+        raise TaskError(f"{task.source}: solver.objective: {err}") from None
     out = task.output_dir().resolve()
     print(f"coopik track: {task.source} -> {out} ({path.shape[0]} points, {algorithm}, seed {task.solver.seed})")
 
@@ -156,8 +172,12 @@ def _track(args) -> int:
         viewer.show_paths(targets)
         viewer.show(x0)
         on_point = lambda k, sol: viewer.add_point(sol.x, targets[k])  # noqa: E731
-    result = track_path(robot, path, relative, x0, algorithm, settings, task.solver.seed, progress=not args.no_progress,
-                        objective=objective, warm_start=args.warm_start, out=out, resume=args.resume, on_point=on_point)  # fmt: skip
+    try:
+        result = track_path(robot, path, relative, x0, algorithm, settings, task.solver.seed, progress=not args.no_progress,
+                            objective=objective, warm_start=args.warm_start, out=out, resume=args.resume,
+                            overwrite=args.overwrite, on_point=on_point)  # fmt: skip
+    except InputError as err:  # what track_path rejects up front comes from the task file
+        raise TaskError(f"{task.source}: task: {err}") from None
     print(_summary_table(result))
     if not args.no_plots:
         from .report import plot_tracking
@@ -178,10 +198,18 @@ def _track(args) -> int:
             pass
     missed = result.failed
     if missed.size:
-        listed = ", ".join(str(int(k)) for k in missed[:20]) + (" ..." if missed.size > 20 else "")
-        print(f"{missed.size} point(s) missed the tolerance {result.tolerance:g} m: {listed}")
+        above = [int(k) for k in missed if result.errors[k].max() >= result.tolerance]
+        outside = [int(k) for k in missed if result.errors[k].max() < result.tolerance]
+        if above:
+            print(f"{len(above)} point(s) missed the tolerance {result.tolerance:g} m: {_listed(above)}")
+        if outside:
+            print(f"{len(outside)} point(s) met the tolerance but lie outside the joint bounds (strict_bounds): {_listed(outside)}")
         return EXIT_MISSED
     return EXIT_OK
+
+
+def _listed(points: list[int]) -> str:
+    return ", ".join(str(k) for k in points[:20]) + (" ..." if len(points) > 20 else "")
 
 
 def _summary_table(result) -> str:

@@ -29,7 +29,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .exceptions import CoopikError, InputError
+from .exceptions import CoopikError, InputError, ResultsError
 
 __all__ = [
     "STUDY_PATHS",
@@ -177,7 +177,7 @@ def _run_job(job: StudyJob) -> dict:
 
     start = time.perf_counter()
     result = track_path(_robot(), get_path(job.path)(job.points), RELATIVE, job.x0, job.algorithm, None, job.seed,
-                        progress=False, out=job.folder, resume=status == "partial")  # fmt: skip
+                        progress=False, out=job.folder, resume=status == "partial", overwrite=status == "missing")  # fmt: skip
     return {
         "job": job.name,
         "status": "resumed" if status == "partial" else "ran",
@@ -312,6 +312,13 @@ def run_study(
     _check_inputs(paths, algorithms, runs, points, workers)
     workers = workers or os.cpu_count() or 1
     out = Path(out)
+    try:  # fail before hours of work, not after
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / ".coopik-write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as err:
+        raise ResultsError(f"cannot write the study folder {out}: {err}") from None
     jobs = study_jobs(paths, algorithms, runs, points, seed, out)
     todo = sum(job_status(j) != "complete" for j in jobs)
     workers = max(1, min(workers, todo)) if todo else 1

@@ -201,15 +201,21 @@ class _ResultWriter:
             raise ResultsError(f"cannot write the results folder {folder}: {err}") from None
 
     def append_rows(self, result: TrackingResult, k: int) -> None:
-        with open(self.folder / TRAJECTORY, "a", newline="") as f:
-            csv.writer(f).writerow(_trajectory_row(result, k))
-        with open(self.folder / METRICS, "a", newline="") as f:
-            csv.writer(f).writerow(_metrics_row(result, k))
+        try:
+            with open(self.folder / TRAJECTORY, "a", newline="") as f:
+                csv.writer(f).writerow(_trajectory_row(result, k))
+            with open(self.folder / METRICS, "a", newline="") as f:
+                csv.writer(f).writerow(_metrics_row(result, k))
+        except OSError as err:
+            raise ResultsError(f"cannot write point {k} to {self.folder}: {err}") from None
 
     def write_summary(self, result: TrackingResult) -> None:
         tmp = self.folder / (SUMMARY + ".tmp")
-        tmp.write_text(json.dumps(result.summary(), indent=2))
-        os.replace(tmp, self.folder / SUMMARY)
+        try:
+            tmp.write_text(json.dumps(result.summary(), indent=2))
+            os.replace(tmp, self.folder / SUMMARY)
+        except OSError as err:
+            raise ResultsError(f"cannot write {self.folder / SUMMARY}: {err}") from None
 
 
 def _metric_columns(end_effectors: list[str]) -> list[str]:
@@ -339,6 +345,7 @@ def track_path(
     warm_start: bool = False,
     out: str | Path | None = None,
     resume: bool = False,
+    overwrite: bool = False,
     on_point: Callable[[int, IKSolution], None] | None = None,
 ) -> TrackingResult:
     """Track a master path with the cooperative IK, point by point (paper Fig. 4).
@@ -356,6 +363,8 @@ def track_path(
         warm_start: seed each point's population with the previous solution (an extension).
         out: results folder, written point by point.
         resume: continue the run saved in ``out`` instead of starting over.
+        overwrite: replace a run saved in ``out`` (without it, or ``resume``, a folder that
+            holds a run is an error: nothing is lost by accident).
         on_point: ``on_point(k, solution)`` after each solved point (e.g. a live viewer).
 
     Returns:
@@ -387,12 +396,20 @@ def track_path(
     if outside:
         raise InputError("x0 lies outside the bounds: " + "; ".join(outside))
     for k in range(path.shape[0]):  # every target is checked before the first solve, so no run dies midway
-        check_reach(robot, np.vstack([path[k], path[k] + relative]))
+        try:
+            check_reach(robot, np.vstack([path[k], path[k] + relative]))
+        except InputError as err:
+            raise InputError(f"path point {k}: {err}") from None
     seed = as_seed(rng)
     result = _empty_result(robot, path, relative, x0, algorithm, seed, settings, objective, warm_start)
     writer = None
     if out is not None:
         out = Path(out)
+        if (out / SUMMARY).is_file() and not (resume or overwrite):
+            raise ResultsError(
+                f"{out} holds a saved run already; resume it (resume=True, --resume) "
+                "or replace it (overwrite=True, --overwrite)"
+            )
         if resume and (out / SUMMARY).is_file():
             previous = load_result(out)
             _resumable(previous, result, out)
@@ -433,4 +450,5 @@ def _progress(total: int, initial: int, algorithm: str, enabled: bool):
         return None
     from tqdm.auto import tqdm
 
-    return tqdm(total=total, initial=initial, desc=f"tracking ({algorithm})", unit="pt", dynamic_ncols=True)
+    # disable=None: no bar when stderr is not a terminal (logs, pipes)
+    return tqdm(total=total, initial=initial, desc=f"tracking ({algorithm})", unit="pt", dynamic_ncols=True, disable=None)

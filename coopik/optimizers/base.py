@@ -373,9 +373,18 @@ def running(track, gmax):
 
 
 def _run_compiled(opt, problem, X0, lower, upper, settings, rng) -> OptimizeResult:
-    best_x, best_f, best_e, history, counters = opt.drive(
-        X0, lower, upper, settings.params(), int(settings.max_generations), rng, problem.kernel_args, *problem.stop_args
-    )
+    try:
+        best_x, best_f, best_e, history, counters = opt.drive(
+            X0, lower, upper, settings.params(), int(settings.max_generations), rng, problem.kernel_args, *problem.stop_args
+        )
+    except SystemError as err:
+        # Ctrl+C inside compiled code surfaces as a chain of "returned a result with an exception set"
+        cause: BaseException | None = err
+        while cause is not None:
+            if isinstance(cause, KeyboardInterrupt):
+                raise KeyboardInterrupt from None
+            cause = cause.__cause__ or cause.__context__
+        raise
     g, evaluations, stopped = (int(c) for c in counters)
     return OptimizeResult(best_x, float(best_f[0]), g, evaluations, bool(stopped), history[: g + 1], best_e,
                           message="stop test met" if stopped else "generation budget used")  # fmt: skip
