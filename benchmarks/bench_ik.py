@@ -211,7 +211,7 @@ def print_paths(runs, algorithms, points, title):
         _path_row(alg, "all 4", cat("time"), np.concatenate([w for _, w in results]), cat("generations"),
                   cat("found"), cat("errors"), cat("motion"))  # fmt: skip
         print()
-    print(f"time = IKSolution.time (compiled solve); wall med = median wall time per point of track_path;")
+    print("time = IKSolution.time (compiled solve); wall med = median wall time per point of track_path;")
     print("success = every e_k < 1e-4 m inside the bounds; RMS e = max over the two end-effectors;")
     print(f"motion = mean ||x(k) - x(k-1)||; first {points} of the {PATH_POINTS}-point paths, x0 of §5.4 part 1")
     print()
