@@ -15,9 +15,9 @@ It also prints the in-kernel cost: a batch of 30 evaluated many times inside one
 call (FK only, and the whole objective ``coopik.problem.evaluate_population``), so that the
 Python call overhead of ``robot.positions`` can be read off against the kernel cost.
 
-Run:  /work/venv/bin/python benchmarks/bench_fk.py [--repeats 15] [--seconds 0.2]
+Run:  python benchmarks/bench_fk.py [--repeats 15] [--seconds 0.2]
 
-This is a script, not a test; the issue's targets are printed as PASS/MISS lines.
+This is a script, not a test; the project's speed targets are printed as PASS/MISS lines.
 """
 
 from __future__ import annotations
@@ -187,7 +187,7 @@ def main(argv: list[str] | None = None) -> int:
               f"({overhead / 30:.3f} µs per configuration at batch 30)")  # fmt: skip
     print()
 
-    print("targets (issue)")
+    print("targets")
     for n, c, pb, pr in rows:
         for label, ratio in (("PinocchioFK", pb[0] / c[0]), ("bare Pinocchio", pr[0] / c[0])):
             verdict = "PASS" if ratio >= RATIO_TARGET else "MISS"

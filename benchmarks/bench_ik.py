@@ -20,7 +20,7 @@ Three parts, printed in one run:
 ``--quick`` runs a smaller version; ``--warm-start`` repeats parts 1 and 3 with
 ``warm_start=True`` (x_prev put into the initial population) to show its effect.
 
-Run:  /work/venv/bin/python benchmarks/bench_ik.py [--quick] [--warm-start]
+Run:  python benchmarks/bench_ik.py [--quick] [--warm-start]
 
 Times are the solver's own wall time (``IKSolution.time``: the compiled run, from the
 initial population to the stop); "wall" adds everything ``track_path`` / ``solve_ik`` do per

@@ -1,6 +1,6 @@
 # Paper path 2, circular: the master gripper (mm1_tool) follows
 #   t(k) = [0.6 + 0.2 cos(2 pi s), 0.2 sin(2 pi s), 0.35] m, s = (k-1)/(M-1); length 1.26 m.
-# Setup of Hernandez-Barragan et al. (2021) as reconstructed from the paper (reconstruction §5.3-5.6).
+# Setup of Hernandez-Barragan et al. (2021) as reconstructed from the paper (docs/reconstruction.md §5.3-5.6).
 #
 # robot.model        "youbots" = the two KUKA youBots shipped with coopik (mm1_ the master, mm2_);
 #                    a .urdf/.xacro path relative to this file or an example-robot-data name also work.

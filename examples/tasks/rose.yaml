@@ -1,7 +1,7 @@
 # Paper path 4, rose: the master gripper (mm1_tool) follows
 #   phi = 2 pi s, r = 0.2 cos(2 phi), t(k) = [0.6 + r cos(phi), r sin(phi), 0.35] m; four petals,
 #   through the centre 4 times; length 1.94 m.
-# Setup of Hernandez-Barragan et al. (2021) as reconstructed from the paper (reconstruction §5.3-5.6).
+# Setup of Hernandez-Barragan et al. (2021) as reconstructed from the paper (docs/reconstruction.md §5.3-5.6).
 #
 # robot.model        "youbots" = the two KUKA youBots shipped with coopik (mm1_ the master, mm2_);
 #                    a .urdf/.xacro path relative to this file or an example-robot-data name also work.

@@ -1,7 +1,7 @@
 # Paper path 3, trapezoidal: the master gripper (mm1_tool) follows
 #   the closed polygon (0.4,-0.2) -> (0.8,-0.2) -> (0.7,0.2) -> (0.5,0.2) -> (0.4,-0.2) at z = 0.35 m,
 #   sampled at equal arc length (perimeter 1.42462 m).
-# Setup of Hernandez-Barragan et al. (2021) as reconstructed from the paper (reconstruction §5.3-5.6).
+# Setup of Hernandez-Barragan et al. (2021) as reconstructed from the paper (docs/reconstruction.md §5.3-5.6).
 #
 # robot.model        "youbots" = the two KUKA youBots shipped with coopik (mm1_ the master, mm2_);
 #                    a .urdf/.xacro path relative to this file or an example-robot-data name also work.
