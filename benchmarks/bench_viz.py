@@ -11,7 +11,6 @@ import argparse
 import statistics
 import tempfile
 import time
-import types
 from pathlib import Path
 
 import numpy as np
@@ -19,25 +18,13 @@ import numpy as np
 import coopik
 from coopik import viz
 
-__all__ = ["smooth_run", "main"]
+__all__ = ["tracked_run", "main"]
 
 
-def smooth_run(robot: coopik.CooperativeRobot, m: int) -> types.SimpleNamespace:
-    """A stand-in tracking result: the youBots face each other and sway, bases and arms alike."""
-    t = np.linspace(0.0, 2.0 * np.pi, m)[:, None]
-    arm = np.array([0.0, 1.1, -1.0, 1.6, 0.0])
-    sway = np.array([0.5, 0.35, -0.35, 0.3, 0.8])
-    x = np.zeros((m, robot.dof))
-    x[:, 0:3] = np.hstack([-0.7 + 0.2 * np.sin(t), 0.15 * np.sin(2 * t), 0.2 * np.sin(t)])
-    x[:, 3:8] = arm + np.sin(t) * sway
-    x[:, 8:11] = np.hstack([0.7 + 0.2 * np.sin(t), 0.15 * np.sin(2 * t), np.pi - 0.01 - 0.2 * np.sin(t)])
-    x[:, 11:16] = arm - np.sin(t) * sway
-    x = np.clip(x, robot.lower, robot.upper)
-    positions = robot.positions(x)
-    targets = positions + 0.03 * np.concatenate([np.sin(3 * t), np.cos(3 * t), 0 * t], axis=1)[:, None, :]
-    return types.SimpleNamespace(
-        x=x, targets=targets, positions=positions, end_effectors=list(robot.end_effectors), robot=lambda: robot
-    )
+def tracked_run(robot: coopik.CooperativeRobot, m: int) -> coopik.TrackingResult:
+    """The paper's circular path tracked by SDE (part-1 x0), the run ``coopik track`` exports."""
+    x0 = np.array([0, 0, 0, 0, np.pi / 2, -np.pi / 2, np.pi / 2, 0, 0, -0.5, 0, 0, np.pi / 2, -np.pi / 2, np.pi / 2, 0])
+    return coopik.track_path(robot, coopik.paths.circular(m), [[0.0, -0.5, 0.0]], x0, rng=1, progress=False)
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -48,7 +35,7 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
 
     robot = coopik.CooperativeRobot.youbots()
-    run = smooth_run(robot, args.points)
+    run = tracked_run(robot, args.points)
     viz.export_html(run, Path(tempfile.gettempdir()) / "coopik-bench-warmup.html")  # imports, caches
 
     times = []
