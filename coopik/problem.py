@@ -23,7 +23,7 @@ import numpy as np
 from numba import njit
 
 from .exceptions import InputError, ModelError, SettingsError
-from .kinematics.compiled import frame_position, world_placements
+from .kinematics.compiled import LANES, block_buffers, block_placements, frame_position
 from .robot import CooperativeRobot
 
 __all__ = ["ProblemSettings", "CooperativeIKProblem", "relative_array", "STOP_RULES", "NORMS"]
@@ -78,31 +78,31 @@ def evaluate_population(X, prob, f_out, e_out):
     (parent, kind, x_index, R0, p0, axis, plain, spin, ee_joint, ee_R, ee_p,
      targets, x_prev, lower, upper, alpha, beta, delta, squared) = prob  # fmt: skip
     N, D = X.shape
-    nj = parent.shape[0]
     n_ee = ee_joint.shape[0]
-    R = np.empty((nj, 3, 3))
-    P = np.empty((nj, 3))
-    p = np.empty(3)
-    for n in range(N):
-        x = X[n]
-        world_placements(x, parent, kind, x_index, R0, p0, axis, plain, spin, True, R, P)
-        position = 0.0
-        for k in range(n_ee):
-            frame_position(k, ee_joint, ee_p, R, P, p)
-            d2 = (targets[k, 0] - p[0]) ** 2 + (targets[k, 1] - p[1]) ** 2 + (targets[k, 2] - p[2]) ** 2
-            e = math.sqrt(d2)
-            e_out[n, k] = e
-            position += d2 if squared else e
-        motion2 = 0.0
-        penalty = 0.0
-        for j in range(D):
-            motion2 += (x[j] - x_prev[j]) ** 2
-            if x[j] <= lower[j]:
-                penalty += (x[j] - lower[j]) ** 2
-            elif x[j] >= upper[j]:
-                penalty += (x[j] - upper[j]) ** 2
-        motion = motion2 if squared else math.sqrt(motion2)
-        f_out[n] = alpha * position + beta * motion + delta * penalty
+    R, P, c, s = block_buffers(parent.shape[0])
+    for n0 in range(0, N, LANES):
+        count = min(LANES, N - n0)
+        block_placements(X, n0, count, parent, kind, x_index, R0, p0, axis, plain, spin, True, R, P, c, s)
+        for lane in range(count):
+            n = n0 + lane
+            position = 0.0
+            for k in range(n_ee):
+                px, py, pz = frame_position(k, lane, ee_joint, ee_p, R, P)
+                d2 = (targets[k, 0] - px) ** 2 + (targets[k, 1] - py) ** 2 + (targets[k, 2] - pz) ** 2
+                e = math.sqrt(d2)
+                e_out[n, k] = e
+                position += d2 if squared else e
+            motion2 = 0.0
+            penalty = 0.0
+            for j in range(D):
+                v = X[n, j]
+                motion2 += (v - x_prev[j]) ** 2
+                if v <= lower[j]:
+                    penalty += (v - lower[j]) ** 2
+                elif v >= upper[j]:
+                    penalty += (v - upper[j]) ** 2
+            motion = motion2 if squared else math.sqrt(motion2)
+            f_out[n] = alpha * position + beta * motion + delta * penalty
 
 
 @njit(cache=True, nogil=True)

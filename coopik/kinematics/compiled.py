@@ -1,7 +1,8 @@
 """Batched forward kinematics compiled with numba from a :class:`KinematicTree`.
 
-One pass over the joints per configuration, in Pinocchio's order (a parent always comes
-before its children), composing world placements ``oMi = oMparent * jointPlacement * motion(q)``.
+One pass over the joints, in Pinocchio's order (a parent always comes before its children),
+composing world placements ``oMi = oMparent * jointPlacement * motion(q)`` for a block of
+configurations at a time.
 The Pinocchio backend is the reference these kernels are tested against.
 """
 
@@ -12,104 +13,129 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["fk_positions", "fk_placements", "world_placements"]
+__all__ = ["LANES", "fk_positions", "fk_placements", "block_placements", "block_buffers", "frame_position"]
+
+
+# Configurations are processed LANES at a time, side by side: each joint's arithmetic then
+# runs over independent configurations in the innermost loop, which the compiler turns into
+# SIMD instructions, instead of one long chain of dependent products per configuration.
+LANES = 8
 
 
 @njit(cache=True, nogil=True)
-def _rotate_columns(R, j, a, b, c, s):
-    # R[j][:, a], R[j][:, b] <- (c col_a + s col_b, -s col_a + c col_b): right-multiplying by an
-    # elementary rotation about the third axis touches two columns only.
-    for r in range(3):
-        va = R[j, r, a]
-        vb = R[j, r, b]
-        R[j, r, a] = c * va + s * vb
-        R[j, r, b] = c * vb - s * va
-
-
-@njit(cache=True, nogil=True)
-def world_placements(x, parent, kind, x_index, R0, p0, axis, plain, spin, positions_only, R, P):
-    """Fill ``R`` (nj, 3, 3) and ``P`` (nj, 3) with every joint's world placement for ``x``.
+def block_placements(X, n0, count, parent, kind, x_index, R0, p0, axis, plain, spin, positions_only, R, P, c, s):
+    """World placements of rows ``n0 .. n0 + count - 1`` of ``X`` (count <= LANES) into
+    ``R`` (nj, 3, 3, LANES) and ``P`` (nj, 3, LANES); unused lanes repeat row ``n0``.
+    ``c``, ``s``: scratch (LANES,).
 
     With ``positions_only`` the rotation of ``spin`` joints is skipped: it cannot move a frame
     that lies on the joint's axis, so the end-effector positions stay exact.
     """
     for j in range(parent.shape[0]):
-        q = x[x_index[j]]
+        xi = x_index[j]
+        for k in range(LANES):
+            c[k] = X[n0 + k if k < count else n0, xi]  # the joint values, for now
         par = parent[j]
-        # A = oM(parent) * jointPlacement, written straight into R[j], P[j]
+        # A = oM(parent) * jointPlacement
         if par < 0:
-            for r in range(3):
-                for k in range(3):
-                    R[j, r, k] = R0[j, r, k]
-                P[j, r] = p0[j, r]
+            for a in range(3):
+                for b in range(3):
+                    for k in range(LANES):
+                        R[j, a, b, k] = R0[j, a, b]
+                for k in range(LANES):
+                    P[j, a, k] = p0[j, a]
         else:
-            for r in range(3):
+            for a in range(3):
+                for k in range(LANES):
+                    P[j, a, k] = (P[par, a, k] + R[par, a, 0, k] * p0[j, 0] + R[par, a, 1, k] * p0[j, 1]
+                                  + R[par, a, 2, k] * p0[j, 2])  # fmt: skip
                 if plain[j]:
-                    for k in range(3):
-                        R[j, r, k] = R[par, r, k]
+                    for b in range(3):
+                        for k in range(LANES):
+                            R[j, a, b, k] = R[par, a, b, k]
                 else:
-                    for k in range(3):
-                        R[j, r, k] = R[par, r, 0] * R0[j, 0, k] + R[par, r, 1] * R0[j, 1, k] + R[par, r, 2] * R0[j, 2, k]
-                P[j, r] = P[par, r] + R[par, r, 0] * p0[j, 0] + R[par, r, 1] * p0[j, 1] + R[par, r, 2] * p0[j, 2]
+                    for b in range(3):
+                        for k in range(LANES):
+                            R[j, a, b, k] = (R[par, a, 0, k] * R0[j, 0, b] + R[par, a, 1, k] * R0[j, 1, b]
+                                             + R[par, a, 2, k] * R0[j, 2, b])  # fmt: skip
         kd = kind[j]
         if kd == 0:  # prismatic: p += A axis q
-            for r in range(3):
-                P[j, r] += q * (R[j, r, 0] * axis[j, 0] + R[j, r, 1] * axis[j, 1] + R[j, r, 2] * axis[j, 2])
+            for a in range(3):
+                for k in range(LANES):
+                    P[j, a, k] += c[k] * (R[j, a, 0, k] * axis[j, 0] + R[j, a, 1, k] * axis[j, 1]
+                                          + R[j, a, 2, k] * axis[j, 2])  # fmt: skip
             continue
         if positions_only and spin[j]:
             continue
-        c = math.cos(q)
-        s = math.sin(q)
+        for k in range(LANES):
+            q = c[k]
+            s[k] = math.sin(q)
+            c[k] = math.cos(q)
+        # about an axis of the joint frame, right-multiplying by an elementary rotation turns
+        # two columns (x: 1, 2; y: 2, 0; z: 0, 1) and leaves the third
         if kd == 3:
-            _rotate_columns(R, j, 0, 1, c, s)
+            ia, ib = 0, 1
         elif kd == 1:
-            _rotate_columns(R, j, 1, 2, c, s)
+            ia, ib = 1, 2
         elif kd == 2:
-            _rotate_columns(R, j, 2, 0, c, s)
+            ia, ib = 2, 0
+        else:
+            ia, ib = -1, -1
+        if ia >= 0:
+            for a in range(3):
+                for k in range(LANES):
+                    va = R[j, a, ia, k]
+                    vb = R[j, a, ib, k]
+                    R[j, a, ia, k] = c[k] * va + s[k] * vb
+                    R[j, a, ib, k] = c[k] * vb - s[k] * va
         else:  # Rodrigues: A (I + s K + (1 - c) K^2)
             ux, uy, uz = axis[j, 0], axis[j, 1], axis[j, 2]
-            c1 = 1.0 - c
-            m00 = c + c1 * ux * ux
-            m01 = c1 * ux * uy - s * uz
-            m02 = c1 * ux * uz + s * uy
-            m10 = c1 * uy * ux + s * uz
-            m11 = c + c1 * uy * uy
-            m12 = c1 * uy * uz - s * ux
-            m20 = c1 * uz * ux - s * uy
-            m21 = c1 * uz * uy + s * ux
-            m22 = c + c1 * uz * uz
-            for r in range(3):
-                a0, a1, a2 = R[j, r, 0], R[j, r, 1], R[j, r, 2]
-                R[j, r, 0] = a0 * m00 + a1 * m10 + a2 * m20
-                R[j, r, 1] = a0 * m01 + a1 * m11 + a2 * m21
-                R[j, r, 2] = a0 * m02 + a1 * m12 + a2 * m22
+            for k in range(LANES):
+                cc, ss = c[k], s[k]
+                c1 = 1.0 - cc
+                m00, m01, m02 = cc + c1 * ux * ux, c1 * ux * uy - ss * uz, c1 * ux * uz + ss * uy
+                m10, m11, m12 = c1 * uy * ux + ss * uz, cc + c1 * uy * uy, c1 * uy * uz - ss * ux
+                m20, m21, m22 = c1 * uz * ux - ss * uy, c1 * uz * uy + ss * ux, cc + c1 * uz * uz
+                for a in range(3):
+                    a0, a1, a2 = R[j, a, 0, k], R[j, a, 1, k], R[j, a, 2, k]
+                    R[j, a, 0, k] = a0 * m00 + a1 * m10 + a2 * m20
+                    R[j, a, 1, k] = a0 * m01 + a1 * m11 + a2 * m21
+                    R[j, a, 2, k] = a0 * m02 + a1 * m12 + a2 * m22
 
 
 @njit(cache=True, nogil=True)
-def frame_position(k, ee_joint, ee_p, R, P, out):
-    """Write end-effector frame ``k``'s world position into ``out`` (3,)."""
-    j = ee_joint[k]
+def frame_position(e, lane, ee_joint, ee_p, R, P):
+    """World position ``(x, y, z)`` [m] of end-effector frame ``e`` in ``lane`` of a block."""
+    j = ee_joint[e]
     if j < 0:
-        for a in range(3):
-            out[a] = ee_p[k, a]
-        return
-    for a in range(3):
-        out[a] = P[j, a] + R[j, a, 0] * ee_p[k, 0] + R[j, a, 1] * ee_p[k, 1] + R[j, a, 2] * ee_p[k, 2]
+        return ee_p[e, 0], ee_p[e, 1], ee_p[e, 2]
+    u0, u1, u2 = ee_p[e, 0], ee_p[e, 1], ee_p[e, 2]
+    return (P[j, 0, lane] + R[j, 0, 0, lane] * u0 + R[j, 0, 1, lane] * u1 + R[j, 0, 2, lane] * u2,
+            P[j, 1, lane] + R[j, 1, 0, lane] * u0 + R[j, 1, 1, lane] * u1 + R[j, 1, 2, lane] * u2,
+            P[j, 2, lane] + R[j, 2, 0, lane] * u0 + R[j, 2, 1, lane] * u1 + R[j, 2, 2, lane] * u2)  # fmt: skip
+
+
+@njit(cache=True, nogil=True)
+def block_buffers(nj):
+    """Scratch for :func:`block_placements`: R, P and two lanes vectors."""
+    return np.empty((nj, 3, 3, LANES)), np.empty((nj, 3, LANES)), np.empty(LANES), np.empty(LANES)
 
 
 @njit(cache=True, nogil=True)
 def fk_positions(X, parent, kind, x_index, R0, p0, axis, plain, spin, ee_joint, ee_R, ee_p):
     """End-effector positions (N, n_ee, 3) [m] of a population X (N, D)."""
     N = X.shape[0]
-    nj = parent.shape[0]
     n_ee = ee_joint.shape[0]
     out = np.empty((N, n_ee, 3))
-    R = np.empty((nj, 3, 3))
-    P = np.empty((nj, 3))
-    for n in range(N):
-        world_placements(X[n], parent, kind, x_index, R0, p0, axis, plain, spin, True, R, P)
-        for k in range(n_ee):
-            frame_position(k, ee_joint, ee_p, R, P, out[n, k])
+    R, P, c, s = block_buffers(parent.shape[0])
+    for n0 in range(0, N, LANES):
+        count = min(LANES, N - n0)
+        block_placements(X, n0, count, parent, kind, x_index, R0, p0, axis, plain, spin, True, R, P, c, s)
+        for lane in range(count):
+            for e in range(n_ee):
+                out[n0 + lane, e, 0], out[n0 + lane, e, 1], out[n0 + lane, e, 2] = frame_position(
+                    e, lane, ee_joint, ee_p, R, P
+                )
     return out
 
 
@@ -117,23 +143,23 @@ def fk_positions(X, parent, kind, x_index, R0, p0, axis, plain, spin, ee_joint, 
 def fk_placements(X, parent, kind, x_index, R0, p0, axis, plain, spin, ee_joint, ee_R, ee_p):
     """End-effector positions (N, n_ee, 3) [m] and rotations (N, n_ee, 3, 3) of X (N, D)."""
     N = X.shape[0]
-    nj = parent.shape[0]
     n_ee = ee_joint.shape[0]
     pos = np.empty((N, n_ee, 3))
     rot = np.empty((N, n_ee, 3, 3))
-    R = np.empty((nj, 3, 3))
-    P = np.empty((nj, 3))
-    for n in range(N):
-        world_placements(X[n], parent, kind, x_index, R0, p0, axis, plain, spin, False, R, P)
-        for k in range(n_ee):
-            frame_position(k, ee_joint, ee_p, R, P, pos[n, k])
-            j = ee_joint[k]
-            for a in range(3):
-                for b in range(3):
-                    if j < 0:
-                        rot[n, k, a, b] = ee_R[k, a, b]
-                    else:
-                        rot[n, k, a, b] = (
-                            R[j, a, 0] * ee_R[k, 0, b] + R[j, a, 1] * ee_R[k, 1, b] + R[j, a, 2] * ee_R[k, 2, b]
-                        )
+    R, P, c, s = block_buffers(parent.shape[0])
+    for n0 in range(0, N, LANES):
+        count = min(LANES, N - n0)
+        block_placements(X, n0, count, parent, kind, x_index, R0, p0, axis, plain, spin, False, R, P, c, s)
+        for lane in range(count):
+            n = n0 + lane
+            for e in range(n_ee):
+                pos[n, e, 0], pos[n, e, 1], pos[n, e, 2] = frame_position(e, lane, ee_joint, ee_p, R, P)
+                j = ee_joint[e]
+                for a in range(3):
+                    for b in range(3):
+                        if j < 0:
+                            rot[n, e, a, b] = ee_R[e, a, b]
+                        else:
+                            rot[n, e, a, b] = (R[j, a, 0, lane] * ee_R[e, 0, b] + R[j, a, 1, lane] * ee_R[e, 1, b]
+                                               + R[j, a, 2, lane] * ee_R[e, 2, b])  # fmt: skip
     return pos, rot
