@@ -75,19 +75,18 @@ class ProblemSettings:
 @njit(cache=True, nogil=True)
 def evaluate_population(X, prob, f_out, e_out):
     """f'(X) into ``f_out`` (N,) and e_k(X) into ``e_out`` (N, n_ee); ``prob`` from the problem."""
-    (parent, kind, x_index, R0, p0, axis, plain, spin, ee_joint, ee_R, ee_p,
-     targets, x_prev, lower, upper, alpha, beta, delta, squared) = prob  # fmt: skip
+    ji, jf, fi, ff, targets, x_prev, lower, upper, alpha, beta, delta, squared = prob
     N, D = X.shape
-    n_ee = ee_joint.shape[0]
-    R, P, c, s = block_buffers(parent.shape[0])
+    n_ee = fi.shape[0]
+    R, P, c, s = block_buffers(ji.shape[0])
     for n0 in range(0, N, LANES):
         count = min(LANES, N - n0)
-        block_placements(X, n0, count, parent, kind, x_index, R0, p0, axis, plain, spin, True, R, P, c, s)
+        block_placements(X, n0, count, ji, jf, True, R, P, c, s)
         for lane in range(count):
             n = n0 + lane
             position = 0.0
             for k in range(n_ee):
-                px, py, pz = frame_position(k, lane, ee_joint, ee_p, R, P)
+                px, py, pz = frame_position(k, lane, fi, ff, R, P)
                 d2 = (targets[k, 0] - px) ** 2 + (targets[k, 1] - py) ** 2 + (targets[k, 2] - pz) ** 2
                 e = math.sqrt(d2)
                 e_out[n, k] = e
@@ -108,9 +107,8 @@ def evaluate_population(X, prob, f_out, e_out):
 @njit(cache=True, nogil=True)
 def problem_bounds(prob):
     """``(lower, upper, n_ee)`` of a problem's kernel tuple (kept beside its unpacking above)."""
-    (parent, kind, x_index, R0, p0, axis, plain, spin, ee_joint, ee_R, ee_p,
-     targets, x_prev, lower, upper, alpha, beta, delta, squared) = prob  # fmt: skip
-    return lower, upper, ee_joint.shape[0]
+    ji, jf, fi, ff, targets, x_prev, lower, upper, alpha, beta, delta, squared = prob
+    return lower, upper, fi.shape[0]
 
 
 @njit(cache=True, nogil=True)

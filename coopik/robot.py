@@ -23,6 +23,7 @@ import pinocchio as pin
 
 from .exceptions import BoundsError, FrameNotFound, InputError, JointNotFound, ModelError
 from .kinematics import make_backend
+from .kinematics.compiled import all_finite
 
 __all__ = [
     "CooperativeRobot",
@@ -432,9 +433,11 @@ class CooperativeRobot:
             X = X[None, :]
         if X.ndim != 2 or X.shape[1] != self.dof:
             raise InputError(f"{name} must have shape (N, {self.dof}) or ({self.dof},), got {X.shape}")
-        if not np.all(np.isfinite(X)):
+        # compiled: this check sits in front of every batched FK call, and numpy's take longer
+        # than the kinematics of a small population
+        if not all_finite(X):
             raise InputError(f"{name} has NaN or infinite entries")
-        return np.ascontiguousarray(X)
+        return X if X.flags.c_contiguous else np.ascontiguousarray(X)
 
     def in_bounds(self, X: np.ndarray) -> np.ndarray:
         """(N,) bool: rows of X within the bounds (inclusive)."""

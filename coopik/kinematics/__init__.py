@@ -33,11 +33,11 @@ class CompiledFK:
 
     def positions(self, X: np.ndarray) -> np.ndarray:
         """Positions (N, n_ee, 3) [m] for X (N, D)."""
-        return fk_positions(np.ascontiguousarray(X, dtype=np.float64), *self._arrays)
+        return fk_positions(X if X.flags.c_contiguous else np.ascontiguousarray(X), *self._arrays)
 
     def placements(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Positions (N, n_ee, 3) [m] and rotations (N, n_ee, 3, 3) for X (N, D)."""
-        return fk_placements(np.ascontiguousarray(X, dtype=np.float64), *self._arrays)
+        return fk_placements(X if X.flags.c_contiguous else np.ascontiguousarray(X), *self._arrays)
 
 
 def make_backend(

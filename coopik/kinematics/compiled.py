@@ -13,7 +13,7 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["LANES", "fk_positions", "fk_placements", "block_placements", "block_buffers", "frame_position"]
+__all__ = ["LANES", "all_finite", "fk_positions", "fk_placements", "block_placements", "block_buffers", "frame_position"]
 
 
 # Configurations are processed LANES at a time, side by side: each joint's arithmetic then
@@ -23,49 +23,49 @@ LANES = 8
 
 
 @njit(cache=True, nogil=True)
-def block_placements(X, n0, count, parent, kind, x_index, R0, p0, axis, plain, spin, positions_only, R, P, c, s):
+def block_placements(X, n0, count, ji, jf, positions_only, R, P, c, s):
     """World placements of rows ``n0 .. n0 + count - 1`` of ``X`` (count <= LANES) into
     ``R`` (nj, 3, 3, LANES) and ``P`` (nj, 3, LANES); unused lanes repeat row ``n0``.
-    ``c``, ``s``: scratch (LANES,).
+    ``ji``, ``jf``: the joints of :meth:`KinematicTree.arrays`; ``c``, ``s``: scratch (LANES,).
 
     With ``positions_only`` the rotation of ``spin`` joints is skipped: it cannot move a frame
     that lies on the joint's axis, so the end-effector positions stay exact.
     """
-    for j in range(parent.shape[0]):
-        xi = x_index[j]
+    for j in range(ji.shape[0]):
+        xi = ji[j, 2]
         for k in range(LANES):
             c[k] = X[n0 + k if k < count else n0, xi]  # the joint values, for now
-        par = parent[j]
+        par = ji[j, 0]
         # A = oM(parent) * jointPlacement
         if par < 0:
             for a in range(3):
                 for b in range(3):
                     for k in range(LANES):
-                        R[j, a, b, k] = R0[j, a, b]
+                        R[j, a, b, k] = jf[j, 3 * a + b]
                 for k in range(LANES):
-                    P[j, a, k] = p0[j, a]
+                    P[j, a, k] = jf[j, 9 + a]
         else:
             for a in range(3):
                 for k in range(LANES):
-                    P[j, a, k] = (P[par, a, k] + R[par, a, 0, k] * p0[j, 0] + R[par, a, 1, k] * p0[j, 1]
-                                  + R[par, a, 2, k] * p0[j, 2])  # fmt: skip
-                if plain[j]:
+                    P[j, a, k] = (P[par, a, k] + R[par, a, 0, k] * jf[j, 9] + R[par, a, 1, k] * jf[j, 10]
+                                  + R[par, a, 2, k] * jf[j, 11])  # fmt: skip
+                if ji[j, 3]:
                     for b in range(3):
                         for k in range(LANES):
                             R[j, a, b, k] = R[par, a, b, k]
                 else:
                     for b in range(3):
                         for k in range(LANES):
-                            R[j, a, b, k] = (R[par, a, 0, k] * R0[j, 0, b] + R[par, a, 1, k] * R0[j, 1, b]
-                                             + R[par, a, 2, k] * R0[j, 2, b])  # fmt: skip
-        kd = kind[j]
+                            R[j, a, b, k] = (R[par, a, 0, k] * jf[j, b] + R[par, a, 1, k] * jf[j, 3 + b]
+                                             + R[par, a, 2, k] * jf[j, 6 + b])  # fmt: skip
+        kd = ji[j, 1]
         if kd == 0:  # prismatic: p += A axis q
             for a in range(3):
                 for k in range(LANES):
-                    P[j, a, k] += c[k] * (R[j, a, 0, k] * axis[j, 0] + R[j, a, 1, k] * axis[j, 1]
-                                          + R[j, a, 2, k] * axis[j, 2])  # fmt: skip
+                    P[j, a, k] += c[k] * (R[j, a, 0, k] * jf[j, 12] + R[j, a, 1, k] * jf[j, 13]
+                                          + R[j, a, 2, k] * jf[j, 14])  # fmt: skip
             continue
-        if positions_only and spin[j]:
+        if positions_only and ji[j, 4]:
             continue
         for k in range(LANES):
             q = c[k]
@@ -89,7 +89,7 @@ def block_placements(X, n0, count, parent, kind, x_index, R0, p0, axis, plain, s
                     R[j, a, ia, k] = c[k] * va + s[k] * vb
                     R[j, a, ib, k] = c[k] * vb - s[k] * va
         else:  # Rodrigues: A (I + s K + (1 - c) K^2)
-            ux, uy, uz = axis[j, 0], axis[j, 1], axis[j, 2]
+            ux, uy, uz = jf[j, 12], jf[j, 13], jf[j, 14]
             for k in range(LANES):
                 cc, ss = c[k], s[k]
                 c1 = 1.0 - cc
@@ -104,15 +104,25 @@ def block_placements(X, n0, count, parent, kind, x_index, R0, p0, axis, plain, s
 
 
 @njit(cache=True, nogil=True)
-def frame_position(e, lane, ee_joint, ee_p, R, P):
+def frame_position(e, lane, fi, ff, R, P):
     """World position ``(x, y, z)`` [m] of end-effector frame ``e`` in ``lane`` of a block."""
-    j = ee_joint[e]
+    j = fi[e]
+    u0, u1, u2 = ff[e, 9], ff[e, 10], ff[e, 11]
     if j < 0:
-        return ee_p[e, 0], ee_p[e, 1], ee_p[e, 2]
-    u0, u1, u2 = ee_p[e, 0], ee_p[e, 1], ee_p[e, 2]
+        return u0, u1, u2
     return (P[j, 0, lane] + R[j, 0, 0, lane] * u0 + R[j, 0, 1, lane] * u1 + R[j, 0, 2, lane] * u2,
             P[j, 1, lane] + R[j, 1, 0, lane] * u0 + R[j, 1, 1, lane] * u1 + R[j, 1, 2, lane] * u2,
             P[j, 2, lane] + R[j, 2, 0, lane] * u0 + R[j, 2, 1, lane] * u1 + R[j, 2, 2, lane] * u2)  # fmt: skip
+
+
+@njit(cache=True, nogil=True)
+def all_finite(X):
+    """Whether every entry of the 2-D array ``X`` is finite (no NaN, no inf)."""
+    for n in range(X.shape[0]):
+        for d in range(X.shape[1]):
+            if not math.isfinite(X[n, d]):
+                return False
+    return True
 
 
 @njit(cache=True, nogil=True)
@@ -122,44 +132,43 @@ def block_buffers(nj):
 
 
 @njit(cache=True, nogil=True)
-def fk_positions(X, parent, kind, x_index, R0, p0, axis, plain, spin, ee_joint, ee_R, ee_p):
-    """End-effector positions (N, n_ee, 3) [m] of a population X (N, D)."""
+def fk_positions(X, ji, jf, fi, ff):
+    """End-effector positions (N, n_ee, 3) [m] of a population X (N, D); the tree from
+    :meth:`KinematicTree.arrays`."""
     N = X.shape[0]
-    n_ee = ee_joint.shape[0]
+    n_ee = fi.shape[0]
     out = np.empty((N, n_ee, 3))
-    R, P, c, s = block_buffers(parent.shape[0])
+    R, P, c, s = block_buffers(ji.shape[0])
     for n0 in range(0, N, LANES):
         count = min(LANES, N - n0)
-        block_placements(X, n0, count, parent, kind, x_index, R0, p0, axis, plain, spin, True, R, P, c, s)
+        block_placements(X, n0, count, ji, jf, True, R, P, c, s)
         for lane in range(count):
             for e in range(n_ee):
-                out[n0 + lane, e, 0], out[n0 + lane, e, 1], out[n0 + lane, e, 2] = frame_position(
-                    e, lane, ee_joint, ee_p, R, P
-                )
+                out[n0 + lane, e, 0], out[n0 + lane, e, 1], out[n0 + lane, e, 2] = frame_position(e, lane, fi, ff, R, P)
     return out
 
 
 @njit(cache=True, nogil=True)
-def fk_placements(X, parent, kind, x_index, R0, p0, axis, plain, spin, ee_joint, ee_R, ee_p):
+def fk_placements(X, ji, jf, fi, ff):
     """End-effector positions (N, n_ee, 3) [m] and rotations (N, n_ee, 3, 3) of X (N, D)."""
     N = X.shape[0]
-    n_ee = ee_joint.shape[0]
+    n_ee = fi.shape[0]
     pos = np.empty((N, n_ee, 3))
     rot = np.empty((N, n_ee, 3, 3))
-    R, P, c, s = block_buffers(parent.shape[0])
+    R, P, c, s = block_buffers(ji.shape[0])
     for n0 in range(0, N, LANES):
         count = min(LANES, N - n0)
-        block_placements(X, n0, count, parent, kind, x_index, R0, p0, axis, plain, spin, False, R, P, c, s)
+        block_placements(X, n0, count, ji, jf, False, R, P, c, s)
         for lane in range(count):
             n = n0 + lane
             for e in range(n_ee):
-                pos[n, e, 0], pos[n, e, 1], pos[n, e, 2] = frame_position(e, lane, ee_joint, ee_p, R, P)
-                j = ee_joint[e]
+                pos[n, e, 0], pos[n, e, 1], pos[n, e, 2] = frame_position(e, lane, fi, ff, R, P)
+                j = fi[e]
                 for a in range(3):
                     for b in range(3):
                         if j < 0:
-                            rot[n, e, a, b] = ee_R[e, a, b]
+                            rot[n, e, a, b] = ff[e, 3 * a + b]
                         else:
-                            rot[n, e, a, b] = (R[j, a, 0, lane] * ee_R[e, 0, b] + R[j, a, 1, lane] * ee_R[e, 1, b]
-                                               + R[j, a, 2, lane] * ee_R[e, 2, b])  # fmt: skip
+                            rot[n, e, a, b] = (R[j, a, 0, lane] * ff[e, b] + R[j, a, 1, lane] * ff[e, 3 + b]
+                                               + R[j, a, 2, lane] * ff[e, 6 + b])  # fmt: skip
     return pos, rot

@@ -119,18 +119,19 @@ class KinematicTree:
             ee_p=np.array([f.placement.translation for f in frames]).reshape(-1, 3),
         )
 
-    def arrays(self) -> tuple:
-        """The arrays in the order the compiled kernels take them."""
-        return (
-            self.parent,
-            self.kind,
-            self.x_index,
-            self.R0,
-            self.p0,
-            self.axis,
-            self.plain,
-            self.spin,
-            self.ee_joint,
-            self.ee_R,
-            self.ee_p,
+    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The tree packed for the compiled kernels (few arguments: each costs a Python call time).
+
+        Returns:
+            ``(joint_ints, joint_reals, frame_ints, frame_reals)``:
+            ``joint_ints`` (nj, 5) = parent, kind, x_index, plain, spin;
+            ``joint_reals`` (nj, 15) = R0 row by row, p0, axis;
+            ``frame_ints`` (n_ee,) = ee_joint; ``frame_reals`` (n_ee, 12) = ee_R row by row, ee_p.
+        """
+        nj = self.parent.shape[0]
+        joint_ints = np.ascontiguousarray(
+            np.column_stack([self.parent, self.kind, self.x_index, self.plain, self.spin]).astype(np.int64)
         )
+        joint_reals = np.ascontiguousarray(np.hstack([self.R0.reshape(nj, 9), self.p0, self.axis]))
+        frame_reals = np.ascontiguousarray(np.hstack([self.ee_R.reshape(-1, 9), self.ee_p]))
+        return joint_ints, joint_reals, np.ascontiguousarray(self.ee_joint), frame_reals
