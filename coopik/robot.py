@@ -35,6 +35,7 @@ __all__ = [
 ]
 
 YOUBOT_END_EFFECTORS = ("mm1_tool", "mm2_tool")
+_PRISMATIC_JOINTS = ("JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned")
 
 
 def youbots_xacro_path() -> Path:
@@ -476,9 +477,12 @@ class CooperativeRobot:
             while j > 0:
                 total += float(np.linalg.norm(model.jointPlacements[j].translation))
                 joint = model.joints[j]
-                if joint.shortname().startswith("JointModelP"):
+                name = joint.shortname()
+                if name in _PRISMATIC_JOINTS:
                     i = joint.idx_v
                     total += max(abs(self.lower[i]), abs(self.upper[i]))
+                elif joint.nv > 1:  # planar, free-flyer, ...: their translation has no simple bound here
+                    total = np.inf
                 j = model.parents[j]
             out[k] = total
         return out
