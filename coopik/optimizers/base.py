@@ -21,7 +21,8 @@ from dataclasses import asdict, dataclass, field, fields
 from typing import Callable, ClassVar
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import overload
 
 from ..exceptions import InputError, SettingsError
 from ..problem import evaluate_population, problem_bounds, stop_test
@@ -43,6 +44,7 @@ __all__ = [
     "run_start",
     "run_step",
     "running",
+    "run_loop",
 ]
 
 
@@ -117,7 +119,7 @@ class Optimizer:
     init: Callable
     ask: Callable
     tell: Callable
-    drive: Callable  # the compiled loop with the cooperative objective (see run_start/run_step)
+    drive: Callable  # the compiled loop with the cooperative objective: ``return run_loop("<name>", ...)``
     summary: str
     initial_size: Callable[[OptimizerSettings], int] = lambda s: s.population
 
@@ -320,9 +322,7 @@ def greedy_tell(state, U, fU, params, g, rng):
     best[0] = np.argmin(f)
 
 
-# The compiled drivers. Each algorithm module writes its own few-line loop around these two
-# shared kernels, so the loop is cached on disk by numba (a loop built from a closure over
-# the algorithm's functions is not, and would cost seconds of compilation per process).
+# The compiled drivers: run_loop below, built from these shared kernels.
 
 
 @njit(cache=True, nogil=True)
@@ -370,6 +370,36 @@ def run_step(U, prob, track, tolerance, rule, strict):
 def running(track, gmax):
     """Whether a compiled run goes on (numba-compatible; used inside the drivers)."""
     return track[4][2] == 0 and track[4][0] < gmax
+
+
+def run_loop(name, X0, lower, upper, params, gmax, rng, prob, tolerance, rule, strict):
+    """The compiled generation loop of the registered algorithm ``name`` (a string constant).
+
+    Callable from compiled code only: each algorithm's ``drive`` is one line,
+    ``return run_loop("<name>", ...)``, which numba specialises for that algorithm's
+    ``init``/``ask``/``tell`` and caches on disk (a loop built in Python from a closure over the
+    three functions would be compiled anew in every process).
+    """
+    raise TypeError("run_loop is called from numba-compiled code only")
+
+
+@overload(run_loop, jit_options={"cache": True, "nogil": True})
+def _run_loop(name, X0, lower, upper, params, gmax, rng, prob, tolerance, rule, strict):
+    if not isinstance(name, types.StringLiteral):
+        return None
+    opt = _REGISTRY[name.literal_value]
+    init, ask, tell = opt.init, opt.ask, opt.tell
+
+    def loop(name, X0, lower, upper, params, gmax, rng, prob, tolerance, rule, strict):
+        f0, track = run_start(X0, prob, gmax, tolerance, rule, strict)
+        state = init(X0, f0, params, rng)
+        while running(track, gmax):
+            g = track[4][0] + 1
+            U = ask(state, lower, upper, params, g, gmax, rng)
+            tell(state, U, run_step(U, prob, track, tolerance, rule, strict), params, g, rng)
+        return track
+
+    return loop
 
 
 def _run_compiled(opt, problem, X0, lower, upper, settings, rng) -> OptimizeResult:

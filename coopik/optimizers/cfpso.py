@@ -25,7 +25,7 @@ import numpy as np
 from numba import njit
 
 from ..exceptions import SettingsError
-from .base import Optimizer, OptimizerSettings, register, run_start, run_step, running
+from .base import Optimizer, OptimizerSettings, register, run_loop
 
 __all__ = ["CFPSOSettings", "constriction"]
 
@@ -121,13 +121,7 @@ def _tell(state, U, fU, params, g, rng):
 
 @njit(cache=True, nogil=True)
 def _drive(X0, lower, upper, params, gmax, rng, prob, tolerance, rule, strict):
-    f0, track = run_start(X0, prob, gmax, tolerance, rule, strict)
-    state = _init(X0, f0, params, rng)
-    while running(track, gmax):
-        g = track[4][0] + 1
-        U = _ask(state, lower, upper, params, g, gmax, rng)
-        _tell(state, U, run_step(U, prob, track, tolerance, rule, strict), params, g, rng)
-    return track
+    return run_loop("cfpso", X0, lower, upper, params, gmax, rng, prob, tolerance, rule, strict)
 
 
 register(Optimizer("cfpso", CFPSOSettings, _init, _ask, _tell, _drive, "constriction-factor PSO (Clerc-Kennedy), global best"))

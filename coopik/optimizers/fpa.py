@@ -33,7 +33,7 @@ import numpy as np
 from numba import njit
 
 from ..exceptions import SettingsError
-from .base import Optimizer, OptimizerSettings, register, run_start, run_step, running
+from .base import Optimizer, OptimizerSettings, register, run_loop
 from .base import greedy_init as _init
 from .base import greedy_tell as _tell
 
@@ -107,13 +107,7 @@ def _ask(state, lower, upper, params, g, gmax, rng):
 
 @njit(cache=True, nogil=True)
 def _drive(X0, lower, upper, params, gmax, rng, prob, tolerance, rule, strict):
-    f0, track = run_start(X0, prob, gmax, tolerance, rule, strict)
-    state = _init(X0, f0, params, rng)
-    while running(track, gmax):
-        g = track[4][0] + 1
-        U = _ask(state, lower, upper, params, g, gmax, rng)
-        _tell(state, U, run_step(U, prob, track, tolerance, rule, strict), params, g, rng)
-    return track
+    return run_loop("fpa", X0, lower, upper, params, gmax, rng, prob, tolerance, rule, strict)
 
 
 register(Optimizer("fpa", FPASettings, _init, _ask, _tell, _drive, "flower pollination algorithm (Yang 2012), Mantegna Levy flights"))
