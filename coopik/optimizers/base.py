@@ -7,9 +7,9 @@ An algorithm is three numba functions over a state tuple of arrays:
 - ``tell(state, U, fU, params, g, rng)``: take the batch's objective values in.
 
 Those functions are the algorithm's only implementation. Two drivers run them: a Python
-loop for any ``objective(X) -> (N,)`` callable, and a compiled loop (``drive``, a few lines
-per algorithm around :func:`run_start` and :func:`run_step`) that calls the cooperative
-objective kernel (:mod:`coopik.problem`) directly, used when the objective is a
+loop for any ``objective(X) -> (N,)`` callable, and a compiled loop (:func:`run_loop`, which
+each algorithm's one-line ``drive`` calls with its name) that calls the cooperative objective
+kernel (:mod:`coopik.problem`) directly, used when the objective is a
 :class:`~coopik.problem.CooperativeIKProblem`. Both track the best point seen and apply the
 same stop test, so for a given seed they return the same numbers.
 """
