@@ -186,12 +186,8 @@ class CooperativeIKProblem:
             raise SettingsError(f"objective settings must be a ProblemSettings (see ProblemSettings.from_dict), got {type(self.settings).__name__}")
         self.target = _vector(target, (3,), "target")
         self.relative = relative_array(relative, robot.n_ee)
-        self.x_prev = _vector(x_prev, (robot.dof,), "x_prev")
+        self.x_prev = robot.check_configuration(x_prev, "x_prev")
         lower, upper = robot.bounds
-        outside = [(n, v, lo, hi) for n, v, lo, hi in zip(robot.joint_names, self.x_prev, lower, upper) if not lo <= v <= hi]
-        if outside:
-            listed = "; ".join(f"{n} = {v:.6g} not in [{lo:.6g}, {hi:.6g}]" for n, v, lo, hi in outside)
-            raise InputError(f"x_prev lies outside the bounds: {listed}")
         self.targets = np.ascontiguousarray(np.vstack([self.target, self.target + self.relative]))
         self.lower, self.upper = lower, upper
         if robot.tree is None:

@@ -440,6 +440,23 @@ class CooperativeRobot:
             raise InputError(f"{name} has NaN or infinite entries")
         return X if X.flags.c_contiguous else np.ascontiguousarray(X)
 
+    def check_configuration(self, x: np.ndarray, name: str = "x") -> np.ndarray:
+        """``x`` as a finite (D,) float array within the bounds, or an :class:`InputError`
+        naming ``name`` and every joint outside its bounds."""
+        try:
+            x = np.asarray(x, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise InputError(f"{name} must be {self.dof} numbers, got {x!r}") from None
+        if x.shape != (self.dof,):
+            raise InputError(f"{name} must have shape ({self.dof},), got {x.shape}")
+        if not all_finite(x[None]):
+            raise InputError(f"{name} has NaN or infinite entries: {x.tolist()}")
+        outside = [f"{n} = {v:.6g} not in [{lo:.6g}, {hi:.6g}]"
+                   for n, v, lo, hi in zip(self.joint_names, x, self.lower, self.upper) if not lo <= v <= hi]  # fmt: skip
+        if outside:
+            raise InputError(f"{name} lies outside the bounds: " + "; ".join(outside))
+        return np.ascontiguousarray(x)
+
     def in_bounds(self, X: np.ndarray) -> np.ndarray:
         """(N,) bool: rows of X within the bounds (inclusive)."""
         X = np.atleast_2d(X)

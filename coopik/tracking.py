@@ -388,13 +388,7 @@ def track_path(
         bad = int(np.flatnonzero(~np.all(np.isfinite(path), axis=1))[0])
         raise InputError(f"path point {bad} is not finite: {path[bad].tolist()}")
     relative = relative_array(relative, robot.n_ee)
-    x0 = np.asarray(x0, dtype=float)
-    if x0.shape != (robot.dof,):
-        raise InputError(f"x0 must have shape ({robot.dof},), got {x0.shape}")
-    x0 = robot.check_population(x0, "x0")[0]
-    outside = [f"{n} = {v:.6g} not in [{lo:.6g}, {hi:.6g}]" for n, v, lo, hi in zip(robot.joint_names, x0, robot.lower, robot.upper) if not lo <= v <= hi]  # fmt: skip
-    if outside:
-        raise InputError("x0 lies outside the bounds: " + "; ".join(outside))
+    x0 = robot.check_configuration(x0, "x0")
     for k in range(path.shape[0]):  # every target is checked before the first solve, so no run dies midway
         try:
             check_reach(robot, np.vstack([path[k], path[k] + relative]))
