@@ -238,6 +238,7 @@ class CooperativeRobot:
         self.joint_names = self._variable_names()
         self.lower, self.upper = self._bounds(bounds or {}, origin)
         self._fk = make_backend(self.model, self.frame_ids, self.to_q, backend)
+        self._reach: np.ndarray | None = None
         # how to rebuild this robot (set by the file loaders; None for a bare Pinocchio model)
         self.spec: dict | None = None
 
@@ -388,6 +389,12 @@ class CooperativeRobot:
         return getattr(self._fk, "tree", None)
 
     @property
+    def tree_arrays(self):
+        """The tree packed for compiled kernels, :class:`~coopik.kinematics.TreeArrays` (None with
+        the Pinocchio backend); built once, so per-call code can pass it without repacking."""
+        return getattr(self._fk, "arrays", None)
+
+    @property
     def neutral(self) -> np.ndarray:
         """The model's neutral configuration as a decision vector, clipped into the bounds."""
         return np.clip(self.from_q(self._neutral_q), self.lower, self.upper)
@@ -451,9 +458,9 @@ class CooperativeRobot:
             raise InputError(f"{name} must have shape ({self.dof},), got {x.shape}")
         if not all_finite(x[None]):
             raise InputError(f"{name} has NaN or infinite entries: {x.tolist()}")
-        outside = [f"{n} = {v:.6g} not in [{lo:.6g}, {hi:.6g}]"
-                   for n, v, lo, hi in zip(self.joint_names, x, self.lower, self.upper) if not lo <= v <= hi]  # fmt: skip
-        if outside:
+        if not ((x >= self.lower) & (x <= self.upper)).all():
+            outside = [f"{n} = {v:.6g} not in [{lo:.6g}, {hi:.6g}]"
+                       for n, v, lo, hi in zip(self.joint_names, x, self.lower, self.upper) if not lo <= v <= hi]  # fmt: skip
             raise InputError(f"{name} lies outside the bounds: " + "; ".join(outside))
         return np.ascontiguousarray(x)
 
@@ -464,7 +471,7 @@ class CooperativeRobot:
 
     def sample(self, n: int, rng: np.random.Generator | int | None = None) -> np.ndarray:
         """``n`` configurations uniform within the bounds (n, D)."""
-        from .optimizers.base import as_generator  # late: the optimizers import the robot
+        from .optimizers.base import as_generator
 
         rng = as_generator(rng)
         return self.lower + rng.random((n, self.dof)) * (self.upper - self.lower)
@@ -479,12 +486,21 @@ class CooperativeRobot:
         """End-effector positions (N, n_ee, 3) [m] and rotations (N, n_ee, 3, 3)."""
         return self._fk.placements(self.check_population(X))
 
+    def jacobians(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """End-effector positions (N, n_ee, 3) [m], rotations (N, n_ee, 3, 3) and Jacobians
+        (N, n_ee, 6, D) of a population, in Pinocchio's ``LOCAL_WORLD_ALIGNED`` convention:
+        rows 0-2 the frame origin's linear velocity, rows 3-5 its angular velocity, both in
+        world axes, per unit change of each decision variable."""
+        return self._fk.jacobians(self.check_population(X))
+
     def reach(self) -> np.ndarray:
         """(n_ee,) an upper bound of each end-effector's distance from the world origin [m].
 
         The sum of every joint offset, prismatic stroke and frame offset along the chain: no
         configuration within the bounds can place the end-effector farther.
         """
+        if self._reach is not None:
+            return self._reach.copy()
         model = self.model
         out = np.empty(self.n_ee)
         for k, fid in enumerate(self.frame_ids):
@@ -502,7 +518,8 @@ class CooperativeRobot:
                     total = np.inf
                 j = model.parents[j]
             out[k] = total
-        return out
+        self._reach = out  # every solve checks its targets against it
+        return out.copy()
 
     def frame_names(self) -> list[str]:
         """Every frame of the full model."""

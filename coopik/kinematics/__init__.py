@@ -14,10 +14,11 @@ import pinocchio as pin
 
 from ..exceptions import ModelError, SettingsError
 from .compiled import fk_placements, fk_positions
+from .jacobian import fk_jacobians
 from .pinocchio_backend import PinocchioFK
-from .tree import KinematicTree, UnsupportedJoint
+from .tree import KinematicTree, TreeArrays, UnsupportedJoint
 
-__all__ = ["CompiledFK", "PinocchioFK", "KinematicTree", "make_backend", "BACKENDS"]
+__all__ = ["CompiledFK", "PinocchioFK", "KinematicTree", "TreeArrays", "make_backend", "BACKENDS"]
 
 BACKENDS = ("auto", "compiled", "pinocchio")
 
@@ -29,15 +30,20 @@ class CompiledFK:
 
     def __init__(self, tree: KinematicTree):
         self.tree = tree
-        self._arrays = tree.arrays()
+        self.arrays = tree.arrays()
 
     def positions(self, X: np.ndarray) -> np.ndarray:
         """Positions (N, n_ee, 3) [m] for X (N, D)."""
-        return fk_positions(X if X.flags.c_contiguous else np.ascontiguousarray(X), *self._arrays)
+        return fk_positions(X if X.flags.c_contiguous else np.ascontiguousarray(X), *self.arrays)
 
     def placements(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Positions (N, n_ee, 3) [m] and rotations (N, n_ee, 3, 3) for X (N, D)."""
-        return fk_placements(X if X.flags.c_contiguous else np.ascontiguousarray(X), *self._arrays)
+        return fk_placements(X if X.flags.c_contiguous else np.ascontiguousarray(X), *self.arrays)
+
+    def jacobians(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Positions (N, n_ee, 3) [m], rotations (N, n_ee, 3, 3) and LOCAL_WORLD_ALIGNED
+        Jacobians (N, n_ee, 6, D) for X (N, D)."""
+        return fk_jacobians(X if X.flags.c_contiguous else np.ascontiguousarray(X), *self.arrays)
 
 
 def make_backend(

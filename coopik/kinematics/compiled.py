@@ -11,9 +11,21 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import overload
 
-__all__ = ["LANES", "all_finite", "fk_positions", "fk_placements", "block_placements", "block_buffers", "frame_position"]
+__all__ = [
+    "LANES",
+    "all_finite",
+    "fk_positions",
+    "fk_placements",
+    "block_placements",
+    "placements",
+    "lane_placements",
+    "block_buffers",
+    "frame_position",
+    "frame_rotation",
+]
 
 
 # Configurations are processed LANES at a time, side by side: each joint's arithmetic then
@@ -31,76 +43,107 @@ def block_placements(X, n0, count, ji, jf, positions_only, R, P, c, s):
     With ``positions_only`` the rotation of ``spin`` joints is skipped: it cannot move a frame
     that lies on the joint's axis, so the end-effector positions stay exact.
     """
-    for j in range(ji.shape[0]):
-        xi = ji[j, 2]
-        for k in range(LANES):
-            c[k] = X[n0 + k if k < count else n0, xi]  # the joint values, for now
-        par = ji[j, 0]
-        # A = oM(parent) * jointPlacement
-        if par < 0:
-            for a in range(3):
-                for b in range(3):
-                    for k in range(LANES):
-                        R[j, a, b, k] = jf[j, 3 * a + b]
-                for k in range(LANES):
-                    P[j, a, k] = jf[j, 9 + a]
-        else:
-            for a in range(3):
-                for k in range(LANES):
-                    P[j, a, k] = (P[par, a, k] + R[par, a, 0, k] * jf[j, 9] + R[par, a, 1, k] * jf[j, 10]
-                                  + R[par, a, 2, k] * jf[j, 11])  # fmt: skip
-                if ji[j, 3]:
-                    for b in range(3):
-                        for k in range(LANES):
-                            R[j, a, b, k] = R[par, a, b, k]
-                else:
-                    for b in range(3):
-                        for k in range(LANES):
-                            R[j, a, b, k] = (R[par, a, 0, k] * jf[j, b] + R[par, a, 1, k] * jf[j, 3 + b]
-                                             + R[par, a, 2, k] * jf[j, 6 + b])  # fmt: skip
-        kd = ji[j, 1]
-        if kd == 0:  # prismatic: p += A axis q
-            for a in range(3):
-                for k in range(LANES):
-                    P[j, a, k] += c[k] * (R[j, a, 0, k] * jf[j, 12] + R[j, a, 1, k] * jf[j, 13]
-                                          + R[j, a, 2, k] * jf[j, 14])  # fmt: skip
-            continue
-        if positions_only and ji[j, 4]:
-            continue
-        for k in range(LANES):
-            q = c[k]
-            s[k] = math.sin(q)
-            c[k] = math.cos(q)
-        # about an axis of the joint frame, right-multiplying by an elementary rotation turns
-        # two columns (x: 1, 2; y: 2, 0; z: 0, 1) and leaves the third
-        if kd == 3:
-            ia, ib = 0, 1
-        elif kd == 1:
-            ia, ib = 1, 2
-        elif kd == 2:
-            ia, ib = 2, 0
-        else:
-            ia, ib = -1, -1
-        if ia >= 0:
-            for a in range(3):
-                for k in range(LANES):
-                    va = R[j, a, ia, k]
-                    vb = R[j, a, ib, k]
-                    R[j, a, ia, k] = c[k] * va + s[k] * vb
-                    R[j, a, ib, k] = c[k] * vb - s[k] * va
-        else:  # Rodrigues: A (I + s K + (1 - c) K^2)
-            ux, uy, uz = jf[j, 12], jf[j, 13], jf[j, 14]
-            for k in range(LANES):
-                cc, ss = c[k], s[k]
-                c1 = 1.0 - cc
-                m00, m01, m02 = cc + c1 * ux * ux, c1 * ux * uy - ss * uz, c1 * ux * uz + ss * uy
-                m10, m11, m12 = c1 * uy * ux + ss * uz, cc + c1 * uy * uy, c1 * uy * uz - ss * ux
-                m20, m21, m22 = c1 * uz * ux - ss * uy, c1 * uz * uy + ss * ux, cc + c1 * uz * uz
+    lane_placements(LANES, X, n0, count, ji, jf, positions_only, R, P, c, s)
+
+
+@njit(cache=True, nogil=True)
+def placements(x, ji, jf, positions_only, R, P, c, s):
+    """World placements of one configuration ``x`` (1, D) into single-lane buffers
+    (``R`` (nj, 3, 3, 1), ``P`` (nj, 3, 1), from ``block_buffers(nj, 1)``): the local solvers'
+    FK, which evaluates one configuration at a time."""
+    lane_placements(1, x, 0, 1, ji, jf, positions_only, R, P, c, s)
+
+
+def lane_placements(lanes, X, n0, count, ji, jf, positions_only, R, P, c, s):
+    """The FK pass of :func:`block_placements` for ``lanes`` (a constant) lanes side by side.
+
+    Compiled code only: numba specialises it per lane count, so the lane loops have a fixed
+    trip count and vectorise (a lane count read from the buffers' shape costs 25 %).
+    """
+    raise TypeError("lane_placements is called from numba-compiled code only")
+
+
+@overload(lane_placements, jit_options={"cache": True, "nogil": True}, inline="always")
+def _lane_placements(lanes, X, n0, count, ji, jf, positions_only, R, P, c, s):
+    if not isinstance(lanes, types.IntegerLiteral):
+        return None
+    width = lanes.literal_value
+
+    def impl(lanes, X, n0, count, ji, jf, positions_only, R, P, c, s):
+        for j in range(ji.shape[0]):
+            xi = ji[j, 2]
+            for k in range(width):
+                c[k] = X[n0 + k if k < count else n0, xi]  # the joint values, for now
+            par = ji[j, 0]
+            # A = oM(parent) * jointPlacement
+            if par < 0:
                 for a in range(3):
-                    a0, a1, a2 = R[j, a, 0, k], R[j, a, 1, k], R[j, a, 2, k]
-                    R[j, a, 0, k] = a0 * m00 + a1 * m10 + a2 * m20
-                    R[j, a, 1, k] = a0 * m01 + a1 * m11 + a2 * m21
-                    R[j, a, 2, k] = a0 * m02 + a1 * m12 + a2 * m22
+                    for b in range(3):
+                        for k in range(width):
+                            R[j, a, b, k] = jf[j, 3 * a + b]
+                    for k in range(width):
+                        P[j, a, k] = jf[j, 9 + a]
+            else:
+                for a in range(3):
+                    for k in range(width):
+                        P[j, a, k] = (P[par, a, k] + R[par, a, 0, k] * jf[j, 9] + R[par, a, 1, k] * jf[j, 10]
+                                      + R[par, a, 2, k] * jf[j, 11])  # fmt: skip
+                    if ji[j, 3]:
+                        for b in range(3):
+                            for k in range(width):
+                                R[j, a, b, k] = R[par, a, b, k]
+                    else:
+                        for b in range(3):
+                            for k in range(width):
+                                R[j, a, b, k] = (R[par, a, 0, k] * jf[j, b] + R[par, a, 1, k] * jf[j, 3 + b]
+                                                 + R[par, a, 2, k] * jf[j, 6 + b])  # fmt: skip
+            kd = ji[j, 1]
+            if kd == 0:  # prismatic: p += A axis q
+                for a in range(3):
+                    for k in range(width):
+                        P[j, a, k] += c[k] * (R[j, a, 0, k] * jf[j, 12] + R[j, a, 1, k] * jf[j, 13]
+                                              + R[j, a, 2, k] * jf[j, 14])  # fmt: skip
+                continue
+            if positions_only and ji[j, 4]:
+                continue
+            for k in range(width):
+                q = c[k]
+                s[k] = math.sin(q)
+                c[k] = math.cos(q)
+            # about an axis of the joint frame, right-multiplying by an elementary rotation turns
+            # two columns (x: 1, 2; y: 2, 0; z: 0, 1) and leaves the third
+            if kd == 3:
+                ia, ib = 0, 1
+            elif kd == 1:
+                ia, ib = 1, 2
+            elif kd == 2:
+                ia, ib = 2, 0
+            else:
+                ia, ib = -1, -1
+            if ia >= 0:
+                for a in range(3):
+                    for k in range(width):
+                        va = R[j, a, ia, k]
+                        vb = R[j, a, ib, k]
+                        R[j, a, ia, k] = c[k] * va + s[k] * vb
+                        R[j, a, ib, k] = c[k] * vb - s[k] * va
+            else:  # Rodrigues: A (I + s K + (1 - c) K^2)
+                ux, uy, uz = jf[j, 12], jf[j, 13], jf[j, 14]
+                for k in range(width):
+                    cc, ss = c[k], s[k]
+                    c1 = 1.0 - cc
+                    m00, m01, m02 = cc + c1 * ux * ux, c1 * ux * uy - ss * uz, c1 * ux * uz + ss * uy
+                    m10, m11, m12 = c1 * uy * ux + ss * uz, cc + c1 * uy * uy, c1 * uy * uz - ss * ux
+                    m20, m21, m22 = c1 * uz * ux - ss * uy, c1 * uz * uy + ss * ux, cc + c1 * uz * uz
+                    for a in range(3):
+                        a0, a1, a2 = R[j, a, 0, k], R[j, a, 1, k], R[j, a, 2, k]
+                        R[j, a, 0, k] = a0 * m00 + a1 * m10 + a2 * m20
+                        R[j, a, 1, k] = a0 * m01 + a1 * m11 + a2 * m21
+                        R[j, a, 2, k] = a0 * m02 + a1 * m12 + a2 * m22
+
+
+
+    return impl
 
 
 @njit(cache=True, nogil=True)
@@ -116,6 +159,18 @@ def frame_position(e, lane, fi, ff, R, P):
 
 
 @njit(cache=True, nogil=True)
+def frame_rotation(e, lane, fi, ff, R, out):
+    """World rotation (3, 3) of end-effector frame ``e`` in ``lane`` of a block, into ``out``."""
+    j = fi[e]
+    for a in range(3):
+        for b in range(3):
+            if j < 0:
+                out[a, b] = ff[e, 3 * a + b]
+            else:
+                out[a, b] = R[j, a, 0, lane] * ff[e, b] + R[j, a, 1, lane] * ff[e, 3 + b] + R[j, a, 2, lane] * ff[e, 6 + b]
+
+
+@njit(cache=True, nogil=True)
 def all_finite(X):
     """Whether every entry of the 2-D array ``X`` is finite (no NaN, no inf)."""
     for n in range(X.shape[0]):
@@ -126,9 +181,10 @@ def all_finite(X):
 
 
 @njit(cache=True, nogil=True)
-def block_buffers(nj):
-    """Scratch for :func:`block_placements`: R, P and two lanes vectors."""
-    return np.empty((nj, 3, 3, LANES)), np.empty((nj, 3, LANES)), np.empty(LANES), np.empty(LANES)
+def block_buffers(nj, lanes=LANES):
+    """Scratch for :func:`block_placements` (or, with ``lanes = 1``, :func:`placements`): R, P
+    and two lane vectors."""
+    return np.empty((nj, 3, 3, lanes)), np.empty((nj, 3, lanes)), np.empty(lanes), np.empty(lanes)
 
 
 @njit(cache=True, nogil=True)
@@ -163,12 +219,5 @@ def fk_placements(X, ji, jf, fi, ff):
             n = n0 + lane
             for e in range(n_ee):
                 pos[n, e, 0], pos[n, e, 1], pos[n, e, 2] = frame_position(e, lane, fi, ff, R, P)
-                j = fi[e]
-                for a in range(3):
-                    for b in range(3):
-                        if j < 0:
-                            rot[n, e, a, b] = ff[e, 3 * a + b]
-                        else:
-                            rot[n, e, a, b] = (R[j, a, 0, lane] * ff[e, b] + R[j, a, 1, lane] * ff[e, 3 + b]
-                                               + R[j, a, 2, lane] * ff[e, 6 + b])  # fmt: skip
+                frame_rotation(e, lane, fi, ff, R, rot[n, e])
     return pos, rot

@@ -34,6 +34,24 @@ class PinocchioFK:
                 rot[n, k] = oMf.rotation
         return pos, rot
 
+    def jacobians(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Positions (N, n_ee, 3) [m], rotations (N, n_ee, 3, 3) and Jacobians (N, n_ee, 6, D)
+        (``pin.computeFrameJacobian``, LOCAL_WORLD_ALIGNED) for X (N, D)."""
+        N, n_ee = X.shape[0], len(self._frame_ids)
+        pos = np.empty((N, n_ee, 3))
+        rot = np.empty((N, n_ee, 3, 3))
+        jac = np.empty((N, n_ee, 6, self._model.nv))
+        for n in range(N):
+            q = self._to_q(X[n])
+            pin.computeJointJacobians(self._model, self._data, q)
+            pin.updateFramePlacements(self._model, self._data)
+            for k, fid in enumerate(self._frame_ids):
+                oMf = self._data.oMf[fid]
+                pos[n, k] = oMf.translation
+                rot[n, k] = oMf.rotation
+                jac[n, k] = pin.getFrameJacobian(self._model, self._data, fid, pin.LOCAL_WORLD_ALIGNED)
+        return pos, rot, jac
+
     def positions(self, X: np.ndarray) -> np.ndarray:
         """Positions (N, n_ee, 3) [m] for X (N, D)."""
         return self.placements(X)[0]

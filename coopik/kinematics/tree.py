@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
 
-__all__ = ["KinematicTree", "UnsupportedJoint", "PRISMATIC", "REVOLUTE_X", "REVOLUTE_Y", "REVOLUTE_Z", "REVOLUTE"]
+__all__ = ["KinematicTree", "TreeArrays", "UnsupportedJoint", "PRISMATIC", "REVOLUTE_X", "REVOLUTE_Y", "REVOLUTE_Z", "REVOLUTE"]
 
 # Joint kinds of the kernel. Axis-aligned revolute joints get their own kinds because
 # rotating two columns costs far less than a general Rodrigues product.
@@ -34,6 +35,15 @@ _SUPPORTED = {
     "JointModelPZ": (PRISMATIC, (0.0, 0.0, 1.0)),
     "JointModelPrismaticUnaligned": (PRISMATIC, None),
 }
+
+
+class TreeArrays(NamedTuple):
+    """A :class:`KinematicTree` packed for the compiled kernels (few arguments: each costs call time)."""
+
+    joint_ints: np.ndarray  # (nj, 5) int64: parent, kind, x_index, plain, spin
+    joint_reals: np.ndarray  # (nj, 15) float64: R0 row by row, p0 [m], axis
+    frame_ints: np.ndarray  # (n_ee,) int64: the joint each end-effector frame hangs from (-1: universe)
+    frame_reals: np.ndarray  # (n_ee, 12) float64: frame rotation row by row, frame translation [m]
 
 
 class UnsupportedJoint(Exception):
@@ -119,19 +129,12 @@ class KinematicTree:
             ee_p=np.array([f.placement.translation for f in frames]).reshape(-1, 3),
         )
 
-    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """The tree packed for the compiled kernels (few arguments: each costs a Python call time).
-
-        Returns:
-            ``(joint_ints, joint_reals, frame_ints, frame_reals)``:
-            ``joint_ints`` (nj, 5) = parent, kind, x_index, plain, spin;
-            ``joint_reals`` (nj, 15) = R0 row by row, p0, axis;
-            ``frame_ints`` (n_ee,) = ee_joint; ``frame_reals`` (n_ee, 12) = ee_R row by row, ee_p.
-        """
+    def arrays(self) -> TreeArrays:
+        """The tree packed for the compiled kernels (see :class:`TreeArrays`)."""
         nj = self.parent.shape[0]
         joint_ints = np.ascontiguousarray(
             np.column_stack([self.parent, self.kind, self.x_index, self.plain, self.spin]).astype(np.int64)
         )
         joint_reals = np.ascontiguousarray(np.hstack([self.R0.reshape(nj, 9), self.p0, self.axis]))
         frame_reals = np.ascontiguousarray(np.hstack([self.ee_R.reshape(-1, 9), self.ee_p]))
-        return joint_ints, joint_reals, np.ascontiguousarray(self.ee_joint), frame_reals
+        return TreeArrays(joint_ints, joint_reals, np.ascontiguousarray(self.ee_joint), frame_reals)
