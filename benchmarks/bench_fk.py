@@ -171,7 +171,7 @@ def main(argv: list[str] | None = None) -> int:
     fk_kernel = _median_us(lambda: _fk_repeat(X30, inner, arrays), 30 * inner, args.repeats, args.seconds)
     problem = CooperativeIKProblem(robot, [0.6, 0.0, 0.35], [[0.0, -0.5, 0.0]], robot.middle)
     f, e = np.empty(30), np.empty((30, robot.n_ee))
-    obj_kernel = _median_us(lambda: _objective_repeat(X30, inner, problem.kernel_args, f, e), 30 * inner,
+    obj_kernel = _median_us(lambda: _objective_repeat(X30, inner, problem.kernel, f, e), 30 * inner,
                             args.repeats, args.seconds)  # fmt: skip
     c30 = next((c for n, c, _, _ in rows if n == 30), None)
     print(f"in-kernel cost per configuration (a batch of 30, {inner} times inside one compiled call)")

@@ -9,27 +9,33 @@ reason beside the case.
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
+import textwrap
 from itertools import permutations
+from typing import NamedTuple
 
 import numpy as np
 import pytest
 
 import coopik
-from coopik.exceptions import SettingsError
+from coopik.exceptions import InputError, SettingsError
 from coopik.optimizers import (
     CFPSOSettings,
     FPASettings,
     KABCSettings,
+    StoppingObjective,
+    compiled_objective,
     get,
     make_settings,
     minimize,
     names,
+    register_objective,
 )
 from coopik.optimizers import cfpso, fpa, kabc, sde
 from coopik.optimizers.base import greedy_init
-from coopik.problem import CooperativeIKProblem
+from coopik.problem import CooperativeIKProblem, CooperativeKernel
 
-ALGORITHMS = ["sde", "de", "cfpso", "fpa", "kabc"]
 SEEDS = (0, 1, 2)
 
 
@@ -102,7 +108,7 @@ def cooperative():
 
 
 def test_names_lists_the_paper_method_then_the_baselines():
-    assert names() == ALGORITHMS
+    assert names() == ["sde", "de", "cfpso", "fpa", "kabc"]
 
 
 def test_get_unknown_algorithm_raises_settings_error_listing_valid_names():
@@ -110,14 +116,103 @@ def test_get_unknown_algorithm_raises_settings_error_listing_valid_names():
         get("nope")
     message = str(info.value)
     assert "nope" in message
-    for name in ALGORITHMS:
+    for name in names():
         assert name in message
 
 
 def test_every_algorithm_has_its_own_settings_class_and_a_summary():
-    classes = {get(a).settings_class for a in ALGORITHMS}
-    assert len(classes) == len(ALGORITHMS)
-    assert all(get(a).summary for a in ALGORITHMS)
+    classes = {get(a).settings_class for a in names()}
+    assert len(classes) == len(names())
+    assert all(get(a).summary for a in names())
+
+
+# ---- the optimizer package knows no problem; objectives plug themselves in ---------------
+
+
+def test_the_optimizer_package_does_not_import_the_cooperative_problem():
+    # `import coopik.optimizers` would run coopik/__init__.py, which imports everything; so the
+    # subprocess loads the subpackage under a bare parent package, as a user of it alone would.
+    code = textwrap.dedent("""
+        import importlib.util, sys, types
+        spec = importlib.util.find_spec("coopik")
+        parent = types.ModuleType("coopik")
+        parent.__path__ = list(spec.submodule_search_locations)
+        sys.modules["coopik"] = parent
+        import coopik._numba_cache
+        coopik._numba_cache.configure()
+        import coopik.optimizers
+        loaded = sorted(m for m in sys.modules if m.startswith("coopik"))
+        assert "coopik.optimizers.sde" in loaded, loaded
+        assert not [m for m in ("coopik.problem", "coopik.robot", "coopik.kinematics") if m in loaded], loaded
+    """)
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+
+
+def test_the_cooperative_problem_registers_its_kernel_and_a_plain_callable_has_none(cooperative):
+    robot, problem = cooperative
+    entry = compiled_objective(problem)
+    assert entry is not None and entry.kernel_type is CooperativeKernel
+    assert isinstance(problem.kernel, CooperativeKernel)
+    assert compiled_objective(sphere) is None
+    assert compiled_objective(lambda X: X[:, 0]) is None
+
+
+class _Shift(NamedTuple):
+    c: np.ndarray
+
+
+def test_register_objective_wants_a_new_namedtuple_class():
+    with pytest.raises(ValueError, match="NamedTuple"):
+        register_objective(tuple, sphere, sphere, sphere)
+    with pytest.raises(ValueError, match="NamedTuple"):
+        register_objective(dict, sphere, sphere, sphere)
+    with pytest.raises(ValueError, match="registered already"):
+        register_objective(CooperativeKernel, sphere, sphere, sphere)
+    # an unregistered NamedTuple as ``kernel`` is just an attribute: the Python driver runs
+    objective = type("WithKernel", (), {"kernel": _Shift(np.zeros(2)), "__call__": lambda self, X: sphere(X)})()
+    assert compiled_objective(objective) is None
+    assert minimize(objective, box(2, 1.0), settings=make_settings("sde", max_generations=3), rng=0).generations == 3
+
+
+@pytest.mark.parametrize("algorithm", names())
+def test_a_plain_python_callable_runs_with_every_algorithm(algorithm):
+    calls = []
+
+    def f(X):
+        calls.append(X.shape)
+        return np.sum((X - 0.25) ** 2, axis=1)
+
+    result = minimize(f, box(3, 1.0), algorithm=algorithm, settings=make_settings(algorithm, max_generations=500),
+                      rng=4, target=1e-2)  # fmt: skip
+    assert result.found and result.fun <= 1e-2 and result.errors is None
+    assert result.evaluations == sum(n for n, _ in calls) and all(d == 3 for _, d in calls)
+    assert result.fun == float(f(result.x[None])[0])
+
+
+class _BoxSphere:
+    """A Python objective with its own stop test: every |x_j| below 0.1, aux = |x| per coordinate."""
+
+    def __call__(self, X):
+        return self.evaluate(X)[0]
+
+    def evaluate(self, X):
+        return sphere(X), np.abs(X)
+
+    def finished(self, x_best, f_best, aux_best):
+        return bool(np.all(aux_best < 0.1))
+
+
+@pytest.mark.parametrize("algorithm", names())
+def test_a_stopping_objective_stops_by_its_own_test_and_reports_its_aux_values(algorithm):
+    objective = _BoxSphere()
+    assert isinstance(objective, StoppingObjective)
+    result = minimize(objective, box(3, 5.0), algorithm=algorithm, settings=make_settings(algorithm, max_generations=2000), rng=1)
+    assert result.found and result.generations < 2000
+    np.testing.assert_array_equal(result.errors, np.abs(result.x))
+    assert np.all(result.errors < 0.1) and not np.all(np.abs(result.x) < 1e-3)  # it stopped at 0.1, not later
+    with pytest.raises(InputError, match="own stop test"):
+        minimize(objective, box(3, 5.0), algorithm=algorithm, target=1.0)
 
 
 # ---- benchmarks --------------------------------------------------------------------------
@@ -151,7 +246,7 @@ def test_fpa_with_yangs_branch_reaches_1e_6_on_rosenbrock():
 SHORT = dict(max_generations=60)
 
 
-@pytest.mark.parametrize("algorithm", ALGORITHMS)
+@pytest.mark.parametrize("algorithm", names())
 def test_same_seed_gives_identical_results(algorithm):
     a = run("rastrigin", algorithm, SHORT, 7)
     b = run("rastrigin", algorithm, SHORT, 7)
@@ -161,7 +256,7 @@ def test_same_seed_gives_identical_results(algorithm):
     np.testing.assert_array_equal(a.history, b.history)
 
 
-@pytest.mark.parametrize("algorithm", ALGORITHMS)
+@pytest.mark.parametrize("algorithm", names())
 def test_different_seeds_give_different_results(algorithm):
     a = run("rastrigin", algorithm, SHORT, 7)
     b = run("rastrigin", algorithm, SHORT, 8)
@@ -169,7 +264,7 @@ def test_different_seeds_give_different_results(algorithm):
     assert a.fun != b.fun
 
 
-@pytest.mark.parametrize("algorithm", ALGORITHMS)
+@pytest.mark.parametrize("algorithm", names())
 def test_seed_int_and_generator_seeded_the_same_agree(algorithm):
     a = run("rastrigin", algorithm, SHORT, 11)
     b = run("rastrigin", algorithm, SHORT, np.random.default_rng(11))
@@ -181,7 +276,7 @@ def test_seed_int_and_generator_seeded_the_same_agree(algorithm):
 # ---- result bookkeeping ------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("algorithm", ALGORITHMS)
+@pytest.mark.parametrize("algorithm", names())
 def test_history_is_non_increasing_and_evaluations_are_counted(algorithm):
     settings = make_settings(algorithm, max_generations=80)
     calls = []
@@ -202,7 +297,7 @@ def test_history_is_non_increasing_and_evaluations_are_counted(algorithm):
     assert result.evaluations == sum(calls) == initial + result.generations * settings.population
 
 
-@pytest.mark.parametrize("algorithm", ALGORITHMS)
+@pytest.mark.parametrize("algorithm", names())
 def test_generations_never_exceed_max_generations(algorithm):
     for gmax in (1, 5):
         result = run("rosenbrock", algorithm, dict(max_generations=gmax), 0, tolerance=0.0)
@@ -219,7 +314,7 @@ def test_kabc_initial_population_is_the_food_sources():
 # ---- the compiled driver matches the Python driver ---------------------------------------
 
 
-@pytest.mark.parametrize("algorithm", ALGORITHMS)
+@pytest.mark.parametrize("algorithm", names())
 def test_compiled_and_python_drivers_agree_on_the_cooperative_problem(algorithm, cooperative):
     robot, problem = cooperative
     settings = make_settings(algorithm, max_generations=300)
@@ -232,6 +327,18 @@ def test_compiled_and_python_drivers_agree_on_the_cooperative_problem(algorithm,
     assert compiled.found == python.found
     np.testing.assert_array_equal(compiled.history, python.history)
     np.testing.assert_allclose(compiled.errors, python.errors, rtol=0, atol=1e-15)
+
+
+def test_a_registered_kernel_runs_on_the_compiled_driver_without_calling_python(cooperative, monkeypatch):
+    robot, problem = cooperative
+
+    def no_python(*args):
+        raise AssertionError("the compiled driver called the Python objective")
+
+    for name in ("__call__", "evaluate", "finished"):
+        monkeypatch.setattr(type(problem), name, no_python)
+    result = minimize(problem, robot.bounds, algorithm="sde", settings=make_settings("sde", max_generations=5), rng=0)
+    assert result.generations == 5 and result.errors.shape == (robot.n_ee,)
 
 
 def test_compiled_and_python_drivers_agree_when_the_stop_test_fires(cooperative):
@@ -247,14 +354,14 @@ def test_compiled_and_python_drivers_agree_when_the_stop_test_fires(cooperative)
 # ---- settings validation -----------------------------------------------------------------
 
 
-@pytest.mark.parametrize("algorithm", ALGORITHMS)
+@pytest.mark.parametrize("algorithm", names())
 @pytest.mark.parametrize("population", [0, -3])
 def test_zero_or_negative_population_raises_naming_population(algorithm, population):
     with pytest.raises(SettingsError, match="'population'"):
         make_settings(algorithm, population=population)
 
 
-@pytest.mark.parametrize("algorithm", ALGORITHMS)
+@pytest.mark.parametrize("algorithm", names())
 def test_population_below_the_algorithm_minimum_raises_naming_population(algorithm):
     cls = get(algorithm).settings_class
     extra = {"food_sources": 2} if algorithm == "kabc" else {}
@@ -263,7 +370,7 @@ def test_population_below_the_algorithm_minimum_raises_naming_population(algorit
         make_settings(algorithm, population=cls.min_population - 1, **extra)
 
 
-@pytest.mark.parametrize("algorithm", ALGORITHMS)
+@pytest.mark.parametrize("algorithm", names())
 @pytest.mark.parametrize("value", [0, 2.5, "30"])
 def test_bad_max_generations_raises_naming_it(algorithm, value):
     with pytest.raises(SettingsError, match="'max_generations'"):
@@ -287,7 +394,7 @@ def test_unknown_choice_string_raises_naming_the_field_and_choices(algorithm, na
     assert "one of" in str(info.value)
 
 
-@pytest.mark.parametrize("algorithm", ALGORITHMS)
+@pytest.mark.parametrize("algorithm", names())
 def test_unknown_setting_name_raises_listing_the_valid_ones(algorithm):
     with pytest.raises(SettingsError, match="bogus") as info:
         make_settings(algorithm, bogus=1)

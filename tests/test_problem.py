@@ -1,7 +1,8 @@
 """Tests of coopik.problem: the cooperative objective f'(X) of eqs. 11-18 and the stop test.
 
 f' is held against a direct numpy evaluation of reconstruction.md §3, with the end-effector
-positions from Pinocchio (not from the compiled kernel the problem uses).
+positions from Pinocchio (not from the compiled kernel the problem uses). A robot on the
+Pinocchio backend runs the same formula on the Python driver; it is held against the compiled one.
 """
 
 from __future__ import annotations
@@ -14,7 +15,16 @@ import pytest
 import coopik
 from coopik.exceptions import CoopikError, InputError, SettingsError
 from coopik.kinematics import PinocchioFK
-from coopik.problem import CooperativeIKProblem, ProblemSettings, stop_test
+from coopik.optimizers import make_settings, minimize
+from coopik.problem import (
+    PAPER_TOLERANCE,
+    CooperativeIKProblem,
+    CooperativeKernel,
+    ProblemSettings,
+    evaluate_population,
+    evaluate_positions,
+    stop_test,
+)
 
 from conftest import PAPER_RELATIVE, PART1_X0
 
@@ -55,10 +65,41 @@ def population(robot, n=200, seed=0):
     return X
 
 
-def test_paper_defaults_are_alpha_15_beta_06_delta_1000_tolerance_1e4_rule_max():
+def test_paper_defaults_are_alpha_15_beta_06_delta_1000_rule_max_and_the_solvers_tolerance():
     s = ProblemSettings()
-    assert (s.alpha, s.beta, s.delta, s.tolerance) == (1.5, 0.6, 1000.0, 1e-4)
+    assert (s.alpha, s.beta, s.delta, s.tolerance) == (1.5, 0.6, 1000.0, None)
     assert s.stop_rule == "max" and s.objective_norm == "norm"
+    assert PAPER_TOLERANCE == 1e-4
+
+
+def test_resolved_fills_in_only_a_missing_tolerance():
+    assert ProblemSettings().resolved(1e-9) == ProblemSettings(tolerance=1e-9)
+    explicit = ProblemSettings(alpha=2.0, tolerance=1e-3)
+    assert explicit.resolved(1e-9) == explicit
+    assert ProblemSettings(stop_rule="sum").resolved(PAPER_TOLERANCE).stop_rule == "sum"
+    with pytest.raises(SettingsError, match="tolerance"):
+        ProblemSettings().resolved(0.0)
+
+
+def test_the_problem_resolves_a_missing_tolerance_to_the_papers(youbot_pair):
+    problem = CooperativeIKProblem(youbot_pair, TARGET, PAPER_RELATIVE, PART1_X0)
+    assert problem.settings == ProblemSettings(tolerance=PAPER_TOLERANCE)
+    assert problem.kernel.tolerance == PAPER_TOLERANCE
+    tight = CooperativeIKProblem(youbot_pair, TARGET, PAPER_RELATIVE, PART1_X0, ProblemSettings(tolerance=1e-9))
+    assert tight.kernel.tolerance == 1e-9
+
+
+def test_the_kernel_names_its_data_and_shares_the_robots_tree(youbot_pair):
+    settings = ProblemSettings(alpha=2.0, beta=0.25, delta=10.0, tolerance=1e-5, stop_rule="sum", strict_bounds=False)
+    problem = CooperativeIKProblem(youbot_pair, TARGET, PAPER_RELATIVE, PART1_X0, settings)
+    k = problem.kernel
+    assert isinstance(k, CooperativeKernel)
+    assert k.tree is youbot_pair.tree_arrays  # packed once per robot, not per problem
+    np.testing.assert_array_equal(k.targets, problem.targets)
+    np.testing.assert_array_equal(k.x_prev, PART1_X0)
+    np.testing.assert_array_equal(k.lower, youbot_pair.bounds[0])
+    np.testing.assert_array_equal(k.upper, youbot_pair.bounds[1])
+    assert (k.alpha, k.beta, k.delta, k.squared, k.tolerance, k.rule, k.strict) == (2.0, 0.25, 10.0, False, 1e-5, 1, False)
 
 
 def test_fprime_matches_numpy_eqs_12_to_18_on_populations_with_out_of_bounds_rows(youbot_pair):
@@ -158,6 +199,12 @@ def test_unknown_stop_rule_message_lists_the_valid_rules():
         ProblemSettings(stop_rule="median")
     for rule in ("max", "sum", "fprime"):
         assert rule in str(err.value)
+
+
+def test_a_tolerance_of_none_means_the_solvers_default_and_survives_a_dict_round_trip():
+    s = ProblemSettings(tolerance=None, alpha=2.0)
+    assert s.to_dict()["tolerance"] is None
+    assert ProblemSettings.from_dict(s.to_dict()) == s
 
 
 def test_from_dict_rejects_unknown_keys_naming_them_and_accepts_known_ones():
@@ -286,3 +333,70 @@ def test_settings_given_as_a_dict_raise_settings_error_pointing_to_from_dict(you
 def test_non_numeric_target_raises_input_error_naming_target(youbot_pair, target):
     with pytest.raises(InputError, match="target"):
         CooperativeIKProblem(youbot_pair, target, PAPER_RELATIVE, PART1_X0)
+
+
+# ---- one formula, two kinematics backends ---------------------------------------------------------
+
+
+def test_the_positions_path_and_the_compiled_kernel_share_the_formula(youbot_pair):
+    X = population(youbot_pair, n=60, seed=5)
+    for settings in (ProblemSettings(), ProblemSettings(objective_norm="squared", alpha=2.0, delta=3.0)):
+        kernel = CooperativeIKProblem(youbot_pair, TARGET, PAPER_RELATIVE, PART1_X0, settings).kernel
+        f, e = np.empty(len(X)), np.empty((len(X), 2))
+        f_pos, e_pos = np.empty(len(X)), np.empty((len(X), 2))
+        evaluate_population(X, kernel, f, e)
+        evaluate_positions(X, youbot_pair.positions(X), kernel, f_pos, e_pos)
+        np.testing.assert_array_equal(f_pos, f)  # the compiled FK equals the positions it was given
+        np.testing.assert_array_equal(e_pos, e)
+
+
+@pytest.fixture(scope="module")
+def pinocchio_pair() -> coopik.CooperativeRobot:
+    return coopik.CooperativeRobot.youbots(backend="pinocchio")
+
+
+def test_a_pinocchio_backend_problem_has_no_kernel_and_matches_numpy(pinocchio_pair):
+    assert pinocchio_pair.tree is None
+    problem = CooperativeIKProblem(pinocchio_pair, TARGET, PAPER_RELATIVE, PART1_X0)
+    assert problem.kernel is None  # so minimize runs it on the Python driver
+    X = population(pinocchio_pair, n=40, seed=6)
+    f, e = problem.evaluate(X)
+    f_ref, e_ref = numpy_fprime(pinocchio_pair, X, TARGET, PAPER_RELATIVE, PART1_X0)
+    np.testing.assert_allclose(e, e_ref, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(f, f_ref, rtol=1e-12, atol=1e-12)
+    x_out = PART1_X0.copy()
+    x_out[4] = -0.05
+    assert not _solution_problem(pinocchio_pair, x_out, PART1_X0).is_solution(x_out)
+    assert _solution_problem(pinocchio_pair, x_out, PART1_X0, strict_bounds=False).is_solution(x_out)
+
+
+@pytest.mark.parametrize("seed", [0, 3])
+def test_sde_gives_the_same_solution_on_the_pinocchio_backend_as_on_the_compiled_one(youbot_pair, pinocchio_pair, seed):
+    target = [0.55, 0.0, 0.40]
+    compiled = coopik.solve_ik(youbot_pair, target, PAPER_RELATIVE, PART1_X0, algorithm="sde", rng=seed)
+    slow = coopik.solve_ik(pinocchio_pair, target, PAPER_RELATIVE, PART1_X0, algorithm="sde", rng=seed)
+    assert slow.found and compiled.found
+    # The compiled FK reproduces Pinocchio's positions (to the bit on this model), so the runs
+    # follow the same trajectory.
+    np.testing.assert_allclose(slow.x, compiled.x, rtol=0, atol=1e-9)
+    assert slow.generations == compiled.generations
+    np.testing.assert_allclose(slow.errors, compiled.errors, rtol=0, atol=1e-12)
+    # and the errors are the true ones at x, by Pinocchio's FK
+    p = PinocchioFK(pinocchio_pair.model, pinocchio_pair.frame_ids, pinocchio_pair.to_q).positions(slow.x[None])[0]
+    targets = np.vstack([target, np.asarray(target) + PAPER_RELATIVE[0]])
+    np.testing.assert_allclose(slow.errors, np.linalg.norm(targets - p, axis=1), rtol=0, atol=1e-15)
+    assert np.all(slow.errors < PAPER_TOLERANCE)
+
+
+def test_the_python_driver_uses_the_same_stop_test_on_both_backends(youbot_pair, pinocchio_pair):
+    settings = make_settings("cfpso", max_generations=1000)
+    runs = []
+    for robot, callback in ((youbot_pair, None), (youbot_pair, lambda x, f, g: None), (pinocchio_pair, None)):
+        problem = CooperativeIKProblem(robot, [0.55, 0.0, 0.40], PAPER_RELATIVE, PART1_X0)
+        runs.append(minimize(problem, robot.bounds, algorithm="cfpso", settings=settings, rng=1, callback=callback))
+    compiled, python, slow = runs
+    assert compiled.found and compiled.generations < 1000
+    for other in (python, slow):
+        np.testing.assert_array_equal(other.x, compiled.x)
+        assert (other.generations, other.found, other.evaluations) == (compiled.generations, True, compiled.evaluations)
+        np.testing.assert_array_equal(other.errors, compiled.errors)

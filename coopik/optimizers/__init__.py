@@ -1,22 +1,28 @@
 """Population-based optimizers behind one interface (see :mod:`coopik.optimizers.base`).
 
 ``coopik.optimizers.names()`` lists them; ``minimize(objective, bounds, algorithm=...)`` runs one.
+The package knows no particular objective: a compiled one registers its kernel type with
+``register_objective`` (as :mod:`coopik.problem` does), anything else runs on the Python driver.
 """
 
 from . import sde  # noqa: F401  (registers sde and de; imported first so names() lists them first)
 from . import cfpso, fpa, kabc  # noqa: F401  (register the paper's baselines)
 from .base import (
+    CompiledObjective,
     OptimizeResult,
     Optimizer,
     OptimizerSettings,
+    StoppingObjective,
     as_generator,
     as_seed,
     check_settings,
+    compiled_objective,
     get,
     make_settings,
     minimize,
     names,
     register,
+    register_objective,
 )
 from .cfpso import CFPSOSettings
 from .fpa import FPASettings
@@ -24,6 +30,8 @@ from .kabc import KABCSettings
 from .sde import DESettings, SDESettings
 
 __all__ = [
+    "CompiledObjective",
+    "StoppingObjective",
     "OptimizeResult",
     "Optimizer",
     "OptimizerSettings",
@@ -35,9 +43,11 @@ __all__ = [
     "as_generator",
     "as_seed",
     "check_settings",
+    "compiled_objective",
     "get",
     "make_settings",
     "minimize",
     "names",
     "register",
+    "register_objective",
 ]

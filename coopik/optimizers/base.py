@@ -1,4 +1,4 @@
-"""The interface every optimizer shares: settings, result, registry and the two drivers.
+"""The interface every optimizer shares: settings, result, registries and the two drivers.
 
 An algorithm is three numba functions over a state tuple of arrays:
 
@@ -6,32 +6,44 @@ An algorithm is three numba functions over a state tuple of arrays:
 - ``ask(state, lower, upper, params, g, gmax, rng) -> U``: the next batch of trial points;
 - ``tell(state, U, fU, params, g, rng)``: take the batch's objective values in.
 
-Those functions are the algorithm's only implementation. Two drivers run them: a Python
-loop for any ``objective(X) -> (N,)`` callable, and a compiled loop (:func:`run_loop`, which
-each algorithm's one-line ``drive`` calls with its name) that calls the cooperative objective
-kernel (:mod:`coopik.problem`) directly, used when the objective is a
-:class:`~coopik.problem.CooperativeIKProblem`. Both track the best point seen and apply the
-same stop test, so for a given seed they return the same numbers.
+Those functions are the algorithm's only implementation. Two drivers run them:
+
+- a Python loop for any ``objective(X) -> (N,)`` callable; an objective that also has
+  ``evaluate(X) -> (f, aux)`` and ``finished(x_best, f_best, aux_best) -> bool`` (a
+  :class:`StoppingObjective`) stops by its own test and reports ``aux`` of the best point;
+- a compiled loop (:func:`run_loop`, which each algorithm's one-line ``drive`` calls with its
+  name) for an objective whose ``kernel`` attribute is an instance of a kernel type registered
+  with :func:`register_objective`. The loop finds the objective's compiled functions from the
+  numba type of the kernel, so every algorithm x objective pair is specialised and cached on
+  disk by numba, and a whole run never leaves machine code.
+
+This package knows no particular objective: a problem (e.g. :mod:`coopik.problem`) imports it
+and registers its kernel. Both drivers track the best point seen and apply the same stop test,
+so for a given seed they return the same numbers.
 """
 
 from __future__ import annotations
 
 import time
 from dataclasses import asdict, dataclass, field, fields
-from typing import Callable, ClassVar
+from typing import Callable, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 from numba import njit, types
+from numba.core.errors import TypingError
 from numba.extending import overload
 
 from ..exceptions import InputError, SettingsError
-from ..problem import evaluate_population, problem_bounds, stop_test
 
 __all__ = [
     "OptimizerSettings",
     "OptimizeResult",
     "Optimizer",
+    "CompiledObjective",
+    "StoppingObjective",
     "register",
+    "register_objective",
+    "compiled_objective",
     "get",
     "names",
     "make_settings",
@@ -45,6 +57,9 @@ __all__ = [
     "run_step",
     "running",
     "run_loop",
+    "objective_evaluate",
+    "objective_finished",
+    "objective_aux_size",
 ]
 
 
@@ -105,7 +120,7 @@ class OptimizeResult:
     evaluations: int  # objective evaluations, counting the initial population
     found: bool  # the stop test held at x (for the cooperative problem: every e_k below tolerance)
     history: np.ndarray = field(repr=False)  # (generations + 1,) best objective after each generation
-    errors: np.ndarray | None = None  # (n_ee,) position errors at x [m] (cooperative problem only)
+    errors: np.ndarray | None = None  # (aux_size,) the objective's auxiliary values at x (cooperative problem: e_k [m]); None for plain callables
     time: float = 0.0  # wall time of the run [s]
     message: str = ""
 
@@ -119,7 +134,7 @@ class Optimizer:
     init: Callable
     ask: Callable
     tell: Callable
-    drive: Callable  # the compiled loop with the cooperative objective: ``return run_loop("<name>", ...)``
+    drive: Callable  # the compiled loop with a registered objective kernel: ``return run_loop("<name>", ...)``
     summary: str
     initial_size: Callable[[OptimizerSettings], int] = lambda s: s.population
 
@@ -146,6 +161,76 @@ def get(name: str) -> Optimizer:
         return _REGISTRY[name]
     except (KeyError, TypeError):
         raise SettingsError(f"unknown algorithm '{name}'; choose one of {', '.join(_REGISTRY)}") from None
+
+
+@dataclass(frozen=True)
+class CompiledObjective:
+    """One registered compiled objective: the kernel type it reads and its numba functions.
+
+    All three functions are numba-compiled (``@njit``) and called from the compiled drivers.
+    """
+
+    kernel_type: type  # a typing.NamedTuple class: the data the functions read
+    evaluate: Callable  # evaluate(X (N, D), kernel, f_out (N,), aux_out (N, aux_size)): f(X) and per-individual aux values
+    finished: Callable  # finished(x_best (D,), f_best, aux_best (aux_size,), kernel) -> bool: the stop test
+    aux_size: Callable  # aux_size(kernel) -> int: the number of auxiliary values per individual
+
+
+_OBJECTIVES: dict[type, CompiledObjective] = {}
+
+
+def register_objective(kernel_type: type, evaluate: Callable, finished: Callable, aux_size: Callable) -> CompiledObjective:
+    """Register the compiled objective that reads kernels of ``kernel_type``.
+
+    Args:
+        kernel_type: a ``typing.NamedTuple`` class; an objective whose ``kernel`` attribute is
+            an instance of it runs on the compiled driver.
+        evaluate: ``@njit evaluate(X, kernel, f_out, aux_out)``, filling f(X) (N,) and the
+            auxiliary values (N, aux_size) (e.g. the position errors) of every individual.
+        finished: ``@njit finished(x_best, f_best, aux_best, kernel) -> bool``, the stop test
+            on the best point.
+        aux_size: ``@njit aux_size(kernel) -> int``.
+
+    The drivers compiled with these functions are cached on disk by numba, which checks only
+    the drivers' own files; so the module that defines them must be listed in
+    ``coopik._numba_cache._KERNEL_SOURCES`` (an edit there then starts a fresh cache).
+
+    Returns:
+        The registry entry.
+
+    Raises:
+        ValueError: ``kernel_type`` is not a NamedTuple class or is registered already.
+    """
+    # numba types a NamedTuple instance by its class, which the drivers look up below; a
+    # plain tuple carries no class to look up.
+    if not (isinstance(kernel_type, type) and issubclass(kernel_type, tuple) and hasattr(kernel_type, "_fields")):
+        raise ValueError(f"kernel_type must be a typing.NamedTuple class, got {kernel_type!r}")
+    if kernel_type in _OBJECTIVES:
+        raise ValueError(f"an objective for kernel type {kernel_type.__qualname__} is registered already")
+    entry = CompiledObjective(kernel_type, evaluate, finished, aux_size)
+    _OBJECTIVES[kernel_type] = entry
+    return entry
+
+
+def compiled_objective(objective) -> CompiledObjective | None:
+    """The registered compiled objective of ``objective.kernel``, or None (then the Python driver runs)."""
+    return _OBJECTIVES.get(type(getattr(objective, "kernel", None)))
+
+
+@runtime_checkable
+class StoppingObjective(Protocol):
+    """An objective with its own stop test, for the Python driver (e.g. a cooperative IK problem).
+
+    ``evaluate`` returns ``(f (N,), aux (N, m))``; ``finished`` is the stop test on the best
+    point with its f and aux row. A registered compiled objective should offer the same test
+    here, so that both drivers agree (the Python driver runs when a callback is given).
+    """
+
+    def __call__(self, X: np.ndarray) -> np.ndarray: ...
+
+    def evaluate(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
+
+    def finished(self, x_best: np.ndarray, f_best: float, aux_best: np.ndarray) -> bool: ...
 
 
 def check_settings(opt: Optimizer, settings) -> None:
@@ -225,9 +310,10 @@ def minimize(
     """Minimise ``objective`` over the box ``bounds`` with a registered algorithm.
 
     Args:
-        objective: ``f(X) -> (N,)`` for a population X (N, D). A
-            :class:`~coopik.problem.CooperativeIKProblem` runs on the compiled driver and
-            stops by the problem's stop rule.
+        objective: ``f(X) -> (N,)`` for a population X (N, D). An objective whose ``kernel``
+            is of a type registered with :func:`register_objective` runs on the compiled
+            driver (unless ``callback`` is given); a :class:`StoppingObjective` stops by its
+            own test and reports its auxiliary values as ``errors``.
         bounds: ``(lower (D,), upper (D,))``; the initial population is uniform in it.
         algorithm: a name from :func:`names`.
         settings: that algorithm's settings (defaults when None).
@@ -235,16 +321,25 @@ def minimize(
         x0: optional point placed in the initial population.
         callback: ``callback(x_best, f_best, generation)`` after every generation; returning
             True stops the run (Python driver only).
-        target: stop once the best objective is <= target (generic objectives only).
+        target: stop once the best objective is <= target (objectives without their own stop
+            test only).
 
     Returns:
         The best point found and the run's statistics.
+
+    Raises:
+        InputError: bad bounds, x0 or objective output, or ``target`` given for an objective
+            that has its own stop test.
     """
     opt = get(algorithm)
     settings = settings if settings is not None else opt.settings_class()
     check_settings(opt, settings)
     settings.validate()
     lower, upper = _check_bounds(bounds)
+    compiled = compiled_objective(objective)
+    stopping = isinstance(objective, StoppingObjective)
+    if target is not None and (compiled is not None or stopping):
+        raise InputError("target applies to objectives without their own stop test; this objective stops by its own")
     rng = as_generator(rng)
     if x0 is not None:
         x0 = np.asarray(x0, dtype=np.float64)
@@ -252,55 +347,57 @@ def minimize(
             raise InputError(f"x0 must be a finite vector of shape {lower.shape}, got {x0.shape}")
     X0 = _initial_population(lower, upper, opt.initial_size(settings), rng, x0)
     start = time.perf_counter()
-    if hasattr(objective, "kernel_args") and callback is None:
-        result = _run_compiled(opt, objective, X0, lower, upper, settings, rng)
+    if compiled is not None and callback is None:
+        result = _run_compiled(opt, objective.kernel, X0, lower, upper, settings, rng)
     else:
-        result = _run_python(opt, objective, X0, lower, upper, settings, rng, callback, target)
+        result = _run_python(opt, objective, stopping, X0, lower, upper, settings, rng, callback, target)
     result.time = time.perf_counter() - start
     return result
 
 
-def _run_python(opt, objective, X0, lower, upper, settings, rng, callback, target) -> OptimizeResult:
+def _run_python(opt, objective, stopping, X0, lower, upper, settings, rng, callback, target) -> OptimizeResult:
     params = settings.params()
     gmax = int(settings.max_generations)
-    f0 = _evaluate(objective, X0)
+    f0, aux0 = _evaluate(objective, stopping, X0)
     state = opt.init(X0, f0, params, rng)
     i = int(np.argmin(f0))
     best_x, best_f = X0[i].copy(), float(f0[i])
+    best_aux = aux0[i].copy() if stopping else None
     history = [best_f]
     evaluations = X0.shape[0]
-    problem_stop = getattr(objective, "stop_args", None)
 
     def done() -> bool:
-        if problem_stop is not None:
-            return objective.is_solution(best_x)
+        if stopping:
+            return bool(objective.finished(best_x, best_f, best_aux))
         return target is not None and best_f <= target
 
     g, stopped = 0, done()
     while not stopped and g < gmax:
         g += 1
         U = opt.ask(state, lower, upper, params, g, gmax, rng)
-        fU = _evaluate(objective, U)
+        fU, auxU = _evaluate(objective, stopping, U)
         opt.tell(state, U, fU, params, g, rng)
         evaluations += U.shape[0]
         k = int(np.argmin(fU))
         if fU[k] < best_f:
             best_x, best_f = U[k].copy(), float(fU[k])
+            if stopping:
+                best_aux = auxU[k].copy()
         history.append(best_f)
         stopped = done()
         if callback is not None and callback(best_x.copy(), best_f, g):
             break
-    errors = objective.errors(best_x)[0] if problem_stop is not None else None
-    return OptimizeResult(best_x, best_f, g, evaluations, bool(stopped), np.array(history), errors,
+    return OptimizeResult(best_x, best_f, g, evaluations, bool(stopped), np.array(history), best_aux,
                           message="stop test met" if stopped else "generation budget used")  # fmt: skip
 
 
-def _evaluate(objective, X) -> np.ndarray:
-    f = np.asarray(objective(X), dtype=np.float64)
+def _evaluate(objective, stopping: bool, X) -> tuple[np.ndarray, np.ndarray | None]:
+    f, aux = objective.evaluate(X) if stopping else (objective(X), None)
+    f = np.asarray(f, dtype=np.float64)
     if f.shape != (X.shape[0],):
         raise InputError(f"the objective must return shape ({X.shape[0]},) for X of shape {X.shape}, got {f.shape}")
     # NaN would never lose a comparison and poison the population; treat it as worst.
-    return np.where(np.isnan(f), np.inf, f)
+    return np.where(np.isnan(f), np.inf, f), aux
 
 
 @njit(cache=True, nogil=True)
@@ -322,47 +419,105 @@ def greedy_tell(state, U, fU, params, g, rng):
     best[0] = np.argmin(f)
 
 
-# The compiled drivers: run_loop below, built from these shared kernels.
+# ---- the compiled drivers ------------------------------------------------------------------
+#
+# objective_evaluate / objective_finished / objective_aux_size are generic entry points that
+# numba resolves, at compile time, to the functions registered for the kernel's NamedTuple
+# class; run_start, run_step and run_loop are written once against them.
+
+
+def _registered(kernel) -> CompiledObjective:
+    # ``kernel`` is a numba type here; a NamedTuple type knows the Python class it came from.
+    entry = _OBJECTIVES.get(getattr(kernel, "instance_class", None))
+    if entry is None:
+        raise TypingError(f"no compiled objective is registered for a kernel of type {kernel} (see register_objective)")
+    return entry
+
+
+def objective_evaluate(X, kernel, f_out, aux_out):
+    """f(X) into ``f_out`` (N,) and aux values into ``aux_out`` (N, m) by the objective registered for ``kernel``.
+
+    Callable from compiled code only.
+    """
+    raise TypeError("objective_evaluate is called from numba-compiled code only")
+
+
+def objective_finished(x_best, f_best, aux_best, kernel):
+    """The stop test of the objective registered for ``kernel``. Callable from compiled code only."""
+    raise TypeError("objective_finished is called from numba-compiled code only")
+
+
+def objective_aux_size(kernel):
+    """Auxiliary values per individual of the objective registered for ``kernel``. Compiled code only."""
+    raise TypeError("objective_aux_size is called from numba-compiled code only")
+
+
+@overload(objective_evaluate, jit_options={"cache": True, "nogil": True})
+def _objective_evaluate(X, kernel, f_out, aux_out):
+    evaluate = _registered(kernel).evaluate
+
+    def impl(X, kernel, f_out, aux_out):
+        evaluate(X, kernel, f_out, aux_out)
+
+    return impl
+
+
+@overload(objective_finished, jit_options={"cache": True, "nogil": True})
+def _objective_finished(x_best, f_best, aux_best, kernel):
+    finished = _registered(kernel).finished
+
+    def impl(x_best, f_best, aux_best, kernel):
+        return finished(x_best, f_best, aux_best, kernel)
+
+    return impl
+
+
+@overload(objective_aux_size, jit_options={"cache": True, "nogil": True})
+def _objective_aux_size(kernel):
+    aux_size = _registered(kernel).aux_size
+
+    def impl(kernel):
+        return aux_size(kernel)
+
+    return impl
 
 
 @njit(cache=True, nogil=True)
-def run_start(X0, prob, gmax, tolerance, rule, strict):
+def run_start(X0, kernel, gmax):
     """Evaluate the initial population; return ``(f0, track)`` for :func:`run_step`.
 
-    ``track = (best_x (D,), best_f (1,), best_e (n_ee,), history (gmax + 1,), counters (3,))``
+    ``track = (best_x (D,), best_f (1,), best_aux (m,), history (gmax + 1,), counters (3,))``
     with counters = (generation, evaluations, stopped).
     """
-    lower, upper, n_ee = problem_bounds(prob)
     f0 = np.empty(X0.shape[0])
-    e0 = np.empty((X0.shape[0], n_ee))
-    evaluate_population(X0, prob, f0, e0)
+    aux0 = np.empty((X0.shape[0], objective_aux_size(kernel)))
+    objective_evaluate(X0, kernel, f0, aux0)
     i = np.argmin(f0)
     best_f = np.full(1, f0[i])
     history = np.empty(gmax + 1)
     history[0] = f0[i]
     counters = np.zeros(3, dtype=np.int64)
     counters[1] = X0.shape[0]
-    counters[2] = stop_test(X0[i], f0[i], e0[i], lower, upper, tolerance, rule, strict)
-    return f0, (X0[i].copy(), best_f, e0[i].copy(), history, counters)
+    counters[2] = objective_finished(X0[i], f0[i], aux0[i], kernel)
+    return f0, (X0[i].copy(), best_f, aux0[i].copy(), history, counters)
 
 
 @njit(cache=True, nogil=True)
-def run_step(U, prob, track, tolerance, rule, strict):
-    """Evaluate a batch ``U``, update the best point and the stop flag; return f'(U)."""
-    best_x, best_f, best_e, history, counters = track
-    lower, upper, n_ee = problem_bounds(prob)
+def run_step(U, kernel, track):
+    """Evaluate a batch ``U``, update the best point and the stop flag; return f(U)."""
+    best_x, best_f, best_aux, history, counters = track
     fU = np.empty(U.shape[0])
-    eU = np.empty((U.shape[0], n_ee))
-    evaluate_population(U, prob, fU, eU)
+    auxU = np.empty((U.shape[0], best_aux.shape[0]))
+    objective_evaluate(U, kernel, fU, auxU)
     counters[0] += 1
     counters[1] += U.shape[0]
     k = np.argmin(fU)
     if fU[k] < best_f[0]:
         best_x[:] = U[k]
         best_f[0] = fU[k]
-        best_e[:] = eU[k]
+        best_aux[:] = auxU[k]
     history[counters[0]] = best_f[0]
-    counters[2] = stop_test(best_x, best_f[0], best_e, lower, upper, tolerance, rule, strict)
+    counters[2] = objective_finished(best_x, best_f[0], best_aux, kernel)
     return fU
 
 
@@ -372,40 +527,41 @@ def running(track, gmax):
     return track[4][2] == 0 and track[4][0] < gmax
 
 
-def run_loop(name, X0, lower, upper, params, gmax, rng, prob, tolerance, rule, strict):
+def run_loop(name, X0, lower, upper, params, gmax, rng, kernel):
     """The compiled generation loop of the registered algorithm ``name`` (a string constant).
 
     Callable from compiled code only: each algorithm's ``drive`` is one line,
-    ``return run_loop("<name>", ...)``, which numba specialises for that algorithm's
-    ``init``/``ask``/``tell`` and caches on disk (a loop built in Python from a closure over the
+    ``return run_loop("<name>", X0, lower, upper, params, gmax, rng, kernel)``, which numba
+    specialises for that algorithm's ``init``/``ask``/``tell`` and the objective registered for
+    ``kernel``'s type, and caches on disk (a loop built in Python from a closure over the
     three functions would be compiled anew in every process).
     """
     raise TypeError("run_loop is called from numba-compiled code only")
 
 
 @overload(run_loop, jit_options={"cache": True, "nogil": True})
-def _run_loop(name, X0, lower, upper, params, gmax, rng, prob, tolerance, rule, strict):
+def _run_loop(name, X0, lower, upper, params, gmax, rng, kernel):
     if not isinstance(name, types.StringLiteral):
         return None
     opt = _REGISTRY[name.literal_value]
     init, ask, tell = opt.init, opt.ask, opt.tell
 
-    def loop(name, X0, lower, upper, params, gmax, rng, prob, tolerance, rule, strict):
-        f0, track = run_start(X0, prob, gmax, tolerance, rule, strict)
+    def loop(name, X0, lower, upper, params, gmax, rng, kernel):
+        f0, track = run_start(X0, kernel, gmax)
         state = init(X0, f0, params, rng)
         while running(track, gmax):
             g = track[4][0] + 1
             U = ask(state, lower, upper, params, g, gmax, rng)
-            tell(state, U, run_step(U, prob, track, tolerance, rule, strict), params, g, rng)
+            tell(state, U, run_step(U, kernel, track), params, g, rng)
         return track
 
     return loop
 
 
-def _run_compiled(opt, problem, X0, lower, upper, settings, rng) -> OptimizeResult:
+def _run_compiled(opt, kernel, X0, lower, upper, settings, rng) -> OptimizeResult:
     try:
-        best_x, best_f, best_e, history, counters = opt.drive(
-            X0, lower, upper, settings.params(), int(settings.max_generations), rng, problem.kernel_args, *problem.stop_args
+        best_x, best_f, best_aux, history, counters = opt.drive(
+            X0, lower, upper, settings.params(), int(settings.max_generations), rng, kernel
         )
     except SystemError as err:
         # Ctrl+C inside compiled code surfaces as a chain of "returned a result with an exception set"
@@ -416,5 +572,5 @@ def _run_compiled(opt, problem, X0, lower, upper, settings, rng) -> OptimizeResu
             cause = cause.__cause__ or cause.__context__
         raise
     g, evaluations, stopped = (int(c) for c in counters)
-    return OptimizeResult(best_x, float(best_f[0]), g, evaluations, bool(stopped), history[: g + 1], best_e,
+    return OptimizeResult(best_x, float(best_f[0]), g, evaluations, bool(stopped), history[: g + 1], best_aux,
                           message="stop test met" if stopped else "generation budget used")  # fmt: skip

@@ -106,8 +106,8 @@ def _ask(state, lower, upper, params, g, gmax, rng):
 
 
 @njit(cache=True, nogil=True)
-def _drive(X0, lower, upper, params, gmax, rng, prob, tolerance, rule, strict):
-    return run_loop("fpa", X0, lower, upper, params, gmax, rng, prob, tolerance, rule, strict)
+def _drive(X0, lower, upper, params, gmax, rng, kernel):
+    return run_loop("fpa", X0, lower, upper, params, gmax, rng, kernel)
 
 
 register(Optimizer("fpa", FPASettings, _init, _ask, _tell, _drive, "flower pollination algorithm (Yang 2012), Mantegna Levy flights"))

@@ -169,8 +169,8 @@ def _tell(state, U, fU, params, g, rng):
 
 
 @njit(cache=True, nogil=True)
-def _drive(X0, lower, upper, params, gmax, rng, prob, tolerance, rule, strict):
-    return run_loop("kabc", X0, lower, upper, params, gmax, rng, prob, tolerance, rule, strict)
+def _drive(X0, lower, upper, params, gmax, rng, kernel):
+    return run_loop("kabc", X0, lower, upper, params, gmax, rng, kernel)
 
 
 register(Optimizer("kabc", KABCSettings, _init, _ask, _tell, _drive,

@@ -109,8 +109,8 @@ def _ask(state, lower, upper, params, g, gmax, rng):
 
 
 @njit(cache=True, nogil=True)
-def _drive(X0, lower, upper, params, gmax, rng, prob, tolerance, rule, strict):
-    return run_loop("sde", X0, lower, upper, params, gmax, rng, prob, tolerance, rule, strict)
+def _drive(X0, lower, upper, params, gmax, rng, kernel):
+    return run_loop("sde", X0, lower, upper, params, gmax, rng, kernel)
 
 
 register(Optimizer("sde", SDESettings, _init, _ask, _tell, _drive, "self-adaptive DE, SAMDECO mutation (the paper's method)"))
