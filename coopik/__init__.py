@@ -1,6 +1,8 @@
-"""coopik: inverse kinematics of cooperative mobile manipulators by self-adaptive differential evolution.
+"""coopik: inverse kinematics of cooperative mobile manipulators.
 
-The paper's method (Hernandez-Barragan et al., PeerJ CS 2021) on Pinocchio models, compiled:
+A compiled, bounded, least-motion local solver with a global rescue (``hybrid``, the
+default), and the paper's self-adaptive differential evolution (``sde``, Hernandez-Barragan
+et al., PeerJ CS 2021) with its baselines, on Pinocchio models:
 
 >>> import coopik
 >>> robot = coopik.CooperativeRobot.youbots()
@@ -11,12 +13,14 @@ from ._numba_cache import configure as _configure_numba_cache
 
 _configure_numba_cache()
 
-from . import exceptions, optimizers, paths  # noqa: E402  (after the cache is set up)
+from . import exceptions, optimizers, paths, solvers  # noqa: E402  (after the cache is set up)
 from .exceptions import CoopikError  # noqa: E402
-from .ik import IKSolution, solve_ik
-from .problem import CooperativeIKProblem, ProblemSettings
-from .robot import CooperativeRobot
-from .tracking import TrackingResult, track_path
+from .ik import IKSolution, solve_ik  # noqa: E402
+from .problem import CooperativeIKProblem, ProblemSettings  # noqa: E402
+from .robot import CooperativeRobot  # noqa: E402
+from .solvers import HybridSettings, LMSettings, algorithms  # noqa: E402
+from .solvers import make_solver_settings as make_settings  # noqa: E402
+from .tracking import TrackingResult, track_path  # noqa: E402
 
 __version__ = "0.1.0"
 
@@ -28,9 +32,14 @@ __all__ = [
     "solve_ik",
     "TrackingResult",
     "track_path",
+    "LMSettings",
+    "HybridSettings",
+    "algorithms",
+    "make_settings",
     "CoopikError",
     "exceptions",
     "optimizers",
     "paths",
+    "solvers",
     "__version__",
 ]

@@ -17,7 +17,7 @@ __all__ = ["configure"]
 
 
 # the files that hold compiled kernels (an edit anywhere else keeps the cache)
-_KERNEL_SOURCES = ("kinematics/*.py", "problem.py", "optimizers/*.py")
+_KERNEL_SOURCES = ("kinematics/*.py", "problem.py", "optimizers/*.py", "solvers/*.py")
 
 
 def _fingerprint(package: Path) -> str:

@@ -35,7 +35,8 @@ def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``coopik`` (every command's help is complete)."""
     parser = argparse.ArgumentParser(
         prog="coopik",
-        description="Inverse kinematics of cooperative mobile manipulators by self-adaptive differential evolution.",
+        description="Inverse kinematics of cooperative mobile manipulators: a precise compiled solver "
+        "(hybrid, the default) and the paper's self-adaptive differential evolution (sde).",
         epilog="Exit status: 0 done, 1 some points missed the tolerance, 2 bad input, 130 interrupted.",
     )
     parser.add_argument("--version", action="store_true", help="print the version and exit")
@@ -45,7 +46,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Track the task's path point by point, writing results as they are solved.")  # fmt: skip
     p.add_argument("task", help="the YAML task file (see examples/tasks)")
     p.add_argument("--out", help="results folder (default: the task's output.dir)")
-    p.add_argument("--algorithm", help="optimizer, overriding solver.algorithm (see `coopik info --algorithms`)")
+    p.add_argument("--algorithm", help="solver, overriding solver.algorithm (see `coopik info --algorithms`; default hybrid)")
     p.add_argument("--seed", type=int, help="random seed, overriding solver.seed")
     p.add_argument("--points", type=int, help="number of path points M, overriding task.path.points")
     p.add_argument("--resume", action="store_true", help="continue an interrupted run saved in the results folder")
@@ -70,7 +71,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--xacro-arg", action="append", default=[], metavar="NAME=VALUE", help="a xacro argument (repeatable)")
     p.add_argument("--package-dir", action="append", default=[], metavar="DIR", help="a folder for package:// URIs (repeatable)")
     p.add_argument("--frames", action="store_true", help="also list every frame of the model")
-    p.add_argument("--algorithms", action="store_true", help="list the optimizers and exit")
+    p.add_argument("--algorithms", action="store_true", help="list the solvers (coopik.algorithms()) and exit")
 
     p = sub.add_parser("urdf", help="expand a xacro file to URDF", description="Expand a xacro file to plain URDF.")
     p.add_argument("xacro", help="the .xacro file")
@@ -118,25 +119,25 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _settings_for(task, written_for: str):
-    """The task's optimizer settings for ``task.solver.algorithm``; they were written for ``written_for``."""
-    from .optimizers import get, make_settings
+    """The task's solver settings for ``task.solver.algorithm``; they were written for ``written_for``."""
+    from .solvers import get_solver, make_solver_settings
 
     algorithm = task.solver.algorithm
     values = dict(task.solver.settings)
     if algorithm != written_for:
         # the task's settings were written for another algorithm: keep the ones this one has
-        known = {f for f in get(algorithm).settings_class.__dataclass_fields__}
+        known = {f for f in get_solver(algorithm).settings_class.__dataclass_fields__}
         dropped = sorted(k for k in values if k not in known)
         if dropped:
             print(f"note: settings {', '.join(dropped)} do not apply to '{algorithm}' and are ignored", file=sys.stderr)
         values = {k: v for k, v in values.items() if k in known}
-    return make_settings(algorithm, **values)
+    return make_solver_settings(algorithm, **values)
 
 
 def _track(args) -> int:
     from .exceptions import TaskError
-    from .optimizers import get
     from .problem import ProblemSettings
+    from .solvers import get_solver as get
     from .task import load_task
     from .tracking import track_path
 
@@ -250,10 +251,10 @@ def _info(args) -> int:
     from .robot import YOUBOT_END_EFFECTORS, CooperativeRobot, load_model_source
 
     if args.algorithms:
-        from .optimizers import get, names
+        from .solvers import algorithms, get_solver
 
-        for name in names():
-            print(f"{name:<8} {get(name).summary}")
+        for name in algorithms():
+            print(f"{name:<8} {get_solver(name).summary}")
         return EXIT_OK
     xacro_args = _pairs(args.xacro_arg, "--xacro-arg")
     end_effectors = args.end_effectors

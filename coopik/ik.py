@@ -1,54 +1,64 @@
-"""Inverse kinematics of one path point: :func:`solve_ik`."""
+"""Inverse kinematics of one path point: :func:`solve_ik`, over every solver of :func:`algorithms`."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
-from .exceptions import InputError
-from .optimizers import OptimizerSettings, get, minimize
-from .problem import CooperativeIKProblem, ProblemSettings
+from .exceptions import InputError, SettingsError
+from .problem import ProblemSettings, relative_array
 from .robot import CooperativeRobot
+from .solvers import DEFAULT_ALGORITHM, IKSolution, algorithms, get_solver
 
-__all__ = ["IKSolution", "solve_ik", "check_reach", "warm_up"]
-
-
-@dataclass
-class IKSolution:
-    """The configuration found for one point and how good it is."""
-
-    x: np.ndarray  # (D,) configuration [m or rad, per joint]
-    errors: np.ndarray  # (n_ee,) position error of each end-effector [m]
-    motion: float  # ||x - x_prev|| [mixed m and rad, as the paper's eq. 14]
-    max_step: float  # largest single-joint change |x_j - x_prev_j| [m or rad]
-    found: bool  # every error below the tolerance (and inside the bounds with strict_bounds)
-    in_bounds: bool  # x lies within the bounds
-    fun: float  # f'(x), the objective value
-    generations: int  # generations the optimizer ran
-    evaluations: int  # objective evaluations
-    time: float  # wall time of the solve [s]
+__all__ = ["IKSolution", "solve_ik", "check_reach", "check_target", "resolve_objective", "warm_up", "algorithms"]
 
 
 def check_reach(robot: CooperativeRobot, targets: np.ndarray) -> None:
     """Raise :class:`InputError` if a target lies beyond any reach of its end-effector."""
     reach = robot.reach()
-    for name, target, bound in zip(robot.end_effectors, targets, reach):
-        distance = float(np.linalg.norm(target))
-        if distance > bound:
+    distance = np.sqrt((targets * targets).sum(axis=1))
+    if (distance <= reach).all():
+        return
+    for name, target, d, bound in zip(robot.end_effectors, targets, distance, reach):
+        if d > bound:
             raise InputError(
-                f"the target of '{name}' {np.round(target, 4).tolist()} is {distance:.3f} m from the world origin, "
+                f"the target of '{name}' {np.round(target, 4).tolist()} is {d:.3f} m from the world origin, "
                 f"beyond the {bound:.3f} m that the chain can reach at most"
             )
 
 
-def warm_up(robot: CooperativeRobot, algorithm: str = "sde") -> None:
+def check_target(target) -> np.ndarray:
+    """``target`` as a finite (3,) float array [m], or an :class:`InputError`."""
+    try:
+        arr = np.asarray(target, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError(f"target must be 3 numbers [m], got {target!r}") from None
+    if arr.shape != (3,):
+        raise InputError(f"target must have shape (3,), got {arr.shape}")
+    if not np.isfinite(arr).all():
+        raise InputError(f"target has NaN or infinite entries: {arr.tolist()}")
+    return arr
+
+
+def resolve_objective(objective: ProblemSettings | None, solver) -> ProblemSettings:
+    """The objective settings with the tolerance filled in from the solver's default."""
+    if objective is None:
+        # ProblemSettings is frozen: one resolved default per solver tolerance serves every call
+        default = _RESOLVED_DEFAULTS.get(solver.default_tolerance)
+        if default is None:
+            default = _RESOLVED_DEFAULTS[solver.default_tolerance] = ProblemSettings().resolved(solver.default_tolerance)
+        return default
+    if not isinstance(objective, ProblemSettings):
+        raise SettingsError(f"objective must be a ProblemSettings (see ProblemSettings.from_dict), got {type(objective).__name__}")
+    return objective if objective.tolerance is not None else objective.resolved(solver.default_tolerance)
+
+
+_RESOLVED_DEFAULTS: dict[float, ProblemSettings] = {}
+
+
+def warm_up(robot: CooperativeRobot, algorithm: str = DEFAULT_ALGORITHM) -> None:
     """Compile (or load from numba's cache) the kernels ``algorithm`` needs, so that timed
     solves measure solving, not just-in-time compilation."""
-    opt = get(algorithm)
-    settings = opt.settings_class(max_generations=1)
-    problem = CooperativeIKProblem(robot, robot.positions(robot.middle)[0, 0], np.zeros((robot.n_ee - 1, 3)), robot.middle)
-    minimize(problem, robot.bounds, algorithm=algorithm, settings=settings, rng=0)
+    get_solver(algorithm).warm_up(robot)
 
 
 def solve_ik(
@@ -56,26 +66,28 @@ def solve_ik(
     target: np.ndarray,
     relative: np.ndarray,
     x_prev: np.ndarray,
-    algorithm: str = "sde",
-    settings: OptimizerSettings | None = None,
+    algorithm: str = DEFAULT_ALGORITHM,
+    settings=None,
     rng: np.random.Generator | int | None = 0,
     *,
     objective: ProblemSettings | None = None,
     warm_start: bool = False,
 ) -> IKSolution:
-    """Solve the cooperative IK of one point (the paper's Algorithm 1).
+    """Solve the cooperative IK of one point.
 
     Args:
         robot: the cooperative robot.
         target: (3,) master end-effector target p_1* [m].
         relative: (n_ee - 1, 3) vectors p_k* - p_1* in the world frame [m].
-        x_prev: (D,) previous configuration (within the bounds).
-        algorithm: a name from :func:`coopik.optimizers.names`.
-        settings: the algorithm's settings (paper defaults when None).
-        rng: seed or ``numpy.random.Generator``.
-        objective: weights, tolerance and stop rule of eqs. 11-18.
-        warm_start: put ``x_prev`` into the initial population (an extension; the paper
-            draws the whole population anew at every point).
+        x_prev: (D,) previous configuration (within the bounds); the answer moves least from it.
+        algorithm: a name from :func:`coopik.algorithms`: ``hybrid`` (default), ``lm``, or a
+            population algorithm such as ``sde`` (the paper's Algorithm 1).
+        settings: the algorithm's settings (its defaults when None; see :func:`coopik.make_settings`).
+        rng: seed or ``numpy.random.Generator``; the same seed gives the same answer.
+        objective: the tolerance (None: 1e-9 m for ``lm``/``hybrid``, the paper's 1e-4 m for the
+            population algorithms) and the paper objective's weights and stop rule.
+        warm_start: put ``x_prev`` into a population's first generation (an extension of the
+            paper, which draws the population anew at every point; population algorithms only).
 
     Returns:
         The best configuration found; ``found`` is False, honestly, when the tolerance was not met.
@@ -83,23 +95,16 @@ def solve_ik(
     Raises:
         InputError: NaN/inf or wrongly shaped inputs, ``x_prev`` outside the bounds, or a
             target beyond any reach.
+        SettingsError: an unknown algorithm or invalid settings.
     """
-    get(algorithm)  # unknown names fail before any work
-    problem = CooperativeIKProblem(robot, target, relative, x_prev, objective)
-    check_reach(robot, problem.targets)
-    res = minimize(
-        problem, robot.bounds, algorithm=algorithm, settings=settings, rng=rng, x0=problem.x_prev if warm_start else None
-    )
-    step = np.abs(res.x - problem.x_prev)
-    return IKSolution(
-        x=res.x,
-        errors=res.errors,
-        motion=float(np.linalg.norm(step)),
-        max_step=float(step.max()),
-        found=res.found,
-        in_bounds=bool(robot.in_bounds(res.x)[0]),
-        fun=res.fun,
-        generations=res.generations,
-        evaluations=res.evaluations,
-        time=res.time,
-    )
+    solver = get_solver(algorithm)  # unknown names fail before any work
+    settings = solver.check_settings(settings)
+    objective = resolve_objective(objective, solver)
+    target = check_target(target)
+    relative = relative_array(relative, robot.n_ee)
+    x_prev = robot.check_configuration(x_prev, "x_prev")
+    targets = np.empty((robot.n_ee, 3))
+    targets[0] = target
+    targets[1:] = target + relative
+    check_reach(robot, targets)
+    return solver.solve(robot, target, relative, x_prev, objective, settings, rng, warm_start=warm_start)

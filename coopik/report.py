@@ -86,14 +86,19 @@ PAPER_MOTION: dict[str, float] = {"cfpso": 1.6296, "fpa": 0.0959, "sde": 0.1033,
 # Mean execution time per IK solve [s] on an Intel i7-4770 (reconstruction §7.3).
 PAPER_TIME: dict[str, float] = {"cfpso": 4.9043, "fpa": 4.4768, "sde": 1.5828, "kabc": 3.2938}
 
-ALGORITHM_LABELS: dict[str, str] = {"cfpso": "CFPSO", "fpa": "FPA", "sde": "SDE", "kabc": "KABC", "de": "DE"}
+ALGORITHM_LABELS: dict[str, str] = {
+    "cfpso": "CFPSO", "fpa": "FPA", "sde": "SDE", "kabc": "KABC", "de": "DE", "hybrid": "hybrid", "lm": "LM",
+}  # fmt: skip
 
 # A single joint that moves more than this between consecutive points [m or rad] counts as a
 # reconfiguration jump: the path points are 6-13 mm apart, so smooth tracking moves every joint
 # by a few hundredths at most (reconstruction §5.5, §8).
 JUMP_STEP = 0.3
 
-_ALGORITHM_COLORS = {"cfpso": "tab:red", "fpa": "tab:orange", "sde": "tab:blue", "kabc": "tab:green", "de": "tab:purple"}
+_ALGORITHM_COLORS = {
+    "cfpso": "tab:red", "fpa": "tab:orange", "sde": "tab:blue", "kabc": "tab:green", "de": "tab:purple",
+    "hybrid": "tab:brown", "lm": "tab:olive",
+}  # fmt: skip
 _EE_COLORS = ("tab:blue", "tab:red", "tab:green", "tab:purple")
 _DASH = "—"
 # Log axes cannot show zero; an exact zero (e.g. an error of a point solved to machine

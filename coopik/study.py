@@ -46,7 +46,8 @@ __all__ = [
 ]
 
 STUDY_PATHS: tuple[str, ...] = ("sinusoidal", "circular", "trapezoidal", "rose")
-PART1_ALGORITHMS: tuple[str, ...] = ("sde", "cfpso", "fpa", "kabc")
+# the paper's four, and the default solver beside them (its own column in Table 2)
+PART1_ALGORITHMS: tuple[str, ...] = ("sde", "cfpso", "fpa", "kabc", "hybrid")
 PART2_ALGORITHM = "sde"
 
 _H = math.pi / 2
@@ -126,13 +127,14 @@ def job_status(job: StudyJob) -> str:
     A folder written by a different job (another M, seed, x0, algorithm, path, or with other
     default settings than today's) counts as missing, so it is run again from scratch.
     """
-    from .optimizers import get
     from .paths import get as get_path
     from .problem import ProblemSettings
+    from .solvers import get_solver
 
     summary = Path(job.folder) / "summary.json"
     if not summary.is_file():
         return "missing"
+    solver = get_solver(job.algorithm)
     try:
         s = json.loads(summary.read_text())
         same = (
@@ -142,8 +144,8 @@ def job_status(job: StudyJob) -> str:
             and np.allclose(s.get("x0"), job.x0, rtol=0, atol=1e-12)
             and np.allclose(s.get("relative"), RELATIVE, rtol=0, atol=1e-12)
             and np.allclose(s.get("path"), get_path(job.path)(job.points), rtol=0, atol=1e-12)
-            and _plain(s.get("settings")) == _plain(get(job.algorithm).settings_class().to_dict())
-            and _plain(s.get("objective")) == _plain(ProblemSettings().to_dict())
+            and _plain(s.get("settings")) == _plain(solver.default_settings().to_dict())
+            and _plain(s.get("objective")) == _plain(ProblemSettings().resolved(solver.default_tolerance).to_dict())
             and not s.get("warm_start", False)
         )
     except (OSError, ValueError, TypeError, KeyError):
@@ -188,8 +190,8 @@ def _run_job(job: StudyJob) -> dict:
 
 
 def _check_inputs(paths, algorithms, runs, points, workers) -> None:
-    from .optimizers import get
     from .paths import get as get_path
+    from .solvers import get_solver as get
 
     for p in paths:
         get_path(p)  # unknown names raise InputError listing the valid ones

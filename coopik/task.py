@@ -14,7 +14,7 @@ default; unknown keys are rejected)::
       relative: [[0.0, -0.5, 0.0]]   # p_k* - p_1* [m], one per non-master end-effector
       initial: neutral               # or D numbers, or {joint name: value}
       path: {type: circular, points: 200}
-    solver: {algorithm: sde, seed: 0, settings: {}, objective: {}}
+    solver: {algorithm: hybrid, seed: 0, settings: {}, objective: {}}   # hybrid: the default
     output: {dir: results/circular}  # relative to this file
 
 :func:`load_task` validates the file with pydantic and raises :class:`~coopik.exceptions.TaskError`
@@ -185,11 +185,11 @@ class TaskSpec(_Spec):
 
 
 class SolverSpec(_Spec):
-    """The ``solver`` section (the algorithm and settings are checked by :mod:`coopik.optimizers`)."""
+    """The ``solver`` section (the algorithm and settings are checked by :mod:`coopik.solvers`)."""
 
-    algorithm: Annotated[StrictStr, Field(min_length=1)] = "sde"  # registry name
+    algorithm: Annotated[StrictStr, Field(min_length=1)] = "hybrid"  # a name of coopik.algorithms()
     seed: Annotated[StrictInt, Field(ge=0)] = 0  # seed of the run's random generator
-    settings: dict[StrictStr, Any] = {}  # optimizer settings (population, max_generations, F, CR, ...)
+    settings: dict[StrictStr, Any] = {}  # the solver's settings (lm: restarts, ...; sde: population, F, CR, ...)
     objective: dict[StrictStr, Any] = {}  # coopik.problem.ProblemSettings fields (alpha, beta, ...)
 
 

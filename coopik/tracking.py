@@ -1,11 +1,14 @@
 """Cooperative path tracking (the paper's Fig. 4) and its results on disk.
 
 For every point k of the master's path, the IK is solved with x_prev = x(k-1) (x0 at the
-first point), so the motion term keeps the trajectory smooth. With an output folder, every
-solved point is appended to ``trajectory.csv`` and ``metrics.csv`` at once and
-``summary.json`` is rewritten, so an interrupted run keeps what it solved and ``resume=True``
-continues it with the same numbers an uninterrupted run gives (each point has its own seed,
-spawned from the run's seed).
+first point), so the trajectory moves least. The solver gets the points in chunks: one at a
+time for the population algorithms, growing runs of points for the compiled local solvers
+(``lm``, ``hybrid``), which loop over them without Python. With an output folder, each
+chunk is appended to ``trajectory.csv`` and ``metrics.csv`` at once and ``summary.json`` is
+rewritten at most every :data:`CHECKPOINT_INTERVAL` seconds (and at the end, or when
+interrupted), so an interrupted run keeps what it solved and ``resume=True`` continues it
+with the same numbers an uninterrupted run gives (each point has its own seed, drawn from
+the run's seed).
 """
 
 from __future__ import annotations
@@ -21,17 +24,20 @@ from typing import Callable
 
 import numpy as np
 
-from .exceptions import InputError, ResultsError, SettingsError
-from .ik import IKSolution, check_reach, solve_ik, warm_up
-from .optimizers import OptimizerSettings, as_seed, check_settings, get
+from .exceptions import InputError, ResultsError
+from .ik import IKSolution, check_reach, resolve_objective, warm_up
+from .optimizers import as_seed
 from .problem import ProblemSettings, relative_array
 from .robot import CooperativeRobot
+from .solvers import DEFAULT_ALGORITHM, PHASES, SolvedPoints, get_solver
 
-__all__ = ["TrackingResult", "track_path", "load_result"]
+__all__ = ["TrackingResult", "track_path", "load_result", "CHECKPOINT_INTERVAL"]
 
 TRAJECTORY = "trajectory.csv"
 METRICS = "metrics.csv"
 SUMMARY = "summary.json"
+CHECKPOINT_INTERVAL = 0.5  # [s] at most this long between summary.json rewrites (what an interrupt can cost)
+FIRST_CHUNK = 64  # points in the first call of a compiled solver (the calls then grow), so progress shows at once
 
 
 @dataclass
@@ -51,6 +57,7 @@ class TrackingResult:
     evaluations: np.ndarray  # (K,) objective evaluations per point
     found: np.ndarray  # (K,) bool, the tolerance was met
     in_bounds: np.ndarray  # (K,) bool, the configuration lies within the bounds
+    phase: np.ndarray  # (K,) str, which solver phase gave the point (coopik.solvers.PHASES)
     joint_names: list[str]
     end_effectors: list[str]
     algorithm: str
@@ -85,8 +92,8 @@ class TrackingResult:
 
     @property
     def tolerance(self) -> float:
-        """The position tolerance of the run [m]."""
-        return float(self.objective.get("tolerance", ProblemSettings().tolerance))
+        """The position tolerance of the run [m] (as resolved for its solver)."""
+        return float(self.objective["tolerance"])
 
     @property
     def failed(self) -> np.ndarray:
@@ -130,6 +137,7 @@ class TrackingResult:
             "points_below_tolerance": int(self.found.sum()),
             "points_missing_tolerance": [int(i) for i in self.failed],
             "points_outside_bounds": [int(i) for i in np.flatnonzero(~self.in_bounds)],
+            "phases": {p: int((self.phase == p).sum()) for p in PHASES},  # which phase solved how many points
             "settings": self.settings,
             "objective": self.objective,
             "model": self.model,
@@ -175,7 +183,8 @@ def _metrics_row(result: TrackingResult, k: int) -> list:
     row += [repr(float(v)) for v in result.errors[k]]
     row += [repr(float(v)) for v in result.positions[k].ravel()]
     row += [repr(float(result.motion[k])), repr(float(result.max_step[k])), repr(float(result.time[k]))]
-    return row + [int(result.generations[k]), int(result.evaluations[k]), int(result.found[k]), int(result.in_bounds[k])]
+    row += [int(result.generations[k]), int(result.evaluations[k]), int(result.found[k]), int(result.in_bounds[k])]
+    return row + [str(result.phase[k])]
 
 
 class _ResultWriter:
@@ -200,14 +209,14 @@ class _ResultWriter:
         except OSError as err:
             raise ResultsError(f"cannot write the results folder {folder}: {err}") from None
 
-    def append_rows(self, result: TrackingResult, k: int) -> None:
+    def append_rows(self, result: TrackingResult, start: int, stop: int) -> None:
+        """Append points ``start .. stop - 1`` of ``result`` to both CSV files."""
         try:
-            with open(self.folder / TRAJECTORY, "a", newline="") as f:
-                csv.writer(f).writerow(_trajectory_row(result, k))
-            with open(self.folder / METRICS, "a", newline="") as f:
-                csv.writer(f).writerow(_metrics_row(result, k))
+            for name, row in ((TRAJECTORY, _trajectory_row), (METRICS, _metrics_row)):
+                with open(self.folder / name, "a", newline="") as f:
+                    csv.writer(f).writerows(row(result, k) for k in range(start, stop))
         except OSError as err:
-            raise ResultsError(f"cannot write point {k} to {self.folder}: {err}") from None
+            raise ResultsError(f"cannot write points {start}..{stop - 1} to {self.folder}: {err}") from None
 
     def write_summary(self, result: TrackingResult) -> None:
         tmp = self.folder / (SUMMARY + ".tmp")
@@ -222,10 +231,10 @@ def _metric_columns(end_effectors: list[str]) -> list[str]:
     cols = ["k", "target_x", "target_y", "target_z"]
     cols += [f"error_{e}" for e in end_effectors]
     cols += [f"{e}_{a}" for e in end_effectors for a in "xyz"]
-    return cols + ["motion", "max_step", "time", "generations", "evaluations", "found", "in_bounds"]
+    return cols + ["motion", "max_step", "time", "generations", "evaluations", "found", "in_bounds", "phase"]
 
 
-def _read_rows(path: Path, count: int, width: int) -> tuple[list[str], np.ndarray]:
+def _read_rows(path: Path, count: int, width: int, text_columns: int = 0) -> tuple[list[str], np.ndarray, list[list[str]]]:
     # Only the first `count` rows are trusted: summary.json is written after the rows of a
     # point, so a row past its count may be half-written by an interrupted run.
     try:
@@ -238,11 +247,12 @@ def _read_rows(path: Path, count: int, width: int) -> tuple[list[str], np.ndarra
     body = [r for r in rows[1:] if r][:count]
     if len(body) < count:
         raise ResultsError(f"{path} holds {len(body)} rows, but {SUMMARY} records {count} solved points")
+    numeric = width - text_columns
     try:
-        data = np.array([[float(v) for v in r] for r in body], dtype=float).reshape(count, width)
+        data = np.array([[float(v) for v in r[:numeric]] for r in body], dtype=float).reshape(count, numeric)
     except ValueError as err:
         raise ResultsError(f"{path}: a row is malformed: {err}") from None
-    return rows[0], data
+    return rows[0], data, [r[numeric:] for r in body]
 
 
 def load_result(folder: str | Path) -> TrackingResult:
@@ -256,8 +266,12 @@ def load_result(folder: str | Path) -> TrackingResult:
         joints = [str(j) for j in s["joint_names"]]
         k = int(s["completed"])
         n = len(ees)
-        header, traj = _read_rows(folder / TRAJECTORY, k, 1 + len(joints))
-        _, met = _read_rows(folder / METRICS, k, len(_metric_columns(ees)))
+        header, traj, _ = _read_rows(folder / TRAJECTORY, k, 1 + len(joints))
+        _, met, text = _read_rows(folder / METRICS, k, len(_metric_columns(ees)), text_columns=1)
+        phase = np.array([t[0] for t in text], dtype="<U7")
+        unknown = sorted(set(phase.tolist()) - set(PHASES))
+        if unknown:
+            raise ResultsError(f"{folder / METRICS}: unknown phase(s) {', '.join(unknown)}; expected one of {', '.join(PHASES)}")
         c = 4 + n
         return TrackingResult(
             path=np.array(s["path"], dtype=float).reshape(-1, 3),
@@ -273,6 +287,7 @@ def load_result(folder: str | Path) -> TrackingResult:
             evaluations=met[:, c + 3 * n + 4].astype(int),
             found=met[:, c + 3 * n + 5].astype(bool),
             in_bounds=met[:, c + 3 * n + 6].astype(bool),
+            phase=phase,
             joint_names=header[1:],
             end_effectors=ees,
             algorithm=str(s["algorithm"]),
@@ -295,21 +310,32 @@ def _empty_result(robot, path, relative, x0, algorithm, seed, settings, objectiv
         x=np.empty((0, D)), errors=np.empty((0, n)), positions=np.empty((0, n, 3)),
         motion=np.empty(0), max_step=np.empty(0), time=np.empty(0),
         generations=np.empty(0, dtype=int), evaluations=np.empty(0, dtype=int),
-        found=np.empty(0, dtype=bool), in_bounds=np.empty(0, dtype=bool),
+        found=np.empty(0, dtype=bool), in_bounds=np.empty(0, dtype=bool), phase=np.empty(0, dtype="<U7"),
         joint_names=list(robot.joint_names), end_effectors=list(robot.end_effectors),
         algorithm=algorithm, seed=seed, settings=settings.to_dict(), objective=objective.to_dict(),
         model=robot.spec, warm_start=warm_start, _robot=robot,
     )  # fmt: skip
 
 
-def _append(result: TrackingResult, sol: IKSolution, position: np.ndarray) -> None:
-    result.x = np.vstack([result.x, sol.x])
-    result.errors = np.vstack([result.errors, sol.errors])
-    result.positions = np.concatenate([result.positions, position[None]])
-    for name, value in (("motion", sol.motion), ("max_step", sol.max_step), ("time", sol.time),
-                        ("generations", sol.generations), ("evaluations", sol.evaluations),
-                        ("found", sol.found), ("in_bounds", sol.in_bounds)):  # fmt: skip
-        setattr(result, name, np.append(getattr(result, name), value))
+def _append(result: TrackingResult, solved: SolvedPoints, x_prev: np.ndarray, positions: np.ndarray, lower, upper) -> None:
+    """Add a chunk of solved points; motion and steps are measured from each point's x_prev."""
+    prevs = np.vstack([x_prev[None], np.clip(solved.x[:-1], lower, upper)])
+    steps = np.abs(solved.x - prevs)
+    result.x = np.vstack([result.x, solved.x])
+    result.errors = np.vstack([result.errors, solved.errors])
+    result.positions = np.concatenate([result.positions, positions])
+    result.motion = np.append(result.motion, np.sqrt((steps**2).sum(axis=1)))
+    result.max_step = np.append(result.max_step, steps.max(axis=1))
+    result.in_bounds = np.append(result.in_bounds, np.all((solved.x >= lower) & (solved.x <= upper), axis=1))
+    for name in ("time", "generations", "evaluations", "found", "phase"):
+        setattr(result, name, np.append(getattr(result, name), getattr(solved, name)))
+
+
+def _truncate(result: TrackingResult, count: int) -> None:
+    """Keep the first ``count`` points (what the files hold when a chunk's write was interrupted)."""
+    for name in ("x", "errors", "positions", "motion", "max_step", "time", "generations", "evaluations", "found",
+                 "in_bounds", "phase"):  # fmt: skip
+        setattr(result, name, getattr(result, name)[:count])
 
 
 def _resumable(previous: TrackingResult, fresh: TrackingResult, folder: Path) -> None:
@@ -336,8 +362,8 @@ def track_path(
     path: np.ndarray,
     relative: np.ndarray,
     x0: np.ndarray,
-    algorithm: str = "sde",
-    settings: OptimizerSettings | None = None,
+    algorithm: str = DEFAULT_ALGORITHM,
+    settings=None,
     rng: np.random.Generator | int | None = 0,
     progress: bool = True,
     *,
@@ -355,29 +381,27 @@ def track_path(
         path: (M, 3) master end-effector targets [m].
         relative: (n_ee - 1, 3) vectors p_k* - p_1* in the world frame [m].
         x0: (D,) initial configuration, within the bounds.
-        algorithm: optimizer name.
-        settings: its settings (paper defaults when None).
-        rng: seed or Generator; every point gets its own stream spawned from it.
+        algorithm: a name from :func:`coopik.algorithms` (default ``hybrid``).
+        settings: its settings (its defaults when None).
+        rng: seed or Generator; every point gets its own seed drawn from it.
         progress: show a progress bar (points, current error, ETA).
-        objective: weights, tolerance and stop rule.
-        warm_start: seed each point's population with the previous solution (an extension).
-        out: results folder, written point by point.
+        objective: the tolerance (None: the solver's default) and the paper objective's settings.
+        warm_start: seed each point's population with the previous solution (population
+            algorithms; an extension of the paper).
+        out: results folder, written as the points are solved.
         resume: continue the run saved in ``out`` instead of starting over.
         overwrite: replace a run saved in ``out`` (without it, or ``resume``, a folder that
             holds a run is an error: nothing is lost by accident).
-        on_point: ``on_point(k, solution)`` after each solved point (e.g. a live viewer).
+        on_point: ``on_point(k, solution)`` after each solved point (e.g. a live viewer); the
+            compiled solvers call it for every point of a chunk once the chunk is solved.
 
     Returns:
         The tracked path. A point that misses the tolerance is kept and reported in
         ``result.found`` / ``result.failed``; tracking goes on from it.
     """
-    opt = get(algorithm)
-    settings = settings if settings is not None else opt.settings_class()
-    check_settings(opt, settings)
-    settings.validate()
-    objective = objective if objective is not None else ProblemSettings()
-    if not isinstance(objective, ProblemSettings):
-        raise SettingsError(f"objective must be a ProblemSettings (see ProblemSettings.from_dict), got {type(objective).__name__}")
+    solver = get_solver(algorithm)
+    settings = solver.check_settings(settings)
+    objective = resolve_objective(objective, solver)
     try:
         path = np.asarray(path, dtype=float)
     except (TypeError, ValueError):
@@ -389,7 +413,10 @@ def track_path(
         raise InputError(f"path point {bad} is not finite: {path[bad].tolist()}")
     relative = relative_array(relative, robot.n_ee)
     x0 = robot.check_configuration(x0, "x0")
-    for k in range(path.shape[0]):  # every target is checked before the first solve, so no run dies midway
+    reach = robot.reach()
+    too_far = np.linalg.norm(np.concatenate([path[:, None], path[:, None] + relative[None]], axis=1), axis=2) > reach
+    if too_far.any():  # every target is checked before the first solve, so no run dies midway
+        k = int(np.flatnonzero(too_far.any(axis=1))[0])
         try:
             check_reach(robot, np.vstack([path[k], path[k] + relative]))
         except InputError as err:
@@ -412,31 +439,56 @@ def track_path(
         writer = _ResultWriter(out, result)
         writer.write_summary(result)
 
-    streams = np.random.SeedSequence(seed).spawn(path.shape[0])
+    M = path.shape[0]
+    seeds = solver.point_seeds(seed, M)
     lower, upper = robot.bounds
-    start = result.completed
+    start = saved = result.completed
     # a slightly infeasible solution (strict_bounds off) must not make the next x_prev invalid
     x_prev = np.clip(result.x[-1], lower, upper) if start else x0
     warm_up(robot, algorithm)  # so the first point's time is solving, not compiling
-    bar = _progress(path.shape[0], start, algorithm, progress)
+    bar = _progress(M, start, algorithm, progress)
+    chunk, checkpoint = (FIRST_CHUNK if solver.batched else 1), time.perf_counter()
     try:
-        for k in range(start, path.shape[0]):
-            sol = solve_ik(robot, path[k], relative, x_prev, algorithm, settings, np.random.default_rng(streams[k]),
-                           objective=objective, warm_start=warm_start)  # fmt: skip
-            _append(result, sol, robot.positions(sol.x)[0])
+        k = start
+        while k < M:
+            stop = min(M, k + chunk)
+            begin = time.perf_counter()
+            solved = solver.track(robot, path[k:stop], relative, x_prev, objective, settings, seeds[k:stop],
+                                  warm_start=warm_start)  # fmt: skip
+            if solver.batched and time.perf_counter() - begin < 0.25 * CHECKPOINT_INTERVAL:
+                chunk *= 2  # compiled solvers: fewer, longer calls, so per-call costs stay small
+            _append(result, solved, x_prev, robot.positions(solved.x), lower, upper)
             if writer is not None:
-                writer.append_rows(result, k)
-                writer.write_summary(result)
+                writer.append_rows(result, k, stop)
+                saved = stop
+                if time.perf_counter() - checkpoint >= CHECKPOINT_INTERVAL or stop == M:
+                    writer.write_summary(result)
+                    checkpoint = time.perf_counter()
             if on_point is not None:
-                on_point(k, sol)
+                for i in range(k, stop):
+                    on_point(i, _solution(result, i))
             if bar is not None:
-                bar.set_postfix(err=f"{sol.errors.max():.1e}", missed=int((~result.found).sum()), refresh=False)
-                bar.update(1)
-            x_prev = np.clip(sol.x, lower, upper)
+                bar.set_postfix(err=f"{solved.errors[-1].max():.1e}", missed=int((~result.found).sum()), refresh=False)
+                bar.update(stop - k)
+            x_prev = np.clip(solved.x[-1], lower, upper)
+            k = stop
     finally:
         if bar is not None:
             bar.close()
+        if writer is not None and (result.completed != saved or k < M):
+            _truncate(result, saved)  # the files hold exactly what the summary will say
+            writer.write_summary(result)
     return result
+
+
+def _solution(result: TrackingResult, k: int) -> IKSolution:
+    """Point ``k`` of a result as an :class:`IKSolution` (for ``on_point`` callbacks)."""
+    return IKSolution(
+        x=result.x[k], errors=result.errors[k], motion=float(result.motion[k]), max_step=float(result.max_step[k]),
+        found=bool(result.found[k]), in_bounds=bool(result.in_bounds[k]), fun=float("nan"),
+        generations=int(result.generations[k]), evaluations=int(result.evaluations[k]), time=float(result.time[k]),
+        phase=str(result.phase[k]),
+    )  # fmt: skip
 
 
 def _progress(total: int, initial: int, algorithm: str, enabled: bool):

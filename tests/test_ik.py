@@ -55,7 +55,7 @@ def test_sde_solves_fk_sampled_targets_from_the_middle_to_1e4_strictly_inside_th
 
 def test_sde_solves_the_first_circle_point_from_part1_x0_with_paper_settings(youbot_pair):
     target = coopik.paths.circular(200)[0]
-    sol = coopik.solve_ik(youbot_pair, target, PAPER_RELATIVE, PART1_X0, rng=1)
+    sol = coopik.solve_ik(youbot_pair, target, PAPER_RELATIVE, PART1_X0, "sde", rng=1)
     assert sol.found and np.all(sol.errors < 1e-4)
     assert sol.generations < 1000
     assert sol.fun == pytest.approx(1.5 * sol.errors.sum() + 0.6 * sol.motion, rel=1e-9)
@@ -63,13 +63,13 @@ def test_sde_solves_the_first_circle_point_from_part1_x0_with_paper_settings(you
 
 def test_same_seed_gives_identical_x_and_another_seed_another_x(youbot_pair):
     target = np.array([0.6, 0.1, 0.35])
-    a = coopik.solve_ik(youbot_pair, target, PAPER_RELATIVE, PART1_X0, rng=7)
-    b = coopik.solve_ik(youbot_pair, target, PAPER_RELATIVE, PART1_X0, rng=7)
-    c = coopik.solve_ik(youbot_pair, target, PAPER_RELATIVE, PART1_X0, rng=8)
+    a = coopik.solve_ik(youbot_pair, target, PAPER_RELATIVE, PART1_X0, "sde", rng=7)
+    b = coopik.solve_ik(youbot_pair, target, PAPER_RELATIVE, PART1_X0, "sde", rng=7)
+    c = coopik.solve_ik(youbot_pair, target, PAPER_RELATIVE, PART1_X0, "sde", rng=8)
     np.testing.assert_array_equal(a.x, b.x)
     assert a.generations == b.generations and a.fun == b.fun
     assert not np.array_equal(a.x, c.x)
-    d = coopik.solve_ik(youbot_pair, target, PAPER_RELATIVE, PART1_X0, rng=np.random.default_rng(7))
+    d = coopik.solve_ik(youbot_pair, target, PAPER_RELATIVE, PART1_X0, "sde", rng=np.random.default_rng(7))
     np.testing.assert_array_equal(a.x, d.x)
 
 
@@ -114,7 +114,7 @@ def test_x_prev_outside_the_bounds_raises_input_error(youbot_pair):
 
 
 def test_generation_budget_of_one_reports_not_found_honestly(youbot_pair):
-    sol = coopik.solve_ik(youbot_pair, [0.9, 0.3, 0.2], PAPER_RELATIVE, PART1_X0, settings=SDESettings(max_generations=1), rng=0)
+    sol = coopik.solve_ik(youbot_pair, [0.9, 0.3, 0.2], PAPER_RELATIVE, PART1_X0, "sde", settings=SDESettings(max_generations=1), rng=0)
     assert sol.generations <= 1
     assert not sol.found
     assert np.any(sol.errors >= 1e-4)

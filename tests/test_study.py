@@ -32,7 +32,7 @@ def tiny(tmp_path_factory) -> tuple[Path, int]:
 
 def test_constants() -> None:
     assert study.STUDY_PATHS == ("sinusoidal", "circular", "trapezoidal", "rose")
-    assert study.PART1_ALGORITHMS == ("sde", "cfpso", "fpa", "kabc")
+    assert study.PART1_ALGORITHMS == ("sde", "cfpso", "fpa", "kabc", "hybrid")
     h, q = np.pi / 2, np.pi / 4
     assert np.allclose(study.PART1_X0, [0, 0, 0, 0, h, -h, h, 0, 0, -0.5, 0, 0, h, -h, h, 0])
     assert np.allclose(study.PART2_X0, [0, 0, 0, 0, q, q, q, 0, 0, -0.5, 0, 0, q, q, q, 0])

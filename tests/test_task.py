@@ -94,7 +94,7 @@ def test_waypoints_example_is_40_points_at_equal_arc_length_inside_the_paper_box
 
 def test_minimal_task_takes_the_defaults(tmp_path, robot):
     task = load_task(write(tmp_path, BASE, "mini.yaml"))
-    assert (task.solver.algorithm, task.solver.seed, task.solver.settings, task.solver.objective) == ("sde", 0, {}, {})
+    assert (task.solver.algorithm, task.solver.seed, task.solver.settings, task.solver.objective) == ("hybrid", 0, {}, {})
     assert task.output_dir() == tmp_path / "results" / "mini"
     assert task.robot.end_effectors is None  # the youbots default [mm1_tool, mm2_tool] applies
     np.testing.assert_array_equal(task.initial_x(robot), robot.neutral)
@@ -147,7 +147,7 @@ def test_with_overrides_returns_a_modified_copy(tmp_path):
     assert new.path_points().shape == (25, 3)
     assert new.output_dir() == tmp_path / "elsewhere"
     assert new.source == task.source
-    assert (task.solver.algorithm, task.solver.seed, task.task.path.points) == ("sde", 0, 200)
+    assert (task.solver.algorithm, task.solver.seed, task.task.path.points) == ("hybrid", 0, 200)
     assert task.with_overrides() == task
 
 

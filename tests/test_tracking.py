@@ -20,6 +20,13 @@ SEED = 5
 ARRAYS = ("x", "errors", "positions", "motion", "max_step", "generations", "evaluations", "found", "in_bounds")
 
 
+def track(*args, **kwargs):
+    """``track_path`` with the paper's ``sde``, solved one point at a time (the per-point semantics
+    of saving, interrupting and resuming; the batched solvers are tested below)."""
+    kwargs.setdefault("algorithm", "sde")
+    return coopik.track_path(*args, **kwargs)
+
+
 @pytest.fixture(scope="module")
 def circle10():
     return coopik.paths.circular(200)[:M]
@@ -29,7 +36,7 @@ def circle10():
 def tracked(youbot_pair, circle10, tmp_path_factory):
     """An uninterrupted run of the first 10 circle points, written to disk as it goes."""
     out = tmp_path_factory.mktemp("uninterrupted")
-    result = coopik.track_path(youbot_pair, circle10, PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False, out=out)
+    result = track(youbot_pair, circle10, PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False, out=out)
     return result, out
 
 
@@ -104,7 +111,7 @@ def test_loaded_result_rebuilds_its_robot_from_the_saved_model(tracked):
 
 def test_same_seed_without_output_folder_gives_identical_results(tracked, youbot_pair, circle10):
     result, _ = tracked
-    again = coopik.track_path(youbot_pair, circle10, PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False)
+    again = track(youbot_pair, circle10, PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False)
     assert_same_run(result, again)
 
 
@@ -120,7 +127,7 @@ def test_interrupted_run_keeps_points_0_to_4_and_resume_matches_the_uninterrupte
     reference, _ = tracked
     out = tmp_path / "interrupted"
     with pytest.raises(KeyboardInterrupt):
-        coopik.track_path(youbot_pair, circle10, PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False,
+        track(youbot_pair, circle10, PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False,
                           out=out, on_point=_interrupt_at(4))  # fmt: skip
     partial = coopik.TrackingResult.load(out)
     assert partial.completed == 5
@@ -128,7 +135,7 @@ def test_interrupted_run_keeps_points_0_to_4_and_resume_matches_the_uninterrupte
     np.testing.assert_array_equal(partial.x, reference.x[:5])
 
     seen = []
-    resumed = coopik.track_path(youbot_pair, circle10, PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False,
+    resumed = track(youbot_pair, circle10, PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False,
                                 out=out, resume=True, on_point=lambda k, sol: seen.append(k))  # fmt: skip
     assert seen == list(range(5, M))  # only the missing points are solved again
     assert resumed.completed == M
@@ -140,10 +147,10 @@ def test_interrupted_run_keeps_points_0_to_4_and_resume_matches_the_uninterrupte
 def test_resume_with_a_different_seed_raises_results_error(youbot_pair, circle10, tmp_path):
     out = tmp_path / "run"
     with pytest.raises(KeyboardInterrupt):
-        coopik.track_path(youbot_pair, circle10, PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False,
+        track(youbot_pair, circle10, PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False,
                           out=out, on_point=_interrupt_at(1))  # fmt: skip
     with pytest.raises(ResultsError, match="seed"):
-        coopik.track_path(youbot_pair, circle10, PAPER_RELATIVE, PART1_X0, rng=SEED + 1, progress=False,
+        track(youbot_pair, circle10, PAPER_RELATIVE, PART1_X0, rng=SEED + 1, progress=False,
                           out=out, resume=True)  # fmt: skip
     # the folder is left as it was
     assert coopik.TrackingResult.load(out).completed == 2
@@ -152,10 +159,10 @@ def test_resume_with_a_different_seed_raises_results_error(youbot_pair, circle10
 def test_resume_with_a_different_path_raises_results_error(youbot_pair, circle10, tmp_path):
     out = tmp_path / "run"
     with pytest.raises(KeyboardInterrupt):
-        coopik.track_path(youbot_pair, circle10, PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False,
+        track(youbot_pair, circle10, PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False,
                           out=out, on_point=_interrupt_at(0))  # fmt: skip
     with pytest.raises(ResultsError, match="path"):
-        coopik.track_path(youbot_pair, circle10 + [0.01, 0.0, 0.0], PAPER_RELATIVE, PART1_X0, rng=SEED,
+        track(youbot_pair, circle10 + [0.01, 0.0, 0.0], PAPER_RELATIVE, PART1_X0, rng=SEED,
                           progress=False, out=out, resume=True)  # fmt: skip
 
 
@@ -169,16 +176,16 @@ def test_load_of_a_folder_without_summary_raises_results_error(tmp_path):
 
 def test_bad_path_and_unreachable_points_fail_before_any_solve(youbot_pair, circle10, tmp_path):
     with pytest.raises(InputError, match="shape"):
-        coopik.track_path(youbot_pair, circle10[:, :2], PAPER_RELATIVE, PART1_X0, progress=False)
+        track(youbot_pair, circle10[:, :2], PAPER_RELATIVE, PART1_X0, progress=False)
     bad = circle10.copy()
     bad[3, 1] = np.nan
     with pytest.raises(InputError, match="3"):
-        coopik.track_path(youbot_pair, bad, PAPER_RELATIVE, PART1_X0, progress=False)
+        track(youbot_pair, bad, PAPER_RELATIVE, PART1_X0, progress=False)
     far = circle10.copy()
     far[7] = [30.0, 0.0, 0.35]
     out = tmp_path / "never"
     with pytest.raises(InputError, match="reach"):
-        coopik.track_path(youbot_pair, far, PAPER_RELATIVE, PART1_X0, progress=False, out=out)
+        track(youbot_pair, far, PAPER_RELATIVE, PART1_X0, progress=False, out=out)
     assert not (out / SUMMARY).exists()
 
 
@@ -191,7 +198,7 @@ SIX = 6
 def tracked6(youbot_pair, circle10, tmp_path_factory):
     """An uninterrupted 6-point run, written to disk."""
     out = tmp_path_factory.mktemp("six")
-    result = coopik.track_path(youbot_pair, circle10[:SIX], PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False, out=out)
+    result = track(youbot_pair, circle10[:SIX], PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False, out=out)
     return result, out
 
 
@@ -224,7 +231,7 @@ def test_resume_after_a_torn_last_row_completes_identical_to_an_uninterrupted_ru
     assert coopik.TrackingResult.load(out).completed == 5  # the torn row is not trusted
 
     seen = []
-    resumed = coopik.track_path(youbot_pair, circle10[:SIX], PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False,
+    resumed = track(youbot_pair, circle10[:SIX], PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False,
                                 out=out, resume=True, on_point=lambda k, sol: seen.append(k))  # fmt: skip
     assert seen == [5]
     assert_same_run(reference, resumed)
@@ -246,7 +253,7 @@ def test_resume_with_a_robot_of_different_bounds_raises_results_error_naming_the
     _set_completed(out, 3)
     narrower = coopik.CooperativeRobot.load("youbots", ["mm1_tool", "mm2_tool"], bounds={"mm1_base_x": (-1.5, 1.5)})
     with pytest.raises(ResultsError, match="robot model"):
-        coopik.track_path(narrower, circle10[:SIX], PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False,
+        track(narrower, circle10[:SIX], PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False,
                           out=out, resume=True)  # fmt: skip
     assert coopik.TrackingResult.load(out).completed == 3  # the folder is left as it was
 
@@ -273,7 +280,7 @@ def test_x0_outside_the_bounds_raises_input_error_naming_x0_and_the_joint_and_wr
     x0[12] = -0.3  # mm2_arm_joint_2, lower bound 0
     out = tmp_path / "never"
     with pytest.raises(InputError, match="x0") as err:
-        coopik.track_path(youbot_pair, circle10[:2], PAPER_RELATIVE, x0, progress=False, out=out)
+        track(youbot_pair, circle10[:2], PAPER_RELATIVE, x0, progress=False, out=out)
     assert "mm2_arm_joint_2" in str(err.value) and "mm1_arm_joint_2" not in str(err.value)
     assert not out.exists()
 
@@ -282,13 +289,13 @@ def test_x0_outside_the_bounds_raises_input_error_naming_x0_and_the_joint_and_wr
 def test_negative_or_fractional_seed_raises_input_error(youbot_pair, circle10, tmp_path, rng):
     out = tmp_path / "never"
     with pytest.raises(InputError, match="rng"):
-        coopik.track_path(youbot_pair, circle10[:2], PAPER_RELATIVE, PART1_X0, rng=rng, progress=False, out=out)
+        track(youbot_pair, circle10[:2], PAPER_RELATIVE, PART1_X0, rng=rng, progress=False, out=out)
     assert not out.exists()
 
 
 def test_flat_relative_vector_tracks_like_the_one_row_array(youbot_pair, circle10):
-    nested = coopik.track_path(youbot_pair, circle10[:2], [[0.0, -0.5, 0.0]], PART1_X0, rng=SEED, progress=False)
-    flat = coopik.track_path(youbot_pair, circle10[:2], [0.0, -0.5, 0.0], PART1_X0, rng=SEED, progress=False)
+    nested = track(youbot_pair, circle10[:2], [[0.0, -0.5, 0.0]], PART1_X0, rng=SEED, progress=False)
+    flat = track(youbot_pair, circle10[:2], [0.0, -0.5, 0.0], PART1_X0, rng=SEED, progress=False)
     assert flat.relative.shape == (1, 3)
     np.testing.assert_array_equal(flat.relative, nested.relative)
     assert_same_run(nested, flat)
@@ -296,4 +303,4 @@ def test_flat_relative_vector_tracks_like_the_one_row_array(youbot_pair, circle1
 
 def test_relative_of_two_numbers_raises_input_error(youbot_pair, circle10):
     with pytest.raises(InputError, match="relative"):
-        coopik.track_path(youbot_pair, circle10[:2], [0.0, 0.5], PART1_X0, progress=False)
+        track(youbot_pair, circle10[:2], [0.0, 0.5], PART1_X0, progress=False)

@@ -12,7 +12,7 @@
 #                    x02 = [0, -0.5, 0, 0, pi/2, -pi/2, pi/2, 0]  ([x, y, theta, q1..q5] per robot,
 #                    [m] for x, y and [rad] for angles); joints left out would take the neutral value.
 # task.path          the reference path; points = M, the number of IK solves along it.
-# solver             the algorithm (coopik.optimizers.names()), the random seed, optimizer settings
+# solver             the algorithm (coopik.algorithms(); the paper's sde here), the seed, its settings
 #                    and objective weights; the values written here are the paper's (§5.6).
 # output.dir         results folder, relative to this file (results/trapezoidal at the repository root).
 

@@ -1,0 +1,194 @@
+"""The Solver layer: one interface for every IK algorithm, its result types and the registry.
+
+A solver solves the cooperative IK of one path point (:meth:`Solver.solve`) and of a run of
+consecutive points, each from the previous solution (:meth:`Solver.track`). The population
+algorithms of :mod:`coopik.optimizers` (the paper's method and its baselines), the local
+solver ``lm`` and the ``hybrid`` all implement it, so ``solve_ik``, ``track_path``, task
+files, the CLI and studies treat every name of :func:`algorithms` alike.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, fields
+from typing import Any, ClassVar, Sequence
+
+import numpy as np
+
+from ..exceptions import SettingsError
+
+__all__ = [
+    "PHASES",
+    "IKSolution",
+    "SolvedPoints",
+    "Solver",
+    "register_solver",
+    "get_solver",
+    "algorithms",
+    "make_solver_settings",
+]
+
+# Which part of a solver produced a point's answer: the local solver from x_prev, one of its
+# restarts, or a global population search (the population algorithms' only phase).
+PHASES: tuple[str, ...] = ("local", "restart", "global")
+
+
+@dataclass
+class IKSolution:
+    """The configuration found for one point and how good it is."""
+
+    x: np.ndarray  # (D,) configuration [m or rad, per joint]
+    errors: np.ndarray  # (n_ee,) position error of each end-effector [m]
+    motion: float  # ||x - x_prev|| [mixed m and rad, as the paper's eq. 14]
+    max_step: float  # largest single-joint change |x_j - x_prev_j| [m or rad]
+    found: bool  # every error below the tolerance and x inside the bounds (with strict_bounds)
+    in_bounds: bool  # x lies within the bounds
+    fun: float  # the solver's objective at x: f'(x) (eq. 18) for population algorithms, |r|^2 / 2 [m^2] for lm
+    generations: int  # generations of a population search (0 when none ran)
+    evaluations: int  # objective or kinematics evaluations
+    time: float  # wall time of the solve [s]
+    phase: str = "global"  # which phase gave x: one of PHASES
+
+
+@dataclass
+class SolvedPoints:
+    """Consecutive path points solved by :meth:`Solver.track`, as arrays (K points)."""
+
+    x: np.ndarray  # (K, D) configurations [m or rad]
+    errors: np.ndarray  # (K, n_ee) position error of each end-effector [m]
+    found: np.ndarray  # (K,) bool: the tolerance was met inside the bounds
+    fun: np.ndarray  # (K,) the solver's objective at x
+    generations: np.ndarray  # (K,) int, population generations
+    evaluations: np.ndarray  # (K,) int, objective or kinematics evaluations
+    time: np.ndarray  # (K,) [s] solve time per point (see Solver.track)
+    phase: np.ndarray  # (K,) str, one of PHASES
+
+    @classmethod
+    def from_solutions(cls, solutions: Sequence[IKSolution]) -> "SolvedPoints":
+        """Stack single-point solutions (at least one)."""
+        return cls(
+            x=np.array([s.x for s in solutions]),
+            errors=np.array([s.errors for s in solutions]),
+            found=np.array([s.found for s in solutions], dtype=bool),
+            fun=np.array([s.fun for s in solutions], dtype=float),
+            generations=np.array([s.generations for s in solutions], dtype=int),
+            evaluations=np.array([s.evaluations for s in solutions], dtype=int),
+            time=np.array([s.time for s in solutions], dtype=float),
+            phase=np.array([s.phase for s in solutions], dtype="<U7"),
+        )
+
+    def __len__(self) -> int:
+        return int(self.x.shape[0])
+
+
+class Solver(ABC):
+    """One IK algorithm behind the interface every caller uses.
+
+    Subclasses set :attr:`name`, :attr:`summary`, :attr:`settings_class` and
+    :attr:`default_tolerance`, and implement :meth:`solve`; :meth:`track` defaults to one
+    :meth:`solve` per point.
+    """
+
+    name: str
+    summary: str
+    settings_class: type
+    default_tolerance: float  # [m] the tolerance when ProblemSettings.tolerance is None
+    # points a track() call should get at once: 1 for solvers with Python per point, more for
+    # compiled ones (track_path grows the chunks up to its checkpoint interval)
+    batched: ClassVar[bool] = False
+
+    def default_settings(self) -> Any:
+        """The settings used when none are given."""
+        return self.settings_class()
+
+    def check_settings(self, settings: Any) -> Any:
+        """``settings`` (or the defaults for None), validated, or a :class:`SettingsError`."""
+        if settings is None:
+            # built and validated once: a warm solve costs less than validating settings
+            if getattr(self, "_defaults", None) is None:
+                self._defaults = self.default_settings()
+            return self._defaults
+        if not isinstance(settings, self.settings_class):
+            raise SettingsError(
+                f"settings for '{self.name}' must be {self.settings_class.__name__} "
+                f"(see coopik.make_settings), got {type(settings).__name__}"
+            )
+        settings.validate()
+        return settings
+
+    def point_seeds(self, seed: int, points: int) -> Sequence:
+        """One seed per path point from a run's seed, so that a resumed run repeats every point."""
+        return np.random.SeedSequence(seed).spawn(points)
+
+    @abstractmethod
+    def solve(self, robot, target, relative, x_prev, objective, settings, rng, *, warm_start: bool = False) -> IKSolution:
+        """Solve one point.
+
+        Args:
+            robot: the :class:`~coopik.CooperativeRobot`.
+            target: (3,) master target [m], checked.
+            relative: (n_ee - 1, 3) p_k* - p_1* [m], checked.
+            x_prev: (D,) previous configuration inside the bounds, checked.
+            objective: :class:`~coopik.ProblemSettings` with its tolerance resolved.
+            settings: this solver's settings, checked.
+            rng: a seed or a ``numpy.random.Generator`` (or a ``SeedSequence`` from :meth:`point_seeds`).
+            warm_start: put ``x_prev`` into a population's first generation (population solvers).
+        """
+
+    def track(self, robot, path, relative, x_prev, objective, settings, seeds, *, warm_start: bool = False) -> SolvedPoints:
+        """Solve the points ``path`` (K, 3) in order, each from the previous solution.
+
+        Args:
+            path: (K, 3) master targets [m].
+            seeds: K entries of :meth:`point_seeds`.
+            Others: as :meth:`solve`.
+
+        Returns:
+            The K solutions; a point that misses is kept, and the next starts from it.
+        """
+        lower, upper = robot.bounds
+        solutions = []
+        for k in range(path.shape[0]):
+            sol = self.solve(robot, path[k], relative, x_prev, objective, settings, np.random.default_rng(seeds[k]),
+                             warm_start=warm_start)  # fmt: skip
+            solutions.append(sol)
+            # a slightly infeasible answer (strict_bounds off) must not make the next x_prev invalid
+            x_prev = np.clip(sol.x, lower, upper)
+        return SolvedPoints.from_solutions(solutions)
+
+    def warm_up(self, robot) -> None:
+        """Compile (or load from numba's cache) what this solver runs, so timed solves measure solving."""
+
+
+_SOLVERS: dict[str, Solver] = {}
+
+
+def register_solver(solver: Solver) -> Solver:
+    """Add a solver to the registry (its name must be new)."""
+    if solver.name in _SOLVERS:
+        raise ValueError(f"solver '{solver.name}' is registered already")
+    _SOLVERS[solver.name] = solver
+    return solver
+
+
+def get_solver(name: str) -> Solver:
+    """The solver called ``name``, or a :class:`SettingsError` listing every valid name."""
+    try:
+        return _SOLVERS[name]
+    except (KeyError, TypeError):
+        raise SettingsError(f"unknown algorithm '{name}'; choose one of {', '.join(_SOLVERS)}") from None
+
+
+def algorithms() -> list[str]:
+    """Every name :func:`coopik.solve_ik` accepts: ``hybrid`` (the default), ``lm``, then the population algorithms."""
+    return list(_SOLVERS)
+
+
+def make_solver_settings(algorithm: str, **values) -> Any:
+    """Settings of ``algorithm`` from keyword values, with a clear error for unknown keys."""
+    cls = get_solver(algorithm).settings_class
+    known = [f.name for f in fields(cls)]
+    unknown = [k for k in values if k not in known]
+    if unknown:
+        raise SettingsError(f"unknown setting(s) {', '.join(unknown)} for '{algorithm}'; valid: {', '.join(known)}")
+    return cls(**values)

@@ -1,0 +1,90 @@
+"""``hybrid``: the local solver first, a global population search where it fails (the default).
+
+Per point: ``lm`` from ``x_prev`` with its restarts (near ``x_prev`` first). When no local
+start reaches the targets (a joint-limit local minimum, a singularity), a global population
+search (``sde`` by default, any population algorithm) minimises the reach-first objective
+``sum_k e_k + beta ||x - x_prev|| + delta (P_l + P_u)`` with a small ``beta``, each round's
+best candidate is polished by ``lm`` (which also pulls it toward least motion from
+``x_prev``, like scipy's ``polish``), round after round until one reaches. Each point records
+which phase solved it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from ..exceptions import SettingsError
+from ..optimizers import make_settings, minimize, names
+from ..problem import CooperativeIKProblem, ProblemSettings
+from .lm import LMSettings, LocalSolver, run_local
+from .lm_kernels import LocalKernel
+from .population import PopulationSolver
+
+__all__ = ["HybridSettings", "HybridSolver"]
+
+
+@dataclass
+class HybridSettings(LMSettings):
+    """The local solver's settings, and the global search that rescues what it misses."""
+
+    restarts: int = 8  # local starts after the first before the global search runs
+    global_algorithm: str = "sde"  # a population algorithm (coopik.optimizers.names())
+    global_settings: dict = field(default_factory=dict)  # its settings (population, max_generations, F, CR, ...)
+    global_rounds: int = 3  # global searches (each with its own seed) until one polishes to a solution
+    global_tolerance: float = 1e-3  # [m] the global search stops once every error is below this; lm takes it from there
+    reach_beta: float = 0.01  # weight of the motion in the reach-first objective [1/(m or rad)]
+
+    def validate(self) -> None:
+        super().validate()
+        if self.global_algorithm not in names():
+            raise SettingsError(f"'global_algorithm' must be one of {', '.join(names())}, got {self.global_algorithm!r}")
+        if not isinstance(self.global_settings, dict):
+            raise SettingsError(f"'global_settings' must be a mapping of {self.global_algorithm}'s settings, got {self.global_settings!r}")
+        make_settings(self.global_algorithm, **self.global_settings)  # unknown keys fail here, naming them
+        if isinstance(self.global_rounds, bool) or not isinstance(self.global_rounds, int) or self.global_rounds < 1:
+            raise SettingsError(f"'global_rounds' must be an integer >= 1, got {self.global_rounds!r}")
+        for name in ("global_tolerance", "reach_beta"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value) or value <= 0:
+                raise SettingsError(f"'{name}' must be a finite number > 0, got {value!r}")
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+class HybridSolver(LocalSolver):
+    """``hybrid``: ``lm`` with restarts, then a global search polished by ``lm``."""
+
+    name = "hybrid"
+    summary = "lm first; where it fails, a global population search (sde) polished by lm (the default)"
+    settings_class = HybridSettings
+
+    def rescue(self, robot, x_prev, targets, seed, kernel: LocalKernel, settings: HybridSettings):
+        """The global phase: up to ``global_rounds`` searches of the reach-first objective, each
+        seeded with ``x_prev`` and polished by ``lm`` (no restarts), until one reaches.
+
+        Returns:
+            ``(x, found, evaluations, generations)``; x is the last polished candidate when
+            none reached.
+        """
+        reach_first = ProblemSettings(alpha=1.0, beta=settings.reach_beta, tolerance=settings.global_tolerance)
+        problem = CooperativeIKProblem(robot, targets[0], targets[1:] - targets[0], x_prev, reach_first)
+        global_settings = make_settings(settings.global_algorithm, **settings.global_settings)
+        polish = kernel._replace(restarts=0)
+        rng = np.random.default_rng(seed)
+        evaluations = generations = 0
+        x, found = x_prev, False
+        for _ in range(settings.global_rounds):
+            res = minimize(problem, robot.bounds, algorithm=settings.global_algorithm, settings=global_settings, rng=rng, x0=x_prev)
+            x, found, more, _ = run_local(robot, res.x, x_prev, targets, polish, seed)
+            evaluations += res.evaluations + more
+            generations += res.generations
+            if found:
+                break
+        return x, found, evaluations, generations
+
+    def warm_up(self, robot) -> None:
+        super().warm_up(robot)
+        PopulationSolver(HybridSettings().global_algorithm).warm_up(robot)

@@ -1,0 +1,220 @@
+"""``lm``: the compiled, bounded, lexicographic Levenberg-Marquardt solver.
+
+Reach first (every end-effector within the tolerance), then least motion from ``x_prev``;
+every iterate strictly inside the bounds; restarts near ``x_prev`` first, then uniform. The
+algorithm is in :mod:`coopik.solvers.lm_kernels`; this module holds its settings and its
+:class:`~coopik.solvers.base.Solver`. Path tracking runs the whole loop over points compiled.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from ..exceptions import SettingsError
+from .base import IKSolution, SolvedPoints, Solver
+from .lm_kernels import DONE, LocalKernel, local_ask, local_result, local_run, local_state, local_tell, local_track
+
+__all__ = ["LMSettings", "LocalSolver", "LOCAL_TOLERANCE", "local_kernel", "run_local", "point_solution"]
+
+LOCAL_TOLERANCE = 1e-9  # [m] lm's and hybrid's default tolerance: machine-level precision unless asked for less
+
+
+@dataclass
+class LMSettings:
+    """Settings of the local solver (defaults measured on the youBot pair, three youBots and tiago_dual)."""
+
+    max_iterations: int = 50  # reach steps per start before it counts as stalled
+    refine_iterations: int = 10  # least-motion (null-space) steps after reaching
+    restarts: int = 20  # starts after the first, when a start stalls
+    near_restarts: int = 4  # how many restarts perturb x_prev (the rest are uniform in the bounds)
+    near_scale: float = 0.05  # first perturbation's standard deviation, as a share of each range (doubled per restart)
+    damping: float = 0.1  # c in the damping lam = mu c |r|^2 [1/m^2]
+    margin: float = 1e-9  # [m or rad] every iterate stays this far inside the bounds
+
+    def __post_init__(self):
+        self.validate()
+
+    def validate(self) -> None:
+        """Raise :class:`SettingsError` for a value out of range (names the field)."""
+        for name, low in (("max_iterations", 1), ("refine_iterations", 0), ("restarts", 0), ("near_restarts", 0)):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
+                raise SettingsError(f"'{name}' must be an integer >= {low}, got {value!r}")
+        for name in ("near_scale", "damping", "margin"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value) or value < 0:
+                raise SettingsError(f"'{name}' must be a finite number >= 0, got {value!r}")
+
+    def to_dict(self) -> dict:
+        """The settings as a plain dict (for summaries)."""
+        return asdict(self)
+
+
+def local_kernel(robot, tolerance: float, settings: LMSettings, restarts: int | None = None) -> LocalKernel:
+    """The kernel data of ``settings`` for ``robot`` (bounds shrunk by the margin)."""
+    margin = np.minimum(settings.margin, 0.25 * (robot.upper - robot.lower))
+    return LocalKernel(
+        lower=robot.lower + margin,
+        upper=robot.upper - margin,
+        tolerance=float(tolerance),
+        max_iterations=int(settings.max_iterations),
+        refine_iterations=int(settings.refine_iterations),
+        restarts=int(settings.restarts if restarts is None else restarts),
+        near_restarts=int(settings.near_restarts),
+        near_scale=float(settings.near_scale),
+        damping=float(settings.damping),
+    )
+
+
+def _python_run(robot, x_start, x_prev, targets, kernel, seed):
+    # The same ask/tell kernels, with Pinocchio's kinematics: models the compiled FK does not cover
+    D, m = robot.dof, 3 * targets.shape[0]
+    state = local_state(D, m, np.clip(x_start, kernel.lower, kernel.upper))
+    while state[0][0] != DONE:
+        xt = local_ask(state, kernel, x_prev)
+        pos, _, jac = robot.jacobians(xt)
+        local_tell(state, kernel, x_prev, seed, np.ascontiguousarray((targets - pos[0]).ravel()),
+                   np.ascontiguousarray(jac[0][:, :3, :].reshape(m, D)))  # fmt: skip
+    return local_result(state)
+
+
+def run_local(robot, x_start, x_prev, targets, kernel, seed) -> tuple[np.ndarray, bool, int, int]:
+    """One local solve from ``x_start`` with least motion from ``x_prev``: ``(x, found, evaluations, starts)``."""
+    tree = robot.tree_arrays
+    if tree is None:
+        return _python_run(robot, x_start, x_prev, targets, kernel, seed)
+    return local_run(x_start, x_prev, targets, tree, kernel, seed)
+
+
+def point_solution(robot, x, x_prev, targets, found, evaluations, elapsed, phase, tolerance, generations=0) -> IKSolution:
+    """The :class:`IKSolution` of a local answer, its errors measured by the robot's FK."""
+    d = robot.positions(x)[0] - targets
+    errors = np.sqrt((d * d).sum(axis=1))
+    step = np.abs(x - x_prev)
+    in_bounds = bool(((x >= robot.lower) & (x <= robot.upper)).all())
+    return IKSolution(
+        x=x, errors=errors, motion=float(np.sqrt(step @ step)), max_step=float(step.max()),
+        found=bool(found and errors.max() < tolerance and in_bounds), in_bounds=in_bounds,
+        fun=0.5 * float(errors @ errors), generations=generations, evaluations=int(evaluations),
+        time=elapsed, phase=phase,
+    )  # fmt: skip
+
+
+def _targets(target, relative) -> np.ndarray:
+    """(n_ee, 3) the master's target, then the others' [m]."""
+    out = np.empty((relative.shape[0] + 1, 3))
+    out[0] = target
+    out[1:] = target + relative
+    return out
+
+
+def _seed(rng) -> int:
+    """A seed word for the kernels' restarts: an int seed itself (mod 2^32: building a Generator
+    costs more than a warm solve), or one drawn from a Generator or SeedSequence."""
+    if isinstance(rng, np.random.SeedSequence):
+        return int(rng.generate_state(1)[0])
+    if isinstance(rng, (int, np.integer)) and not isinstance(rng, bool) and rng >= 0:
+        return int(rng) % 2**32
+    from ..optimizers import as_generator
+
+    return int(as_generator(rng).integers(2**32))
+
+
+class LocalSolver(Solver):
+    """``lm``: bounded lexicographic Levenberg-Marquardt with restarts, compiled."""
+
+    name = "lm"
+    summary = "bounded lexicographic Levenberg-Marquardt (compiled, restarts near x_prev first)"
+    settings_class = LMSettings
+    default_tolerance = LOCAL_TOLERANCE
+    batched = True
+
+    def point_seeds(self, seed: int, points: int) -> np.ndarray:
+        # one word per point, drawn at once: spawning a SeedSequence per point costs more than solving it
+        return np.random.SeedSequence(seed).generate_state(points).astype(np.int64)
+
+    def solve(self, robot, target, relative, x_prev, objective, settings, rng, *, warm_start=False) -> IKSolution:
+        start = time.perf_counter()
+        targets = _targets(target, relative)
+        kernel = local_kernel(robot, objective.tolerance, settings)
+        seed = _seed(rng)
+        x, found, evaluations, starts = run_local(robot, x_prev, x_prev, targets, kernel, seed)
+        phase, generations = ("local" if starts <= 1 else "restart"), 0
+        if not found:
+            rescued = self.rescue(robot, x_prev, targets, seed, kernel, settings)
+            if rescued is not None:
+                x_rescued, found, more, generations = rescued
+                evaluations += more
+                if found:
+                    x, phase = x_rescued, "global"
+        return point_solution(robot, x, x_prev, targets, found, evaluations, time.perf_counter() - start, phase,
+                              objective.tolerance, generations)  # fmt: skip
+
+    def track(self, robot, path, relative, x_prev, objective, settings, seeds, *, warm_start=False) -> SolvedPoints:
+        kernel = local_kernel(robot, objective.tolerance, settings)
+
+        def rescue(prev, targets, seed):
+            return self.rescue(robot, prev, targets, seed, kernel, settings)
+
+        return track_local(robot, path, relative, x_prev, kernel, seeds, objective.tolerance, rescue)
+
+    def rescue(self, robot, x_prev, targets, seed, kernel, settings):
+        """What runs where no local start reaches a point: ``(x, found, evaluations, generations)``,
+        or None (``lm`` has nothing more; ``hybrid`` runs its global search)."""
+        return None
+
+    def warm_up(self, robot) -> None:
+        x = robot.middle
+        run_local(robot, x, x, robot.positions(x)[0], local_kernel(robot, 1e-3, LMSettings()), 0)
+
+
+def track_local(robot, path, relative, x_prev, kernel, seeds, tolerance, rescue) -> SolvedPoints:
+    """Track ``path`` with the compiled local loop; ``rescue(x_prev, targets, seed)`` solves a
+    point no local start reached and returns ``(x, found, evaluations, generations)`` or None.
+
+    The time of the points solved inside one compiled call is that call's time shared out in
+    proportion to each point's kinematics evaluations (a rescued point has its own time).
+    """
+    K, D = path.shape[0], robot.dof
+    targets = np.ascontiguousarray(np.concatenate([path[:, None, :], path[:, None, :] + relative[None]], axis=1))
+    X = np.empty((K, D))
+    evaluations = np.zeros(K, dtype=np.int64)
+    starts = np.zeros(K, dtype=np.int64)
+    generations = np.zeros(K, dtype=np.int64)
+    times = np.zeros(K)
+    phase = np.full(K, "local", dtype="<U7")
+    found = np.ones(K, dtype=bool)
+    tree = robot.tree_arrays
+    k, prev = 0, np.ascontiguousarray(x_prev, dtype=float)
+    while k < K:
+        begin = time.perf_counter()
+        if tree is None:
+            x, ok, ev, st = _python_run(robot, prev, prev, targets[k], kernel, int(seeds[k]))
+            X[k], evaluations[k], starts[k] = x, ev, st
+            stop = k if not ok else k + 1
+        else:
+            stop = k + local_track(targets[k:], prev, tree, kernel, seeds[k:], X[k:], evaluations[k:], starts[k:])
+        solved = min(stop + 1, K) if stop < K else K  # the missed point's attempt is in X too
+        span = evaluations[k:solved]
+        times[k:solved] = (time.perf_counter() - begin) * span / max(int(span.sum()), 1)
+        if stop < K:
+            begin = time.perf_counter()
+            rescued = rescue(prev if stop == k else X[stop - 1], targets[stop], int(seeds[stop]))
+            times[stop] += time.perf_counter() - begin
+            found[stop] = False
+            if rescued is not None:
+                x, found[stop], more, generations[stop] = rescued
+                evaluations[stop] += more
+                if found[stop]:
+                    X[stop], phase[stop] = x, "global"
+        k = solved
+        prev = X[k - 1]
+    phase[(starts > 1) & (phase == "local")] = "restart"
+    errors = np.linalg.norm(robot.positions(X) - targets, axis=2)
+    found &= errors.max(axis=1) < tolerance
+    found &= robot.in_bounds(X)
+    return SolvedPoints(x=X, errors=errors, found=found, fun=0.5 * (errors**2).sum(axis=1), generations=generations,
+                        evaluations=evaluations, time=times, phase=phase)  # fmt: skip

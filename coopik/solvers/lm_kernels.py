@@ -1,0 +1,389 @@
+"""The compiled kernels of the local solver: a bounded, lexicographic Levenberg-Marquardt.
+
+The residual stacks every end-effector's position error, ``r = p* - p(x)`` (3 n_ee,), with
+the Jacobian ``J = dp/dx`` (3 n_ee, D). One start runs two phases:
+
+1. **reach**: damped minimum-norm steps ``dx = J^T (J J^T + lam I)^-1 r`` with
+   ``lam = mu * c * |r|^2 + lam_floor`` (``mu`` x10 after a rejected step, /10 down to 1 after
+   an accepted one), until every ``|r_k|`` is below the tolerance. Near the target the steps
+   are Gauss-Newton; far from it they are damped, which keeps cold starts out of joint-limit
+   local minima.
+2. **refine**: least motion from ``x_prev`` with the error kept below the tolerance: a step
+   ``dx = z + J^+ (r - J z)`` with ``z = x_prev - x`` (the null-space pull toward ``x_prev``,
+   projected with a near-exact pseudo-inverse), accepted by a filter (error below the
+   tolerance and less motion), for at most ``refine_iterations`` steps.
+
+Bounds are an active set, never clipping: the variable that would leave its box first along
+a step is fixed on its bound, its column moves to the right-hand side and the rest is solved
+again, so every iterate lies inside ``[lower + margin, upper - margin]``. A start that stalls
+(iteration budget, damping blow-up, no progress) is followed by restarts: the first ones
+perturb ``x_prev`` by growing amounts, so that a rescue during path tracking stays near the
+previous configuration, the rest are uniform in the bounds.
+
+The solver is an ask/tell state machine, like the population algorithms: ``ask`` gives the
+next configuration to evaluate and ``tell`` takes its residual and Jacobian. The compiled
+driver evaluates them with the compiled kinematics, the Python driver with Pinocchio (for
+models the compiled kinematics does not cover): one algorithm, two backends.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from ..kinematics.compiled import block_buffers, frame_position, placements
+from ..kinematics.jacobian import frame_jacobian
+
+__all__ = [
+    "LocalKernel",
+    "INIT",
+    "REACH",
+    "REFINE",
+    "DONE",
+    "local_state",
+    "local_ask",
+    "local_tell",
+    "local_result",
+    "local_residual",
+    "local_run",
+    "local_track",
+]
+
+# phases of one solve (state ints[0])
+INIT, REACH, REFINE, DONE = 0, 1, 2, 3
+
+# layout of the state's int64 array
+_PHASE, _ITER, _EVALS, _STARTS, _STEPS, _SEEDED, _FOUND = range(7)
+# layout of the state's float64 array
+_MU, _RR, _MAXE, _MOTION, _BEST_MAXE = range(5)
+
+_LAMBDA_FLOOR = 1e-12  # keeps J J^T + lam I positive definite at an exact solution
+_PROJECTOR_LAMBDA = 1e-10  # the refine step's near-exact pseudo-inverse
+_MU_MAX = 1e10  # damping multiplier past which a start counts as stalled
+_MIN_STEP = 1e-14  # [m or rad] an accepted step below this means no progress
+
+
+class LocalKernel(NamedTuple):
+    """What the local solver's kernels need, besides the point's targets and ``x_prev``."""
+
+    lower: np.ndarray  # (D,) lower bounds plus the margin [m or rad]
+    upper: np.ndarray  # (D,) upper bounds minus the margin [m or rad]
+    tolerance: float  # every end-effector error below this counts as reached [m]
+    max_iterations: int  # reach steps per start
+    refine_iterations: int  # least-motion steps after reaching
+    restarts: int  # starts after the first (0: none)
+    near_restarts: int  # how many of them perturb x_prev (the rest are uniform in the bounds)
+    near_scale: float  # first perturbation, as a share of each variable's range (doubled per restart)
+    damping: float  # c in lam = mu c |r|^2 + floor
+
+
+@njit(cache=True, nogil=True)
+def local_state(D, m, x_start):
+    """A fresh state for a problem of D variables and m residual rows, starting at ``x_start``."""
+    ints = np.zeros(7, dtype=np.int64)
+    reals = np.zeros(5)
+    reals[_MU] = 1.0
+    reals[_BEST_MAXE] = np.inf
+    x = np.empty(D)
+    xt = x_start.copy()
+    r = np.empty(m)
+    J = np.empty((m, D))
+    best = x_start.copy()
+    # scratch of the step: dx, z over the free set, free flags, J J^T + lam I, y, rhs, the pull z
+    work = (np.empty(D), np.empty(D), np.zeros(D, dtype=np.bool_), np.empty((m, m)), np.empty(m), np.empty(m), np.empty(D))
+    return ints, reals, x, xt, r, J, best, work
+
+
+@njit(cache=True, nogil=True)
+def _clip_into(x, lower, upper):
+    for j in range(x.shape[0]):
+        if x[j] < lower[j]:
+            x[j] = lower[j]
+        elif x[j] > upper[j]:
+            x[j] = upper[j]
+
+
+@njit(cache=True, nogil=True)
+def _solve_spd(A, b, y):
+    """y = A^-1 b for a small symmetric positive (semi)definite A, by Cholesky in place."""
+    m = b.shape[0]
+    for i in range(m):
+        for k in range(i + 1):
+            v = A[i, k]
+            for p in range(k):
+                v -= A[i, p] * A[k, p]
+            if i == k:
+                # a rank-deficient J (a singular posture) with a tiny lam: keep the pivot positive
+                A[i, i] = math.sqrt(v) if v > 1e-300 else 1e-150
+            else:
+                A[i, k] = v / A[k, k]
+    for i in range(m):
+        v = b[i]
+        for p in range(i):
+            v -= A[i, p] * y[p]
+        y[i] = v / A[i, i]
+    for i in range(m - 1, -1, -1):
+        v = y[i]
+        for p in range(i + 1, m):
+            v -= A[p, i] * y[p]
+        y[i] = v / A[i, i]
+
+
+@njit(cache=True, nogil=True)
+def _bounded_step(J, r, x, z, lam, lower, upper, work):
+    """``dx = z + J_F^T (J_F J_F^T + lam I)^-1 (r - J z)`` over the free variables F, with the
+    active set: the variable leaving its box first is fixed on its bound and the rest re-solved.
+
+    Returns ``dx`` (a work array): ``x + dx`` lies inside ``[lower, upper]``.
+    """
+    dx, zf, free, A, y, rhs, _ = work
+    m, D = J.shape
+    for j in range(D):
+        free[j] = True
+        zf[j] = z[j]
+    for _ in range(D + 1):
+        for i in range(m):
+            v = r[i]
+            for j in range(D):
+                w = zf[j] if free[j] else dx[j]
+                if w != 0.0:
+                    v -= J[i, j] * w
+            rhs[i] = v
+        for a in range(m):
+            for b in range(a + 1):
+                v = 0.0
+                for j in range(D):
+                    if free[j]:
+                        v += J[a, j] * J[b, j]
+                A[a, b] = v
+            A[a, a] += lam
+        _solve_spd(A, rhs, y)
+        hit, first = -1, 1.0
+        for j in range(D):
+            if not free[j]:
+                continue
+            v = zf[j]
+            for i in range(m):
+                v += J[i, j] * y[i]
+            dx[j] = v
+            if x[j] + v > upper[j]:
+                t = (upper[j] - x[j]) / v
+            elif x[j] + v < lower[j]:
+                t = (lower[j] - x[j]) / v
+            else:
+                continue
+            if t < first:
+                hit, first = j, t
+        if hit < 0:
+            break
+        dx[hit] = (upper[hit] if dx[hit] > 0 else lower[hit]) - x[hit]
+        free[hit] = False
+    return dx
+
+
+@njit(cache=True, nogil=True)
+def _measure(r, xt, x_prev, n_ee):
+    """(|r|^2, max_k |r_k|, |xt - x_prev|) of a trial."""
+    rr = 0.0
+    maxe = 0.0
+    for k in range(n_ee):
+        e2 = r[3 * k] ** 2 + r[3 * k + 1] ** 2 + r[3 * k + 2] ** 2
+        rr += e2
+        maxe = max(maxe, math.sqrt(e2))
+    motion = 0.0
+    for j in range(xt.shape[0]):
+        motion += (xt[j] - x_prev[j]) ** 2
+    return rr, maxe, math.sqrt(motion)
+
+
+@njit(cache=True, nogil=True)
+def local_ask(state, kernel, x_prev):
+    """The next configuration to evaluate (the state's trial vector)."""
+    ints, reals, x, xt, r, J, best, work = state
+    phase = ints[_PHASE]
+    if phase == INIT:
+        return xt
+    D = x.shape[0]
+    pull = work[6]
+    if phase == REACH:
+        pull[:] = 0.0
+        lam = reals[_MU] * kernel.damping * reals[_RR] + _LAMBDA_FLOOR
+    else:
+        for j in range(D):
+            pull[j] = x_prev[j] - x[j]
+        lam = _PROJECTOR_LAMBDA
+    dx = _bounded_step(J, r, x, pull, lam, kernel.lower, kernel.upper, work)
+    step = 0.0
+    for j in range(D):
+        xt[j] = x[j] + dx[j]
+        step += dx[j] * dx[j]
+    _clip_into(xt, kernel.lower, kernel.upper)  # round-off only: the active set kept the step inside
+    ints[_STEPS] = 1 if math.sqrt(step) < _MIN_STEP else 0
+    return xt
+
+
+@njit(cache=True, nogil=True)
+def _accept(state, rt, Jt, rr, maxe, motion):
+    ints, reals, x, xt, r, J, best, work = state
+    x[:] = xt
+    r[:] = rt
+    J[:, :] = Jt
+    reals[_RR], reals[_MAXE], reals[_MOTION] = rr, maxe, motion
+
+
+@njit(cache=True, nogil=True)
+def _restart_or_stop(state, kernel, x_prev, seed):
+    """A start ended without reaching: remember its best point, then restart or give up."""
+    ints, reals, x, xt, r, J, best, work = state
+    if reals[_MAXE] < reals[_BEST_MAXE]:
+        reals[_BEST_MAXE] = reals[_MAXE]
+        best[:] = x
+    if ints[_STARTS] > kernel.restarts:
+        ints[_PHASE] = DONE
+        return
+    if ints[_SEEDED] == 0:  # seeded only when a restart is needed: most points never draw
+        np.random.seed(seed)
+        ints[_SEEDED] = 1
+    restart = ints[_STARTS] - 1  # 0-based
+    D = xt.shape[0]
+    if restart < kernel.near_restarts:
+        scale = kernel.near_scale * 2.0**restart
+        for j in range(D):
+            xt[j] = x_prev[j] + scale * (kernel.upper[j] - kernel.lower[j]) * np.random.standard_normal()
+    else:
+        for j in range(D):
+            xt[j] = kernel.lower[j] + np.random.random() * (kernel.upper[j] - kernel.lower[j])
+    _clip_into(xt, kernel.lower, kernel.upper)
+    ints[_STARTS] += 1
+    ints[_PHASE] = INIT
+    reals[_MU] = 1.0
+
+
+@njit(cache=True, nogil=True)
+def local_tell(state, kernel, x_prev, seed, rt, Jt):
+    """Take the residual ``rt`` (m,) and Jacobian ``Jt`` (m, D) of the last asked configuration."""
+    ints, reals, x, xt, r, J, best, work = state
+    ints[_EVALS] += 1
+    n_ee = rt.shape[0] // 3
+    rr, maxe, motion = _measure(rt, xt, x_prev, n_ee)
+    phase = ints[_PHASE]
+    tol = kernel.tolerance
+    if phase == INIT:
+        _accept(state, rt, Jt, rr, maxe, motion)
+        ints[_ITER] = 0
+        ints[_PHASE] = REFINE if maxe < tol else REACH
+        if ints[_STARTS] == 0:
+            ints[_STARTS] = 1
+        return
+    ints[_ITER] += 1
+    if phase == REACH:
+        if rr < reals[_RR]:
+            _accept(state, rt, Jt, rr, maxe, motion)
+            reals[_MU] = max(1.0, reals[_MU] * 0.1)
+            if maxe < tol:
+                ints[_PHASE] = REFINE
+                ints[_ITER] = 0
+                return
+            stalled = ints[_STEPS] == 1
+        else:
+            reals[_MU] *= 10.0
+            stalled = reals[_MU] > _MU_MAX
+        if stalled or ints[_ITER] >= kernel.max_iterations:
+            _restart_or_stop(state, kernel, x_prev, seed)
+        return
+    # REFINE: the filter keeps the error below the tolerance and takes less motion only
+    if maxe < tol and motion < reals[_MOTION]:
+        gain = reals[_MOTION] - motion
+        _accept(state, rt, Jt, rr, maxe, motion)
+        if gain > 1e-12 * (1.0 + motion) and ints[_ITER] < kernel.refine_iterations and ints[_STEPS] == 0:
+            return
+    ints[_FOUND] = 1
+    ints[_PHASE] = DONE
+
+
+@njit(cache=True, nogil=True)
+def local_result(state):
+    """``(x, found, evaluations, starts)``: the reached point, or the start that came closest."""
+    ints, reals, x, xt, r, J, best, work = state
+    found = ints[_FOUND] == 1
+    out = x if found else best
+    return out, found, ints[_EVALS], ints[_STARTS]
+
+
+@njit(cache=True, nogil=True)
+def local_residual(xt, targets, tree, buffers, rt, Jt):
+    """The residual ``targets - p(xt)`` (3 n_ee,) and its Jacobian ``dp/dx`` (3 n_ee, D), compiled."""
+    ji, jf, fi, ff = tree
+    R, P, c, s, J6 = buffers
+    placements(xt.reshape(1, xt.shape[0]), ji, jf, True, R, P, c, s)
+    for e in range(fi.shape[0]):
+        px, py, pz = frame_position(e, 0, fi, ff, R, P)
+        rt[3 * e] = targets[e, 0] - px
+        rt[3 * e + 1] = targets[e, 1] - py
+        rt[3 * e + 2] = targets[e, 2] - pz
+        frame_jacobian(e, 0, ji, jf, fi, ff, R, P, J6)
+        for a in range(3):
+            for j in range(xt.shape[0]):
+                Jt[3 * e + a, j] = J6[a, j]
+
+
+@njit(cache=True, nogil=True)
+def _buffers(tree, D):
+    R, P, c, s = block_buffers(tree[0].shape[0], 1)
+    return R, P, c, s, np.empty((6, D))
+
+
+@njit(cache=True, nogil=True)
+def _run(x_start, x_prev, targets, tree, kernel, seed, buffers, rt, Jt):
+    start = x_start.copy()
+    _clip_into(start, kernel.lower, kernel.upper)
+    state = local_state(x_prev.shape[0], rt.shape[0], start)
+    while state[0][_PHASE] != DONE:
+        xt = local_ask(state, kernel, x_prev)
+        local_residual(xt, targets, tree, buffers, rt, Jt)
+        local_tell(state, kernel, x_prev, seed, rt, Jt)
+    return local_result(state)
+
+
+@njit(cache=True, nogil=True)
+def local_run(x_start, x_prev, targets, tree, kernel, seed):
+    """Solve one point from ``x_start`` with least motion from ``x_prev``, with the compiled kinematics.
+
+    Returns:
+        ``(x (D,), found, evaluations, starts)``.
+    """
+    m = 3 * targets.shape[0]
+    D = x_prev.shape[0]
+    return _run(x_start, x_prev, targets, tree, kernel, seed, _buffers(tree, D), np.empty(m), np.empty((m, D)))
+
+
+@njit(cache=True, nogil=True)
+def local_track(targets, x_prev, tree, kernel, seeds, X, evaluations, starts):
+    """Solve the points ``targets`` (M, n_ee, 3) in order, each from the previous solution.
+
+    Writes the solutions into ``X`` (M, D), the kinematics evaluations and the starts used per
+    point; stops at the first point no start reaches (its closest attempt is in ``X``).
+
+    Returns:
+        The number of points solved before the first miss (M when all were reached).
+    """
+    M, n_ee = targets.shape[0], targets.shape[1]
+    D = x_prev.shape[0]
+    m = 3 * n_ee
+    buffers = _buffers(tree, D)
+    rt = np.empty(m)
+    Jt = np.empty((m, D))
+    prev = x_prev.copy()
+    for k in range(M):
+        x, found, evals, used = _run(prev, prev, targets[k], tree, kernel, seeds[k], buffers, rt, Jt)
+        X[k] = x
+        evaluations[k] = evals
+        starts[k] = used
+        if not found:
+            return k
+        prev[:] = x
+    return M
+

@@ -1,0 +1,44 @@
+"""The population algorithms of :mod:`coopik.optimizers` as solvers: the paper's method.
+
+Each point minimises the paper's f'(x) (eqs. 11-18, :class:`~coopik.problem.CooperativeIKProblem`)
+with a fresh population (Algorithm 1), exactly as in coopik 0.1, so ``sde`` and the
+baselines give the same numbers for the same seed.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..optimizers import get, minimize
+from ..problem import PAPER_TOLERANCE, CooperativeIKProblem
+from .base import IKSolution, Solver
+
+__all__ = ["PopulationSolver"]
+
+
+class PopulationSolver(Solver):
+    """A registered population algorithm (``sde``, ``de``, ``cfpso``, ``fpa``, ``kabc``) as a solver."""
+
+    default_tolerance = PAPER_TOLERANCE
+
+    def __init__(self, algorithm: str):
+        optimizer = get(algorithm)
+        self.name = optimizer.name
+        self.summary = optimizer.summary
+        self.settings_class = optimizer.settings_class
+
+    def solve(self, robot, target, relative, x_prev, objective, settings, rng, *, warm_start=False) -> IKSolution:
+        problem = CooperativeIKProblem(robot, target, relative, x_prev, objective)
+        res = minimize(problem, robot.bounds, algorithm=self.name, settings=settings, rng=rng,
+                       x0=problem.x_prev if warm_start else None)  # fmt: skip
+        step = np.abs(res.x - problem.x_prev)
+        return IKSolution(
+            x=res.x, errors=res.errors, motion=float(np.linalg.norm(step)), max_step=float(step.max()),
+            found=res.found, in_bounds=bool(robot.in_bounds(res.x)[0]), fun=res.fun, generations=res.generations,
+            evaluations=res.evaluations, time=res.time, phase="global",
+        )  # fmt: skip
+
+    def warm_up(self, robot) -> None:
+        x = robot.middle
+        problem = CooperativeIKProblem(robot, robot.positions(x)[0, 0], np.zeros((robot.n_ee - 1, 3)), x)
+        minimize(problem, robot.bounds, algorithm=self.name, settings=self.settings_class(max_generations=1), rng=0)
