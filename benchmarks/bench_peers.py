@@ -346,6 +346,42 @@ def print_cold(cold: dict[str, Metrics], ref: str | None, n: int):
     print(f"success = both errors <= {COLD_SUCCESS:g} m and x within the bounds; time = wall time per target.\n")
 
 
+def print_targets(pooled: dict[str, Metrics], cold: dict[str, Metrics], alg: str) -> None:
+    """PASS/MISS against the figures the precise-solver issue asks of coopik's ``alg``."""
+    track, call, cold_run = (pooled.get(f"coopik {alg} track_path"), pooled.get(f"coopik {alg} solve_ik"),
+                             cold.get(f"coopik {alg}"))  # fmt: skip
+    tracik, pink = pooled.get("TRAC-IK"), pooled.get("Pink")
+    if track is None or call is None or cold_run is None:
+        return
+    checks = [
+        (f"every path point within {TOLERANCE.get(alg, 1e-4):g} m", track.errors.max() <= TOLERANCE.get(alg, 1e-4),
+         f"max {track.errors.max():.1e} m"),
+        ("no limit violation", track.violation.max() <= 0.0, f"max {track.violation.max():.1e}"),
+        ("no joint step above 0.02 after the first point", track.steps.max() <= 0.02, f"max {track.steps.max():.4f}"),
+    ]
+    if pink is not None:
+        ratio = track.motion.mean() / pink.motion.mean()
+        checks.append(("mean motion at most 0.5 % above Pink's", ratio <= 1.005, f"{100 * ratio:.2f} % of Pink's"))
+    if tracik is not None:
+        per_point = float(np.median(tracik.times))
+        checks.append(("track_path wall per point at least 10x below TRAC-IK's", track.wall_mean * 10 <= per_point,
+                       f"{track.wall_mean * 1e3:.4f} ms vs TRAC-IK {per_point * 1e3:.3f} ms ({per_point / track.wall_mean:.1f}x)"))
+    call_t = float(np.median(call.times))
+    checks.append(("one warm solve_ik call <= 0.05 ms", call_t <= 5e-5, f"median {call_t * 1e3:.4f} ms"))
+    if tracik is not None:
+        one_robot = float(np.median(tracik.times)) / 2  # the adapter solves the two chains one after the other
+        checks.append(("... and below a TRAC-IK call for one robot", call_t < one_robot, f"TRAC-IK ~{one_robot * 1e3:.4f} ms per robot"))
+    worst = cold_run.errors.max(axis=1)
+    share = float(((worst <= COLD_SUCCESS) & (cold_run.violation <= 0.0)).mean())
+    median = float(np.median(cold_run.times))
+    checks.append((f"cold targets all within {COLD_SUCCESS:g} m, median <= 0.1 ms", share == 1.0 and median <= 1e-4,
+                   f"{100 * share:.1f} %, median {median * 1e3:.3f} ms"))
+    print(f"## coopik {alg} against the precise-solver issue's figures\n")
+    for what, ok, measured in checks:
+        print(f"{'PASS' if ok else 'MISS'}  {what}: {measured}")
+    print()
+
+
 # ---- main ----------------------------------------------------------------------------------
 
 
@@ -430,6 +466,8 @@ def main(argv: list[str] | None = None) -> int:
             for name, solve in adapters.items()}  # fmt: skip
     print_cold(cold, ref, n_cold)
     print(f"(workload 2 took {time.perf_counter() - t0:.0f} s)\n")
+    if coopik_algs:
+        print_targets(pooled, cold, coopik_algs[0][0])
 
     print(f"load avg: {load()} at end; total {time.perf_counter() - wall0:.0f} s")
     return 0

@@ -712,6 +712,7 @@ def plot_tracking(result: Any, folder: str | Path, *, dpi: float = 100) -> list[
     tol = getattr(result, "tolerance", None)
     if tol:
         axes[0].axhline(float(tol), color="gray", linestyle=":", label="tolerance")
+    _mark_phases(axes[0], k, errors.max(axis=1), getattr(result, "phase", None))
     axes[0].set_ylabel("position error [m]")
     axes[0].legend(fontsize="small", loc="best")
     axes[1].semilogy(k, _positive(result.motion), ".-", color="tab:gray", markersize=3, linewidth=0.6)
@@ -741,6 +742,24 @@ def plot_tracking(result: Any, folder: str | Path, *, dpi: float = 100) -> list[
     fig.suptitle(f"{algorithm}: joint motion")
     written.append(_save(fig, folder / "tracking_joints.png", dpi))
     return written
+
+
+# Markers of the points a solver's later phases solved (the local solver's own are unmarked).
+_PHASE_MARKERS = {"restart": ("o", "tab:orange", "restart"), "global": ("D", "tab:red", "global search")}
+
+
+def _mark_phases(ax, k: np.ndarray, worst: np.ndarray, phase: Any) -> None:
+    """Ring the points solved by a restart or a global search, when the run has local phases at all."""
+    if phase is None:
+        return
+    phase = np.asarray(phase)
+    if not (phase == "local").any() and not (phase == "restart").any():
+        return  # a population algorithm's run: every point is a global search, nothing to point out
+    for name, (marker, color, label) in _PHASE_MARKERS.items():
+        at = phase[: k.size] == name
+        if at.any():
+            ax.scatter(k[at], _positive(worst[at]), s=40, marker=marker, facecolors="none", edgecolors=color,
+                       linewidths=1.2, label=f"{label} ({int(at.sum())})", zorder=3)  # fmt: skip
 
 
 # ---- the whole study -----------------------------------------------------------------------

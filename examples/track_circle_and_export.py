@@ -1,4 +1,4 @@
-"""Track the paper's circle with SDE, save the run, and write a self-contained HTML animation."""
+"""Track the paper's circle (with hybrid, the default solver), save the run, and write a self-contained HTML animation."""
 
 import numpy as np
 

@@ -56,12 +56,15 @@ class SolvedPoints:
 
     x: np.ndarray  # (K, D) configurations [m or rad]
     errors: np.ndarray  # (K, n_ee) position error of each end-effector [m]
+    motion: np.ndarray  # (K,) ||x(k) - x_prev(k)|| [mixed m and rad]
+    max_step: np.ndarray  # (K,) largest single-joint change from x_prev(k) [m or rad]
     found: np.ndarray  # (K,) bool: the tolerance was met inside the bounds
     fun: np.ndarray  # (K,) the solver's objective at x
     generations: np.ndarray  # (K,) int, population generations
     evaluations: np.ndarray  # (K,) int, objective or kinematics evaluations
     time: np.ndarray  # (K,) [s] solve time per point (see Solver.track)
     phase: np.ndarray  # (K,) str, one of PHASES
+    positions: np.ndarray | None = None  # (K, n_ee, 3) [m] end-effector positions, when the solver measured them
 
     @classmethod
     def from_solutions(cls, solutions: Sequence[IKSolution]) -> "SolvedPoints":
@@ -69,6 +72,8 @@ class SolvedPoints:
         return cls(
             x=np.array([s.x for s in solutions]),
             errors=np.array([s.errors for s in solutions]),
+            motion=np.array([s.motion for s in solutions], dtype=float),
+            max_step=np.array([s.max_step for s in solutions], dtype=float),
             found=np.array([s.found for s in solutions], dtype=bool),
             fun=np.array([s.fun for s in solutions], dtype=float),
             generations=np.array([s.generations for s in solutions], dtype=int),
@@ -108,7 +113,8 @@ class Solver(ABC):
             if getattr(self, "_defaults", None) is None:
                 self._defaults = self.default_settings()
             return self._defaults
-        if not isinstance(settings, self.settings_class):
+        # the exact class: HybridSettings extends LMSettings, and lm would silently ignore its global search
+        if type(settings) is not self.settings_class:
             raise SettingsError(
                 f"settings for '{self.name}' must be {self.settings_class.__name__} "
                 f"(see coopik.make_settings), got {type(settings).__name__}"
@@ -157,7 +163,14 @@ class Solver(ABC):
         return SolvedPoints.from_solutions(solutions)
 
     def warm_up(self, robot) -> None:
-        """Compile (or load from numba's cache) what this solver runs, so timed solves measure solving."""
+        """Compile (or load from numba's cache) what this solver runs, so timed solves measure
+        solving; once per process (compiled code does not depend on the robot)."""
+        if not getattr(self, "_warm", False):
+            self._warm_up(robot)
+            self._warm = True
+
+    def _warm_up(self, robot) -> None:
+        """Run each compiled function of the solver once (subclasses)."""
 
 
 _SOLVERS: dict[str, Solver] = {}

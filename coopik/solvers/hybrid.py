@@ -85,6 +85,6 @@ class HybridSolver(LocalSolver):
                 break
         return x, found, evaluations, generations
 
-    def warm_up(self, robot) -> None:
-        super().warm_up(robot)
-        PopulationSolver(HybridSettings().global_algorithm).warm_up(robot)
+    def _warm_up(self, robot) -> None:
+        super()._warm_up(robot)
+        PopulationSolver(HybridSettings().global_algorithm)._warm_up(robot)

@@ -75,10 +75,27 @@ def _python_run(robot, x_start, x_prev, targets, kernel, seed):
     state = local_state(D, m, np.clip(x_start, kernel.lower, kernel.upper))
     while state[0][0] != DONE:
         xt = local_ask(state, kernel, x_prev)
+        if state[0][0] == DONE:
+            break
         pos, _, jac = robot.jacobians(xt)
         local_tell(state, kernel, x_prev, seed, np.ascontiguousarray((targets - pos[0]).ravel()),
                    np.ascontiguousarray(jac[0][:, :3, :].reshape(m, D)))  # fmt: skip
     return local_result(state)
+
+
+def _python_track(robot):
+    """:func:`~coopik.solvers.lm_kernels.local_track`'s contract on Pinocchio's kinematics."""
+
+    def track(targets, x_prev, tree, kernel, seeds, X, evaluations, starts):
+        prev = x_prev
+        for k in range(targets.shape[0]):
+            X[k], found, evaluations[k], starts[k] = _python_run(robot, prev, prev, targets[k], kernel, int(seeds[k]))
+            if not found:
+                return k
+            prev = X[k]
+        return targets.shape[0]
+
+    return track
 
 
 def run_local(robot, x_start, x_prev, targets, kernel, seed) -> tuple[np.ndarray, bool, int, int]:
@@ -166,9 +183,12 @@ class LocalSolver(Solver):
         or None (``lm`` has nothing more; ``hybrid`` runs its global search)."""
         return None
 
-    def warm_up(self, robot) -> None:
+    def _warm_up(self, robot) -> None:
         x = robot.middle
-        run_local(robot, x, x, robot.positions(x)[0], local_kernel(robot, 1e-3, LMSettings()), 0)
+        kernel = local_kernel(robot, 1e-3, LMSettings())
+        run_local(robot, x, x, robot.positions(x)[0], kernel, 0)
+        p = robot.positions(x)[0]
+        track_local(robot, p[:1], p[1:] - p[0], x, kernel, self.point_seeds(0, 1), 1e-3, lambda *args: None)
 
 
 def track_local(robot, path, relative, x_prev, kernel, seeds, tolerance, rescue) -> SolvedPoints:
@@ -191,12 +211,8 @@ def track_local(robot, path, relative, x_prev, kernel, seeds, tolerance, rescue)
     k, prev = 0, np.ascontiguousarray(x_prev, dtype=float)
     while k < K:
         begin = time.perf_counter()
-        if tree is None:
-            x, ok, ev, st = _python_run(robot, prev, prev, targets[k], kernel, int(seeds[k]))
-            X[k], evaluations[k], starts[k] = x, ev, st
-            stop = k if not ok else k + 1
-        else:
-            stop = k + local_track(targets[k:], prev, tree, kernel, seeds[k:], X[k:], evaluations[k:], starts[k:])
+        track = local_track if tree is not None else _python_track(robot)
+        stop = k + track(targets[k:], prev, tree, kernel, seeds[k:], X[k:], evaluations[k:], starts[k:])
         solved = min(stop + 1, K) if stop < K else K  # the missed point's attempt is in X too
         span = evaluations[k:solved]
         times[k:solved] = (time.perf_counter() - begin) * span / max(int(span.sum()), 1)
@@ -213,8 +229,11 @@ def track_local(robot, path, relative, x_prev, kernel, seeds, tolerance, rescue)
         k = solved
         prev = X[k - 1]
     phase[(starts > 1) & (phase == "local")] = "restart"
-    errors = np.linalg.norm(robot.positions(X) - targets, axis=2)
+    positions = robot.positions(X)
+    errors = np.linalg.norm(positions - targets, axis=2)
+    # x_prev of point k is x(k - 1) clipped into the bounds, as track_path passes it on
+    steps = np.abs(X - np.vstack([x_prev[None], np.clip(X[:-1], robot.lower, robot.upper)]))
     found &= errors.max(axis=1) < tolerance
     found &= robot.in_bounds(X)
-    return SolvedPoints(x=X, errors=errors, found=found, fun=0.5 * (errors**2).sum(axis=1), generations=generations,
-                        evaluations=evaluations, time=times, phase=phase)  # fmt: skip
+    return SolvedPoints(x=X, errors=errors, motion=np.sqrt((steps**2).sum(axis=1)), max_step=steps.max(axis=1), found=found, fun=0.5 * (errors**2).sum(axis=1), generations=generations,
+                        evaluations=evaluations, time=times, phase=phase, positions=positions)  # fmt: skip

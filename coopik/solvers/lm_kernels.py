@@ -44,6 +44,7 @@ __all__ = [
     "REFINE",
     "DONE",
     "local_state",
+    "reset_state",
     "local_ask",
     "local_tell",
     "local_result",
@@ -53,17 +54,19 @@ __all__ = [
 ]
 
 # phases of one solve (state ints[0])
-INIT, REACH, REFINE, DONE = 0, 1, 2, 3
+INIT, REACH, REFINE, DONE, CORRECT = 0, 1, 2, 3, 4
 
 # layout of the state's int64 array
-_PHASE, _ITER, _EVALS, _STARTS, _STEPS, _SEEDED, _FOUND = range(7)
+_PHASE, _ITER, _EVALS, _STARTS, _STEPS, _SEEDED, _FOUND, _CORRECTIONS = range(8)
 # layout of the state's float64 array
-_MU, _RR, _MAXE, _MOTION, _BEST_MAXE = range(5)
+_MU, _RR, _MAXE, _MOTION, _BEST_MAXE, _TRIAL_MAXE = range(6)
 
 _LAMBDA_FLOOR = 1e-12  # keeps J J^T + lam I positive definite at an exact solution
 _PROJECTOR_LAMBDA = 1e-10  # the refine step's near-exact pseudo-inverse
 _MU_MAX = 1e10  # damping multiplier past which a start counts as stalled
 _MIN_STEP = 1e-14  # [m or rad] an accepted step below this means no progress
+_MIN_GAIN = 1e-6  # relative motion gain below which the refine phase stops (a millionth of the motion)
+_MAX_CORRECTIONS = 3  # Gauss-Newton steps that bring a refine trial back onto the targets
 
 
 class LocalKernel(NamedTuple):
@@ -83,18 +86,27 @@ class LocalKernel(NamedTuple):
 @njit(cache=True, nogil=True)
 def local_state(D, m, x_start):
     """A fresh state for a problem of D variables and m residual rows, starting at ``x_start``."""
-    ints = np.zeros(7, dtype=np.int64)
-    reals = np.zeros(5)
+    ints = np.zeros(8, dtype=np.int64)
+    reals = np.zeros(6)
+    # scratch of the step: dx, z over the free set, free flags, J J^T + lam I, y, rhs, the pull z;
+    # then a refine trial being corrected back onto the targets: its x, r and J
+    work = (np.empty(D), np.empty(D), np.zeros(D, dtype=np.bool_), np.empty((m, m)), np.empty(m), np.empty(m),
+            np.empty(D), np.empty(D), np.empty(m), np.empty((m, D)))
+    state = (ints, reals, np.empty(D), np.empty(D), np.empty(m), np.empty((m, D)), np.empty(D), work)
+    reset_state(state, x_start)
+    return state
+
+
+@njit(cache=True, nogil=True)
+def reset_state(state, x_start):
+    """Start ``state`` over at ``x_start`` (reusing its arrays: path points solve without allocating)."""
+    ints, reals, x, xt, r, J, best, work = state
+    ints[:] = 0
+    reals[:] = 0.0
     reals[_MU] = 1.0
     reals[_BEST_MAXE] = np.inf
-    x = np.empty(D)
-    xt = x_start.copy()
-    r = np.empty(m)
-    J = np.empty((m, D))
-    best = x_start.copy()
-    # scratch of the step: dx, z over the free set, free flags, J J^T + lam I, y, rhs, the pull z
-    work = (np.empty(D), np.empty(D), np.zeros(D, dtype=np.bool_), np.empty((m, m)), np.empty(m), np.empty(m), np.empty(D))
-    return ints, reals, x, xt, r, J, best, work
+    xt[:] = x_start
+    best[:] = x_start
 
 
 @njit(cache=True, nogil=True)
@@ -139,7 +151,7 @@ def _bounded_step(J, r, x, z, lam, lower, upper, work):
 
     Returns ``dx`` (a work array): ``x + dx`` lies inside ``[lower, upper]``.
     """
-    dx, zf, free, A, y, rhs, _ = work
+    dx, zf, free, A, y, rhs = work[0], work[1], work[2], work[3], work[4], work[5]
     m, D = J.shape
     for j in range(D):
         free[j] = True
@@ -201,28 +213,52 @@ def _measure(r, xt, x_prev, n_ee):
 
 @njit(cache=True, nogil=True)
 def local_ask(state, kernel, x_prev):
-    """The next configuration to evaluate (the state's trial vector)."""
+    """The next configuration to evaluate (the state's trial vector); when the phase is
+    :data:`DONE` after the call, the solve ended without needing it."""
     ints, reals, x, xt, r, J, best, work = state
     phase = ints[_PHASE]
-    if phase == INIT:
+    if phase == INIT or phase == DONE:
         return xt
     D = x.shape[0]
     pull = work[6]
+    base, rb, Jb = x, r, J  # where the step starts: the accepted point, or a refine trial being corrected
     if phase == REACH:
         pull[:] = 0.0
         lam = reals[_MU] * kernel.damping * reals[_RR] + _LAMBDA_FLOOR
+    elif phase == CORRECT:
+        pull[:] = 0.0
+        lam = _PROJECTOR_LAMBDA
+        base, rb, Jb = work[7], work[8], work[9]
     else:
+        if ints[_ITER] >= kernel.refine_iterations:
+            _finish(state)
+            return xt
         for j in range(D):
             pull[j] = x_prev[j] - x[j]
         lam = _PROJECTOR_LAMBDA
-    dx = _bounded_step(J, r, x, pull, lam, kernel.lower, kernel.upper, work)
+    dx = _bounded_step(Jb, rb, base, pull, lam, kernel.lower, kernel.upper, work)
     step = 0.0
     for j in range(D):
-        xt[j] = x[j] + dx[j]
+        xt[j] = base[j] + dx[j]
         step += dx[j] * dx[j]
     _clip_into(xt, kernel.lower, kernel.upper)  # round-off only: the active set kept the step inside
     ints[_STEPS] = 1 if math.sqrt(step) < _MIN_STEP else 0
+    if phase == REFINE:
+        # a pull that cannot shorten the motion is not worth a kinematics evaluation: after
+        # minimum-norm steps from x_prev (path tracking) it is nearly always so
+        motion = 0.0
+        for j in range(D):
+            motion += (xt[j] - x_prev[j]) ** 2
+        if reals[_MOTION] - math.sqrt(motion) <= _MIN_GAIN * (1.0 + reals[_MOTION]):
+            _finish(state)
     return xt
+
+
+@njit(cache=True, nogil=True)
+def _finish(state):
+    """The point is reached and its motion refined: the solve is done."""
+    state[0][_FOUND] = 1
+    state[0][_PHASE] = DONE
 
 
 @njit(cache=True, nogil=True)
@@ -294,14 +330,29 @@ def local_tell(state, kernel, x_prev, seed, rt, Jt):
         if stalled or ints[_ITER] >= kernel.max_iterations:
             _restart_or_stop(state, kernel, x_prev, seed)
         return
-    # REFINE: the filter keeps the error below the tolerance and takes less motion only
-    if maxe < tol and motion < reals[_MOTION]:
-        gain = reals[_MOTION] - motion
-        _accept(state, rt, Jt, rr, maxe, motion)
-        if gain > 1e-12 * (1.0 + motion) and ints[_ITER] < kernel.refine_iterations and ints[_STEPS] == 0:
-            return
-    ints[_FOUND] = 1
-    ints[_PHASE] = DONE
+    # REFINE and CORRECT: the filter keeps the error below the tolerance and takes less motion only
+    if maxe < tol:
+        if motion < reals[_MOTION]:
+            gain = reals[_MOTION] - motion
+            _accept(state, rt, Jt, rr, maxe, motion)
+            if gain > _MIN_GAIN * (1.0 + motion) and (ints[_STEPS] == 0 or phase == CORRECT):
+                ints[_PHASE] = REFINE
+                return
+        _finish(state)
+        return
+    # a null-space step leaves a second-order error: Gauss-Newton steps from the trial bring it
+    # back onto the targets before its motion is judged
+    if phase == REFINE:
+        ints[_CORRECTIONS] = 0
+    elif maxe >= reals[_TRIAL_MAXE] or ints[_CORRECTIONS] >= _MAX_CORRECTIONS:
+        _finish(state)
+        return
+    work[7][:] = xt
+    work[8][:] = rt
+    work[9][:, :] = Jt
+    reals[_TRIAL_MAXE] = maxe
+    ints[_CORRECTIONS] += 1
+    ints[_PHASE] = CORRECT
 
 
 @njit(cache=True, nogil=True)
@@ -337,12 +388,13 @@ def _buffers(tree, D):
 
 
 @njit(cache=True, nogil=True)
-def _run(x_start, x_prev, targets, tree, kernel, seed, buffers, rt, Jt):
-    start = x_start.copy()
-    _clip_into(start, kernel.lower, kernel.upper)
-    state = local_state(x_prev.shape[0], rt.shape[0], start)
+def _run(state, x_start, x_prev, targets, tree, kernel, seed, buffers, rt, Jt):
+    reset_state(state, x_start)
+    _clip_into(state[3], kernel.lower, kernel.upper)
     while state[0][_PHASE] != DONE:
         xt = local_ask(state, kernel, x_prev)
+        if state[0][_PHASE] == DONE:
+            break
         local_residual(xt, targets, tree, buffers, rt, Jt)
         local_tell(state, kernel, x_prev, seed, rt, Jt)
     return local_result(state)
@@ -357,7 +409,8 @@ def local_run(x_start, x_prev, targets, tree, kernel, seed):
     """
     m = 3 * targets.shape[0]
     D = x_prev.shape[0]
-    return _run(x_start, x_prev, targets, tree, kernel, seed, _buffers(tree, D), np.empty(m), np.empty((m, D)))
+    state = local_state(D, m, x_start)
+    return _run(state, x_start, x_prev, targets, tree, kernel, seed, _buffers(tree, D), np.empty(m), np.empty((m, D)))
 
 
 @njit(cache=True, nogil=True)
@@ -377,8 +430,9 @@ def local_track(targets, x_prev, tree, kernel, seeds, X, evaluations, starts):
     rt = np.empty(m)
     Jt = np.empty((m, D))
     prev = x_prev.copy()
+    state = local_state(D, m, prev)
     for k in range(M):
-        x, found, evals, used = _run(prev, prev, targets[k], tree, kernel, seeds[k], buffers, rt, Jt)
+        x, found, evals, used = _run(state, prev, prev, targets[k], tree, kernel, seeds[k], buffers, rt, Jt)
         X[k] = x
         evaluations[k] = evals
         starts[k] = used

@@ -38,7 +38,7 @@ class PopulationSolver(Solver):
             evaluations=res.evaluations, time=res.time, phase="global",
         )  # fmt: skip
 
-    def warm_up(self, robot) -> None:
+    def _warm_up(self, robot) -> None:
         x = robot.middle
         problem = CooperativeIKProblem(robot, robot.positions(x)[0, 0], np.zeros((robot.n_ee - 1, 3)), x)
         minimize(problem, robot.bounds, algorithm=self.name, settings=self.settings_class(max_generations=1), rng=0)
