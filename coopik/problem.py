@@ -71,6 +71,9 @@ class ProblemSettings:
             value = getattr(self, name)
             if name == "tolerance" and value is None:
                 continue
+            if isinstance(value, bool):  # a bool is an int to Python: `alpha: true` would become 1
+                raise SettingsError(f"objective setting '{name}' must be a finite number >= 0, got the boolean "
+                                    f"{value!r} (true/false is not a number)")  # fmt: skip
             if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
                 raise SettingsError(f"objective setting '{name}' must be a finite number >= 0, got {value!r}")
         if self.tolerance is not None and self.tolerance <= 0:

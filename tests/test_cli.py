@@ -271,3 +271,50 @@ def test_view_of_a_folder_with_a_corrupted_summary_exits_2_without_traceback(cap
     assert code == 2
     assert_clean_error(err, "summary.json")
     assert not (tmp_path / "a.html").exists()
+
+
+# ---- contradictory flags, corrupted and resumed folders -----------------------------------------
+
+
+def test_track_with_resume_and_overwrite_exits_2_naming_both_flags_before_solving(capsys, tmp_path):
+    out_dir = tmp_path / "both"
+    code, out, err = run(capsys, "track", EXAMPLES / "circular.yaml", "--points", 2, "--out", out_dir,
+                         "--resume", "--overwrite", "--no-html", "--no-plots", "--no-progress")  # fmt: skip
+    assert code == 2
+    assert_clean_error(err, "--resume", "--overwrite")
+    assert not out_dir.exists()
+
+
+def _drop_last_metrics_row(folder: Path) -> None:
+    lines = (folder / "metrics.csv").read_text().splitlines(keepends=True)
+    (folder / "metrics.csv").write_text("".join(lines[:-1]))
+
+
+def test_track_resume_after_metrics_lost_its_last_row_solves_it_again_and_says_one_point_was_dropped(capsys, tmp_path):
+    out_dir = tmp_path / "circ"
+    argv = ["track", EXAMPLES / "circular.yaml", "--points", 3, "--out", out_dir, "--no-html", "--no-plots", "--no-progress"]
+    assert run(capsys, *argv)[0] == 0
+    _drop_last_metrics_row(out_dir)
+    code, out, err = run(capsys, *argv, "--resume")
+    assert code == 0, err
+    assert "Traceback" not in err
+    notes = [line for line in err.splitlines() if "dropped" in line]
+    assert len(notes) == 1, err
+    assert "1 point" in notes[0] and "metrics.csv" in notes[0]
+    summary = json.loads((out_dir / "summary.json").read_text())
+    assert summary["status"] == "complete" and summary["completed"] == 3
+
+
+def test_view_of_a_folder_with_a_truncated_row_writes_the_consistent_points_and_notes_file_and_line(capsys, tmp_path):
+    out_dir = tmp_path / "circ"
+    assert run(capsys, "track", EXAMPLES / "circular.yaml", "--points", 3, "--out", out_dir,
+               "--no-html", "--no-plots", "--no-progress")[0] == 0  # fmt: skip
+    trajectory = out_dir / "trajectory.csv"
+    trajectory.write_text(trajectory.read_text().rstrip("\n")[:-5])
+    html = tmp_path / "a.html"
+    code, out, err = run(capsys, "view", out_dir, "--html", html)
+    assert code == 0, err
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert len(lines) == 1 and "Traceback" not in err, err
+    assert "trajectory.csv line 4" in lines[0] and "dropped" in lines[0]
+    assert html.is_file()

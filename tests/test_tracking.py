@@ -304,3 +304,137 @@ def test_flat_relative_vector_tracks_like_the_one_row_array(youbot_pair, circle1
 def test_relative_of_two_numbers_raises_input_error(youbot_pair, circle10):
     with pytest.raises(InputError, match="relative"):
         track(youbot_pair, circle10[:2], [0.0, 0.5], PART1_X0, progress=False)
+
+
+# ---- corrupted rows: the consistent prefix is kept, and said so ---------------------------------
+
+
+def _copy(folder, tmp_path, name="copy"):
+    out = tmp_path / name
+    shutil.copytree(folder, out)
+    return out
+
+
+def _truncate_last_line(path, chars):
+    text = path.read_text().rstrip("\n")
+    path.write_text(text[:-chars])
+
+
+def _resume6(youbot_pair, circle10, out):
+    seen = []
+    resumed = track(youbot_pair, circle10[:SIX], PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False,
+                    out=out, resume=True, on_point=lambda k, sol: seen.append(k))  # fmt: skip
+    return resumed, seen
+
+
+@pytest.mark.parametrize("chars", [1, 4, 12])
+def test_a_truncated_last_value_of_trajectory_csv_is_dropped_with_a_warning_naming_file_and_line(
+    tracked6, tmp_path, chars
+):
+    reference, folder = tracked6
+    out = _copy(folder, tmp_path)
+    _truncate_last_line(out / TRAJECTORY, chars)  # e.g. a full disk or a lost write; summary.json says 6
+    with pytest.warns(UserWarning, match=rf"{TRAJECTORY} line 7") as caught:
+        loaded = coopik.TrackingResult.load(out)
+    assert "1 point" in str(caught[0].message)
+    assert loaded.completed == 5 and loaded.dropped == 1
+    np.testing.assert_array_equal(loaded.x, reference.x[:5])
+
+
+def test_resume_after_a_truncated_trajectory_row_recomputes_that_point_and_reports_it_dropped(
+    tracked6, youbot_pair, circle10, tmp_path
+):
+    reference, folder = tracked6
+    out = _copy(folder, tmp_path)
+    _truncate_last_line(out / TRAJECTORY, 3)
+    with pytest.warns(UserWarning, match="dropped"):
+        resumed, seen = _resume6(youbot_pair, circle10, out)
+    assert seen == [5] and resumed.dropped == 1
+    assert_same_run(reference, resumed)
+    assert_same_run(reference, coopik.TrackingResult.load(out))
+
+
+def test_resume_after_metrics_csv_lost_its_last_row_recomputes_that_point_instead_of_refusing(
+    tracked6, youbot_pair, circle10, tmp_path
+):
+    reference, folder = tracked6
+    out = _copy(folder, tmp_path)
+    _keep_rows(out / METRICS, SIX - 1)  # trajectory.csv keeps 6 rows, summary.json says 6
+    with pytest.warns(UserWarning, match=rf"{METRICS}.*point 5"):
+        assert coopik.TrackingResult.load(out).completed == 5
+    with pytest.warns(UserWarning):
+        resumed, seen = _resume6(youbot_pair, circle10, out)
+    assert seen == [5] and resumed.dropped == 1
+    assert_same_run(reference, resumed)
+    for name in (TRAJECTORY, METRICS):
+        with open(out / name, newline="") as f:
+            assert [r[0] for r in list(csv.reader(f))[1:]] == [str(k) for k in range(SIX)], name
+
+
+def test_a_changed_digit_inside_the_trajectory_keeps_only_the_rows_before_it(tracked6, tmp_path):
+    reference, folder = tracked6
+    out = _copy(folder, tmp_path)
+    lines = (out / TRAJECTORY).read_text().splitlines(keepends=True)
+    head, last = lines[4].rsplit(",", 1)  # point 3, line 5
+    digit = next(i for i in range(len(last) - 1, -1, -1) if last[i].isdigit())
+    lines[4] = head + "," + last[:digit] + str((int(last[digit]) + 1) % 10) + last[digit + 1 :]
+    (out / TRAJECTORY).write_text("".join(lines))
+    with pytest.warns(UserWarning, match=rf"{TRAJECTORY} line 5") as caught:
+        loaded = coopik.TrackingResult.load(out)
+    assert "3 point" in str(caught[0].message)  # points 3, 4 and 5
+    assert loaded.completed == 3 and loaded.dropped == 3
+    np.testing.assert_array_equal(loaded.x, reference.x[:3])
+
+
+def test_rows_out_of_order_in_both_files_keep_the_prefix_where_k_counts_0_1_2(tracked6, tmp_path):
+    reference, folder = tracked6
+    out = _copy(folder, tmp_path)
+    for name in (TRAJECTORY, METRICS):  # as two runs appending at once would leave them
+        lines = (out / name).read_text().splitlines(keepends=True)
+        lines[3], lines[4] = lines[4], lines[3]
+        (out / name).write_text("".join(lines))
+    with pytest.warns(UserWarning, match=r"line 4.*k is 3, expected 2"):
+        loaded = coopik.TrackingResult.load(out)
+    assert loaded.completed == 2 and loaded.dropped == 4
+    np.testing.assert_array_equal(loaded.x, reference.x[:2])
+
+
+def test_a_consistent_folder_loads_without_warning_and_with_nothing_dropped(tracked6, recwarn):
+    reference, folder = tracked6
+    loaded = coopik.TrackingResult.load(folder)
+    assert loaded.dropped == 0 and loaded.completed == SIX
+    assert not [w for w in recwarn if issubclass(w.category, UserWarning)]
+
+
+def test_a_folder_whose_summary_counts_no_point_yet_loads_empty_and_resumes_from_point_0(
+    tracked6, youbot_pair, circle10, tmp_path
+):
+    reference, folder = tracked6
+    out = _copy(folder, tmp_path)
+    _set_completed(out, 0)  # a run killed after its first rows, before its first checkpoint
+    loaded = coopik.TrackingResult.load(out)
+    assert loaded.completed == 0 and loaded.dropped == 0
+    assert loaded.x.shape == (0, 16) and loaded.positions.shape == (0, 2, 3)
+    resumed, seen = _resume6(youbot_pair, circle10, out)
+    assert seen == list(range(SIX))
+    assert_same_run(reference, resumed)
+
+
+def test_a_folder_written_before_checksums_and_model_hashes_loads_but_is_not_resumed(
+    tracked6, youbot_pair, circle10, tmp_path, recwarn
+):
+    reference, folder = tracked6
+    out = _copy(folder, tmp_path)
+    with open(out / METRICS, newline="") as f:
+        rows = list(csv.reader(f))
+    assert rows[0][-2:] == ["trajectory_crc32", "crc32"]
+    with open(out / METRICS, "w", newline="") as f:
+        csv.writer(f).writerows(r[:-2] for r in rows)
+    summary = json.loads((out / SUMMARY).read_text())
+    del summary["model_hash"]
+    (out / SUMMARY).write_text(json.dumps(summary))
+    loaded = coopik.TrackingResult.load(out)
+    assert_same_run(reference, loaded, time_too=True)
+    assert not [w for w in recwarn if issubclass(w.category, UserWarning)]
+    with pytest.raises(ResultsError, match="records no model hash"):
+        track(youbot_pair, circle10[:SIX], PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False, out=out, resume=True)

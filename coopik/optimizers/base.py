@@ -291,8 +291,8 @@ def _check_bounds(bounds) -> tuple[np.ndarray, np.ndarray]:
         raise InputError("bounds must be a pair (lower, upper) of arrays of the same length") from None
     if lower.ndim != 1 or lower.shape != upper.shape or lower.size == 0:
         raise InputError(f"bounds must be two 1-D arrays of the same length, got {lower.shape} and {upper.shape}")
-    if not (np.all(np.isfinite(lower)) and np.all(np.isfinite(upper)) and np.all(lower < upper)):
-        raise InputError("bounds must be finite with lower < upper in every coordinate")
+    if not (np.all(np.isfinite(lower)) and np.all(np.isfinite(upper)) and np.all(lower <= upper)):
+        raise InputError("bounds must be finite with lower <= upper in every coordinate (equal bounds fix a coordinate)")
     return lower, upper
 
 
@@ -358,7 +358,7 @@ def minimize(
 def _run_python(opt, objective, stopping, X0, lower, upper, settings, rng, callback, target) -> OptimizeResult:
     params = settings.params()
     gmax = int(settings.max_generations)
-    f0, aux0 = _evaluate(objective, stopping, X0)
+    f0, aux0, nans = _evaluate(objective, stopping, X0)
     state = opt.init(X0, f0, params, rng)
     i = int(np.argmin(f0))
     best_x, best_f = X0[i].copy(), float(f0[i])
@@ -375,9 +375,10 @@ def _run_python(opt, objective, stopping, X0, lower, upper, settings, rng, callb
     while not stopped and g < gmax:
         g += 1
         U = opt.ask(state, lower, upper, params, g, gmax, rng)
-        fU, auxU = _evaluate(objective, stopping, U)
+        fU, auxU, nansU = _evaluate(objective, stopping, U)
         opt.tell(state, U, fU, params, g, rng)
         evaluations += U.shape[0]
+        nans += nansU
         k = int(np.argmin(fU))
         if fU[k] < best_f:
             best_x, best_f = U[k].copy(), float(fU[k])
@@ -387,17 +388,21 @@ def _run_python(opt, objective, stopping, X0, lower, upper, settings, rng, callb
         stopped = done()
         if callback is not None and callback(best_x.copy(), best_f, g):
             break
-    return OptimizeResult(best_x, best_f, g, evaluations, bool(stopped), np.array(history), best_aux,
-                          message="stop test met" if stopped else "generation budget used")  # fmt: skip
+    message = "stop test met" if stopped else "generation budget used"
+    if nans == evaluations:  # the best point is then an arbitrary one, whatever the stop test says of it
+        stopped, message = False, f"the objective returned NaN for every point ({evaluations} evaluations)"
+    return OptimizeResult(best_x, best_f, g, evaluations, bool(stopped), np.array(history), best_aux, message=message)
 
 
-def _evaluate(objective, stopping: bool, X) -> tuple[np.ndarray, np.ndarray | None]:
+def _evaluate(objective, stopping: bool, X) -> tuple[np.ndarray, np.ndarray | None, int]:
+    """``(f, aux, number of NaN values in f)``, NaN replaced by inf in f."""
     f, aux = objective.evaluate(X) if stopping else (objective(X), None)
     f = np.asarray(f, dtype=np.float64)
     if f.shape != (X.shape[0],):
         raise InputError(f"the objective must return shape ({X.shape[0]},) for X of shape {X.shape}, got {f.shape}")
     # NaN would never lose a comparison and poison the population; treat it as worst.
-    return np.where(np.isnan(f), np.inf, f), aux
+    nan = np.isnan(f)
+    return np.where(nan, np.inf, f), aux, int(nan.sum())
 
 
 @njit(cache=True, nogil=True)
