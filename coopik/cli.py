@@ -31,6 +31,13 @@ def _pairs(values: Sequence[str], flag: str) -> dict[str, str]:
     return out
 
 
+_TRUSTED_MODELS = (
+    "Model files are trusted input, like code: xacro evaluates the Python expressions of a .xacro file "
+    "(${...}, $(eval ...)) and of the files it includes, with your rights. Load only descriptions you "
+    "would run as a program."
+)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``coopik`` (every command's help is complete)."""
     parser = argparse.ArgumentParser(
@@ -64,7 +71,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--fps", type=float, default=20.0, help="animation frames per second (default 20)")
 
     p = sub.add_parser("info", help="print a model's decision variables, bounds and frames",
-                       description="Load a URDF/xacro file or an example-robot-data robot and describe it.")  # fmt: skip
+                       description="Load a URDF/xacro file or an example-robot-data robot and describe it.",
+                       epilog=_TRUSTED_MODELS)  # fmt: skip
     p.add_argument("model", nargs="?", default="youbots",
                    help="a .urdf/.xacro path, an example-robot-data name, or 'youbots' (default)")  # fmt: skip
     p.add_argument("--end-effectors", nargs="+", metavar="FRAME", help="end-effector frames, master first")
@@ -73,7 +81,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--frames", action="store_true", help="also list every frame of the model")
     p.add_argument("--algorithms", action="store_true", help="list the solvers (coopik.algorithms()) and exit")
 
-    p = sub.add_parser("urdf", help="expand a xacro file to URDF", description="Expand a xacro file to plain URDF.")
+    p = sub.add_parser("urdf", help="expand a xacro file to URDF", description="Expand a xacro file to plain URDF.",
+                       epilog=_TRUSTED_MODELS)  # fmt: skip
     p.add_argument("xacro", help="the .xacro file")
     p.add_argument("-o", "--output", required=True, help="the URDF file to write")
     p.add_argument("--xacro-arg", action="append", default=[], metavar="NAME=VALUE", help="a xacro argument (repeatable)")
@@ -139,8 +148,11 @@ def _track(args) -> int:
     from .problem import ProblemSettings
     from .solvers import get_solver as get
     from .task import load_task
-    from .tracking import track_path
+    from .tracking import ResultsWarning, track_path
 
+    if args.resume and args.overwrite:  # before the task is loaded: nothing to solve can make them agree
+        raise InputError("--resume and --overwrite contradict each other: --resume continues the run saved in the "
+                         "results folder, --overwrite replaces it; give one of them")  # fmt: skip
     written = load_task(args.task)
     task = written.with_overrides(algorithm=args.algorithm, seed=args.seed, points=args.points, out=args.out)
     robot = task.build_robot()
@@ -174,11 +186,15 @@ def _track(args) -> int:
         viewer.show(x0)
         on_point = lambda k, sol: viewer.add_point(sol.x, targets[k])  # noqa: E731
     try:
-        result = track_path(robot, path, relative, x0, algorithm, settings, task.solver.seed, progress=not args.no_progress,
-                            objective=objective, warm_start=args.warm_start, out=out, resume=args.resume,
-                            overwrite=args.overwrite, on_point=on_point)  # fmt: skip
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ResultsWarning)  # said below, on one line
+            result = track_path(robot, path, relative, x0, algorithm, settings, task.solver.seed,
+                                progress=not args.no_progress, objective=objective, warm_start=args.warm_start,
+                                out=out, resume=args.resume, overwrite=args.overwrite, on_point=on_point)  # fmt: skip
     except InputError as err:  # what track_path rejects up front comes from the task file
         raise TaskError(f"{task.source}: task: {err}") from None
+    if result.dropped:
+        print(f"note: resumed {out}: {result.dropped_note}; they were solved again", file=sys.stderr)
     print(_summary_table(result))
     if not args.no_plots:
         from .report import plot_tracking
@@ -219,17 +235,24 @@ def _summary_table(result) -> str:
         rows.append(f"{name:<20} {rms:>14.3e} {worst:>14.3e}")
     k = result.completed
     rows.append(f"points within tolerance: {int(result.found.sum())}/{k} (tolerance {result.tolerance:g} m)")
+    phases = ", ".join(f"{p} {n}" for p, n in result.summary()["phases"].items() if n)
+    rows.append(f"solved by phase: {phases}")
     rows.append(f"motion ||x(k) - x(k-1)||: mean {result.motion.mean():.4f}, max {result.motion.max():.4f}; "
                 f"largest joint step {result.max_step.max():.4f}")  # fmt: skip
     rows.append(f"time per point: median {np.median(result.time) * 1e3:.2f} ms, mean {result.time.mean() * 1e3:.2f} ms; "
-                f"total {result.time.sum():.2f} s; mean generations {result.generations.mean():.0f}")  # fmt: skip
+                f"total {result.time.sum():.2f} s; mean generations {result.generations.mean():.0f}, "
+                f"evaluations {result.evaluations.mean():.1f}")  # fmt: skip
     return "\n".join(rows)
 
 
 def _view(args) -> int:
-    from .tracking import TrackingResult
+    from .tracking import ResultsWarning, TrackingResult
 
-    result = TrackingResult.load(args.results)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ResultsWarning)  # said below, on one line
+        result = TrackingResult.load(args.results)
+    if result.dropped:
+        print(f"note: {result.dropped_note}", file=sys.stderr)
     if args.html:
         from .viz import export_html
 
@@ -260,7 +283,12 @@ def _info(args) -> int:
     end_effectors = args.end_effectors
     if end_effectors is None:
         if args.model != "youbots":
-            return _describe_model(load_model_source(args.model, xacro_args, args.package_dir))
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always", UserWarning)
+                source = load_model_source(args.model, xacro_args, args.package_dir)
+            for warning in caught:  # e.g. joints without limits: one line each, not a Python warning
+                print(f"coopik info: note: {warning.message}", file=sys.stderr)
+            return _describe_model(source)
         end_effectors = list(YOUBOT_END_EFFECTORS)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)
@@ -289,7 +317,11 @@ def _urdf(args) -> int:
     from .robot import load_model_source
 
     path = Path(args.xacro)
-    source = load_model_source(path, _pairs(args.xacro_arg, "--xacro-arg"))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", UserWarning)
+        source = load_model_source(path, _pairs(args.xacro_arg, "--xacro-arg"))
+    for warning in caught:
+        print(f"coopik urdf: note: {warning.message}", file=sys.stderr)
     out = Path(args.output)
     try:
         out.write_text(source.xml)

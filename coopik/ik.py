@@ -98,6 +98,7 @@ def solve_ik(
         SettingsError: an unknown algorithm or invalid settings.
     """
     solver = get_solver(algorithm)  # unknown names fail before any work
+    solver.check_robot(robot)
     settings = solver.check_settings(settings)
     objective = resolve_objective(objective, solver)
     target = check_target(target)

@@ -36,6 +36,8 @@ __all__ = [
 
 YOUBOT_END_EFFECTORS = ("mm1_tool", "mm2_tool")
 _PRISMATIC_JOINTS = ("JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned")
+# names of the decision variables of multi-DOF joints, after the joint's name and a colon
+_VARIABLES = {"JointModelPlanar": ("x", "y", "theta"), "JointModelFreeFlyer": ("x", "y", "z", "roll", "pitch", "yaw")}
 
 
 def youbots_xacro_path() -> Path:
@@ -89,16 +91,98 @@ def _expand(path: Path, xacro_args: Mapping[str, str]) -> str:
         return path.read_text()
     import xacro
 
+    class Arguments(dict):
+        """xacro's argument table, remembering the names the file declares or reads: xacro asks
+        ``name not in args`` at every ``<xacro:arg>`` it processes (included files too) and looks
+        ``args[name]`` up for ``$(arg name)`` and ``xacro.arg(name)``."""
+
+        def __init__(self, given: Mapping[str, str]):
+            super().__init__(given)
+            self.known: set[str] = set()
+
+        def __contains__(self, name):
+            self.known.add(name)
+            return super().__contains__(name)
+
+        def __getitem__(self, name):
+            self.known.add(name)
+            return super().__getitem__(name)
+
+    given = Arguments({str(k): str(v) for k, v in xacro_args.items()})
     try:
-        doc = xacro.process_file(str(path), mappings={str(k): str(v) for k, v in xacro_args.items()})
+        doc = xacro.process_file(str(path), mappings=given)
     except Exception as err:  # xacro raises XacroException, XML and substitution errors alike
         raise ModelError(f"{path}: xacro could not expand the file: {' '.join(str(err).split())}") from None
+    unknown = [name for name in xacro_args if str(name) not in given.known]
+    if unknown:
+        what = "argument" if len(unknown) == 1 else "arguments"
+        declared = f"declares: {', '.join(sorted(given.known))}" if given.known else "declares none"
+        raise ModelError(f"{path}: unknown xacro {what} {', '.join(repr(str(n)) for n in unknown)}; the file {declared}")
     return doc.toprettyxml(indent="  ")
 
 
-def _validate_urdf(xml: str, origin: str) -> None:
+# yourdfpy's complaints about what the URDF spec leaves optional: a <limit> without lower/upper
+# (read as 0 by urdfdom and Pinocchio). Everything else it reports is an error.
+_OPTIONAL_LIMIT_PROBLEMS = {
+    "Tag <limit> of joint is missing attribute 'lower'.": "lower",
+    "Tag <limit> of joint is missing attribute 'upper'.": "upper",
+}
+
+
+def _urdf_problems(urdf) -> list[tuple[str, str, str]]:
+    """yourdfpy's validation problems as ``(kind, element name, message)``; kind is ``joint``,
+    ``link`` or ``""`` for the robot as a whole."""
+    errors: list = []
+    urdf.validate(validation_fn=lambda errs: errors.extend(errs) or not errs)
+    if not errors:
+        return []
+    problems: list[tuple[str, str, str]] = []
+    checks = (("link", urdf.robot.links, getattr(urdf, "_validate_link", None)),
+              ("joint", urdf.robot.joints, getattr(urdf, "_validate_joint", None)))  # fmt: skip
+    if all(check is not None for _, _, check in checks):
+        # the same checks element by element, to know which joint or link each problem concerns
+        for kind, elements, check in checks:
+            for element in elements:
+                urdf._errors = []
+                check(element)
+                problems += [(kind, str(element.name), getattr(e, "msg", str(e))) for e in urdf._errors]
+        urdf._errors = []
+    if len(problems) != len(errors):  # another yourdfpy: report them as it does
+        problems = [("", "", getattr(e, "msg", str(e))) for e in errors]
+    return problems
+
+
+def _chains(urdf, frames: Sequence[str]) -> dict[str, str]:
+    """``joint name -> end-effector frame`` for the joints from the root to each frame (a frame is
+    a link or a joint of the URDF, as in Pinocchio); frames the file lacks are skipped."""
+    by_child = {j.child: j for j in urdf.robot.joints}
+    joints = {j.name: j for j in urdf.robot.joints}
+    chains: dict[str, str] = {}
+    for frame in frames:
+        link = joints[frame].child if frame in joints else frame
+        seen: set[str] = set()
+        while link in by_child and link not in seen:
+            seen.add(link)
+            chains.setdefault(by_child[link].name, frame)
+            link = by_child[link].parent
+    return chains
+
+
+def _validate_urdf(
+    xml: str, origin: str, end_effectors: Sequence[str] | None = None, bounded: Sequence[str] = ()
+) -> None:
+    from xml.etree import ElementTree
+
     import yourdfpy
 
+    # a strict parse first: yourdfpy falls back to a recovering parser that accepts a truncated
+    # file, and Pinocchio's prints its complaints on stderr
+    try:
+        root = ElementTree.fromstring(xml.encode("utf-8"))
+    except ElementTree.ParseError as err:
+        raise ModelError(f"{origin}: not well-formed XML: {err}") from None
+    if root.tag != "robot":
+        raise ModelError(f"{origin}: not a URDF: the root element is <{root.tag}>, not <robot>")
     # yourdfpy logs what it skips; its errors come back through validate().
     logging.getLogger("yourdfpy").setLevel(logging.ERROR)
     try:
@@ -106,33 +190,68 @@ def _validate_urdf(xml: str, origin: str) -> None:
         urdf = yourdfpy.URDF.load(io.BytesIO(xml.encode("utf-8")), build_scene_graph=False, load_meshes=False)
     except Exception as err:
         raise ModelError(f"{origin}: not a valid URDF: {err}") from None
-    errors: list = []
-    urdf.validate(validation_fn=lambda errs: errors.extend(errs) or not errs)
+    errors, unlimited = [], {}  # unlimited: joint -> the optional limits it lacks
+    for kind, name, message in _urdf_problems(urdf):
+        if kind == "joint" and message in _OPTIONAL_LIMIT_PROBLEMS:
+            unlimited.setdefault(name, []).append(_OPTIONAL_LIMIT_PROBLEMS[message])
+        else:
+            errors.append(f"{kind} '{name}': {message.rstrip('.')}" if kind else message.rstrip("."))
     if errors:
-        listed = "; ".join(str(e) for e in errors[:5])
+        listed = "; ".join(errors[:5]) + ("; ..." if len(errors) > 5 else "")
         raise ModelError(f"{origin}: the URDF has {len(errors)} problem(s): {listed}")
     links = {link.name for link in urdf.robot.links}
     for joint in urdf.robot.joints:
         for role, link in (("parent", joint.parent), ("child", joint.child)):
             if link not in links:
                 raise ModelError(f"{origin}: joint '{joint.name}' names {role} link '{link}', which does not exist")
+    if not unlimited:
+        return
+    chains = _chains(urdf, end_effectors or ())
+    strict = {name: lacks for name, lacks in unlimited.items() if name in chains and name not in bounded}
+    if strict:
+        listed = "; ".join(f"'{n}' (to '{chains[n]}') lacks {' and '.join(repr(m) for m in lacks)}" for n, lacks in strict.items())
+        first = next(iter(strict))
+        raise BoundsError(
+            f"{origin}: joint(s) on the end-effector chains without position limits: {listed}; "
+            f"add them to its <limit>, or give bounds, e.g. bounds={{'{first}': (lower, upper)}}"
+        )
+    off = [name for name in unlimited if name not in chains]
+    if off:
+        where = "off the end-effector chains, locked" if end_effectors else "fine off the end-effector chains (locked)"
+        warnings.warn(
+            f"{origin}: joint(s) {', '.join(off)} have no 'lower'/'upper' position limit "
+            f"(optional in URDF, read as 0): {where}",
+            UserWarning,
+            stacklevel=3,
+        )
 
 
 def load_model_source(
     model: str | Path,
     xacro_args: Mapping[str, str] | None = None,
     package_dirs: Sequence[str | Path] = (),
+    *,
+    end_effectors: Sequence[str] | None = None,
+    bounds: Mapping[str, Sequence[float]] | Sequence[str] = (),
 ) -> ModelSource:
     """Expand and validate a robot description.
+
+    The URDF spec makes ``lower``/``upper`` of a ``<limit>`` optional: a joint without them loads
+    (a warning names it) as long as it is off the chains to ``end_effectors`` (it will be locked);
+    on a chain it is a :class:`BoundsError` naming it, unless ``bounds`` gives its range.
 
     Args:
         model: a ``.urdf``/``.xacro`` path, the name of an example-robot-data robot, or
             ``"youbots"`` for the paper's pair shipped with coopik.
-        xacro_args: xacro arguments (``name: value``).
+        xacro_args: xacro arguments (``name: value``); each must be one the file declares.
         package_dirs: folders in which ``package://`` URIs are looked up.
+        end_effectors: the end-effector frames, if known, to check the joints of their chains.
+        bounds: the joints (names, or a ``name -> (lower, upper)`` mapping) given bounds.
 
     Raises:
-        ModelError: the file is missing, xacro fails, or the URDF is invalid.
+        ModelError: the file is missing, not well-formed XML, xacro fails or is given an
+            argument the file does not declare, or the URDF is invalid.
+        BoundsError: a joint on an end-effector chain without position limits.
     """
     path = youbots_xacro_path() if str(model) == "youbots" else Path(model)
     dirs = [str(p) for p in package_dirs]
@@ -153,15 +272,40 @@ def load_model_source(
         # its URDFs use both package://<robot>_description/... and package://example-robot-data/...
         robots = example_robot_data_dir()
         dirs = dirs + [str(robots), str(robots.parent.parent)]
-    _validate_urdf(xml, origin)
+    if isinstance(end_effectors, str):
+        end_effectors = [end_effectors]
+    _validate_urdf(xml, origin, end_effectors, [str(name) for name in bounds])
     return ModelSource(xml, origin, dirs)
 
 
 def _build_model(source: ModelSource) -> pin.Model:
-    try:
-        return pin.buildModelFromXML(source.xml)
-    except Exception as err:
-        raise ModelError(f"{source.origin}: Pinocchio could not build a model: {err}") from None
+    import os
+    import sys
+    import tempfile
+
+    # urdfdom, Pinocchio's parser, prints its reasons on file descriptor 2: keep them for the
+    # message (and pass them on if the model builds after all)
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile() as chatter:
+        os.dup2(chatter.fileno(), 2)
+        try:
+            model = pin.buildModelFromXML(source.xml)
+            err = None
+        except Exception as caught:
+            model, err = None, caught
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+        chatter.seek(0)
+        said = chatter.read().decode("utf-8", "replace")
+    if model is not None:
+        if said:
+            sys.stderr.write(said)
+        return model
+    reasons = [line.split(":", 1)[1].strip() for line in said.splitlines() if line.strip().startswith("Error:")]
+    why = f"{reasons[0]} ({err})" if reasons else str(err)
+    raise ModelError(f"{source.origin}: Pinocchio could not build a model: {' '.join(why.split())}") from None
 
 
 def _is_finite_limit(value: float) -> bool:
@@ -235,9 +379,11 @@ class CooperativeRobot:
             self.model = full_model
         self.frame_ids = [self.model.getFrameId(name) for name in self.end_effectors]
         self._neutral_q = pin.neutral(self.model)
+        self._layout = self._joint_layout()
         self.joint_names = self._variable_names()
+        self.angular = self._angular()  # (D,) bool: angles [rad]; the others are lengths [m]
         self.lower, self.upper = self._bounds(bounds or {}, origin)
-        self._fk = make_backend(self.model, self.frame_ids, self.to_q, backend)
+        self._fk = make_backend(self.model, self.frame_ids, self.to_q, backend, self.tangent_map)
         self._reach: np.ndarray | None = None
         # how to rebuild this robot (set by the file loaders; None for a bare Pinocchio model)
         self.spec: dict | None = None
@@ -301,7 +447,7 @@ class CooperativeRobot:
         backend: str = "auto",
     ) -> "CooperativeRobot":
         """A file path or an example-robot-data name, whichever ``model`` is."""
-        source = load_model_source(model, xacro_args, package_dirs)
+        source = load_model_source(model, xacro_args, package_dirs, end_effectors=end_effectors, bounds=bounds or {})
         robot = cls(_build_model(source), end_effectors, bounds=bounds, source=source, backend=backend)
         robot.spec = {
             "model": str(Path(model).resolve()) if str(model) != "youbots" and Path(model).is_file() else str(model),
@@ -313,8 +459,41 @@ class CooperativeRobot:
         return robot
 
     @classmethod
+    def team(
+        cls,
+        members: Sequence,
+        end_effectors: Sequence[str],
+        *,
+        bounds: Mapping[str, Sequence[float]] | None = None,
+        backend: str = "auto",
+    ) -> "CooperativeRobot":
+        """Several robots, each from its own model, in one world (see :mod:`coopik.team`).
+
+        Args:
+            members: :class:`~coopik.team.TeamMember` objects or mappings of their fields, e.g.
+                ``{"model": "youbot", "prefix": "mm1_", "pose": [0, 0, 0]}`` or
+                ``{"model": "tiago_dual", "prefix": "tg_", "base": "planar", "pose": [0, -1.2, 0]}``.
+            end_effectors: frame names (with their prefixes), master first.
+            bounds: ``variable name -> (lower, upper)`` overrides.
+            backend: forward kinematics backend.
+        """
+        from .team import TeamMember, compose_team
+
+        members = [m if isinstance(m, TeamMember) else TeamMember(**dict(m)) for m in members]
+        source = compose_team(members)
+        robot = cls(_build_model(source), end_effectors, bounds=bounds, source=source, backend=backend)
+        robot.spec = {
+            "team": [m.to_dict() for m in members],
+            "end_effectors": list(robot.end_effectors),
+            "bounds": {k: [float(v) for v in b] for k, b in (bounds or {}).items()},
+        }
+        return robot
+
+    @classmethod
     def from_spec(cls, spec: Mapping) -> "CooperativeRobot":
         """Rebuild a robot from its :attr:`spec` (as saved with a tracking result)."""
+        if "team" in spec:
+            return cls.team(spec["team"], spec["end_effectors"], bounds=spec.get("bounds") or None)
         return cls.load(
             spec["model"], spec["end_effectors"], spec.get("xacro_args"), spec.get("package_dirs", ()),
             bounds=spec.get("bounds") or None,
@@ -325,10 +504,46 @@ class CooperativeRobot:
     def _variable_names(self) -> list[str]:
         names = []
         for j in range(1, self.model.njoints):
-            nv = self.model.joints[j].nv
+            joint = self.model.joints[j]
             base = self.model.names[j]
-            names += [base] if nv == 1 else [f"{base}:{k}" for k in range(nv)]
+            suffixes = _VARIABLES.get(joint.shortname())
+            if suffixes is not None:
+                names += [f"{base}:{k}" for k in suffixes]
+            else:
+                names += [base] if joint.nv == 1 else [f"{base}:{k}" for k in range(joint.nv)]
         return names
+
+    def _joint_layout(self) -> list[tuple[str, int, int, int, int]]:
+        """Per joint of the reduced model: (how x maps to q, idx_q, nq, idx_v, nv)."""
+        layout = []
+        for j in range(1, self.model.njoints):
+            joint = self.model.joints[j]
+            name = joint.shortname()
+            if name == "JointModelPlanar":
+                how = "planar"
+            elif name == "JointModelFreeFlyer":
+                how = "floating"
+            elif joint.nq == 1 and joint.nv == 1:
+                how = "value"
+            elif joint.nq == 2 and joint.nv == 1:
+                how = "angle"  # continuous: q holds cos and sin
+            else:
+                how = "tangent"  # any other multi-DOF joint: Pinocchio's tangent coordinates
+            layout.append((how, joint.idx_q, joint.nq, joint.idx_v, joint.nv))
+        return layout
+
+    def _angular(self) -> np.ndarray:
+        """(D,) bool: which decision variables are angles (the others are lengths)."""
+        angular = np.ones(self.dof, dtype=bool)
+        for (how, _, _, iv, nv), j in zip(self._layout, range(1, self.model.njoints)):
+            name = self.model.joints[j].shortname()
+            if how == "planar":
+                angular[iv : iv + 2] = False
+            elif how == "floating":
+                angular[iv : iv + 3] = False
+            elif name in _PRISMATIC_JOINTS:
+                angular[iv] = False
+        return angular
 
     def _bounds(self, overrides: Mapping[str, Sequence[float]], origin: str) -> tuple[np.ndarray, np.ndarray]:
         lower = np.full(self.dof, -np.inf)
@@ -336,8 +551,10 @@ class CooperativeRobot:
         for j in range(1, self.model.njoints):
             joint = self.model.joints[j]
             if joint.nq == 1 and joint.nv == 1:
-                lower[joint.idx_v] = self.model.lowerPositionLimit[joint.idx_q]
-                upper[joint.idx_v] = self.model.upperPositionLimit[joint.idx_q]
+                lo, hi = self.model.lowerPositionLimit[joint.idx_q], self.model.upperPositionLimit[joint.idx_q]
+                # Pinocchio stores "no limit" as +-inf or +-max double
+                lower[joint.idx_v] = lo if _is_finite_limit(lo) else -np.inf
+                upper[joint.idx_v] = hi if _is_finite_limit(hi) else np.inf
         for name, value in overrides.items():
             if name not in self.joint_names:
                 raise JointNotFound(
@@ -348,20 +565,29 @@ class CooperativeRobot:
                 lo, hi = (float(v) for v in value)
             except (TypeError, ValueError):
                 raise BoundsError(f"{origin}: bounds of '{name}' must be two numbers [lower, upper], got {value!r}") from None
-            if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
-                raise BoundsError(f"{origin}: bounds of '{name}' must be finite with lower < upper, got [{lo}, {hi}]")
+            if not (np.isfinite(lo) and np.isfinite(hi) and lo <= hi):
+                raise BoundsError(f"{origin}: bounds of '{name}' must be finite with lower <= upper, got [{lo}, {hi}]")
             i = self.joint_names.index(name)
             lower[i], upper[i] = lo, hi
-        unbounded = [n for n, lo, hi in zip(self.joint_names, lower, upper) if not (_is_finite_limit(lo) and _is_finite_limit(hi))]
-        if unbounded:
-            raise BoundsError(
-                f"{origin}: joint(s) {', '.join(unbounded)} have no finite limits; "
-                "give explicit bounds, e.g. bounds={'" + unbounded[0] + "': (-3.14, 3.14)}"
-            )
-        bad = [n for n, lo, hi in zip(self.joint_names, lower, upper) if not lo < hi]
+        bad = [n for n, lo, hi in zip(self.joint_names, lower, upper) if not lo <= hi]
         if bad:
-            raise BoundsError(f"{origin}: joint(s) {', '.join(bad)} have lower >= upper limits")
+            raise BoundsError(f"{origin}: joint(s) {', '.join(bad)} have lower > upper limits")
+        # a revolute or prismatic joint declares its range in the URDF; without one it is a
+        # mistake (continuous joints and planar or floating bases are unbounded by design)
+        ranged = {self.joint_names.index(self.model.names[j]) for j in range(1, self.model.njoints)
+                  if self.model.joints[j].nq == 1 and self.model.joints[j].nv == 1}  # fmt: skip
+        missing = [self.joint_names[i] for i in sorted(ranged) if not (np.isfinite(lower[i]) and np.isfinite(upper[i]))]
+        if missing:
+            raise BoundsError(
+                f"{origin}: revolute/prismatic joint(s) {', '.join(missing)} have no finite limits in the model; "
+                "give explicit bounds, e.g. bounds={'" + missing[0] + "': (-3.14, 3.14)}"
+            )
         return lower, upper
+
+    def unbounded(self) -> list[str]:
+        """The decision variables without finite bounds on both sides (a continuous joint, a planar
+        or floating base's coordinates): the local solvers need none, a population does."""
+        return [n for n, lo, hi in zip(self.joint_names, self.lower, self.upper) if not (np.isfinite(lo) and np.isfinite(hi))]
 
     @property
     def dof(self) -> int:
@@ -401,28 +627,79 @@ class CooperativeRobot:
 
     @property
     def middle(self) -> np.ndarray:
-        """The middle of the bounds (D,)."""
-        return 0.5 * (self.lower + self.upper)
+        """The middle of the bounds (D,); the neutral value where a variable is unbounded."""
+        finite = np.isfinite(self.lower) & np.isfinite(self.upper)
+        return np.where(finite, 0.5 * (np.where(finite, self.lower, 0.0) + np.where(finite, self.upper, 0.0)), self.neutral)
 
     def to_q(self, x: np.ndarray) -> np.ndarray:
         """Decision vector (D,) -> Pinocchio configuration (nq,) of the reduced model.
 
-        One real per velocity DOF, mapped by Pinocchio's ``integrate`` from the neutral
-        configuration: the joint value for revolute and prismatic joints, the angle for a
-        continuous joint (q holds its cos and sin), tangent (exponential-map) coordinates for
-        multi-DOF joints such as planar or free-flyer ones.
+        Per joint: the value of a revolute or prismatic joint; the angle of a continuous joint
+        (q holds its cos and sin); a planar joint's child frame x, y [m] and theta [rad] in the
+        parent frame (q = x, y, cos, sin); a floating joint's x, y, z [m] and roll, pitch, yaw
+        [rad] with R = Rz(yaw) Ry(pitch) Rx(roll) (q = position, quaternion); Pinocchio's
+        tangent coordinates for any other multi-DOF joint.
         """
         x = np.asarray(x, dtype=float)
         if x.shape != (self.dof,):
             raise InputError(f"x must have shape ({self.dof},), got {x.shape}")
-        return pin.integrate(self.model, self._neutral_q, x)
+        q = self._neutral_q.copy()
+        tangent = None
+        for how, iq, nq, iv, nv in self._layout:
+            if how == "value":
+                q[iq] = x[iv]
+            elif how == "angle":
+                q[iq], q[iq + 1] = np.cos(x[iv]), np.sin(x[iv])
+            elif how == "planar":
+                q[iq], q[iq + 1], q[iq + 2], q[iq + 3] = x[iv], x[iv + 1], np.cos(x[iv + 2]), np.sin(x[iv + 2])
+            elif how == "floating":
+                q[iq : iq + 3] = x[iv : iv + 3]
+                q[iq + 3 : iq + 7] = pin.Quaternion(pin.rpy.rpyToMatrix(x[iv + 3 : iv + 6])).coeffs()
+            else:
+                tangent = pin.integrate(self.model, self._neutral_q, x) if tangent is None else tangent
+                q[iq : iq + nq] = tangent[iq : iq + nq]
+        return q
 
     def from_q(self, q: np.ndarray) -> np.ndarray:
-        """Pinocchio configuration (nq,) of the reduced model -> decision vector (D,)."""
+        """Pinocchio configuration (nq,) of the reduced model -> decision vector (D,) (see :meth:`to_q`)."""
         q = np.asarray(q, dtype=float)
         if q.shape != (self.model.nq,):
             raise InputError(f"q must have shape ({self.model.nq},), got {q.shape}")
-        return pin.difference(self.model, self._neutral_q, q)
+        x = np.empty(self.dof)
+        tangent = None
+        for how, iq, nq, iv, nv in self._layout:
+            if how == "value":
+                x[iv] = q[iq]
+            elif how == "angle":
+                x[iv] = np.arctan2(q[iq + 1], q[iq])
+            elif how == "planar":
+                x[iv], x[iv + 1], x[iv + 2] = q[iq], q[iq + 1], np.arctan2(q[iq + 3], q[iq + 2])
+            elif how == "floating":
+                x[iv : iv + 3] = q[iq : iq + 3]
+                x[iv + 3 : iv + 6] = pin.rpy.matrixToRpy(pin.Quaternion(q[iq + 3 : iq + 7]).normalized().matrix())
+            else:
+                tangent = pin.difference(self.model, self._neutral_q, q) if tangent is None else tangent
+                x[iv : iv + nv] = tangent[iv : iv + nv]
+        return x
+
+    def tangent_map(self, x: np.ndarray) -> np.ndarray:
+        """(nv, D): Pinocchio's velocity ``v`` per unit change of the decision variables at ``x``.
+
+        The identity but for planar (v is in the child frame: ``R(theta)^T (dx, dy)``) and
+        floating joints (``R^T dp`` and the local angular velocity of roll-pitch-yaw rates), so
+        that Jacobians from Pinocchio turn into Jacobians in x.
+        """
+        T = np.eye(self.dof)
+        for how, iq, nq, iv, nv in self._layout:
+            if how == "planar":
+                c, s = np.cos(x[iv + 2]), np.sin(x[iv + 2])
+                T[iv : iv + 2, iv : iv + 2] = [[c, s], [-s, c]]
+            elif how == "floating":
+                rpy = x[iv + 3 : iv + 6]
+                R = pin.rpy.rpyToMatrix(rpy)
+                T[iv : iv + 3, iv : iv + 3] = R.T
+                T[iv + 3 : iv + 6, iv + 3 : iv + 6] = pin.rpy.computeRpyJacobian(rpy, pin.LOCAL)
+        return T
 
     def full_q(self, x: np.ndarray) -> np.ndarray:
         """Decision vector -> configuration of the full model (locked joints at neutral)."""
@@ -470,9 +747,16 @@ class CooperativeRobot:
         return np.all((X >= self.lower) & (X <= self.upper), axis=1)
 
     def sample(self, n: int, rng: np.random.Generator | int | None = None) -> np.ndarray:
-        """``n`` configurations uniform within the bounds (n, D)."""
+        """``n`` configurations uniform within the bounds (n, D).
+
+        Raises:
+            BoundsError: a decision variable is unbounded (give it bounds).
+        """
         from .optimizers.base import as_generator
 
+        unbounded = self.unbounded()
+        if unbounded:
+            raise BoundsError(f"cannot sample uniformly: no finite bounds for {', '.join(unbounded)}")
         rng = as_generator(rng)
         return self.lower + rng.random((n, self.dof)) * (self.upper - self.lower)
 

@@ -46,10 +46,12 @@ from pydantic import (
 from . import paths
 from .exceptions import BoundsError, CoopikError, FrameNotFound, InputError, JointNotFound, TaskError
 from .robot import YOUBOT_END_EFFECTORS, CooperativeRobot, youbots_xacro_path
+from .team import YOUBOT, TeamMember
 
 __all__ = [
     "Task",
     "RobotSpec",
+    "TeamMemberSpec",
     "TaskSpec",
     "SolverSpec",
     "OutputSpec",
@@ -84,25 +86,40 @@ class _Spec(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
 
-class RobotSpec(_Spec):
-    """The ``robot`` section."""
+def _xacro_text(value: Any) -> Any:
+    # xacro arguments are text; YAML turns `gui: false` or `scale: 2` into bool/number.
+    if isinstance(value, Mapping):
+        return {
+            k: (str(v).lower() if isinstance(v, bool) else str(v) if isinstance(v, (int, float)) else v)
+            for k, v in value.items()
+        }
+    return value
 
-    model: StrictStr  # file relative to the task file, example-robot-data name, or "youbots"
-    end_effectors: Optional[list[StrictStr]] = None  # frame names, master first; default only for "youbots"
+
+class TeamMemberSpec(_Spec):
+    """One entry of ``robot.team``: a robot from its own model, placed in the world."""
+
+    model: StrictStr  # file relative to the task file, example-robot-data name, or "youbot" (the project's single youBot)
+    prefix: StrictStr = ""  # put before every link, joint and frame name of this member
+    pose: Vec3 = [0.0, 0.0, 0.0]  # x [m], y [m], theta [rad] of the member's root in the world
+    base: Literal["fixed", "planar", "floating"] = "fixed"  # planar / floating: a mobile root for a fixed-base model
     xacro_args: dict[StrictStr, StrictStr] = {}  # xacro argument name -> value
     package_dirs: list[StrictStr] = []  # folders for package:// URIs, relative to the task file
-    bounds: dict[StrictStr, Pair] = {}  # joint name -> [lower, upper] [m or rad]
 
-    @field_validator("xacro_args", mode="before")
-    @classmethod
-    def _scalars_to_text(cls, value: Any) -> Any:
-        # xacro arguments are text; YAML turns `gui: false` or `scale: 2` into bool/number.
-        if isinstance(value, Mapping):
-            return {
-                k: (str(v).lower() if isinstance(v, bool) else str(v) if isinstance(v, (int, float)) else v)
-                for k, v in value.items()
-            }
-        return value
+    _text = field_validator("xacro_args", mode="before")(classmethod(lambda cls, v: _xacro_text(v)))
+
+
+class RobotSpec(_Spec):
+    """The ``robot`` section: one model (``model``) or several composed (``team``)."""
+
+    model: Optional[StrictStr] = None  # file relative to the task file, example-robot-data name, or "youbots"
+    team: Optional[Annotated[list[TeamMemberSpec], Field(min_length=1)]] = None  # instead of model: several robots
+    end_effectors: Optional[list[StrictStr]] = None  # frame names, master first; default only for "youbots"
+    xacro_args: dict[StrictStr, StrictStr] = {}  # xacro argument name -> value (with model)
+    package_dirs: list[StrictStr] = []  # folders for package:// URIs, relative to the task file (with model)
+    bounds: dict[StrictStr, Pair] = {}  # decision variable name -> [lower, upper] [m or rad]
+
+    _text = field_validator("xacro_args", mode="before")(classmethod(lambda cls, v: _xacro_text(v)))
 
 
 class SinusoidalPath(_Spec):
@@ -300,32 +317,35 @@ class Task(_Spec):
                 unknown (``robot.end_effectors``) or the bounds are wrong (``robot.bounds``).
         """
         spec = self.robot
-        missing = self._missing_model_file()  # the file may have gone since the task was loaded
-        if missing is not None:
-            raise self._error(("robot", "model"), f"robot description file not found: {missing}")
-        model = self._model_file()
+        self._check_model_files()  # the files may have gone since the task was loaded
         end_effectors = spec.end_effectors if spec.end_effectors is not None else list(YOUBOT_END_EFFECTORS)
-        package_dirs = []
-        for i, folder in enumerate(spec.package_dirs):
-            resolved = self.folder / Path(folder).expanduser()
-            if not resolved.is_dir():
-                raise self._error(("robot", "package_dirs", i), f"folder not found: {resolved}")
-            package_dirs.append(resolved)
+        bounds = {k: tuple(v) for k, v in spec.bounds.items()}
         try:
-            return CooperativeRobot.load(
-                model,
-                end_effectors,
-                spec.xacro_args,
-                package_dirs,
-                bounds={k: tuple(v) for k, v in spec.bounds.items()},
-                backend=backend,
-            )
+            if spec.team is not None:
+                members = [
+                    TeamMember(self._model_file(m.model, YOUBOT), m.prefix, tuple(m.pose), m.base, m.xacro_args,
+                               self._package_dirs(m.package_dirs, ("robot", "team", i, "package_dirs")))
+                    for i, m in enumerate(spec.team)
+                ]  # fmt: skip
+                return CooperativeRobot.team(members, end_effectors, bounds=bounds, backend=backend)
+            package_dirs = self._package_dirs(spec.package_dirs, ("robot", "package_dirs"))
+            return CooperativeRobot.load(self._model_file(spec.model, YOUBOTS), end_effectors, spec.xacro_args,
+                                         package_dirs, bounds=bounds, backend=backend)  # fmt: skip
         except FrameNotFound as err:
             raise self._error(("robot", "end_effectors"), str(err)) from None
         except (JointNotFound, BoundsError) as err:
             raise self._error(("robot", "bounds"), str(err)) from None
         except CoopikError as err:
-            raise self._error(("robot", "model"), str(err)) from None
+            raise self._error(("robot", "team" if spec.team is not None else "model"), str(err)) from None
+
+    def _package_dirs(self, folders: list[str], loc: Loc) -> list[Path]:
+        out = []
+        for i, folder in enumerate(folders):
+            resolved = self.folder / Path(folder).expanduser()
+            if not resolved.is_dir():
+                raise self._error(loc + (i,), f"folder not found: {resolved}")
+            out.append(resolved)
+        return out
 
     def path_points(self) -> np.ndarray:
         """The master end-effector's reference path, (M, 3) [m].
@@ -428,9 +448,13 @@ class Task(_Spec):
     def _post_check(self) -> None:
         # Rules pydantic cannot express well: file existence, the youBot-only default and the
         # shape of `initial`. Checked at load so that a typo fails before any robot is built.
-        missing_model = self._missing_model_file()
-        if missing_model is not None:
-            raise self._error(("robot", "model"), f"robot description file not found: {missing_model}")
+        if (self.robot.model is None) == (self.robot.team is None):
+            raise self._error(("robot",), "give either robot.model (one description) or robot.team (several), not "
+                              + ("both" if self.robot.model is not None else "neither"))  # fmt: skip
+        if self.robot.team is not None and (self.robot.xacro_args or self.robot.package_dirs):
+            raise self._error(("robot", "xacro_args" if self.robot.xacro_args else "package_dirs"),
+                              "with robot.team, give xacro_args and package_dirs per member")  # fmt: skip
+        self._check_model_files()
         if self.robot.end_effectors is None and self.robot.model != YOUBOTS:
             raise self._error(
                 ("robot", "end_effectors"),
@@ -440,20 +464,27 @@ class Task(_Spec):
             raise self._error(("robot", "end_effectors"), "give at least one end-effector frame (the master first)")
         self.task.initial = self._normalized_initial(self.task.initial)
 
-    def _model_file(self) -> Path | str:
-        # A file beside the task wins; a bare name that is no file is an example-robot-data robot.
-        if self.robot.model == YOUBOTS:
+    def _model_file(self, model: str, shipped: str) -> Path | str:
+        # A file beside the task wins; a bare name that is no file is an example-robot-data robot
+        # (or the shipped youBot model, kept as its name)
+        if model == YOUBOTS and shipped == YOUBOTS:
             return youbots_xacro_path()
-        candidate = self.folder / Path(self.robot.model).expanduser()
-        return candidate if candidate.is_file() else self.robot.model
+        if model == shipped:
+            return model
+        candidate = self.folder / Path(model).expanduser()
+        return candidate if candidate.is_file() else model
 
-    def _missing_model_file(self) -> Path | None:
-        model = Path(self.robot.model)
-        looks_like_file = model.suffix in (".urdf", ".xacro") or len(model.parts) > 1
-        resolved = self._model_file()
-        if looks_like_file and not isinstance(resolved, Path):
-            return self.folder / model.expanduser()
-        return None
+    def _check_model_files(self) -> None:
+        """Raise :class:`TaskError` at ``robot.model`` or ``robot.team[i].model`` for a file that is not there."""
+        if self.robot.team is None:
+            entries = [(self.robot.model, YOUBOTS, ("robot", "model"))]
+        else:
+            entries = [(m.model, YOUBOT, ("robot", "team", i, "model")) for i, m in enumerate(self.robot.team)]
+        for model, shipped, loc in entries:
+            path = Path(model)
+            looks_like_file = path.suffix in (".urdf", ".xacro") or len(path.parts) > 1
+            if looks_like_file and not isinstance(self._model_file(model, shipped), Path):
+                raise self._error(loc, f"robot description file not found: {self.folder / path.expanduser()}")
 
     def _normalized_initial(self, init: Any) -> Any:
         expected = "'neutral', a list of numbers (one per decision variable) or a mapping joint name -> number"

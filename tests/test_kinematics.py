@@ -70,9 +70,10 @@ def test_compiled_fk_matches_pinocchio_on_tiago_dual(tiago_dual):
     _assert_matches_pinocchio(tiago_dual)
 
 
-def test_pr2_continuous_joints_need_bounds(pr2):
-    with pytest.raises(coopik.exceptions.BoundsError, match="l_forearm_roll_joint"):
-        _silently(lambda: coopik.CooperativeRobot.from_example_robot_data("pr2", ["l_gripper_tool_frame"]))
+def test_pr2_continuous_joints_load_unbounded_and_take_given_bounds(pr2):
+    plain = _silently(lambda: coopik.CooperativeRobot.from_example_robot_data("pr2", ["l_gripper_tool_frame"]))
+    left = {n for n in PR2_CONTINUOUS if n in plain.joint_names}
+    assert left and left <= set(plain.unbounded())
     lower, upper = pr2.bounds
     for name in PR2_CONTINUOUS:
         i = pr2.joint_names.index(name)
@@ -220,9 +221,6 @@ PLANAR_URDF = """\
   </joint>
 </robot>
 """
-PLANAR_BOUNDS = {"base_planar:0": (-1.0, 1.0), "base_planar:1": (-1.0, 1.0), "base_planar:2": (-3.0, 3.0)}
-
-
 @pytest.fixture
 def planar_file(tmp_path):
     path = tmp_path / "planar.urdf"
@@ -230,18 +228,7 @@ def planar_file(tmp_path):
     return path
 
 
-def test_planar_joint_falls_back_to_pinocchio_with_a_warning_and_right_positions(planar_file):
-    with pytest.warns(UserWarning, match="base_planar"):
-        robot = coopik.CooperativeRobot.from_file(planar_file, ["tip"], bounds=PLANAR_BOUNDS)
-    assert robot.backend == "pinocchio"
-    assert robot.tree is None
-    assert robot.joint_names == ["base_planar:0", "base_planar:1", "base_planar:2", "shoulder"]
-    # by hand, with the planar angle at 0: base moved by (a, b), shoulder about y, tool 0.3 m along x
-    for a, b, q in [(0.3, 0.2, 0.5), (-0.4, 0.7, -0.9), (0.0, 0.0, 0.0)]:
-        p = robot.positions(np.array([a, b, 0.0, q]))[0, 0]
-        np.testing.assert_allclose(p, [a + 0.1 + 0.3 * math.cos(q), b, 0.2 - 0.3 * math.sin(q)], atol=1e-12)
-    # and against Pinocchio on the full model everywhere
-    X = robot.sample(50, 9)
+def _assert_full_model_agrees(robot, X):
     model, data = robot.full_model, robot.full_model.createData()
     fid = model.getFrameId("tip")
     P = robot.positions(X)
@@ -250,20 +237,60 @@ def test_planar_joint_falls_back_to_pinocchio_with_a_warning_and_right_positions
         np.testing.assert_allclose(P[n, 0], data.oMf[fid].translation, atol=1e-12)
 
 
-def test_planar_joint_with_backend_compiled_raises_model_error(planar_file):
-    with pytest.raises(ModelError, match="base_planar"):
-        coopik.CooperativeRobot.from_file(planar_file, ["tip"], bounds=PLANAR_BOUNDS, backend="compiled")
+def test_planar_joint_is_compiled_with_the_child_frames_x_y_theta_as_unbounded_variables(planar_file):
+    robot = coopik.CooperativeRobot.from_file(planar_file, ["tip"])
+    assert robot.backend == "compiled"
+    assert robot.joint_names == ["base_planar:x", "base_planar:y", "base_planar:theta", "shoulder"]
+    assert robot.unbounded() == ["base_planar:x", "base_planar:y", "base_planar:theta"]
+    assert robot.angular.tolist() == [False, False, True, True]
+    # by hand: base at (a, b) turned by t, shoulder about the base's y, tool 0.3 m along x
+    for a, b, t, q in [(0.3, 0.2, 0.0, 0.5), (-0.4, 0.7, 1.1, -0.9), (2.0, -3.0, -2.5, 0.0)]:
+        reach = 0.1 + 0.3 * math.cos(q)
+        p = robot.positions(np.array([a, b, t, q]))[0, 0]
+        np.testing.assert_allclose(p, [a + reach * math.cos(t), b + reach * math.sin(t), 0.2 - 0.3 * math.sin(q)], atol=1e-12)
+        np.testing.assert_allclose(robot.from_q(robot.to_q(np.array([a, b, t, q]))), [a, b, t, q], atol=1e-12)
+    X = np.random.default_rng(9).uniform(-3, 3, (50, 4))
+    _assert_full_model_agrees(robot, X)
 
 
-def test_floating_joint_falls_back_to_pinocchio_with_a_warning(tmp_path):
+def test_planar_and_floating_joints_give_the_same_jacobians_on_both_backends(planar_file, tmp_path):
+    floating = tmp_path / "floating.urdf"
+    floating.write_text(PLANAR_URDF.replace('type="planar"', 'type="floating"'))
+    for path in (planar_file, floating):
+        compiled = coopik.CooperativeRobot.from_file(path, ["tip"])
+        reference = coopik.CooperativeRobot.from_file(path, ["tip"], backend="pinocchio")
+        X = np.random.default_rng(3).uniform(-1.2, 1.2, (30, compiled.dof))  # roll-pitch-yaw away from pitch = +-pi/2
+        for a, b in zip(compiled.jacobians(X), reference.jacobians(X)):
+            np.testing.assert_allclose(a, b, atol=1e-12)
+
+
+def test_floating_joint_is_compiled_with_position_and_roll_pitch_yaw(tmp_path):
     path = tmp_path / "floating.urdf"
     path.write_text(PLANAR_URDF.replace('type="planar"', 'type="floating"'))
-    bounds = {f"base_planar:{k}": (-1.0, 1.0) for k in range(6)}
-    with pytest.warns(UserWarning, match="compiled"):
-        robot = coopik.CooperativeRobot.from_file(path, ["tip"], bounds=bounds)
-    assert robot.backend == "pinocchio" and robot.dof == 7
-    x = np.zeros(7)
-    np.testing.assert_allclose(robot.positions(x)[0, 0], [0.4, 0.0, 0.2], atol=1e-12)
+    robot = coopik.CooperativeRobot.from_file(path, ["tip"], bounds={"base_planar:z": (0.0, 0.0)})
+    assert robot.backend == "compiled" and robot.dof == 7
+    assert robot.joint_names[:6] == [f"base_planar:{k}" for k in ("x", "y", "z", "roll", "pitch", "yaw")]
+    assert robot.bounds[0][2] == robot.bounds[1][2] == 0.0  # equal bounds hold a variable
+    np.testing.assert_allclose(robot.positions(np.zeros(7))[0, 0], [0.4, 0.0, 0.2], atol=1e-12)
+    # yaw alone turns the arm about the world z axis; R = Rz(yaw) Ry(pitch) Rx(roll)
+    x = np.array([0.1, 0.2, 0.0, 0.0, 0.0, math.pi / 2, 0.0])
+    np.testing.assert_allclose(robot.positions(x)[0, 0], [0.1, 0.2 + 0.4, 0.2], atol=1e-12)
+    X = np.random.default_rng(4).uniform(-1.2, 1.2, (50, 7))
+    _assert_full_model_agrees(robot, X)
+    for x in X:
+        np.testing.assert_allclose(robot.from_q(robot.to_q(x)), x, atol=1e-12)
+
+
+def test_a_joint_type_the_kernel_does_not_cover_falls_back_to_pinocchio_with_a_warning():
+    model = pin.Model()
+    j = model.addJoint(0, pin.JointModelSpherical(), pin.SE3.Identity(), "ball")
+    model.addFrame(pin.Frame("tip", j, 0, pin.SE3(np.eye(3), np.array([0.3, 0.0, 0.0])), pin.FrameType.OP_FRAME))
+    with pytest.warns(UserWarning, match="ball"):
+        robot = coopik.CooperativeRobot(model, ["tip"], bounds={f"ball:{k}": (-1.0, 1.0) for k in range(3)})
+    assert robot.backend == "pinocchio" and robot.tree is None and robot.dof == 3
+    np.testing.assert_allclose(robot.positions(np.zeros(3))[0, 0], [0.3, 0.0, 0.0], atol=1e-12)
+    with pytest.raises(ModelError, match="ball"):
+        coopik.CooperativeRobot(model, ["tip"], backend="compiled")
 
 
 def test_backend_pinocchio_on_request_and_unknown_backend_is_a_settings_error(tmp_path):

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import textwrap
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -286,10 +287,18 @@ def test_unknown_youbot_frame_is_frame_not_found_and_a_coopik_error():
         coopik.CooperativeRobot.load("youbots", ["mm1_tool", "mm3_tool"])
 
 
-def test_continuous_joint_without_bounds_raises_bounds_error_naming_the_joint(tmp_path):
+def test_continuous_joint_without_bounds_loads_unbounded_and_only_a_population_solver_asks_for_bounds(tmp_path):
     path = _write(tmp_path, "arm.urdf", ARM_URDF)
+    robot = coopik.CooperativeRobot.from_file(path, ["tip"])
+    assert robot.unbounded() == ["spin"]
+    assert robot.middle[0] == 0.0  # the neutral angle where there is no middle
+    target = robot.positions(np.array([2.0, 0.4]))[0, 0]
+    sol = coopik.solve_ik(robot, target, np.zeros((0, 3)), robot.middle, "lm")
+    assert sol.found and sol.errors[0] < 1e-9
     with pytest.raises(BoundsError, match="spin"):
-        coopik.CooperativeRobot.from_file(path, ["tip"])
+        coopik.solve_ik(robot, target, np.zeros((0, 3)), robot.middle, "sde")
+    with pytest.raises(BoundsError, match="spin"):
+        robot.sample(3)
 
 
 def test_bounds_argument_gives_the_continuous_joint_its_range(tmp_path):
@@ -365,3 +374,170 @@ def test_load_with_one_end_effector_given_as_a_string_gives_one_end_effector_and
 def test_to_q_with_a_vector_of_the_wrong_shape_raises_input_error(youbot_pair, shape):
     with pytest.raises(coopik.exceptions.InputError, match="16"):
         youbot_pair.to_q(np.zeros(shape))
+
+
+# ---- lenient where the URDF spec is lenient; xacro arguments; unreadable files ------------------
+
+DATA = Path(__file__).resolve().parent / "data"
+CENTAURO_HANDS = ["ball1_tip", "ball2_tip"]  # the tips of its two 6-DOF arms
+
+
+def test_centauro_loads_although_its_wheel_joints_have_no_position_limits():
+    # centauro's four wheel joints are `revolute` with <limit effort velocity> only: lower and
+    # upper are optional in the URDF spec; the wheels are off the arm chains and stay locked
+    with pytest.warns(UserWarning, match="j_wheel_1") as record:
+        robot = coopik.CooperativeRobot.from_example_robot_data("centauro", CENTAURO_HANDS)
+    assert len([w for w in record if "j_wheel" in str(w.message)]) == 1  # one warning names them all
+    assert all(f"j_wheel_{i}" in str(record[0].message) for i in range(1, 5))
+    assert robot.dof == 13 and robot.joint_names[0] == "torso_yaw"
+    assert {f"j_wheel_{i}" for i in range(1, 5)} <= set(robot.locked_joints)
+    lower, upper = robot.bounds
+    assert np.all(np.isfinite(lower)) and np.all(np.isfinite(upper)) and np.all(lower < upper)
+    # the positions equal Pinocchio's own FK of the file, loaded without coopik
+    files = {p.stem: p for p in coopik.robot.example_robot_data_dir().glob("*/urdf/*.urdf")}
+    model = pin.buildModelFromUrdf(str(files["centauro"]))
+    data = model.createData()
+    for x in (robot.middle, robot.sample(1, 3)[0]):
+        pin.framesForwardKinematics(model, data, robot.full_q(x))
+        expected = [data.oMf[model.getFrameId(name)].translation for name in CENTAURO_HANDS]
+        np.testing.assert_allclose(robot.positions(x)[0], expected, atol=1e-12)
+
+
+BRANCHED_URDF = ARM_URDF.replace(
+    "</robot>",
+    """\
+  <link name="wheel"/>
+  <joint name="wheel_joint" type="revolute">
+    <parent link="base"/><child link="wheel"/>
+    <origin xyz="0 0.2 0" rpy="0 0 0"/><axis xyz="0 1 0"/>
+    <limit effort="1" velocity="1"/>
+  </joint>
+</robot>""",
+)
+
+
+def test_a_joint_off_the_chain_without_lower_and_upper_is_locked_with_one_warning_naming_it(tmp_path):
+    path = _write(tmp_path, "branched.urdf", BRANCHED_URDF)
+    with pytest.warns(UserWarning, match="wheel_joint"):
+        robot = coopik.CooperativeRobot.from_file(path, ["tip"], bounds={"spin": (-3, 3)})
+    assert robot.joint_names == ["spin", "elbow"] and robot.locked_joints == ["wheel_joint"]
+
+
+NO_ELBOW_LIMITS = [
+    ARM_URDF.replace('<limit lower="-1" upper="1" effort="1" velocity="1"/>', limit)
+    for limit in ('<limit effort="1" velocity="1"/>', '<limit upper="1" effort="1" velocity="1"/>')
+]
+
+
+@pytest.mark.parametrize("text", NO_ELBOW_LIMITS, ids=["no-lower-no-upper", "no-lower"])
+def test_a_joint_on_an_end_effector_chain_without_lower_or_upper_is_a_bounds_error_naming_it(tmp_path, text):
+    path = _write(tmp_path, "no_limits.urdf", text)
+    with pytest.raises(BoundsError) as err:
+        coopik.robot.load_model_source(path, end_effectors=["tip"], bounds=["spin"])
+    message = str(err.value)
+    assert message.startswith(f"{path}: ") and "'elbow' (to 'tip')" in message and "'lower'" in message
+    assert "spin" not in message.split("e.g.")[0]
+    # the same joint is fine with its bounds given, or with the end-effector before it
+    coopik.robot.load_model_source(path, end_effectors=["tip"], bounds={"spin": (-3, 3), "elbow": (-0.5, 0.5)})
+    with pytest.warns(UserWarning, match="elbow"):
+        coopik.robot.load_model_source(path, end_effectors=["l1"])
+
+
+@pytest.mark.parametrize("text", NO_ELBOW_LIMITS[:1])
+def test_from_file_refuses_a_chain_joint_without_limits_and_takes_its_bounds(tmp_path, text):
+    path = _write(tmp_path, "no_limits.urdf", text)
+    with pytest.raises(BoundsError, match="'elbow' \\(to 'tip'\\)"):
+        coopik.CooperativeRobot.from_file(path, ["tip"], bounds={"spin": (-3, 3)})
+    robot = coopik.CooperativeRobot.from_file(path, ["tip"], bounds={"spin": (-3, 3), "elbow": (-0.5, 0.5)})
+    np.testing.assert_allclose(robot.bounds[1], [3.0, 0.5])
+
+
+def test_a_joint_without_effort_stays_an_error_naming_the_joint(tmp_path):
+    # the URDF spec requires effort and velocity (Pinocchio's parser refuses the file without them)
+    path = _write(tmp_path, "no_effort.urdf", ARM_URDF.replace('effort="1" ', ""))
+    with pytest.raises(ModelError) as err:
+        coopik.CooperativeRobot.from_file(path, ["tip"], bounds={"spin": (-3, 3)})
+    assert "no_effort.urdf" in str(err.value) and "elbow" in str(err.value) and "effort" in str(err.value)
+
+
+TWO_ARGS = DATA / "two_args.urdf.xacro"
+
+
+def test_declared_xacro_arguments_including_one_from_an_included_file_are_applied():
+    robot = coopik.CooperativeRobot.from_file(TWO_ARGS, ["l_tip"], xacro_args={"prefix": "l_", "length": "2"})
+    assert robot.joint_names == ["l_slide"]
+    np.testing.assert_allclose(robot.bounds[1], [2.0])
+
+
+def test_an_unknown_xacro_argument_is_a_model_error_listing_the_declared_ones():
+    with pytest.raises(ModelError) as err:
+        coopik.CooperativeRobot.from_file(TWO_ARGS, ["tip"], xacro_args={"prefx": "l_"})
+    assert str(err.value) == f"{TWO_ARGS}: unknown xacro argument 'prefx'; the file declares: length, prefix"
+
+
+def test_an_unknown_xacro_argument_of_a_file_declaring_none_says_so(tmp_path):
+    path = _write(tmp_path, "plain.urdf.xacro", ARM_URDF.replace("<robot ", '<robot xmlns:xacro="http://www.ros.org/wiki/xacro" '))
+    with pytest.raises(ModelError) as err:
+        coopik.robot.load_model_source(path, {"gui": "false"})
+    assert str(err.value) == f"{path}: unknown xacro argument 'gui'; the file declares none"
+
+
+@pytest.mark.parametrize("command", ["info", "urdf"])
+def test_cli_with_an_unknown_xacro_argument_exits_2_with_one_line(capfd, tmp_path, command):
+    from coopik import cli
+
+    argv = [command, str(TWO_ARGS), "--xacro-arg", "prefx=1"] + (["-o", str(tmp_path / "out.urdf")] if command == "urdf" else [])
+    assert cli.main(argv) == 2
+    out, err = capfd.readouterr()
+    assert err == f"coopik {command}: error: {TWO_ARGS}: unknown xacro argument 'prefx'; the file declares: length, prefix\n"
+    assert not (tmp_path / "out.urdf").exists()
+
+
+def _truncated_real_urdf(tmp_path):
+    files = {p.stem: p for p in coopik.robot.example_robot_data_dir().glob("*/urdf/*.urdf")}
+    text = files["ur5_robot"].read_text()
+    return _write(tmp_path, "ur5_truncated.urdf", text[: len(text) // 2])
+
+
+def _not_xml(tmp_path):
+    return _write(tmp_path, "notes.urdf", "This robot has two arms and four wheels.\n")
+
+
+@pytest.mark.parametrize("make", [_truncated_real_urdf, _not_xml])
+def test_a_truncated_or_non_xml_urdf_is_one_model_error_naming_the_file_and_no_chatter(capfd, tmp_path, make):
+    path = make(tmp_path)
+    with pytest.raises(ModelError) as err:
+        coopik.CooperativeRobot.from_file(path, ["tool0"])
+    message = str(err.value)
+    assert message.startswith(f"{path}: not well-formed XML: ") and "line" in message and "\n" not in message
+    assert capfd.readouterr() == ("", "")
+
+
+@pytest.mark.parametrize("make", [_truncated_real_urdf, _not_xml])
+def test_cli_info_on_a_truncated_or_non_xml_urdf_exits_2_with_exactly_one_line(capfd, tmp_path, make):
+    from coopik import cli
+
+    path = make(tmp_path)
+    for argv in (["info", str(path)], ["info", str(path), "--end-effectors", "tool0"]):
+        assert cli.main(argv) == 2
+        out, err = capfd.readouterr()
+        assert out == "" and err.count("\n") == 1, err
+        assert err.startswith(f"coopik info: error: {path}: not well-formed XML: ")
+
+
+@pytest.mark.parametrize("command", ["info", "urdf"])
+def test_cli_help_of_info_and_urdf_says_model_files_are_trusted_like_code(capsys, command):
+    from coopik import cli
+
+    with pytest.raises(SystemExit):
+        cli.main([command, "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "trusted" in text and "Python" in text
+
+
+def test_a_urdf_pinocchio_refuses_is_one_model_error_with_its_reason_and_no_chatter(capfd, tmp_path):
+    path = _write(tmp_path, "two_roots.urdf", '<robot name="r"><link name="a"/><link name="b"/></robot>')
+    with pytest.raises(ModelError) as err:
+        coopik.CooperativeRobot.from_file(path, ["a"])
+    assert str(err.value).startswith(f"{path}: Pinocchio could not build a model: ") and "root" in str(err.value)
+    assert capfd.readouterr() == ("", "")

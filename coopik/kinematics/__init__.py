@@ -47,17 +47,21 @@ class CompiledFK:
 
 
 def make_backend(
-    model: pin.Model, frame_ids: list[int], to_q: Callable[[np.ndarray], np.ndarray], backend: str = "auto"
+    model: pin.Model,
+    frame_ids: list[int],
+    to_q: Callable[[np.ndarray], np.ndarray],
+    backend: str = "auto",
+    tangent_map: Callable[[np.ndarray], np.ndarray] | None = None,
 ) -> CompiledFK | PinocchioFK:
     """The FK backend for ``model``'s frames: ``auto`` (compiled if possible), ``compiled`` or ``pinocchio``."""
     if backend not in BACKENDS:
         raise SettingsError(f"unknown kinematics backend '{backend}'; choose one of {', '.join(BACKENDS)}")
     if backend == "pinocchio":
-        return PinocchioFK(model, frame_ids, to_q)
+        return PinocchioFK(model, frame_ids, to_q, tangent_map)
     try:
         return CompiledFK(KinematicTree.from_model(model, frame_ids))
     except UnsupportedJoint as err:
         if backend == "compiled":
             raise ModelError(f"the compiled kinematics does not cover this model: {err}") from None
         warnings.warn(f"{err}, which the compiled kinematics does not cover; using Pinocchio (slower)", stacklevel=3)
-        return PinocchioFK(model, frame_ids, to_q)
+        return PinocchioFK(model, frame_ids, to_q, tangent_map)

@@ -15,11 +15,18 @@ class PinocchioFK:
 
     name = "pinocchio"
 
-    def __init__(self, model: pin.Model, frame_ids: list[int], to_q: Callable[[np.ndarray], np.ndarray]):
+    def __init__(
+        self,
+        model: pin.Model,
+        frame_ids: list[int],
+        to_q: Callable[[np.ndarray], np.ndarray],
+        tangent_map: Callable[[np.ndarray], np.ndarray] | None = None,
+    ):
         self._model = model
         self._data = model.createData()
         self._frame_ids = list(frame_ids)
         self._to_q = to_q
+        self._tangent_map = tangent_map  # x -> dv/dx: Jacobians in the decision variables, not in v
 
     def placements(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Positions (N, n_ee, 3) [m] and rotations (N, n_ee, 3, 3) for X (N, D)."""
@@ -45,11 +52,13 @@ class PinocchioFK:
             q = self._to_q(X[n])
             pin.computeJointJacobians(self._model, self._data, q)
             pin.updateFramePlacements(self._model, self._data)
+            T = self._tangent_map(X[n]) if self._tangent_map is not None else None
             for k, fid in enumerate(self._frame_ids):
                 oMf = self._data.oMf[fid]
                 pos[n, k] = oMf.translation
                 rot[n, k] = oMf.rotation
-                jac[n, k] = pin.getFrameJacobian(self._model, self._data, fid, pin.LOCAL_WORLD_ALIGNED)
+                J = pin.getFrameJacobian(self._model, self._data, fid, pin.LOCAL_WORLD_ALIGNED)
+                jac[n, k] = J if T is None else J @ T
         return pos, rot, jac
 
     def positions(self, X: np.ndarray) -> np.ndarray:

@@ -46,6 +46,17 @@ class TreeArrays(NamedTuple):
     frame_reals: np.ndarray  # (n_ee, 12) float64: frame rotation row by row, frame translation [m]
 
 
+# Multi-DOF joints as chains of 1-DOF nodes: (kind, axis, offset of the node's decision variable).
+_X, _Y, _Z = (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)
+_MULTI_DOF = {
+    "JointModelPlanar": ((PRISMATIC, _X, 0), (PRISMATIC, _Y, 1), (REVOLUTE_Z, _Z, 2)),
+    "JointModelFreeFlyer": (
+        (PRISMATIC, _X, 0), (PRISMATIC, _Y, 1), (PRISMATIC, _Z, 2),
+        (REVOLUTE_Z, _Z, 5), (REVOLUTE_Y, _Y, 4), (REVOLUTE_X, _X, 3),
+    ),
+}  # fmt: skip
+
+
 class UnsupportedJoint(Exception):
     """The model has a joint type the compiled kernel does not cover (internal signal)."""
 
@@ -72,39 +83,50 @@ class KinematicTree:
 
     @classmethod
     def from_model(cls, model: pin.Model, frame_ids: list[int]) -> "KinematicTree":
-        """Read the tree of ``model`` (every joint must be 1-DOF and supported).
+        """Read the tree of ``model``; multi-DOF joints become chains of 1-DOF nodes.
+
+        A planar joint is a prismatic x, a prismatic y and a revolute z node (its decision
+        variables are the child frame's x, y, theta in the parent frame); a free-flyer is
+        prismatic x, y, z then revolute z (yaw), y (pitch), x (roll): R = Rz Ry Rx, the URDF
+        roll-pitch-yaw convention. The kernels then only ever see 1-DOF nodes.
 
         Raises:
             UnsupportedJoint: a joint type the kernel does not cover.
         """
-        nj = model.njoints - 1
-        parent = np.empty(nj, dtype=np.int64)
-        kind = np.empty(nj, dtype=np.int64)
-        x_index = np.empty(nj, dtype=np.int64)
-        R0 = np.empty((nj, 3, 3))
-        p0 = np.empty((nj, 3))
-        axes = np.empty((nj, 3))
+        parent, kind, x_index, R0, p0, axes = [], [], [], [], [], []
+        last = {0: -1}  # Pinocchio joint -> its last node (children hang from it)
         data = q_ref = None
         for j in range(1, model.njoints):
             joint = model.joints[j]
             name = joint.shortname()
-            if name not in _SUPPORTED:
+            if name in _MULTI_DOF:
+                nodes = _MULTI_DOF[name]
+            elif name in _SUPPORTED:
+                jkind, axis = _SUPPORTED[name]
+                if axis is None:
+                    # Not every unaligned joint exposes .axis to Python; its motion subspace, the
+                    # joint's column of the local Jacobian, gives the axis for any of them.
+                    if data is None:
+                        data, q_ref = model.createData(), pin.neutral(model)
+                    column = pin.computeJointJacobian(model, data, q_ref, j)[:, joint.idx_v]
+                    axis = column[:3] if jkind == PRISMATIC else column[3:]
+                nodes = ((jkind, axis, 0),)
+            else:
                 raise UnsupportedJoint(f"joint '{model.names[j]}' has type {name}")
-            jkind, axis = _SUPPORTED[name]
-            if axis is None:
-                # Not every unaligned joint exposes .axis to Python; its motion subspace, the
-                # joint's column of the local Jacobian, gives the axis for any of them.
-                if data is None:
-                    data, q_ref = model.createData(), pin.neutral(model)
-                column = pin.computeJointJacobian(model, data, q_ref, j)[:, joint.idx_v]
-                axis = column[:3] if jkind == PRISMATIC else column[3:]
-            i = j - 1
-            parent[i] = model.parents[j] - 1
-            kind[i] = jkind
-            x_index[i] = joint.idx_v
-            R0[i] = model.jointPlacements[j].rotation
-            p0[i] = model.jointPlacements[j].translation
-            axes[i] = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+            for n, (jkind, axis, offset) in enumerate(nodes):
+                parent.append(last[model.parents[j]] if n == 0 else len(parent) - 1)
+                kind.append(jkind)
+                x_index.append(joint.idx_v + offset)
+                # the joint's placement goes on its first node; the others sit on their predecessor
+                R0.append(model.jointPlacements[j].rotation if n == 0 else np.eye(3))
+                p0.append(model.jointPlacements[j].translation if n == 0 else np.zeros(3))
+                axes.append(np.asarray(axis, dtype=float) / np.linalg.norm(axis))
+            last[j] = len(parent) - 1
+        nj = len(parent)
+        parent = np.array(parent, dtype=np.int64)
+        kind = np.array(kind, dtype=np.int64)
+        x_index = np.array(x_index, dtype=np.int64)
+        R0, p0, axes = np.array(R0).reshape(nj, 3, 3), np.array(p0).reshape(nj, 3), np.array(axes).reshape(nj, 3)
         frames = [model.frames[f] for f in frame_ids]
         has_child = np.zeros(nj, dtype=bool)
         for i in range(nj):
@@ -113,7 +135,7 @@ class KinematicTree:
         spin = np.zeros(nj, dtype=np.bool_)
         for i in range(nj):
             if kind[i] != PRISMATIC and not has_child[i]:
-                offsets = [f.placement.translation for f in frames if f.parentJoint - 1 == i]
+                offsets = [f.placement.translation for f in frames if last[f.parentJoint] == i]
                 spin[i] = all(np.linalg.norm(np.cross(axes[i], p)) < 1e-12 for p in offsets)
         return cls(
             parent=parent,
@@ -124,7 +146,7 @@ class KinematicTree:
             axis=axes,
             plain=np.array([np.array_equal(R, np.eye(3)) for R in R0], dtype=np.bool_),
             spin=spin,
-            ee_joint=np.array([f.parentJoint - 1 for f in frames], dtype=np.int64),
+            ee_joint=np.array([last[f.parentJoint] for f in frames], dtype=np.int64),
             ee_R=np.array([f.placement.rotation for f in frames]).reshape(-1, 3, 3),
             ee_p=np.array([f.placement.translation for f in frames]).reshape(-1, 3),
         )

@@ -122,6 +122,10 @@ class Solver(ABC):
         settings.validate()
         return settings
 
+    def check_robot(self, robot) -> None:
+        """Raise a :class:`~coopik.exceptions.CoopikError` if this solver cannot run on ``robot``
+        (called before any solving; the default accepts every robot)."""
+
     def point_seeds(self, seed: int, points: int) -> Sequence:
         """One seed per path point from a run's seed, so that a resumed run repeats every point."""
         return np.random.SeedSequence(seed).spawn(points)

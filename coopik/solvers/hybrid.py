@@ -76,8 +76,11 @@ class HybridSolver(LocalSolver):
         rng = np.random.default_rng(seed)
         evaluations = generations = 0
         x, found = x_prev, False
+        # the population is drawn in the bounds, and around x_prev over the restart span where there are none
+        box = (np.where(np.isfinite(robot.lower), robot.lower, x_prev - 0.5 * kernel.span),
+               np.where(np.isfinite(robot.upper), robot.upper, x_prev + 0.5 * kernel.span))  # fmt: skip
         for _ in range(settings.global_rounds):
-            res = minimize(problem, robot.bounds, algorithm=settings.global_algorithm, settings=global_settings, rng=rng, x0=x_prev)
+            res = minimize(problem, box, algorithm=settings.global_algorithm, settings=global_settings, rng=rng, x0=x_prev)
             x, found, more, _ = run_local(robot, res.x, x_prev, targets, polish, seed)
             evaluations += res.evaluations + more
             generations += res.generations

@@ -33,6 +33,7 @@ class LMSettings:
     near_scale: float = 0.05  # first perturbation's standard deviation, as a share of each range (doubled per restart)
     damping: float = 0.1  # c in the damping lam = mu c |r|^2 [1/m^2]
     margin: float = 1e-9  # [m or rad] every iterate stays this far inside the bounds
+    unbounded_span: float = 2.0  # [m] restarts of an unbounded length (a planar base's x, y) spread over this around x_prev (angles: 2 pi)
 
     def __post_init__(self):
         self.validate()
@@ -43,7 +44,7 @@ class LMSettings:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
                 raise SettingsError(f"'{name}' must be an integer >= {low}, got {value!r}")
-        for name in ("near_scale", "damping", "margin"):
+        for name in ("near_scale", "damping", "margin", "unbounded_span"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value) or value < 0:
                 raise SettingsError(f"'{name}' must be a finite number >= 0, got {value!r}")
@@ -56,9 +57,12 @@ class LMSettings:
 def local_kernel(robot, tolerance: float, settings: LMSettings, restarts: int | None = None) -> LocalKernel:
     """The kernel data of ``settings`` for ``robot`` (bounds shrunk by the margin)."""
     margin = np.minimum(settings.margin, 0.25 * (robot.upper - robot.lower))
+    lower, upper = robot.lower + margin, robot.upper - margin
+    default = np.where(robot.angular, 2.0 * np.pi, settings.unbounded_span)
     return LocalKernel(
-        lower=robot.lower + margin,
-        upper=robot.upper - margin,
+        lower=lower,
+        upper=upper,
+        span=np.where(np.isfinite(upper - lower), upper - lower, default),
         tolerance=float(tolerance),
         max_iterations=int(settings.max_iterations),
         refine_iterations=int(settings.refine_iterations),

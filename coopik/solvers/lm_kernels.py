@@ -72,8 +72,9 @@ _MAX_CORRECTIONS = 3  # Gauss-Newton steps that bring a refine trial back onto t
 class LocalKernel(NamedTuple):
     """What the local solver's kernels need, besides the point's targets and ``x_prev``."""
 
-    lower: np.ndarray  # (D,) lower bounds plus the margin [m or rad]
-    upper: np.ndarray  # (D,) upper bounds minus the margin [m or rad]
+    lower: np.ndarray  # (D,) lower bounds plus the margin [m or rad] (-inf: unbounded)
+    upper: np.ndarray  # (D,) upper bounds minus the margin [m or rad] (+inf: unbounded)
+    span: np.ndarray  # (D,) each variable's range for restarts: upper - lower, or a default where unbounded
     tolerance: float  # every end-effector error below this counts as reached [m]
     max_iterations: int  # reach steps per start
     refine_iterations: int  # least-motion steps after reaching
@@ -288,10 +289,13 @@ def _restart_or_stop(state, kernel, x_prev, seed):
     if restart < kernel.near_restarts:
         scale = kernel.near_scale * 2.0**restart
         for j in range(D):
-            xt[j] = x_prev[j] + scale * (kernel.upper[j] - kernel.lower[j]) * np.random.standard_normal()
+            xt[j] = x_prev[j] + scale * kernel.span[j] * np.random.standard_normal()
     else:
         for j in range(D):
-            xt[j] = kernel.lower[j] + np.random.random() * (kernel.upper[j] - kernel.lower[j])
+            if math.isfinite(kernel.upper[j] - kernel.lower[j]):
+                xt[j] = kernel.lower[j] + np.random.random() * kernel.span[j]
+            else:  # unbounded: uniform over a span centred on x_prev
+                xt[j] = x_prev[j] + (np.random.random() - 0.5) * kernel.span[j]
     _clip_into(xt, kernel.lower, kernel.upper)
     ints[_STARTS] += 1
     ints[_PHASE] = INIT

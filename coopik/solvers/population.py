@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..exceptions import BoundsError
 from ..optimizers import get, minimize
 from ..problem import PAPER_TOLERANCE, CooperativeIKProblem
 from .base import IKSolution, Solver
@@ -27,6 +28,14 @@ class PopulationSolver(Solver):
         self.summary = optimizer.summary
         self.settings_class = optimizer.settings_class
 
+    def check_robot(self, robot) -> None:
+        unbounded = robot.unbounded()
+        if unbounded:
+            raise BoundsError(
+                f"'{self.name}' draws its population within the bounds, and {', '.join(unbounded)} have none; "
+                "give them bounds (robot bounds, or the task's robot.bounds), or use 'hybrid' or 'lm', which need none"
+            )
+
     def solve(self, robot, target, relative, x_prev, objective, settings, rng, *, warm_start=False) -> IKSolution:
         problem = CooperativeIKProblem(robot, target, relative, x_prev, objective)
         res = minimize(problem, robot.bounds, algorithm=self.name, settings=settings, rng=rng,
@@ -41,4 +50,5 @@ class PopulationSolver(Solver):
     def _warm_up(self, robot) -> None:
         x = robot.middle
         problem = CooperativeIKProblem(robot, robot.positions(x)[0, 0], np.zeros((robot.n_ee - 1, 3)), x)
-        minimize(problem, robot.bounds, algorithm=self.name, settings=self.settings_class(max_generations=1), rng=0)
+        box = (np.where(np.isfinite(robot.lower), robot.lower, x - 1.0), np.where(np.isfinite(robot.upper), robot.upper, x + 1.0))
+        minimize(problem, box, algorithm=self.name, settings=self.settings_class(max_generations=1), rng=0)
