@@ -74,7 +74,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Load a URDF/xacro file or an example-robot-data robot and describe it.",
                        epilog=_TRUSTED_MODELS)  # fmt: skip
     p.add_argument("model", nargs="?", default="youbots",
-                   help="a .urdf/.xacro path, an example-robot-data name, or 'youbots' (default)")  # fmt: skip
+                   help="a .urdf/.xacro path, an example-robot-data name, 'youbots' (default), or a task .yaml (its robot or team)")  # fmt: skip
     p.add_argument("--end-effectors", nargs="+", metavar="FRAME", help="end-effector frames, master first")
     p.add_argument("--xacro-arg", action="append", default=[], metavar="NAME=VALUE", help="a xacro argument (repeatable)")
     p.add_argument("--package-dir", action="append", default=[], metavar="DIR", help="a folder for package:// URIs (repeatable)")
@@ -278,6 +278,16 @@ def _info(args) -> int:
 
         for name in algorithms():
             print(f"{name:<8} {get_solver(name).summary}")
+        return EXIT_OK
+    if Path(args.model).suffix in (".yaml", ".yml"):  # a task file: its robot (a model or a team)
+        from .task import load_task
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)
+            robot = load_task(args.model).build_robot()
+        print(robot.describe())
+        if args.frames:
+            print("frames: " + ", ".join(robot.frame_names()))
         return EXIT_OK
     xacro_args = _pairs(args.xacro_arg, "--xacro-arg")
     end_effectors = args.end_effectors
