@@ -15,6 +15,7 @@ _configure_numba_cache()
 
 from . import exceptions, optimizers, paths, solvers  # noqa: E402  (after the cache is set up)
 from .exceptions import CoopikError  # noqa: E402
+from .batch import BatchResult, solve_many  # noqa: E402
 from .ik import IKSolution, solve_ik  # noqa: E402
 from .problem import CooperativeIKProblem, ProblemSettings  # noqa: E402
 from .robot import CooperativeRobot  # noqa: E402
@@ -30,6 +31,8 @@ __all__ = [
     "ProblemSettings",
     "IKSolution",
     "solve_ik",
+    "solve_many",
+    "BatchResult",
     "TrackingResult",
     "track_path",
     "LMSettings",

@@ -51,6 +51,7 @@ __all__ = [
     "local_residual",
     "local_run",
     "local_track",
+    "local_batch",
 ]
 
 # phases of one solve (state ints[0])
@@ -445,3 +446,25 @@ def local_track(targets, x_prev, tree, kernel, seeds, X, evaluations, starts):
         prev[:] = x
     return M
 
+
+
+@njit(cache=True, nogil=True)
+def local_batch(targets, x_prev, tree, kernel, seeds, X, found, evaluations, starts):
+    """Solve independent points: ``targets`` (N, n_ee, 3), each from its own ``x_prev`` (N, D).
+
+    Writes the answers into ``X`` (N, D) and each point's success, kinematics evaluations and
+    starts. Releases the GIL, so threads can solve slices of one batch side by side.
+    """
+    N, n_ee = targets.shape[0], targets.shape[1]
+    D = x_prev.shape[1]
+    m = 3 * n_ee
+    buffers = _buffers(tree, D)
+    rt = np.empty(m)
+    Jt = np.empty((m, D))
+    state = local_state(D, m, x_prev[0])
+    for i in range(N):
+        x, ok, evals, used = _run(state, x_prev[i], x_prev[i], targets[i], tree, kernel, seeds[i], buffers, rt, Jt)
+        X[i] = x
+        found[i] = ok
+        evaluations[i] = evals
+        starts[i] = used
