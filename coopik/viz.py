@@ -15,6 +15,12 @@ Two ways to look at it:
   inlines meshcat's viewer script and replays them. Geometry is sent once; the animation only
   holds per-frame poses (as Float32Arrays), so a 200-point youBot run takes about 1.3 MB.
 
+The robots' triangle-mesh files (STL, OBJ, PLY) are drawn from a copy simplified for display
+(vertex clustering within :data:`DISPLAY_MESH_TOLERANCE`; the IK never uses it), sent as
+Float32 vertices and Uint16/Uint32 faces, and an exported page holds each distinct mesh once
+however many links use it: a 200-point tiago_dual run takes about 2.6 MB instead of 12.5 MB.
+A mesh file that cannot be found or read is drawn as a small grey box, with a warning naming it.
+
 Open an exported page at a given frame with ``animation.html#frame=K`` (paused there).
 """
 
@@ -23,6 +29,7 @@ from __future__ import annotations
 import atexit
 import base64
 import contextlib
+import hashlib
 import html as html_lib
 import io
 import json
@@ -44,7 +51,7 @@ from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
-from .exceptions import CoopikError, InputError
+from .exceptions import CoopikError, InputError, ModelError
 
 if TYPE_CHECKING:  # imported lazily at run time: meshcat pulls in zmq, IPython and Pillow
     import meshcat
@@ -201,7 +208,20 @@ class _SceneRecorder:
 
 # msgpack extension codes that meshcat's decoder (msgpack-lite) turns into JS typed arrays.
 _FLOAT32_EXT = 0x17
-_TYPED_ARRAYS = {0x12: np.uint8, 0x15: np.int32, 0x16: np.uint32, _FLOAT32_EXT: np.float32}
+_UINT16_EXT = 0x14
+_UINT32_EXT = 0x16
+_TYPED_ARRAYS = {
+    0x12: np.uint8,
+    _UINT16_EXT: np.uint16,
+    0x15: np.int32,
+    _UINT32_EXT: np.uint32,
+    _FLOAT32_EXT: np.float32,
+}
+
+# A geometry that an earlier command of the page already holds: {"uuid", "type", "geometry"}
+# (the earlier geometry's uuid), expanded by the page before meshcat sees the command.
+_SHARED_GEOMETRY = "_coopik_shared_geometry"
+_SHARE_MIN_BYTES = 1024  # primitives (a few numbers) are not worth a reference
 
 
 def _compact_animation(command: dict) -> dict:
@@ -232,6 +252,55 @@ def _compact_animation(command: dict) -> dict:
     return {**command, "animations": animations}
 
 
+def _share_geometries(commands: Sequence[dict]) -> list[dict]:
+    """``commands`` with each geometry that an earlier ``set_object`` holds replaced by a reference.
+
+    A robot's left and right arms, its four wheels, its fingers... use the same mesh file, drawn
+    at different places: the page carries its vertices once. The recorder's commands are left
+    as they are (the copies are shallow, only the ``geometries`` lists are new).
+    """
+    import umsgpack
+
+    seen: dict[bytes, str] = {}
+    out = []
+    for command in commands:
+        obj = command.get("object") if command.get("type") == "set_object" else None
+        geometries = obj.get("geometries") if isinstance(obj, dict) else None
+        if not geometries:
+            out.append(command)
+            continue
+        shared = []
+        for geometry in geometries:
+            body = umsgpack.packb({k: v for k, v in geometry.items() if k != "uuid"})
+            if len(body) < _SHARE_MIN_BYTES:
+                shared.append(geometry)
+                continue
+            key = hashlib.sha256(body).digest()
+            if key in seen:
+                shared.append({"uuid": geometry["uuid"], "type": _SHARED_GEOMETRY, "geometry": seen[key]})
+            else:
+                seen[key] = geometry["uuid"]
+                shared.append(geometry)
+        out.append({**command, "object": {**obj, "geometries": shared}})
+    return out
+
+
+def _expand_shared(commands: list[dict]) -> list[dict]:
+    """The inverse of :func:`_share_geometries` (what the page does before meshcat sees them)."""
+    by_uuid: dict[str, dict] = {}
+    for command in commands:
+        obj = command.get("object") if command.get("type") == "set_object" else None
+        if not isinstance(obj, dict):
+            continue
+        geometries = obj.get("geometries") or []
+        for i, geometry in enumerate(geometries):
+            if geometry.get("type") == _SHARED_GEOMETRY:
+                geometries[i] = {**by_uuid[geometry["geometry"]], "uuid": geometry["uuid"]}
+            else:
+                by_uuid[geometry["uuid"]] = geometry
+    return commands
+
+
 def _pack(command: dict) -> str:
     import umsgpack
 
@@ -258,7 +327,7 @@ def _page(commands: Sequence[dict], *, start_time: float | None, title: str, leg
     through ``fetch`` of data URLs, whose promises may settle out of order), then the
     animation is paused at ``start_time`` if one is given, or at ``#frame=K`` from the URL.
     """
-    blobs = ",\n".join(json.dumps(_pack(c)) for c in commands)  # base64: nothing to escape in HTML
+    blobs = ",\n".join(json.dumps(_pack(c)) for c in _share_geometries(commands))  # base64: nothing to escape
     start = "null" if start_time is None else repr(float(start_time))
     fps = next((a["clip"]["fps"] for c in commands if c["type"] == "set_animation" for a in c["animations"]), 0)
     return f"""<!DOCTYPE html>
@@ -287,6 +356,19 @@ body {{ margin: 0; }}
 <script>
 var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
 (function () {{
+  // A geometry sent once serves every object that refers to it by uuid.
+  var geometries = {{}};
+  var handle = viewer.handle_command.bind(viewer);
+  viewer.handle_command = function (cmd) {{
+    if (cmd.type === "set_object" && cmd.object && cmd.object.geometries) {{
+      cmd.object.geometries = cmd.object.geometries.map(function (g) {{
+        if (g.type === "{_SHARED_GEOMETRY}") return Object.assign({{}}, geometries[g.geometry], {{uuid: g.uuid}});
+        geometries[g.uuid] = g;
+        return g;
+      }});
+    }}
+    handle(cmd);
+  }};
   var commands = JSON.parse(document.getElementById("{_SCENE_ID}").textContent);
   for (var i = 0; i < commands.length; i++) {{
     var s = atob(commands[i]);
@@ -317,7 +399,8 @@ def read_scene(page: str) -> list[dict]:
     """The meshcat commands a page from :func:`animation_html` replays, in order.
 
     Handy to check what an exported file holds without a browser. Typed arrays (vertices,
-    animation ``times`` and ``values``) come back as numpy arrays.
+    faces, animation ``times`` and ``values``) come back as numpy arrays. A mesh the page holds
+    once for several objects comes back in each of their commands, as the viewer sees it.
 
     Raises:
         InputError: ``page`` is not such a page.
@@ -328,7 +411,8 @@ def read_scene(page: str) -> list[dict]:
     if match is None:
         raise InputError("not a coopik animation page (no embedded scene)")
     handlers = {code: (lambda ext, t=dtype: np.frombuffer(ext.data, dtype=t)) for code, dtype in _TYPED_ARRAYS.items()}
-    return [umsgpack.unpackb(base64.b64decode(blob), ext_handlers=handlers) for blob in json.loads(match.group(1))]
+    commands = [umsgpack.unpackb(base64.b64decode(b), ext_handlers=handlers) for b in json.loads(match.group(1))]
+    return _expand_shared(commands)
 
 
 def offline_visualizer() -> "meshcat.Visualizer":
@@ -413,6 +497,358 @@ def _pose_matrix(position: Sequence[float], quat: Sequence[float], scale: Sequen
     return T
 
 
+# ---- robot meshes for display --------------------------------------------------------------
+
+#: [m] Largest displacement of a mesh vertex by the display simplification (per axis, after
+#: the URDF's mesh scale): a 1.5 m robot drawn 1000 px high moves by at most 2 px.
+DISPLAY_MESH_TOLERANCE = 0.003
+#: A mesh still above this many triangles at :data:`DISPLAY_MESH_TOLERANCE` is simplified
+#: further (scanned or CAD meshes of a million triangles would otherwise stay huge).
+DISPLAY_MESH_MAX_FACES = 20_000
+PLACEHOLDER_SIZE = 0.05  # [m] edge of the grey box drawn for a mesh file that cannot be read
+PLACEHOLDER_RGBA = (0.55, 0.55, 0.55, 1.0)
+# Formats drawn from a simplified copy (trimesh reads them); others (.dae, with its own
+# materials) go to meshcat as the file, as Pinocchio sends them.
+_SIMPLIFIED_FORMATS = (".stl", ".obj", ".ply")
+
+
+def _weld(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """One vertex per distinct position (an STL file repeats each corner for every triangle)."""
+    unique, inverse = np.unique(vertices, axis=0, return_inverse=True)
+    return unique, inverse.reshape(-1)[faces]
+
+
+def _cluster(vertices: np.ndarray, faces: np.ndarray, cell: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Vertex clustering: the vertices in each ``cell`` (3,) box of a grid merge into one.
+
+    Each cluster's vertex is the point nearest (least squares) to the planes of the triangles
+    around it, weighted by their areas, and drawn to the cluster's mean where those planes
+    leave it free (Lindstrom's "out-of-core simplification"): flat faces stay flat and edges
+    sharp, where the plain mean would fold them. It stays inside its cell, so it moves by
+    less than a cell along every axis, and the bounding box by less than a cell as well.
+    Triangles that collapse (two corners in one cell) and repeated ones go, unused vertices too.
+    """
+    lo = vertices.min(axis=0)
+    keys = np.floor((vertices - lo) / cell).astype(np.int64)
+    unique_keys, cluster = np.unique(keys, axis=0, return_inverse=True)
+    cluster = cluster.reshape(-1)
+    n = len(unique_keys)
+    counts = np.bincount(cluster, minlength=n)
+    mean = np.stack([np.bincount(cluster, weights=vertices[:, i], minlength=n) for i in range(3)], axis=1)
+    mean /= counts[:, None]
+    # Area-weighted quadrics of the triangles' planes, summed over the clusters of their corners.
+    corners = vertices[faces]
+    normal = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    area = np.linalg.norm(normal, axis=1)
+    unit = np.divide(normal, area[:, None], out=np.zeros_like(normal), where=area[:, None] > 0)
+    offset = -np.einsum("ij,ij->i", unit, corners[:, 0])
+    at = cluster[faces].reshape(-1)
+    w = np.repeat(area, 3)
+    nn = np.repeat(unit[:, :, None] * unit[:, None, :], 3, axis=0).reshape(-1, 9)
+    nd = np.repeat(unit * offset[:, None], 3, axis=0)
+    A = np.stack([np.bincount(at, weights=w * nn[:, i], minlength=n) for i in range(9)], axis=1).reshape(n, 3, 3)
+    b = np.stack([np.bincount(at, weights=w * nd[:, i], minlength=n) for i in range(3)], axis=1)
+    # min sum w (n.x + d)^2 + lam |x - mean|^2, lam small next to the quadric's own scale
+    lam = 1e-3 * np.trace(A, axis1=1, axis2=2) + 1e-30
+    merged = np.linalg.solve(A + lam[:, None, None] * np.eye(3), (lam[:, None] * mean - b)[:, :, None])[:, :, 0]
+    cell_lo = lo + unique_keys * cell
+    merged = np.clip(merged, cell_lo, cell_lo + cell)
+    merged = np.where(np.isfinite(merged), merged, mean)
+    f = cluster[faces]
+    f = f[(f[:, 0] != f[:, 1]) & (f[:, 1] != f[:, 2]) & (f[:, 0] != f[:, 2])]
+    _, first = np.unique(np.sort(f, axis=1), axis=0, return_index=True)
+    f = f[np.sort(first)]
+    used, f = np.unique(f, return_inverse=True)
+    return merged[used], f.reshape(-1, 3)
+
+
+def simplify_mesh(
+    vertices: np.ndarray,
+    faces: np.ndarray,
+    tolerance: float | Sequence[float] = DISPLAY_MESH_TOLERANCE,
+    max_faces: int = DISPLAY_MESH_MAX_FACES,
+) -> tuple[np.ndarray, np.ndarray]:
+    """A triangle mesh simplified for display, within ``tolerance`` of the original.
+
+    Args:
+        vertices: (N, 3) positions (a triangle soup is welded first).
+        faces: (M, 3) vertex indices.
+        tolerance: largest vertex displacement along each axis, in the vertices' units (a
+            number, or one per axis); small parts move by at most 2 % of their size.
+        max_faces: coarsen further (by steps of 1.5) while more triangles than this remain.
+
+    Returns:
+        ``(vertices (N', 3) float32, faces (M', 3) int64)``.
+    """
+    v = np.asarray(vertices, dtype=float).reshape(-1, 3)
+    f = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
+    if len(v) == 0 or len(f) == 0:
+        return v.astype(np.float32), f
+    v, f = _weld(v, f)
+    extent = np.ptp(v, axis=0)
+    cell = np.minimum(np.broadcast_to(np.asarray(tolerance, dtype=float), (3,)), 0.02 * float(np.linalg.norm(extent)))
+    if not np.all(cell > 0):
+        return v.astype(np.float32), f
+    out = _cluster(v, f, cell)
+    while len(out[1]) > max_faces:
+        cell = cell * 1.5
+        out = _cluster(v, f, cell)
+    return out[0].astype(np.float32), out[1]
+
+
+@lru_cache(maxsize=256)
+def _simplified_file(
+    path: str, stamp: tuple[int, int], tolerance: tuple[float, float, float]
+) -> tuple[np.ndarray, np.ndarray]:
+    """The simplified mesh of a file (cached per file version, ``stamp``: mtime and size)."""
+    import trimesh
+
+    mesh = trimesh.load(path, force="mesh", process=False)
+    if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
+        raise ValueError("no triangles")
+    vertices, faces = simplify_mesh(np.asarray(mesh.vertices), np.asarray(mesh.faces), tolerance)
+    vertices.setflags(write=False)
+    faces.setflags(write=False)
+    return vertices, faces
+
+
+def display_mesh(
+    path: str | os.PathLike, scale: Sequence[float] = (1.0, 1.0, 1.0)
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """The display copy of a mesh file: ``(vertices (N, 3) float32, faces (M, 3))``, unscaled.
+
+    ``scale`` is the URDF's mesh scale (the viewer applies it): the simplification stays within
+    :data:`DISPLAY_MESH_TOLERANCE` metres once scaled. None for a format drawn as the file
+    (``.dae``) or a file trimesh cannot read.
+    """
+    path = os.fspath(path)
+    if Path(path).suffix.lower() not in _SIMPLIFIED_FORMATS:
+        return None
+    try:
+        st = os.stat(path)
+        scale = np.abs(np.asarray(scale, dtype=float).reshape(3))
+        tolerance = tuple(float(DISPLAY_MESH_TOLERANCE / s) if s > 0 else DISPLAY_MESH_TOLERANCE for s in scale)
+        return _simplified_file(path, (st.st_mtime_ns, st.st_size), tolerance)
+    except Exception:  # noqa: BLE001 - Pinocchio's own loader gets its chance
+        return None
+
+
+@lru_cache(maxsize=1)
+def _mesh_geometry_class() -> type:
+    """meshcat's geometry of an indexed mesh: Float32 positions, Uint16 (or Uint32) faces.
+
+    No normals are sent: the material is flat-shaded (the look of the STL files, one normal
+    per triangle), three.js working them out on the GPU.
+    """
+    import umsgpack
+
+    mg = _meshcat().geometry
+
+    class IndexedMeshGeometry(mg.Geometry):
+        def __init__(self, vertices: np.ndarray, faces: np.ndarray):
+            super().__init__()
+            self.small = len(vertices) <= np.iinfo(np.uint16).max
+            self.vertices = np.ascontiguousarray(vertices, dtype=np.float32).reshape(-1, 3)
+            self.faces = np.ascontiguousarray(faces, dtype=np.uint16 if self.small else np.uint32).reshape(-1, 3)
+
+        def lower(self, object_data: Any) -> dict:
+            return {
+                "uuid": self.uuid,
+                "type": "BufferGeometry",
+                "data": {
+                    "attributes": {
+                        "position": {
+                            "itemSize": 3,
+                            "type": "Float32Array",
+                            "array": umsgpack.Ext(_FLOAT32_EXT, self.vertices.tobytes()),
+                            "normalized": False,
+                        }
+                    },
+                    "index": {
+                        "itemSize": 1,
+                        "type": "Uint16Array" if self.small else "Uint32Array",
+                        "array": umsgpack.Ext(_UINT16_EXT if self.small else _UINT32_EXT, self.faces.tobytes()),
+                        "normalized": False,
+                    },
+                },
+            }
+
+    return IndexedMeshGeometry
+
+
+def _material(geometry_object: Any, color: Sequence[float] | None = None) -> Any:
+    """The Phong material Pinocchio's visualizer gives a geometry (URDF colour), flat-shaded."""
+    import pinocchio as pin
+
+    mg = _meshcat().geometry
+
+    def hex_color(rgba: Sequence[float]) -> int:
+        return int(rgba[0] * 255) * 256**2 + int(rgba[1] * 255) * 256 + int(rgba[2] * 255)
+
+    rgba = geometry_object.meshColor if color is None else color
+    material = mg.MeshPhongMaterial(flatShading=True)
+    material.color = hex_color(rgba)
+    if float(rgba[3]) != 1.0:
+        material.transparent = True
+        material.opacity = float(rgba[3])
+    phong = geometry_object.meshMaterial
+    if geometry_object.overrideMaterial and isinstance(phong, pin.GeometryPhongMaterial):
+        material.properties.update(
+            emissive=hex_color(phong.meshEmissionColor),
+            specular=hex_color(phong.meshSpecularColor),
+            shininess=phong.meshShininess * 100.0,
+        )
+    return material
+
+
+@lru_cache(maxsize=1)
+def _visualizer_class() -> type:
+    """Pinocchio's MeshcatVisualizer, drawing triangle-mesh files from their display copy."""
+    import pinocchio as pin
+    from pinocchio.visualize import MeshcatVisualizer
+
+    class DisplayMeshVisualizer(MeshcatVisualizer):
+        def loadViewerGeometryObject(self, geometry_object, geometry_type, color=None):  # noqa: N802
+            mesh = None
+            if geometry_type == pin.GeometryType.VISUAL and getattr(geometry_object, "meshPath", ""):
+                mesh = display_mesh(geometry_object.meshPath, geometry_object.meshScale)
+            if mesh is None:
+                return super().loadViewerGeometryObject(geometry_object, geometry_type, color)
+            mg = _meshcat().geometry
+            node = self.viewer[self.getViewerNodeName(geometry_object, geometry_type)]
+            node.set_object(mg.Mesh(_mesh_geometry_class()(*mesh), _material(geometry_object, color)))
+
+    return DisplayMeshVisualizer
+
+
+def _ros_dirs() -> list[str]:
+    """The folders Pinocchio also looks for ``package://`` roots in (ROS 1 and ROS 2)."""
+    dirs = [d for d in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep) if d]
+    dirs += [str(Path(d) / "share") for d in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if d]
+    return dirs
+
+
+def _mesh_file(filename: str, package_dirs: Sequence[str]) -> str | None:
+    """The file a URDF mesh ``filename`` names, as Pinocchio resolves it, if it exists."""
+    scheme, sep, rest = filename.partition("://")
+    if sep and scheme in ("package", "model"):
+        candidates = [Path(d) / rest for d in package_dirs]
+    elif sep and scheme == "file":
+        candidates = [Path(rest)]
+    elif sep:
+        return None
+    elif Path(filename).is_absolute():
+        candidates = [Path(filename)]
+    else:
+        candidates = [Path(d) / filename for d in package_dirs]
+    return next((str(c) for c in candidates if c.is_file()), None)
+
+
+def _visual_model(robot: "CooperativeRobot") -> tuple[Any, Any]:
+    """The robot's model and visual geometry; a mesh file that cannot be read becomes a grey box.
+
+    The robot's own :meth:`~coopik.robot.CooperativeRobot.visual_model` fails on the first
+    mesh file it cannot find or load. Here each such ``<mesh>`` gives way to a
+    :data:`PLACEHOLDER_SIZE` box at the visual's origin, with one warning naming the file, and
+    the rest of the robot is drawn as usual.
+    """
+    try:
+        return robot.visual_model()
+    except ModelError as err:
+        source = getattr(robot, "source", None)
+        if source is None:
+            raise
+        first_error = err
+    import xml.etree.ElementTree as ET
+
+    import pinocchio as pin
+
+    try:
+        root = ET.fromstring(source.xml)
+    except ET.ParseError:
+        raise first_error from None
+    dirs = list(source.package_dirs) + _ros_dirs()
+    meshes: dict[str, list[tuple[str, ET.Element, ET.Element]]] = {}
+    for link in root.iter("link"):
+        for visual in link.findall("visual"):
+            geometry = visual.find("geometry")
+            mesh = None if geometry is None else geometry.find("mesh")
+            if mesh is not None:
+                meshes.setdefault(mesh.get("filename", ""), []).append((link.get("name", "?"), visual, geometry))
+    replaced: dict[str, str] = {}  # filename -> why
+
+    def replace(filename: str, why: str) -> None:
+        replaced[filename] = why
+        for _, visual, geometry in meshes[filename]:
+            for child in list(geometry):
+                geometry.remove(child)
+            ET.SubElement(geometry, "box", size=" ".join([repr(PLACEHOLDER_SIZE)] * 3))
+            for material in visual.findall("material"):
+                visual.remove(material)
+            material = ET.SubElement(visual, "material", name="coopik_missing_mesh")
+            ET.SubElement(material, "color", rgba=" ".join(map(repr, PLACEHOLDER_RGBA)))
+
+    for filename in meshes:
+        if _mesh_file(filename, dirs) is None:
+            replace(filename, "not found")
+    geom = None
+    for _ in range(len(meshes) + 1):
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                geom = pin.buildGeomFromUrdfString(
+                    robot.full_model, ET.tostring(root, encoding="unicode"), pin.GeometryType.VISUAL,
+                    package_dirs=source.package_dirs,
+                )  # fmt: skip
+            break
+        except Exception as err:  # noqa: BLE001 - Pinocchio raises ValueError or RuntimeError
+            culprit = _failing_mesh(str(err), meshes, replaced, dirs)
+            if culprit is None:
+                raise first_error from None
+            replace(*culprit)
+    if geom is None:
+        raise first_error
+    for filename, why in replaced.items():
+        links = sorted({link for link, _, _ in meshes[filename]})
+        warnings.warn(
+            f"{source.origin}: mesh file {filename} {why} (link {', '.join(links)}): drawn as a grey box",
+            UserWarning,
+            stacklevel=4,
+        )
+    return robot.full_model, geom
+
+
+def _failing_mesh(
+    message: str, meshes: dict[str, list], replaced: dict[str, str], dirs: Sequence[str]
+) -> tuple[str, str] | None:
+    """The URDF mesh filename a Pinocchio error is about, and why, if it is one not yet replaced."""
+    match = re.search(r"Mesh (.+?) could not be found", message)
+    if match and match.group(1) in meshes and match.group(1) not in replaced:
+        return match.group(1), "not found"
+    match = re.search(r"Could not load resource (.+)", message)
+    if match:
+        resource = match.group(1).strip()
+        for filename in meshes:
+            names = (filename, _mesh_file(filename, dirs), filename.split("://")[-1])
+            if filename not in replaced and resource in names:
+                return filename, "cannot be loaded"
+    return None
+
+
+def _mirror_rotation(scale: Sequence[float]) -> np.ndarray:
+    """The rotation three.js adds to a placement whose mesh scale mirrors it (a negative scale).
+
+    meshcat splits a transform ``R diag(s)`` into rotation, scale as three.js does, which puts
+    any reflection on x: scale ``(-|s0|, |s1|, |s2|)`` (or all positive), rotation ``R D``. An
+    animation keyed on ``R`` alone would keep that scale and turn the mesh wrong (tiago's
+    right arm, mirrored from the left, flew apart); keyed on ``R D`` it moves as placed.
+    """
+    d = np.where(np.asarray(scale, dtype=float).reshape(3) < 0, -1.0, 1.0)
+    if np.prod(d) < 0:
+        d[0] = -d[0]
+    return np.diag(d)
+
+
 class _Scene:
     """The robots and markers drawn into one meshcat visualizer (live or recording)."""
 
@@ -420,14 +856,12 @@ class _Scene:
         import pinocchio as pin
 
         _meshcat()
-        from pinocchio.visualize import MeshcatVisualizer
-
         self.robot = robot
         self.vis = vis
-        self.model, self.geom = robot.visual_model()
+        self.model, self.geom = _visual_model(robot)
         self.data = self.model.createData()
         self.gdata = self.geom.createData()
-        self.pin_viz = MeshcatVisualizer(self.model, None, self.geom)
+        self.pin_viz = _visualizer_class()(self.model, None, self.geom)
         self.pin_viz.initViewer(viewer=vis)
         with warnings.catch_warnings():
             # Pinocchio warns per geometry it cannot draw; the rest of the robot still shows.
@@ -436,6 +870,7 @@ class _Scene:
         self.node_names = [
             self.pin_viz.getViewerNodeName(g, pin.GeometryType.VISUAL) for g in self.geom.geometryObjects
         ]
+        self._mirrors = np.array([_mirror_rotation(g.meshScale) for g in self.geom.geometryObjects]).reshape(-1, 3, 3)
         # The visuals of each end-effector's chain, to tell where each robot stands.
         self._chain_geoms = []
         for name in robot.end_effectors:
@@ -595,7 +1030,7 @@ class _Scene:
         quats = np.empty(placements.shape[:2] + (4,))
         for i in range(placements.shape[0]):
             for k in np.flatnonzero(moving):
-                quats[i, k] = pin.Quaternion(placements[i, k, :3, :3]).coeffs()
+                quats[i, k] = pin.Quaternion(placements[i, k, :3, :3] @ self._mirrors[k]).coeffs()
         names = self.robot.end_effectors
         for i in range(len(X)):
             frame = anim.at_frame(self.vis, i)
