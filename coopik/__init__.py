@@ -9,19 +9,57 @@ et al., PeerJ CS 2021) with its baselines, on Pinocchio models:
 >>> sol = coopik.solve_ik(robot, [0.5, 0.0, 0.35], [[0.0, -0.5, 0.0]], robot.middle)
 """
 
-from ._numba_cache import configure as _configure_numba_cache
+from importlib import import_module
+from typing import TYPE_CHECKING
 
-_configure_numba_cache()
+# Names load on first use (PEP 562), so `coopik --help` or `import coopik.paths` does not pay
+# for numba and Pinocchio; the kernel packages set numba's cache folder before any kernel.
+_LAZY = {
+    "CooperativeRobot": "robot",
+    "CooperativeIKProblem": "problem",
+    "ProblemSettings": "problem",
+    "IKSolution": "ik",
+    "solve_ik": "ik",
+    "solve_many": "batch",
+    "BatchResult": "batch",
+    "TrackingResult": "tracking",
+    "track_path": "tracking",
+    "LMSettings": "solvers",
+    "HybridSettings": "solvers",
+    "algorithms": "solvers",
+    "make_settings": "solvers",
+    "CoopikError": "exceptions",
+}
+_SUBMODULES = ("exceptions", "optimizers", "paths", "solvers", "kinematics", "problem", "robot", "ik", "batch",
+               "tracking", "task", "team", "report", "viz", "study", "cli")  # fmt: skip
 
-from . import exceptions, optimizers, paths, solvers  # noqa: E402  (after the cache is set up)
-from .exceptions import CoopikError  # noqa: E402
-from .batch import BatchResult, solve_many  # noqa: E402
-from .ik import IKSolution, solve_ik  # noqa: E402
-from .problem import CooperativeIKProblem, ProblemSettings  # noqa: E402
-from .robot import CooperativeRobot  # noqa: E402
-from .solvers import HybridSettings, LMSettings, algorithms  # noqa: E402
-from .solvers import make_solver_settings as make_settings  # noqa: E402
-from .tracking import TrackingResult, track_path  # noqa: E402
+if TYPE_CHECKING:  # for type checkers and IDEs: the same names, imported eagerly
+    from . import exceptions, optimizers, paths, solvers
+    from .batch import BatchResult, solve_many
+    from .exceptions import CoopikError
+    from .ik import IKSolution, solve_ik
+    from .problem import CooperativeIKProblem, ProblemSettings
+    from .robot import CooperativeRobot
+    from .solvers import HybridSettings, LMSettings, algorithms
+    from .solvers import make_solver_settings as make_settings
+    from .tracking import TrackingResult, track_path
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        module = import_module(f".{_LAZY[name]}", __name__)
+        value = getattr(module, "make_solver_settings" if name == "make_settings" else name)
+    elif name in _SUBMODULES:
+        value = import_module(f".{name}", __name__)
+    else:
+        raise AttributeError(f"module 'coopik' has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY) | set(_SUBMODULES))
+
 
 __version__ = "0.1.0"
 

@@ -28,10 +28,15 @@ def _fingerprint(package: Path) -> str:
     return digest.hexdigest()[:16]
 
 
+_configured = False
+
+
 def configure() -> None:
-    """Point numba's cache at a folder keyed by coopik's sources (before any kernel is defined)."""
-    if os.environ.get("NUMBA_CACHE_DIR"):
+    """Point numba's cache at a folder keyed by coopik's sources (before any kernel is defined; once)."""
+    global _configured
+    if _configured or os.environ.get("NUMBA_CACHE_DIR"):
         return
+    _configured = True
     package = Path(__file__).resolve().parent
     base = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "coopik" / "numba"
     folder = base / _fingerprint(package)

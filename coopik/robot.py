@@ -320,6 +320,12 @@ class CooperativeRobot:
     the root to the end-effector frames, in the model's joint order. ``to_q`` maps it to a
     Pinocchio configuration (a continuous joint's angle becomes cos/sin).
 
+    Mimic joints (URDF ``<mimic joint="L" multiplier="m" offset="o"/>``: ``q_f = m q_L + o``) are
+    honoured: a follower is computed from its leader, never decided, so it is no decision
+    variable; ``to_q``/``full_q`` set it, the kinematics and Jacobians follow the relation, and a
+    leader off the chains is kept as a decision variable when one of its followers is on them.
+    A follower of a follower mimics the first leader (the relations composed).
+
     Use :meth:`youbots`, :meth:`from_file` or :meth:`from_example_robot_data` to build one.
     """
 
@@ -331,19 +337,25 @@ class CooperativeRobot:
         bounds: Mapping[str, Sequence[float]] | None = None,
         source: ModelSource | None = None,
         backend: str = "auto",
+        mimic: Mapping[str, Sequence] | None = None,
     ):
         """Build from a Pinocchio model (see the class methods for files).
 
         Args:
             full_model: the whole model; joints off the end-effector chains are locked.
             end_effectors: frame names, master first (at least one).
-            bounds: ``joint name -> (lower, upper)`` overriding or completing the model's limits.
+            bounds: ``joint name -> (lower, upper)`` overriding or completing the model's limits
+                (a mimic follower's name overrides the follower's limits, see :meth:`_bounds`).
             source: where the model came from (kept for visuals and messages).
             backend: forward kinematics backend, ``auto``, ``compiled`` or ``pinocchio``.
+            mimic: ``follower joint -> (leader joint, multiplier, offset)``; None reads the
+                ``<mimic>`` tags of ``source``'s URDF (none for a bare model).
 
         Raises:
             FrameNotFound: an end-effector frame the model does not have.
             BoundsError: a decision variable without finite bounds.
+            ModelError: a mimic relation naming a joint the model lacks, a joint that is not a
+                1-DOF joint, or a cycle of followers.
         """
         origin = source.origin if source is not None else full_model.name
         self.source = source
@@ -363,27 +375,42 @@ class CooperativeRobot:
         if len(set(self.end_effectors)) != len(self.end_effectors):
             raise FrameNotFound(f"{origin}: end-effector frames repeat: {self.end_effectors}")
 
+        relations = self._mimic_relations(source) if mimic is None else {str(f): tuple(r) for f, r in mimic.items()}
+        # every follower of the full model -> (its first leader, multiplier, offset)
+        self._mimic_full = self._resolve_mimic(full_model, relations, origin)
         on_chain: set[int] = set()
         for name in self.end_effectors:
             j = full_model.frames[full_model.getFrameId(name)].parentJoint
             while j > 0:
                 on_chain.add(j)
                 j = full_model.parents[j]
+        # a follower on a chain moves its end-effector by its leader: the leader is decided
+        on_chain |= {full_model.getJointId(lead) for f, (lead, _, _) in self._mimic_full.items()
+                     if full_model.getJointId(f) in on_chain}  # fmt: skip
         self.locked_joints = [full_model.names[j] for j in range(1, full_model.njoints) if j not in on_chain]
         locked_ids = [j for j in range(1, full_model.njoints) if j not in on_chain]
         self.full_model = full_model
-        self._q_lock = pin.neutral(full_model)
+        # locked followers at their leaders' neutral values (the viewer shows the relation)
+        self._q_lock = self._apply_mimic(full_model, pin.neutral(full_model), self._mimic_full)
         if locked_ids:
             self.model = pin.buildReducedModel(full_model, locked_ids, self._q_lock)
         else:
             self.model = full_model
         self.frame_ids = [self.model.getFrameId(name) for name in self.end_effectors]
+        # the followers of the reduced model (their leaders are in it too): computed, not decided
+        self.mimic: dict[str, tuple[str, float, float]] = {
+            f: r for f, r in self._mimic_full.items() if self.model.existJointName(f)
+        }
+        self._dof = self.model.nv - len(self.mimic)  # followers are 1-DOF joints
         self._neutral_q = pin.neutral(self.model)
         self._layout = self._joint_layout()
         self.joint_names = self._variable_names()
+        # the v index of each decision variable (followers have none)
+        self._v_of_x = np.array([iv + k for how, _, _, iv, nv, _, _, _ in self._layout
+                                 if not how.startswith("mimic") for k in range(nv)], dtype=np.int64)  # fmt: skip
         self.angular = self._angular()  # (D,) bool: angles [rad]; the others are lengths [m]
         self.lower, self.upper = self._bounds(bounds or {}, origin)
-        self._fk = make_backend(self.model, self.frame_ids, self.to_q, backend, self.tangent_map)
+        self._fk = make_backend(self.model, self.frame_ids, self.to_q, backend, self.tangent_map, self.mimic)
         self._reach: np.ndarray | None = None
         # how to rebuild this robot (set by the file loaders; None for a bare Pinocchio model)
         self.spec: dict | None = None
@@ -501,11 +528,95 @@ class CooperativeRobot:
 
     # ---- decision variables -------------------------------------------------------------
 
+    @staticmethod
+    def _mimic_relations(source: ModelSource | None) -> dict[str, tuple[str, float, float]]:
+        """``follower -> (leader, multiplier, offset)`` from the ``<mimic>`` tags of the source's
+        URDF (URDF defaults: multiplier 1, offset 0); none without a source."""
+        if source is None:
+            return {}
+        from xml.etree import ElementTree
+
+        relations = {}
+        for joint in ElementTree.fromstring(source.xml.encode("utf-8")).findall("joint"):
+            tag = joint.find("mimic")
+            if tag is not None:
+                relations[str(joint.get("name"))] = (
+                    str(tag.get("joint")), float(tag.get("multiplier", 1.0)), float(tag.get("offset", 0.0))
+                )
+        return relations
+
+    @staticmethod
+    def _resolve_mimic(model: pin.Model, relations: Mapping[str, Sequence], origin: str) -> dict[str, tuple[str, float, float]]:
+        """The relations checked against ``model`` and composed through chains: a follower of a
+        follower mimics the first leader, ``q = m2 (m1 q_L + o1) + o2``.
+
+        Raises:
+            ModelError: a joint the model lacks or that has not exactly one DOF, a non-finite
+                multiplier or offset, or a cycle of followers (each error names the joints).
+        """
+        fixed = {f.name for f in model.frames if f.type == pin.FrameType.FIXED_JOINT}
+        checked: dict[str, tuple[str, float, float]] = {}
+        for follower, relation in relations.items():
+            try:
+                leader, m, o = str(relation[0]), float(relation[1]), float(relation[2])
+            except (TypeError, ValueError, IndexError):
+                raise ModelError(
+                    f"{origin}: mimic relation of '{follower}' must be (leader, multiplier, offset), got {relation!r}"
+                ) from None
+            if not model.existJointName(follower):
+                if follower in fixed:  # a <mimic> on a fixed joint moves nothing
+                    continue
+                raise ModelError(f"{origin}: mimic joint '{follower}' (mimicking '{leader}') is not a joint of the model")
+            if not model.existJointName(leader):
+                raise ModelError(f"{origin}: joint '{follower}' mimics '{leader}', which is not a moving joint of the model")
+            for name in (follower, leader):
+                joint = model.joints[model.getJointId(name)]
+                if joint.nv != 1:
+                    raise ModelError(
+                        f"{origin}: joint '{follower}' mimics '{leader}': '{name}' has {joint.nv} DOF "
+                        f"({joint.shortname()}); mimic joints must be revolute, continuous or prismatic"
+                    )
+            if not (np.isfinite(m) and np.isfinite(o)):
+                raise ModelError(
+                    f"{origin}: joint '{follower}' mimics '{leader}' with multiplier {m} and offset {o}; both must be finite"
+                )
+            checked[follower] = (leader, m, o)
+        resolved = {}
+        for follower, (leader, m, o) in checked.items():
+            path = [follower, leader]
+            while leader in checked:  # compose: the leader is a follower itself
+                leader, m2, o2 = checked[leader]
+                m, o = m * m2, m * o2 + o
+                if leader in path:
+                    cycle = path[path.index(leader):] + [leader]
+                    raise ModelError(f"{origin}: mimic joints form a cycle: {' -> '.join(cycle)} (each mimics the next)")
+                path.append(leader)
+            resolved[follower] = (leader, m, o)
+        return resolved
+
+    @staticmethod
+    def _apply_mimic(model: pin.Model, q: np.ndarray, relations: Mapping[str, tuple[str, float, float]]) -> np.ndarray:
+        """``q`` with every follower of ``model`` set from its leader (relations resolved)."""
+        q = np.array(q, dtype=float)
+        for follower, (leader, m, o) in relations.items():
+            if not (model.existJointName(follower) and model.existJointName(leader)):
+                continue
+            jl, jf = model.joints[model.getJointId(leader)], model.joints[model.getJointId(follower)]
+            value = q[jl.idx_q] if jl.nq == 1 else np.arctan2(q[jl.idx_q + 1], q[jl.idx_q])
+            value = m * value + o
+            if jf.nq == 1:
+                q[jf.idx_q] = value
+            else:  # continuous: cos, sin
+                q[jf.idx_q], q[jf.idx_q + 1] = np.cos(value), np.sin(value)
+        return q
+
     def _variable_names(self) -> list[str]:
         names = []
         for j in range(1, self.model.njoints):
             joint = self.model.joints[j]
             base = self.model.names[j]
+            if base in self.mimic:  # computed from its leader, not a decision variable
+                continue
             suffixes = _VARIABLES.get(joint.shortname())
             if suffixes is not None:
                 names += [f"{base}:{k}" for k in suffixes]
@@ -513,12 +624,25 @@ class CooperativeRobot:
                 names += [base] if joint.nv == 1 else [f"{base}:{k}" for k in range(joint.nv)]
         return names
 
-    def _joint_layout(self) -> list[tuple[str, int, int, int, int]]:
-        """Per joint of the reduced model: (how x maps to q, idx_q, nq, idx_v, nv)."""
+    def _joint_layout(self) -> list[tuple[str, int, int, int, int, int, float, float]]:
+        """Per joint of the reduced model: (how x maps to q, idx_q, nq, idx_v, nv, ix, m, o).
+
+        ``ix`` is the joint's first column in x: the model's v index less the followers before
+        it. A mimic follower (how ``mimic``, or ``mimic_angle`` when continuous) has the column
+        of its leader and ``q = m x[ix] + o``; the others have ``m, o = 1, 0``.
+        """
+        skipped = sorted(self.model.joints[self.model.getJointId(f)].idx_v for f in self.mimic)
         layout = []
         for j in range(1, self.model.njoints):
             joint = self.model.joints[j]
             name = joint.shortname()
+            ix = joint.idx_v - int(np.searchsorted(skipped, joint.idx_v))
+            if self.model.names[j] in self.mimic:
+                leader, m, o = self.mimic[self.model.names[j]]
+                lead = self.model.joints[self.model.getJointId(leader)]
+                ix = lead.idx_v - int(np.searchsorted(skipped, lead.idx_v))
+                layout.append(("mimic" if joint.nq == 1 else "mimic_angle", joint.idx_q, joint.nq, joint.idx_v, 1, ix, m, o))
+                continue
             if name == "JointModelPlanar":
                 how = "planar"
             elif name == "JointModelFreeFlyer":
@@ -529,37 +653,58 @@ class CooperativeRobot:
                 how = "angle"  # continuous: q holds cos and sin
             else:
                 how = "tangent"  # any other multi-DOF joint: Pinocchio's tangent coordinates
-            layout.append((how, joint.idx_q, joint.nq, joint.idx_v, joint.nv))
+            layout.append((how, joint.idx_q, joint.nq, joint.idx_v, joint.nv, ix, 1.0, 0.0))
         return layout
 
     def _angular(self) -> np.ndarray:
         """(D,) bool: which decision variables are angles (the others are lengths)."""
         angular = np.ones(self.dof, dtype=bool)
-        for (how, _, _, iv, nv), j in zip(self._layout, range(1, self.model.njoints)):
+        for (how, _, _, _, nv, ix, _, _), j in zip(self._layout, range(1, self.model.njoints)):
             name = self.model.joints[j].shortname()
+            if how.startswith("mimic"):
+                continue  # the leader's column, set by the leader
             if how == "planar":
-                angular[iv : iv + 2] = False
+                angular[ix : ix + 2] = False
             elif how == "floating":
-                angular[iv : iv + 3] = False
+                angular[ix : ix + 3] = False
             elif name in _PRISMATIC_JOINTS:
-                angular[iv] = False
+                angular[ix] = False
         return angular
 
     def _bounds(self, overrides: Mapping[str, Sequence[float]], origin: str) -> tuple[np.ndarray, np.ndarray]:
+        """``(lower, upper)`` (D,): the model's limits, then the overrides, then each mimic
+        follower's limits mapped onto its leader.
+
+        A follower ``q_f = m q_L + o`` within ``[lo, hi]`` holds its leader within
+        ``[(lo - o) / m, (hi - o) / m]`` (the ends swapped for ``m < 0``; no constraint for
+        ``m = 0`` if ``o`` lies within them): the leader's bounds are the intersection of its own
+        (the model's or an override) with those of every follower, on the end-effector chains
+        or locked off them (the viewer shows those too). An override naming a follower replaces
+        the follower's limits, not the leader's.
+        """
         lower = np.full(self.dof, -np.inf)
         upper = np.full(self.dof, np.inf)
-        for j in range(1, self.model.njoints):
+        for j, (how, iq, _, _, _, ix, _, _) in zip(range(1, self.model.njoints), self._layout):
             joint = self.model.joints[j]
-            if joint.nq == 1 and joint.nv == 1:
+            if joint.nq == 1 and joint.nv == 1 and how != "mimic":
                 lo, hi = self.model.lowerPositionLimit[joint.idx_q], self.model.upperPositionLimit[joint.idx_q]
                 # Pinocchio stores "no limit" as +-inf or +-max double
-                lower[joint.idx_v] = lo if _is_finite_limit(lo) else -np.inf
-                upper[joint.idx_v] = hi if _is_finite_limit(hi) else np.inf
+                lower[ix] = lo if _is_finite_limit(lo) else -np.inf
+                upper[ix] = hi if _is_finite_limit(hi) else np.inf
+        followed: dict[str, tuple[float, float]] = {}  # follower of a decision variable -> its limits
+        for follower, (leader, _, _) in self._mimic_full.items():
+            joint = self.full_model.joints[self.full_model.getJointId(follower)]
+            if leader in self.joint_names:
+                lo, hi = -np.inf, np.inf  # a continuous follower has no limits
+                if joint.nq == 1:
+                    lo, hi = self.full_model.lowerPositionLimit[joint.idx_q], self.full_model.upperPositionLimit[joint.idx_q]
+                followed[follower] = (lo if _is_finite_limit(lo) else -np.inf, hi if _is_finite_limit(hi) else np.inf)
         for name, value in overrides.items():
-            if name not in self.joint_names:
+            if name not in self.joint_names and name not in followed:
+                followers = f" (or the mimic followers: {', '.join(followed)})" if followed else ""
                 raise JointNotFound(
                     f"{origin}: bounds given for '{name}', which is not a decision variable; "
-                    f"the decision variables are: {', '.join(self.joint_names)}"
+                    f"the decision variables are: {', '.join(self.joint_names)}{followers}"
                 )
             try:
                 lo, hi = (float(v) for v in value)
@@ -567,15 +712,36 @@ class CooperativeRobot:
                 raise BoundsError(f"{origin}: bounds of '{name}' must be two numbers [lower, upper], got {value!r}") from None
             if not (np.isfinite(lo) and np.isfinite(hi) and lo <= hi):
                 raise BoundsError(f"{origin}: bounds of '{name}' must be finite with lower <= upper, got [{lo}, {hi}]")
+            if name in followed:
+                followed[name] = (lo, hi)
+                continue
             i = self.joint_names.index(name)
             lower[i], upper[i] = lo, hi
         bad = [n for n, lo, hi in zip(self.joint_names, lower, upper) if not lo <= hi]
         if bad:
             raise BoundsError(f"{origin}: joint(s) {', '.join(bad)} have lower > upper limits")
+        for follower, (lo, hi) in followed.items():
+            leader, m, o = self._mimic_full[follower]
+            i = self.joint_names.index(leader)
+            if m == 0.0:
+                if not lo <= o <= hi:
+                    raise BoundsError(
+                        f"{origin}: mimic joint '{follower}' = 0 x '{leader}' + {o:g} lies outside its limits [{lo:g}, {hi:g}]"
+                    )
+                continue
+            a, b = (lo - o) / m, (hi - o) / m
+            a, b = (a, b) if m > 0 else (b, a)
+            if max(lower[i], a) > min(upper[i], b):
+                raise BoundsError(
+                    f"{origin}: mimic joint '{follower}' = {m:g} x '{leader}' + {o:g} within [{lo:g}, {hi:g}] needs "
+                    f"'{leader}' in [{a:g}, {b:g}], which misses its bounds [{lower[i]:g}, {upper[i]:g}]"
+                )
+            lower[i], upper[i] = max(lower[i], a), min(upper[i], b)
         # a revolute or prismatic joint declares its range in the URDF; without one it is a
         # mistake (continuous joints and planar or floating bases are unbounded by design)
         ranged = {self.joint_names.index(self.model.names[j]) for j in range(1, self.model.njoints)
-                  if self.model.joints[j].nq == 1 and self.model.joints[j].nv == 1}  # fmt: skip
+                  if self.model.joints[j].nq == 1 and self.model.joints[j].nv == 1
+                  and self.model.names[j] not in self.mimic}  # fmt: skip
         missing = [self.joint_names[i] for i in sorted(ranged) if not (np.isfinite(lower[i]) and np.isfinite(upper[i]))]
         if missing:
             raise BoundsError(
@@ -591,8 +757,8 @@ class CooperativeRobot:
 
     @property
     def dof(self) -> int:
-        """D, the number of decision variables."""
-        return self.model.nv
+        """D, the number of decision variables (the reduced model's nv less its mimic followers)."""
+        return self._dof
 
     @property
     def n_ee(self) -> int:
@@ -638,48 +804,59 @@ class CooperativeRobot:
         (q holds its cos and sin); a planar joint's child frame x, y [m] and theta [rad] in the
         parent frame (q = x, y, cos, sin); a floating joint's x, y, z [m] and roll, pitch, yaw
         [rad] with R = Rz(yaw) Ry(pitch) Rx(roll) (q = position, quaternion); Pinocchio's
-        tangent coordinates for any other multi-DOF joint.
+        tangent coordinates for any other multi-DOF joint. A mimic follower gets
+        ``multiplier * leader + offset`` (its leader's value in x).
         """
         x = np.asarray(x, dtype=float)
         if x.shape != (self.dof,):
             raise InputError(f"x must have shape ({self.dof},), got {x.shape}")
         q = self._neutral_q.copy()
         tangent = None
-        for how, iq, nq, iv, nv in self._layout:
+        for how, iq, nq, iv, nv, ix, m, o in self._layout:
             if how == "value":
-                q[iq] = x[iv]
+                q[iq] = x[ix]
             elif how == "angle":
-                q[iq], q[iq + 1] = np.cos(x[iv]), np.sin(x[iv])
+                q[iq], q[iq + 1] = np.cos(x[ix]), np.sin(x[ix])
+            elif how == "mimic":
+                q[iq] = m * x[ix] + o
+            elif how == "mimic_angle":
+                q[iq], q[iq + 1] = np.cos(m * x[ix] + o), np.sin(m * x[ix] + o)
             elif how == "planar":
-                q[iq], q[iq + 1], q[iq + 2], q[iq + 3] = x[iv], x[iv + 1], np.cos(x[iv + 2]), np.sin(x[iv + 2])
+                q[iq], q[iq + 1], q[iq + 2], q[iq + 3] = x[ix], x[ix + 1], np.cos(x[ix + 2]), np.sin(x[ix + 2])
             elif how == "floating":
-                q[iq : iq + 3] = x[iv : iv + 3]
-                q[iq + 3 : iq + 7] = pin.Quaternion(pin.rpy.rpyToMatrix(x[iv + 3 : iv + 6])).coeffs()
+                q[iq : iq + 3] = x[ix : ix + 3]
+                q[iq + 3 : iq + 7] = pin.Quaternion(pin.rpy.rpyToMatrix(x[ix + 3 : ix + 6])).coeffs()
             else:
-                tangent = pin.integrate(self.model, self._neutral_q, x) if tangent is None else tangent
+                if tangent is None:
+                    v = np.zeros(self.model.nv)
+                    v[self._v_of_x] = x
+                    tangent = pin.integrate(self.model, self._neutral_q, v)
                 q[iq : iq + nq] = tangent[iq : iq + nq]
         return q
 
     def from_q(self, q: np.ndarray) -> np.ndarray:
-        """Pinocchio configuration (nq,) of the reduced model -> decision vector (D,) (see :meth:`to_q`)."""
+        """Pinocchio configuration (nq,) of the reduced model -> decision vector (D,) (see
+        :meth:`to_q`); mimic followers' values are dropped (their leaders decide them)."""
         q = np.asarray(q, dtype=float)
         if q.shape != (self.model.nq,):
             raise InputError(f"q must have shape ({self.model.nq},), got {q.shape}")
         x = np.empty(self.dof)
         tangent = None
-        for how, iq, nq, iv, nv in self._layout:
+        for how, iq, nq, iv, nv, ix, _, _ in self._layout:
             if how == "value":
-                x[iv] = q[iq]
+                x[ix] = q[iq]
             elif how == "angle":
-                x[iv] = np.arctan2(q[iq + 1], q[iq])
+                x[ix] = np.arctan2(q[iq + 1], q[iq])
+            elif how.startswith("mimic"):
+                continue
             elif how == "planar":
-                x[iv], x[iv + 1], x[iv + 2] = q[iq], q[iq + 1], np.arctan2(q[iq + 3], q[iq + 2])
+                x[ix], x[ix + 1], x[ix + 2] = q[iq], q[iq + 1], np.arctan2(q[iq + 3], q[iq + 2])
             elif how == "floating":
-                x[iv : iv + 3] = q[iq : iq + 3]
-                x[iv + 3 : iv + 6] = pin.rpy.matrixToRpy(pin.Quaternion(q[iq + 3 : iq + 7]).normalized().matrix())
+                x[ix : ix + 3] = q[iq : iq + 3]
+                x[ix + 3 : ix + 6] = pin.rpy.matrixToRpy(pin.Quaternion(q[iq + 3 : iq + 7]).normalized().matrix())
             else:
                 tangent = pin.difference(self.model, self._neutral_q, q) if tangent is None else tangent
-                x[iv : iv + nv] = tangent[iv : iv + nv]
+                x[ix : ix + nv] = tangent[iv : iv + nv]
         return x
 
     def tangent_map(self, x: np.ndarray) -> np.ndarray:
@@ -687,29 +864,35 @@ class CooperativeRobot:
 
         The identity but for planar (v is in the child frame: ``R(theta)^T (dx, dy)``) and
         floating joints (``R^T dp`` and the local angular velocity of roll-pitch-yaw rates), so
-        that Jacobians from Pinocchio turn into Jacobians in x.
+        that Jacobians from Pinocchio turn into Jacobians in x. A mimic follower's row is its
+        multiplier in its leader's column (D < nv then).
         """
-        T = np.eye(self.dof)
-        for how, iq, nq, iv, nv in self._layout:
+        T = np.zeros((self.model.nv, self.dof))
+        for how, iq, nq, iv, nv, ix, m, o in self._layout:
+            if how.startswith("mimic"):
+                T[iv, ix] = m
+                continue
+            T[iv : iv + nv, ix : ix + nv] = np.eye(nv)
             if how == "planar":
-                c, s = np.cos(x[iv + 2]), np.sin(x[iv + 2])
-                T[iv : iv + 2, iv : iv + 2] = [[c, s], [-s, c]]
+                c, s = np.cos(x[ix + 2]), np.sin(x[ix + 2])
+                T[iv : iv + 2, ix : ix + 2] = [[c, s], [-s, c]]
             elif how == "floating":
-                rpy = x[iv + 3 : iv + 6]
+                rpy = x[ix + 3 : ix + 6]
                 R = pin.rpy.rpyToMatrix(rpy)
-                T[iv : iv + 3, iv : iv + 3] = R.T
-                T[iv + 3 : iv + 6, iv + 3 : iv + 6] = pin.rpy.computeRpyJacobian(rpy, pin.LOCAL)
+                T[iv : iv + 3, ix : ix + 3] = R.T
+                T[iv + 3 : iv + 6, ix + 3 : ix + 6] = pin.rpy.computeRpyJacobian(rpy, pin.LOCAL)
         return T
 
     def full_q(self, x: np.ndarray) -> np.ndarray:
-        """Decision vector -> configuration of the full model (locked joints at neutral)."""
+        """Decision vector -> configuration of the full model (locked joints at neutral, every
+        mimic follower, locked or not, at ``multiplier * leader + offset``)."""
         q = self._q_lock.copy()
         qr = self.to_q(x)
         for j in range(1, self.model.njoints):
             jf = self.full_model.getJointId(self.model.names[j])
             jr = self.model.joints[j]
             q[self.full_model.joints[jf].idx_q : self.full_model.joints[jf].idx_q + jr.nq] = qr[jr.idx_q : jr.idx_q + jr.nq]
-        return q
+        return self._apply_mimic(self.full_model, q, self._mimic_full) if self._mimic_full else q
 
     def check_population(self, X: np.ndarray, name: str = "X") -> np.ndarray:
         """``X`` as a C-contiguous float array of shape (N, D), or an :class:`InputError`."""
@@ -796,8 +979,12 @@ class CooperativeRobot:
                 joint = model.joints[j]
                 name = joint.shortname()
                 if name in _PRISMATIC_JOINTS:
-                    i = joint.idx_v
-                    total += max(abs(self.lower[i]), abs(self.upper[i]))
+                    how, _, _, _, _, i, m, o = self._layout[j - 1]
+                    if how == "mimic":  # its stroke: m times its leader's range, plus o
+                        ends = [o] if m == 0.0 else [m * self.lower[i] + o, m * self.upper[i] + o]
+                        total += max(abs(e) for e in ends)
+                    else:
+                        total += max(abs(self.lower[i]), abs(self.upper[i]))
                 elif joint.nv > 1:  # planar, free-flyer, ...: their translation has no simple bound here
                     total = np.inf
                 j = model.parents[j]
@@ -830,6 +1017,11 @@ class CooperativeRobot:
         width = max(len(n) for n in self.joint_names)
         for i, name in enumerate(self.joint_names):
             lines.append(f"  {i:3d}  {name:<{width}}  [{self.lower[i]: .6f}, {self.upper[i]: .6f}]")
+        if self.mimic:
+            lines.append(f"mimic followers (computed from their leaders, not decided) ({len(self.mimic)}):")
+            wf = max(len(f) for f in self.mimic)
+            for follower, (leader, m, o) in self.mimic.items():
+                lines.append(f"  {follower:<{wf}}  mimics {leader} x {m:g} {'-' if o < 0 else '+'} {abs(o):g}")
         lines.append("end-effectors (master first): " + ", ".join(self.end_effectors))
         if self.locked_joints:
             lines.append(f"locked at neutral ({len(self.locked_joints)}): " + ", ".join(self.locked_joints))

@@ -76,7 +76,7 @@ def _pinocchio_reference(robot: coopik.CooperativeRobot, X: np.ndarray):
             pos[n, k] = data.oMf[fid].translation
             rot[n, k] = data.oMf[fid].rotation
         for k, fid in enumerate(robot.frame_ids):
-            jac[n, k] = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED)
+            jac[n, k] = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED) @ robot.tangent_map(x)
     return pos, rot, jac
 
 

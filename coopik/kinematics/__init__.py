@@ -6,8 +6,12 @@ to Pinocchio, with a warning, otherwise.
 
 from __future__ import annotations
 
+from .._numba_cache import configure as _configure_numba_cache
+
+_configure_numba_cache()  # before any kernel of the package is defined
+
 import warnings
-from typing import Callable
+from typing import Callable, Mapping
 
 import numpy as np
 import pinocchio as pin
@@ -52,14 +56,19 @@ def make_backend(
     to_q: Callable[[np.ndarray], np.ndarray],
     backend: str = "auto",
     tangent_map: Callable[[np.ndarray], np.ndarray] | None = None,
+    mimic: Mapping[str, tuple[str, float, float]] | None = None,
 ) -> CompiledFK | PinocchioFK:
-    """The FK backend for ``model``'s frames: ``auto`` (compiled if possible), ``compiled`` or ``pinocchio``."""
+    """The FK backend for ``model``'s frames: ``auto`` (compiled if possible), ``compiled`` or ``pinocchio``.
+
+    ``mimic``: ``follower -> (leader, multiplier, offset)`` (see :meth:`KinematicTree.from_model`);
+    the Pinocchio backend gets the relation through ``to_q`` and ``tangent_map``.
+    """
     if backend not in BACKENDS:
         raise SettingsError(f"unknown kinematics backend '{backend}'; choose one of {', '.join(BACKENDS)}")
     if backend == "pinocchio":
         return PinocchioFK(model, frame_ids, to_q, tangent_map)
     try:
-        return CompiledFK(KinematicTree.from_model(model, frame_ids))
+        return CompiledFK(KinematicTree.from_model(model, frame_ids, mimic))
     except UnsupportedJoint as err:
         if backend == "compiled":
             raise ModelError(f"the compiled kinematics does not cover this model: {err}") from None

@@ -41,7 +41,8 @@ def block_placements(X, n0, count, ji, jf, positions_only, R, P, c, s):
     ``ji``, ``jf``: the joints of :meth:`KinematicTree.arrays`; ``c``, ``s``: scratch (LANES,).
 
     With ``positions_only`` the rotation of ``spin`` joints is skipped: it cannot move a frame
-    that lies on the joint's axis, so the end-effector positions stay exact.
+    that lies on the joint's axis, so the end-effector positions stay exact. A mimic follower's
+    value is ``scale * X[:, leader] + offset`` (``jf[j, 15]``, ``jf[j, 16]``).
     """
     lane_placements(LANES, X, n0, count, ji, jf, positions_only, R, P, c, s)
 
@@ -72,8 +73,13 @@ def _lane_placements(lanes, X, n0, count, ji, jf, positions_only, R, P, c, s):
     def impl(lanes, X, n0, count, ji, jf, positions_only, R, P, c, s):
         for j in range(ji.shape[0]):
             xi = ji[j, 2]
-            for k in range(width):
-                c[k] = X[n0 + k if k < count else n0, xi]  # the joint values, for now
+            if ji[j, 5]:  # a mimic follower: scale * leader + offset
+                sc, of = jf[j, 15], jf[j, 16]
+                for k in range(width):
+                    c[k] = sc * X[n0 + k if k < count else n0, xi] + of
+            else:  # the joint values, for now (exactly x: no arithmetic on plain nodes)
+                for k in range(width):
+                    c[k] = X[n0 + k if k < count else n0, xi]
             par = ji[j, 0]
             # A = oM(parent) * jointPlacement
             if par < 0:

@@ -11,7 +11,10 @@ velocity, both in world axes):
 
 A joint's axis is fixed in its own frame, so the rotation by its own angle leaves a_j
 unchanged: the columns need the placements after the motion, which the FK pass computes.
-``pin.computeFrameJacobian`` is the reference these kernels are tested against.
+A mimic follower (``q_f = m q_l + o``) adds ``m`` times its column to its leader's: the
+columns are per decision variable, and followers are none.
+``pin.computeFrameJacobian`` (times ``CooperativeRobot.tangent_map``) is the reference these
+kernels are tested against.
 """
 
 from __future__ import annotations
@@ -45,14 +48,22 @@ def frame_jacobian(e, lane, ji, jf, fi, ff, R, P, J):
         a0 = R[j, 0, 0, lane] * jf[j, 12] + R[j, 0, 1, lane] * jf[j, 13] + R[j, 0, 2, lane] * jf[j, 14]
         a1 = R[j, 1, 0, lane] * jf[j, 12] + R[j, 1, 1, lane] * jf[j, 13] + R[j, 1, 2, lane] * jf[j, 14]
         a2 = R[j, 2, 0, lane] * jf[j, 12] + R[j, 2, 1, lane] * jf[j, 13] + R[j, 2, 2, lane] * jf[j, 14]
+        if ji[j, 5]:  # a mimic follower moves by scale per unit of its leader
+            sc = jf[j, 15]
+            a0, a1, a2 = sc * a0, sc * a1, sc * a2
+        # accumulate: a leader's column also gathers its followers' on the same chain
         if ji[j, 1] == 0:  # prismatic
-            J[0, xi], J[1, xi], J[2, xi] = a0, a1, a2
+            J[0, xi] += a0
+            J[1, xi] += a1
+            J[2, xi] += a2
         else:
             dx, dy, dz = px - P[j, 0, lane], py - P[j, 1, lane], pz - P[j, 2, lane]
-            J[0, xi] = a1 * dz - a2 * dy
-            J[1, xi] = a2 * dx - a0 * dz
-            J[2, xi] = a0 * dy - a1 * dx
-            J[3, xi], J[4, xi], J[5, xi] = a0, a1, a2
+            J[0, xi] += a1 * dz - a2 * dy
+            J[1, xi] += a2 * dx - a0 * dz
+            J[2, xi] += a0 * dy - a1 * dx
+            J[3, xi] += a0
+            J[4, xi] += a1
+            J[5, xi] += a2
         j = ji[j, 0]
 
 

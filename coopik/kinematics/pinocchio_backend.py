@@ -47,7 +47,8 @@ class PinocchioFK:
         N, n_ee = X.shape[0], len(self._frame_ids)
         pos = np.empty((N, n_ee, 3))
         rot = np.empty((N, n_ee, 3, 3))
-        jac = np.empty((N, n_ee, 6, self._model.nv))
+        # (6, nv) @ tangent_map (nv, D): D < nv when mimic followers are computed, not decided
+        jac = np.empty((N, n_ee, 6, X.shape[1] if self._tangent_map is not None else self._model.nv))
         for n in range(N):
             q = self._to_q(X[n])
             pin.computeJointJacobians(self._model, self._data, q)

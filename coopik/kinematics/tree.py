@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Mapping, NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -40,8 +40,8 @@ _SUPPORTED = {
 class TreeArrays(NamedTuple):
     """A :class:`KinematicTree` packed for the compiled kernels (few arguments: each costs call time)."""
 
-    joint_ints: np.ndarray  # (nj, 5) int64: parent, kind, x_index, plain, spin
-    joint_reals: np.ndarray  # (nj, 15) float64: R0 row by row, p0 [m], axis
+    joint_ints: np.ndarray  # (nj, 6) int64: parent, kind, x_index, plain, spin, follower
+    joint_reals: np.ndarray  # (nj, 17) float64: R0 row by row, p0 [m], axis, scale, offset
     frame_ints: np.ndarray  # (n_ee,) int64: the joint each end-effector frame hangs from (-1: universe)
     frame_reals: np.ndarray  # (n_ee, 12) float64: frame rotation row by row, frame translation [m]
 
@@ -67,11 +67,15 @@ class KinematicTree:
 
     Joint j's world placement is ``oMj = oM(parent) * (R0_j, p0_j) * motion_j(q)``, with the
     motion a rotation about, or a translation along, ``axis_j`` in the joint frame.
+
+    A node's value is ``x[x_index]``; a mimic follower's (``follower``) is
+    ``scale * x[x_index] + offset``, with ``x_index`` its leader's column: followers are not
+    decision variables, so the columns are numbered in the model's joint order without them.
     """
 
     parent: np.ndarray  # (nj,) int64: index of the parent joint, -1 for the universe
     kind: np.ndarray  # (nj,) int64: PRISMATIC, REVOLUTE_X/Y/Z or REVOLUTE (general axis)
-    x_index: np.ndarray  # (nj,) int64: the joint's column in the decision vector
+    x_index: np.ndarray  # (nj,) int64: the joint's column in the decision vector (a follower: its leader's)
     R0: np.ndarray  # (nj, 3, 3) joint placement rotation in the parent joint frame
     p0: np.ndarray  # (nj, 3) joint placement translation [m]
     axis: np.ndarray  # (nj, 3) unit axis in the joint frame
@@ -80,9 +84,14 @@ class KinematicTree:
     ee_joint: np.ndarray  # (n_ee,) int64: joint index each end-effector frame hangs from (-1: universe)
     ee_R: np.ndarray  # (n_ee, 3, 3) frame placement rotation in its joint frame
     ee_p: np.ndarray  # (n_ee, 3) frame placement translation [m]
+    follower: np.ndarray | None = None  # (nj,) bool: a mimic follower (None: no node is one)
+    scale: np.ndarray | None = None  # (nj,) a follower's multiplier (1 for the others)
+    offset: np.ndarray | None = None  # (nj,) a follower's offset [m or rad] (0 for the others)
 
     @classmethod
-    def from_model(cls, model: pin.Model, frame_ids: list[int]) -> "KinematicTree":
+    def from_model(
+        cls, model: pin.Model, frame_ids: list[int], mimic: Mapping[str, tuple[str, float, float]] | None = None
+    ) -> "KinematicTree":
         """Read the tree of ``model``; multi-DOF joints become chains of 1-DOF nodes.
 
         A planar joint is a prismatic x, a prismatic y and a revolute z node (its decision
@@ -90,10 +99,19 @@ class KinematicTree:
         prismatic x, y, z then revolute z (yaw), y (pitch), x (roll): R = Rz Ry Rx, the URDF
         roll-pitch-yaw convention. The kernels then only ever see 1-DOF nodes.
 
+        ``mimic`` maps a follower joint's name to ``(leader's name, multiplier, offset)``: both
+        1-DOF joints of ``model``, the leader no follower itself (``CooperativeRobot`` resolves
+        chains and checks this); the follower's node reads its leader's column.
+
         Raises:
             UnsupportedJoint: a joint type the kernel does not cover.
         """
-        parent, kind, x_index, R0, p0, axes = [], [], [], [], [], []
+        mimic = dict(mimic or {})
+        # decision columns: the model's v indices without the followers' (1-DOF joints each)
+        skipped = sorted(model.joints[model.getJointId(f)].idx_v for f in mimic)
+        columns = {j: model.joints[j].idx_v - int(np.searchsorted(skipped, model.joints[j].idx_v))
+                  for j in range(1, model.njoints)}  # fmt: skip
+        parent, kind, x_index, R0, p0, axes, follows = [], [], [], [], [], [], []
         last = {0: -1}  # Pinocchio joint -> its last node (children hang from it)
         data = q_ref = None
         for j in range(1, model.njoints):
@@ -113,10 +131,16 @@ class KinematicTree:
                 nodes = ((jkind, axis, 0),)
             else:
                 raise UnsupportedJoint(f"joint '{model.names[j]}' has type {name}")
+            lead = mimic.get(model.names[j])
             for n, (jkind, axis, offset) in enumerate(nodes):
                 parent.append(last[model.parents[j]] if n == 0 else len(parent) - 1)
                 kind.append(jkind)
-                x_index.append(joint.idx_v + offset)
+                if lead is None:
+                    x_index.append(columns[j] + offset)
+                    follows.append((False, 1.0, 0.0))
+                else:
+                    x_index.append(columns[model.getJointId(lead[0])])
+                    follows.append((True, float(lead[1]), float(lead[2])))
                 # the joint's placement goes on its first node; the others sit on their predecessor
                 R0.append(model.jointPlacements[j].rotation if n == 0 else np.eye(3))
                 p0.append(model.jointPlacements[j].translation if n == 0 else np.zeros(3))
@@ -149,14 +173,22 @@ class KinematicTree:
             ee_joint=np.array([last[f.parentJoint] for f in frames], dtype=np.int64),
             ee_R=np.array([f.placement.rotation for f in frames]).reshape(-1, 3, 3),
             ee_p=np.array([f.placement.translation for f in frames]).reshape(-1, 3),
+            follower=np.array([f[0] for f in follows], dtype=np.bool_),
+            scale=np.array([f[1] for f in follows], dtype=float).reshape(nj),
+            offset=np.array([f[2] for f in follows], dtype=float).reshape(nj),
         )
 
     def arrays(self) -> TreeArrays:
         """The tree packed for the compiled kernels (see :class:`TreeArrays`)."""
         nj = self.parent.shape[0]
+        follower = self.follower if self.follower is not None else np.zeros(nj, dtype=np.bool_)
+        scale = self.scale if self.scale is not None else np.ones(nj)
+        offset = self.offset if self.offset is not None else np.zeros(nj)
         joint_ints = np.ascontiguousarray(
-            np.column_stack([self.parent, self.kind, self.x_index, self.plain, self.spin]).astype(np.int64)
+            np.column_stack([self.parent, self.kind, self.x_index, self.plain, self.spin, follower]).astype(np.int64)
         )
-        joint_reals = np.ascontiguousarray(np.hstack([self.R0.reshape(nj, 9), self.p0, self.axis]))
+        joint_reals = np.ascontiguousarray(
+            np.hstack([self.R0.reshape(nj, 9), self.p0, self.axis, scale[:, None], offset[:, None]])
+        )
         frame_reals = np.ascontiguousarray(np.hstack([self.ee_R.reshape(-1, 9), self.ee_p]))
         return TreeArrays(joint_ints, joint_reals, np.ascontiguousarray(self.ee_joint), frame_reals)

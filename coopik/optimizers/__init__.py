@@ -5,6 +5,10 @@ The package knows no particular objective: a compiled one registers its kernel t
 ``register_objective`` (as :mod:`coopik.problem` does), anything else runs on the Python driver.
 """
 
+from .._numba_cache import configure as _configure_numba_cache
+
+_configure_numba_cache()  # before any kernel of the package is defined
+
 from . import sde  # noqa: F401  (registers sde and de; imported first so names() lists them first)
 from . import cfpso, fpa, kabc  # noqa: F401  (register the paper's baselines)
 from .base import (
