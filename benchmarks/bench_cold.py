@@ -4,7 +4,8 @@
    bounds (fixed seed) give reachable targets (their FK); every solve starts from the middle
    of the bounds. Success = every end-effector within ``--tolerance`` and x strictly inside
    the bounds, measured here with the robot's FK. Robots: the paper's youBot pair, three
-   youBots (``urdf/three_youbots.urdf.xacro``) and tiago_dual (two arms on one torso).
+   youBots (the team of ``examples/tasks/three_youbots.yaml``), four youBots (a team built in
+   Python) and tiago_dual (two arms on one torso).
 2. **tiago_dual's 5 cm circle.** 30 points of a 5 cm circle for the left gripper, the right
    one holding the relative vector it has at mid-limits, tracked from mid-limits.
 
@@ -25,17 +26,21 @@ from pathlib import Path
 import numpy as np
 
 import coopik
+from coopik.task import load_task
 
 REPO = Path(__file__).resolve().parents[1]
 ROBOTS = {
     "youbot pair": lambda: coopik.CooperativeRobot.youbots(),
-    "three youbots": lambda: coopik.CooperativeRobot.from_file(
-        REPO / "urdf" / "three_youbots.urdf.xacro", ["mm1_tool", "mm2_tool", "mm3_tool"]
+    # the team of examples/tasks/three_youbots.yaml, composed from the single youBot model
+    "three youbots": lambda: load_task(REPO / "examples" / "tasks" / "three_youbots.yaml").build_robot(),
+    "four youbots": lambda: coopik.CooperativeRobot.team(
+        [{"model": "youbot", "prefix": f"mm{k}_", "pose": [0.0, 0.5 * (k - 1), 0.0]} for k in range(1, 5)],
+        [f"mm{k}_tool" for k in range(1, 5)],
     ),
     "tiago_dual": lambda: coopik.CooperativeRobot.from_example_robot_data("tiago_dual", ["arm_left_tool_link", "arm_right_tool_link"]),
 }
 # the bar per robot: the share of cold targets to reach, and the median time [s] (None: not set)
-GOALS = {"youbot pair": (1.0, 1e-4), "three youbots": (1.0, None), "tiago_dual": (0.999, None)}
+GOALS = {"youbot pair": (1.0, 1e-4), "three youbots": (1.0, None), "four youbots": (1.0, None), "tiago_dual": (0.999, None)}
 
 
 def verdict(ok: bool) -> str:
