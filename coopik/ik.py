@@ -15,7 +15,7 @@ __all__ = ["IKSolution", "solve_ik", "check_reach", "check_target", "resolve_obj
 def check_reach(robot: CooperativeRobot, targets: np.ndarray) -> None:
     """Raise :class:`InputError` if a target lies beyond any reach of its end-effector."""
     reach = robot.reach()
-    distance = np.sqrt((targets * targets).sum(axis=1))
+    distance = np.sqrt(np.einsum("ij,ij->i", targets, targets))
     if (distance <= reach).all():
         return
     for name, target, d, bound in zip(robot.end_effectors, targets, distance, reach):

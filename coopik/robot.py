@@ -23,7 +23,7 @@ import pinocchio as pin
 
 from .exceptions import BoundsError, FrameNotFound, InputError, JointNotFound, ModelError
 from .kinematics import make_backend
-from .kinematics.compiled import all_finite
+from .kinematics.compiled import all_finite, finite_in_box
 
 __all__ = [
     "CooperativeRobot",
@@ -916,13 +916,17 @@ class CooperativeRobot:
             raise InputError(f"{name} must be {self.dof} numbers, got {x!r}") from None
         if x.shape != (self.dof,):
             raise InputError(f"{name} must have shape ({self.dof},), got {x.shape}")
-        if not all_finite(x[None]):
+        if not x.flags.c_contiguous:
+            x = np.ascontiguousarray(x)
+        # one compiled pass: this check sits in front of every solve, and numpy's take longer than it
+        status = finite_in_box(x, self.lower, self.upper)
+        if status == 1:
             raise InputError(f"{name} has NaN or infinite entries: {x.tolist()}")
-        if not ((x >= self.lower) & (x <= self.upper)).all():
+        if status == 2:
             outside = [f"{n} = {v:.6g} not in [{lo:.6g}, {hi:.6g}]"
                        for n, v, lo, hi in zip(self.joint_names, x, self.lower, self.upper) if not lo <= v <= hi]  # fmt: skip
             raise InputError(f"{name} lies outside the bounds: " + "; ".join(outside))
-        return np.ascontiguousarray(x)
+        return x
 
     def in_bounds(self, X: np.ndarray) -> np.ndarray:
         """(N,) bool: rows of X within the bounds (inclusive)."""

@@ -17,6 +17,7 @@ from numba.extending import overload
 __all__ = [
     "LANES",
     "all_finite",
+    "finite_in_box",
     "fk_positions",
     "fk_placements",
     "block_placements",
@@ -174,6 +175,19 @@ def frame_rotation(e, lane, fi, ff, R, out):
                 out[a, b] = ff[e, 3 * a + b]
             else:
                 out[a, b] = R[j, a, 0, lane] * ff[e, b] + R[j, a, 1, lane] * ff[e, 3 + b] + R[j, a, 2, lane] * ff[e, 6 + b]
+
+
+@njit(cache=True, nogil=True)
+def finite_in_box(x, lower, upper):
+    """0 if ``x`` (D,) is finite and within ``[lower, upper]``; 1 if not finite; 2 if outside."""
+    outside = False
+    for j in range(x.shape[0]):
+        v = x[j]
+        if not math.isfinite(v):
+            return 1
+        if v < lower[j] or v > upper[j]:
+            outside = True
+    return 2 if outside else 0
 
 
 @njit(cache=True, nogil=True)

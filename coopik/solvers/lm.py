@@ -14,6 +14,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ..exceptions import SettingsError
+from ..kinematics.compiled import fk_positions
 from .base import IKSolution, SolvedPoints, Solver
 from .lm_kernels import DONE, LocalKernel, local_ask, local_result, local_run, local_state, local_tell, local_track
 
@@ -54,15 +55,28 @@ class LMSettings:
         return asdict(self)
 
 
+def _box(robot, margin: float, unbounded_span: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(lower, upper, span) of the kernel: the bounds shrunk by the margin, and the restarts' ranges.
+
+    Kept per robot and settings: rebuilding them costs more than a warm solve.
+    """
+    cache = robot.__dict__.setdefault("_local_boxes", {})
+    key = (float(margin), float(unbounded_span), robot.lower.tobytes(), robot.upper.tobytes())
+    if key not in cache:
+        shrink = np.minimum(margin, 0.25 * (robot.upper - robot.lower))
+        lower, upper = robot.lower + shrink, robot.upper - shrink
+        default = np.where(robot.angular, 2.0 * np.pi, unbounded_span)
+        cache[key] = (lower, upper, np.where(np.isfinite(upper - lower), upper - lower, default))
+    return cache[key]
+
+
 def local_kernel(robot, tolerance: float, settings: LMSettings, restarts: int | None = None) -> LocalKernel:
     """The kernel data of ``settings`` for ``robot`` (bounds shrunk by the margin)."""
-    margin = np.minimum(settings.margin, 0.25 * (robot.upper - robot.lower))
-    lower, upper = robot.lower + margin, robot.upper - margin
-    default = np.where(robot.angular, 2.0 * np.pi, settings.unbounded_span)
+    lower, upper, span = _box(robot, settings.margin, settings.unbounded_span)
     return LocalKernel(
         lower=lower,
         upper=upper,
-        span=np.where(np.isfinite(upper - lower), upper - lower, default),
+        span=span,
         tolerance=float(tolerance),
         max_iterations=int(settings.max_iterations),
         refine_iterations=int(settings.refine_iterations),
@@ -112,7 +126,8 @@ def run_local(robot, x_start, x_prev, targets, kernel, seed) -> tuple[np.ndarray
 
 def point_solution(robot, x, x_prev, targets, found, evaluations, elapsed, phase, tolerance, generations=0) -> IKSolution:
     """The :class:`IKSolution` of a local answer, its errors measured by the robot's FK."""
-    d = robot.positions(x)[0] - targets
+    tree = robot.tree_arrays  # x comes from the solver: the compiled FK needs no input checks
+    d = (fk_positions(x.reshape(1, -1), *tree) if tree is not None else robot.positions(x))[0] - targets
     errors = np.sqrt((d * d).sum(axis=1))
     step = np.abs(x - x_prev)
     in_bounds = bool(((x >= robot.lower) & (x <= robot.upper)).all())
