@@ -19,6 +19,11 @@ default; unknown keys are rejected)::
 
 :func:`load_task` validates the file with pydantic and raises :class:`~coopik.exceptions.TaskError`
 with the file, the line and the dotted field (``task.path.type``) of every problem.
+
+Sizes are limited before anything is allocated: ``task.path.points`` to
+:data:`coopik.paths.MAX_POINTS`, a population and ``max_generations`` to the caps of
+:mod:`coopik.optimizers.base`, and, once the robot is known (:meth:`Task.initial_x`), the memory
+a run of that many points and that population needs to the memory available.
 """
 
 from __future__ import annotations
@@ -44,7 +49,7 @@ from pydantic import (
 )
 
 from . import paths
-from .exceptions import BoundsError, CoopikError, FrameNotFound, InputError, JointNotFound, TaskError
+from .exceptions import BoundsError, CoopikError, FrameNotFound, InputError, JointNotFound, SettingsError, TaskError
 from .robot import YOUBOT_END_EFFECTORS, CooperativeRobot, youbots_xacro_path
 from .team import YOUBOT, TeamMember
 
@@ -77,7 +82,7 @@ Real = Annotated[float, Strict()]
 PositiveReal = Annotated[float, Strict(), Field(gt=0.0)]
 Vec3 = Annotated[list[Real], Field(min_length=3, max_length=3)]
 Pair = Annotated[list[Real], Field(min_length=2, max_length=2)]
-Count = Annotated[StrictInt, Field(ge=2)]
+Count = Annotated[StrictInt, Field(ge=2, le=paths.MAX_POINTS)]  # the cap: before numpy is asked for memory
 Mode = Literal["linear", "arclength"]
 
 
@@ -96,30 +101,32 @@ def _xacro_text(value: Any) -> Any:
     return value
 
 
-class TeamMemberSpec(_Spec):
-    """One entry of ``robot.team``: a robot from its own model, placed in the world."""
+class _ModelFiles(_Spec):
+    """What a model file needs besides its path: xacro arguments and package folders."""
 
-    model: StrictStr  # file relative to the task file, example-robot-data name, or "youbot" (the project's single youBot)
-    prefix: StrictStr = ""  # put before every link, joint and frame name of this member
-    pose: Vec3 = [0.0, 0.0, 0.0]  # x [m], y [m], theta [rad] of the member's root in the world
-    base: Literal["fixed", "planar", "floating"] = "fixed"  # planar / floating: a mobile root for a fixed-base model
     xacro_args: dict[StrictStr, StrictStr] = {}  # xacro argument name -> value
     package_dirs: list[StrictStr] = []  # folders for package:// URIs, relative to the task file
 
     _text = field_validator("xacro_args", mode="before")(classmethod(lambda cls, v: _xacro_text(v)))
 
 
-class RobotSpec(_Spec):
-    """The ``robot`` section: one model (``model``) or several composed (``team``)."""
+class TeamMemberSpec(_ModelFiles):
+    """One entry of ``robot.team``: a robot from its own model, placed in the world."""
+
+    model: StrictStr  # file relative to the task file, example-robot-data name, or "youbot" (the project's single youBot)
+    prefix: StrictStr = ""  # put before every link, joint and frame name of this member
+    pose: Vec3 = [0.0, 0.0, 0.0]  # x [m], y [m], theta [rad] of the member's root in the world
+    base: Literal["fixed", "planar", "floating"] = "fixed"  # planar / floating: a mobile root for a fixed-base model
+
+
+class RobotSpec(_ModelFiles):
+    """The ``robot`` section: one model (``model``, with xacro_args and package_dirs) or several
+    composed (``team``, each member with its own)."""
 
     model: Optional[StrictStr] = None  # file relative to the task file, example-robot-data name, or "youbots"
     team: Optional[Annotated[list[TeamMemberSpec], Field(min_length=1)]] = None  # instead of model: several robots
     end_effectors: Optional[list[StrictStr]] = None  # frame names, master first; default only for "youbots"
-    xacro_args: dict[StrictStr, StrictStr] = {}  # xacro argument name -> value (with model)
-    package_dirs: list[StrictStr] = []  # folders for package:// URIs, relative to the task file (with model)
     bounds: dict[StrictStr, Pair] = {}  # decision variable name -> [lower, upper] [m or rad]
-
-    _text = field_validator("xacro_args", mode="before")(classmethod(lambda cls, v: _xacro_text(v)))
 
 
 class SinusoidalPath(_Spec):
@@ -390,13 +397,16 @@ class Task(_Spec):
 
         ``neutral`` is the model's neutral configuration (clipped into the bounds); a mapping sets
         the named joints and leaves the others neutral. Also checks ``task.relative`` against the
-        robot's end-effectors.
+        robot's end-effectors, and that a run of ``task.path.points`` points (and of the solver's
+        population) fits in the memory available.
 
         Raises:
             TaskError: a wrong relative count, an unknown joint name, a wrong vector length or a
-                value outside ``robot.bounds`` (each names its field).
+                value outside ``robot.bounds`` (each names its field), or a run too large for the
+                memory available (``task.path.points``, ``solver.settings``).
         """
         self.relative_array(robot)
+        self._check_run_size(robot)
         init = self.task.initial
         lower, upper = robot.bounds
         x = robot.neutral
@@ -439,6 +449,55 @@ class Task(_Spec):
         """
         self.relative_array(robot)
         self.initial_x(robot)
+
+    # ---- sizes ----------------------------------------------------------------------------
+
+    def _check_run_size(self, robot: CooperativeRobot) -> None:
+        """Refuse a run whose arrays cannot fit in the memory available, before any is allocated.
+
+        Per point a tracked run keeps x, errors, positions and seven scalars (copied while a chunk
+        is appended: twice), the targets and the path's text in summary.json: about
+        :func:`_run_bytes_per_point` bytes. A CSV path without ``points`` is bounded by
+        :data:`coopik.paths.MAX_POINTS` as it is read.
+        """
+        spec = self.task.path
+        count = spec.points
+        if count is None and isinstance(spec, WaypointsPath):
+            count = len(spec.waypoints)
+        if count is not None:
+            need = count * _run_bytes_per_point(robot.dof, robot.n_ee)
+            if need >= 2**26 and (available := paths.available_memory()) is not None and need > available:
+                raise self._error(
+                    ("task", "path", "points"),
+                    f"a run of {count} points for {robot.dof} variables and {robot.n_ee} end-effectors needs about "
+                    f"{paths._bytes_text(need)} of memory, more than the {paths._bytes_text(available)} available; "
+                    "track fewer points",
+                )
+        population = self._population_settings()
+        if population is not None:
+            from .optimizers.base import check_memory
+
+            try:
+                check_memory(*population, robot.dof)
+            except SettingsError as err:
+                raise self._error(("solver", "settings"), str(err)) from None
+
+    def _population_settings(self):
+        """``(optimizer, settings)`` of the population search the task's solver runs, or None.
+
+        Settings that do not validate are left for the solver to report (with their field).
+        """
+        from .optimizers import get, make_settings, names
+
+        algorithm, values = self.solver.algorithm, dict(self.solver.settings)
+        if algorithm not in names():
+            if algorithm != "hybrid" or not isinstance(values.get("global_settings", {}), dict):
+                return None
+            algorithm, values = values.get("global_algorithm", "sde"), values.get("global_settings", {})
+        try:
+            return get(algorithm), make_settings(algorithm, **values)
+        except (CoopikError, TypeError, ValueError):
+            return None
 
     # ---- errors ---------------------------------------------------------------------------
 
@@ -507,6 +566,15 @@ class Task(_Spec):
         if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
             raise self._error(loc, f"expected a finite number [m or rad], got {value!r}")
         return float(value)
+
+
+def _run_bytes_per_point(dof: int, n_ee: int) -> int:
+    """Memory a tracked run keeps per path point [bytes] (an estimate; about 750 for the youBot pair).
+
+    x, errors, positions and seven per-point values (twice: a chunk's append copies them), the
+    path, the targets and the point's seed, and the point's share of summary.json's text.
+    """
+    return 16 * (dof + 4 * n_ee + 7) + 8 * (3 * n_ee + 4) + 256
 
 
 # ---- validation and messages -------------------------------------------------------------
@@ -607,6 +675,8 @@ def _describe(error: Mapping[str, Any]) -> tuple[Loc, str]:
         return loc, f"unknown key {loc[-1]!r}{hint}"
     if kind == "missing":
         return loc, f"required key {loc[-1]!r} is missing"
+    if kind == "less_than_equal" and loc[-1:] == ("points",):
+        return loc, f"must be at most {paths.MAX_POINTS} points (coopik.paths.MAX_POINTS), got {_short(error.get('input'))}"
     if kind in ("too_short", "too_long"):
         ctx = error.get("ctx", {})
         bound = "at least" if kind == "too_short" else "at most"

@@ -17,8 +17,8 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import ModelError, SettingsError
-from .compiled import fk_placements, fk_positions
-from .jacobian import fk_jacobians
+from .compiled import fk_positions
+from .jacobian import fk_jacobians, fk_placements
 from .pinocchio_backend import PinocchioFK
 from .tree import KinematicTree, TreeArrays, UnsupportedJoint
 

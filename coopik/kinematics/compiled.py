@@ -19,7 +19,6 @@ __all__ = [
     "all_finite",
     "finite_in_box",
     "fk_positions",
-    "fk_placements",
     "block_placements",
     "placements",
     "lane_placements",
@@ -222,22 +221,3 @@ def fk_positions(X, ji, jf, fi, ff):
             for e in range(n_ee):
                 out[n0 + lane, e, 0], out[n0 + lane, e, 1], out[n0 + lane, e, 2] = frame_position(e, lane, fi, ff, R, P)
     return out
-
-
-@njit(cache=True, nogil=True)
-def fk_placements(X, ji, jf, fi, ff):
-    """End-effector positions (N, n_ee, 3) [m] and rotations (N, n_ee, 3, 3) of X (N, D)."""
-    N = X.shape[0]
-    n_ee = fi.shape[0]
-    pos = np.empty((N, n_ee, 3))
-    rot = np.empty((N, n_ee, 3, 3))
-    R, P, c, s = block_buffers(ji.shape[0])
-    for n0 in range(0, N, LANES):
-        count = min(LANES, N - n0)
-        block_placements(X, n0, count, ji, jf, False, R, P, c, s)
-        for lane in range(count):
-            n = n0 + lane
-            for e in range(n_ee):
-                pos[n, e, 0], pos[n, e, 1], pos[n, e, 2] = frame_position(e, lane, fi, ff, R, P)
-                frame_rotation(e, lane, fi, ff, R, rot[n, e])
-    return pos, rot

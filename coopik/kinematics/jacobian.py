@@ -1,4 +1,4 @@
-"""End-effector Jacobians compiled with numba from the same tree and placements as the FK.
+"""End-effector placements and Jacobians compiled with numba from the same tree and FK pass as the positions.
 
 For end-effector frame e at world position p, every joint j on its chain (walked from the
 frame's joint up to the root) with world axis a_j (its axis rotated by the joint's world
@@ -24,7 +24,7 @@ from numba import njit
 
 from .compiled import LANES, block_buffers, block_placements, frame_position, frame_rotation
 
-__all__ = ["frame_jacobian", "fk_jacobians"]
+__all__ = ["frame_jacobian", "fk_frames", "fk_placements", "fk_jacobians"]
 
 
 @njit(cache=True, nogil=True)
@@ -68,13 +68,14 @@ def frame_jacobian(e, lane, ji, jf, fi, ff, R, P, J):
 
 
 @njit(cache=True, nogil=True)
-def fk_jacobians(X, ji, jf, fi, ff):
-    """Positions (N, n_ee, 3) [m], rotations (N, n_ee, 3, 3) and Jacobians (N, n_ee, 6, D) of X (N, D)."""
+def fk_frames(X, ji, jf, fi, ff, jacobians):
+    """Positions (N, n_ee, 3) [m], rotations (N, n_ee, 3, 3) and, with ``jacobians`` (else an
+    empty array), the Jacobians (N, n_ee, 6, D) of the end-effector frames for X (N, D)."""
     N, D = X.shape
     n_ee = fi.shape[0]
     pos = np.empty((N, n_ee, 3))
     rot = np.empty((N, n_ee, 3, 3))
-    jac = np.empty((N, n_ee, 6, D))
+    jac = np.empty((N if jacobians else 0, n_ee, 6, D))
     R, P, c, s = block_buffers(ji.shape[0])
     for n0 in range(0, N, LANES):
         count = min(LANES, N - n0)
@@ -84,5 +85,19 @@ def fk_jacobians(X, ji, jf, fi, ff):
             for e in range(n_ee):
                 pos[n, e, 0], pos[n, e, 1], pos[n, e, 2] = frame_position(e, lane, fi, ff, R, P)
                 frame_rotation(e, lane, fi, ff, R, rot[n, e])
-                frame_jacobian(e, lane, ji, jf, fi, ff, R, P, jac[n, e])
+                if jacobians:
+                    frame_jacobian(e, lane, ji, jf, fi, ff, R, P, jac[n, e])
     return pos, rot, jac
+
+
+@njit(cache=True, nogil=True)
+def fk_placements(X, ji, jf, fi, ff):
+    """End-effector positions (N, n_ee, 3) [m] and rotations (N, n_ee, 3, 3) of X (N, D)."""
+    pos, rot, _ = fk_frames(X, ji, jf, fi, ff, False)
+    return pos, rot
+
+
+@njit(cache=True, nogil=True)
+def fk_jacobians(X, ji, jf, fi, ff):
+    """Positions (N, n_ee, 3) [m], rotations (N, n_ee, 3, 3) and Jacobians (N, n_ee, 6, D) of X (N, D)."""
+    return fk_frames(X, ji, jf, fi, ff, True)

@@ -33,6 +33,7 @@ from numba import njit, types
 from numba.core.errors import TypingError
 from numba.extending import overload
 
+from .. import paths as _paths
 from ..exceptions import InputError, SettingsError
 
 __all__ = [
@@ -47,7 +48,9 @@ __all__ = [
     "get",
     "names",
     "make_settings",
+    "settings_from",
     "check_settings",
+    "check_memory",
     "minimize",
     "as_generator",
     "as_seed",
@@ -60,7 +63,17 @@ __all__ = [
     "objective_evaluate",
     "objective_finished",
     "objective_aux_size",
+    "MAX_POPULATION",
+    "MAX_GENERATIONS",
 ]
+
+# Caps on the sizes a run allocates up front, so that a typo (population: 1000000000) is a
+# SettingsError naming the field, not a MemoryError: the population is N x D numbers per
+# array, the compiled driver's history Gmax + 1 numbers. minimize() also checks the estimate
+# against the memory available (coopik.paths.available_memory).
+MAX_POPULATION = 1_000_000  # N; the paper's is 30
+MAX_GENERATIONS = 10_000_000  # Gmax; the paper's is 1000 (the history alone is then 80 MB)
+_ARRAYS_PER_INDIVIDUAL = 6  # (N, D) arrays a run holds at once: population, trials, the algorithm's state, a temporary
 
 
 @dataclass
@@ -83,10 +96,16 @@ class OptimizerSettings:
             raise SettingsError(
                 f"'population' must be at least {self.min_population} for {type(self).__name__}, got {self.population}"
             )
+        if self.population > MAX_POPULATION:
+            raise SettingsError(f"'population' must be at most {MAX_POPULATION} "
+                                f"(coopik.optimizers.base.MAX_POPULATION), got {self.population}")  # fmt: skip
         if isinstance(self.max_generations, bool) or not isinstance(self.max_generations, (int, np.integer)):
             raise SettingsError(f"'max_generations' must be an integer, got {self.max_generations!r}")
         if self.max_generations < 1:
             raise SettingsError(f"'max_generations' must be >= 1, got {self.max_generations}")
+        if self.max_generations > MAX_GENERATIONS:
+            raise SettingsError(f"'max_generations' must be at most {MAX_GENERATIONS} "
+                                f"(coopik.optimizers.base.MAX_GENERATIONS), got {self.max_generations}")  # fmt: skip
 
     def _check_range(self, name: str, lo: float, hi: float, *, open_low: bool = False) -> None:
         value = getattr(self, name)
@@ -233,6 +252,30 @@ class StoppingObjective(Protocol):
     def finished(self, x_best: np.ndarray, f_best: float, aux_best: np.ndarray) -> bool: ...
 
 
+def check_memory(opt: Optimizer, settings: OptimizerSettings, dof: int) -> None:
+    """Raise :class:`SettingsError` if a run of ``settings`` on ``dof`` variables cannot fit in memory.
+
+    The estimate is :data:`_ARRAYS_PER_INDIVIDUAL` arrays of N x D float64 (N the larger of the
+    population and the initial size) plus the history of Gmax + 1 values, against
+    :func:`coopik.paths.available_memory` (no check where the system does not say, or below 64 MiB).
+    """
+    n = max(int(settings.population), int(opt.initial_size(settings)))
+    population = 8 * (_ARRAYS_PER_INDIVIDUAL * n * dof + 4 * n)
+    history = 8 * (int(settings.max_generations) + 1)
+    need = population + history
+    if need < 2**26:
+        return
+    available = _paths.available_memory()
+    if available is None or need <= available:
+        return
+    field_name = "population" if population >= history else "max_generations"
+    value = n if field_name == "population" else int(settings.max_generations)
+    raise SettingsError(
+        f"'{field_name}' {value} for {dof} variables needs about {_paths._bytes_text(need)} of memory, "
+        f"more than the {_paths._bytes_text(available)} available; choose a smaller {field_name}"
+    )
+
+
 def check_settings(opt: Optimizer, settings) -> None:
     """Raise :class:`SettingsError` unless ``settings`` is an instance of ``opt``'s settings class."""
     if not isinstance(settings, opt.settings_class):
@@ -242,14 +285,19 @@ def check_settings(opt: Optimizer, settings) -> None:
         )
 
 
-def make_settings(algorithm: str, **values) -> OptimizerSettings:
-    """Settings of ``algorithm`` from keyword values, with a clear error for unknown keys."""
-    cls = get(algorithm).settings_class
+def settings_from(cls: type, algorithm: str, values: dict):
+    """An instance of the settings dataclass ``cls`` of ``algorithm`` from keyword values, with a
+    clear error for unknown keys (every settings class of the optimizers and solvers)."""
     known = [f.name for f in fields(cls)]
     unknown = [k for k in values if k not in known]
     if unknown:
         raise SettingsError(f"unknown setting(s) {', '.join(unknown)} for '{algorithm}'; valid: {', '.join(known)}")
     return cls(**values)
+
+
+def make_settings(algorithm: str, **values) -> OptimizerSettings:
+    """Settings of ``algorithm`` from keyword values, with a clear error for unknown keys."""
+    return settings_from(get(algorithm).settings_class, algorithm, values)
 
 
 def _check_seed(rng) -> None:
@@ -336,6 +384,7 @@ def minimize(
     check_settings(opt, settings)
     settings.validate()
     lower, upper = _check_bounds(bounds)
+    check_memory(opt, settings, lower.size)  # before the population is drawn
     compiled = compiled_objective(objective)
     stopping = isinstance(objective, StoppingObjective)
     if target is not None and (compiled is not None or stopping):

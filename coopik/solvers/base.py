@@ -10,7 +10,7 @@ files, the CLI and studies treat every name of :func:`algorithms` alike.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import Any, ClassVar, Sequence
 
 import numpy as np
@@ -202,10 +202,8 @@ def algorithms() -> list[str]:
 
 
 def make_solver_settings(algorithm: str, **values) -> Any:
-    """Settings of ``algorithm`` from keyword values, with a clear error for unknown keys."""
-    cls = get_solver(algorithm).settings_class
-    known = [f.name for f in fields(cls)]
-    unknown = [k for k in values if k not in known]
-    if unknown:
-        raise SettingsError(f"unknown setting(s) {', '.join(unknown)} for '{algorithm}'; valid: {', '.join(known)}")
-    return cls(**values)
+    """Settings of ``algorithm`` (any name of :func:`algorithms`) from keyword values, with a clear
+    error for unknown keys."""
+    from ..optimizers.base import settings_from
+
+    return settings_from(get_solver(algorithm).settings_class, algorithm, values)

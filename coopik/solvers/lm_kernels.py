@@ -387,13 +387,16 @@ def local_residual(xt, targets, tree, buffers, rt, Jt):
 
 
 @njit(cache=True, nogil=True)
-def _buffers(tree, D):
+def _workspace(tree, D, n_ee, x_start):
+    """A solver state and the kinematics scratch for one point after another (no allocation per point)."""
+    m = 3 * n_ee
     R, P, c, s = block_buffers(tree[0].shape[0], 1)
-    return R, P, c, s, np.empty((6, D))
+    return local_state(D, m, x_start), (R, P, c, s, np.empty((6, D))), np.empty(m), np.empty((m, D))
 
 
 @njit(cache=True, nogil=True)
-def _run(state, x_start, x_prev, targets, tree, kernel, seed, buffers, rt, Jt):
+def _run(workspace, x_start, x_prev, targets, tree, kernel, seed):
+    state, buffers, rt, Jt = workspace
     reset_state(state, x_start)
     _clip_into(state[3], kernel.lower, kernel.upper)
     while state[0][_PHASE] != DONE:
@@ -412,10 +415,8 @@ def local_run(x_start, x_prev, targets, tree, kernel, seed):
     Returns:
         ``(x (D,), found, evaluations, starts)``.
     """
-    m = 3 * targets.shape[0]
-    D = x_prev.shape[0]
-    state = local_state(D, m, x_start)
-    return _run(state, x_start, x_prev, targets, tree, kernel, seed, _buffers(tree, D), np.empty(m), np.empty((m, D)))
+    workspace = _workspace(tree, x_prev.shape[0], targets.shape[0], x_start)
+    return _run(workspace, x_start, x_prev, targets, tree, kernel, seed)
 
 
 @njit(cache=True, nogil=True)
@@ -428,24 +429,17 @@ def local_track(targets, x_prev, tree, kernel, seeds, X, evaluations, starts):
     Returns:
         The number of points solved before the first miss (M when all were reached).
     """
-    M, n_ee = targets.shape[0], targets.shape[1]
-    D = x_prev.shape[0]
-    m = 3 * n_ee
-    buffers = _buffers(tree, D)
-    rt = np.empty(m)
-    Jt = np.empty((m, D))
+    workspace = _workspace(tree, x_prev.shape[0], targets.shape[1], x_prev)
     prev = x_prev.copy()
-    state = local_state(D, m, prev)
-    for k in range(M):
-        x, found, evals, used = _run(state, prev, prev, targets[k], tree, kernel, seeds[k], buffers, rt, Jt)
+    for k in range(targets.shape[0]):
+        x, found, evals, used = _run(workspace, prev, prev, targets[k], tree, kernel, seeds[k])
         X[k] = x
         evaluations[k] = evals
         starts[k] = used
         if not found:
             return k
         prev[:] = x
-    return M
-
+    return targets.shape[0]
 
 
 @njit(cache=True, nogil=True)
@@ -455,15 +449,9 @@ def local_batch(targets, x_prev, tree, kernel, seeds, X, found, evaluations, sta
     Writes the answers into ``X`` (N, D) and each point's success, kinematics evaluations and
     starts. Releases the GIL, so threads can solve slices of one batch side by side.
     """
-    N, n_ee = targets.shape[0], targets.shape[1]
-    D = x_prev.shape[1]
-    m = 3 * n_ee
-    buffers = _buffers(tree, D)
-    rt = np.empty(m)
-    Jt = np.empty((m, D))
-    state = local_state(D, m, x_prev[0])
-    for i in range(N):
-        x, ok, evals, used = _run(state, x_prev[i], x_prev[i], targets[i], tree, kernel, seeds[i], buffers, rt, Jt)
+    workspace = _workspace(tree, x_prev.shape[1], targets.shape[1], x_prev[0])
+    for i in range(targets.shape[0]):
+        x, ok, evals, used = _run(workspace, x_prev[i], x_prev[i], targets[i], tree, kernel, seeds[i])
         X[i] = x
         found[i] = ok
         evaluations[i] = evals
