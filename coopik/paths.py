@@ -11,6 +11,11 @@ The four paper paths follow reconstruction §5.5 exactly with their default argu
 
 User paths come from waypoints (:func:`waypoints`) or a CSV file (:func:`from_csv`). Every
 function returns an ``(M, 3)`` float array of positions in metres in the world frame.
+
+A path has at most :data:`MAX_POINTS` points (a million: 17 minutes of motion sampled at
+1 kHz; the paper's paths have 200). More is refused with an :class:`InputError` naming
+``points`` and the cap before anything is allocated, rather than a ``MemoryError``
+(a tracked run keeps about a kilobyte per point, see :func:`coopik.task.Task.initial_x`).
 """
 
 from __future__ import annotations
@@ -18,6 +23,7 @@ from __future__ import annotations
 import csv
 import math
 import numbers
+import os
 from pathlib import Path
 from typing import Callable, Literal, Sequence
 
@@ -29,6 +35,7 @@ __all__ = [
     "PAPER_PATHS",
     "TRAPEZOID_CORNERS",
     "DEFAULT_Z",
+    "MAX_POINTS",
     "sinusoidal",
     "circular",
     "trapezoidal",
@@ -42,6 +49,10 @@ __all__ = [
 ]
 
 DEFAULT_Z = 0.35  # [m] height of every paper path above the floor (reconstruction §5.5)
+
+# The most points a path may have: 1 kHz for 17 minutes. The path alone is then 24 MB and a
+# tracked run about 1 GB; 10^12 points would be petabytes, a typo rather than a path.
+MAX_POINTS = 1_000_000
 
 # Corners of the paper's trapezoid in the order it is traversed; the first is repeated at the
 # end so that the polygon is closed and the path ends where it starts.
@@ -66,7 +77,48 @@ def _count(value: object, name: str) -> int:
         raise InputError(f"{name} must be an integer >= 2, got {value!r}")
     if value < 2:
         raise InputError(f"{name} must be >= 2 (a path needs a first and a last point), got {value}")
+    if value > MAX_POINTS:  # before numpy is asked for the memory
+        raise InputError(f"{name} must be at most {MAX_POINTS} (coopik.paths.MAX_POINTS), got {value}")
     return int(value)
+
+
+def available_memory() -> int | None:
+    """Bytes of memory the system says are still available to allocate, or None if it does not say.
+
+    Linux: ``MemAvailable`` of ``/proc/meminfo``, and no more than the room left under the
+    cgroup's ``memory.max`` (a container's limit). Elsewhere ``SC_AVPHYS_PAGES`` where it exists.
+    Size checks (paths, populations, runs) compare their estimates with it; None skips them.
+    """
+    found = None
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    found = int(line.split()[1]) * 1024
+                    break
+    except (OSError, ValueError, IndexError):
+        pass
+    if found is None:
+        try:
+            found = os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+        except (AttributeError, ValueError, OSError):
+            pass
+    try:
+        limit = Path("/sys/fs/cgroup/memory.max").read_text().strip()
+        if limit != "max":
+            room = int(limit) - int(Path("/sys/fs/cgroup/memory.current").read_text())
+            found = room if found is None else min(found, room)
+    except (OSError, ValueError):
+        pass
+    return None if found is None else max(int(found), 0)
+
+
+def _bytes_text(nbytes: float) -> str:
+    """A byte count for messages: ``512 MiB``, ``7.3 GiB``, ``1.2e+06 TiB``."""
+    for unit, size in (("TiB", 2**40), ("GiB", 2**30)):
+        if nbytes >= size:
+            return f"{nbytes / size:.3g} {unit}"
+    return f"{nbytes / 2**20:.3g} MiB"
 
 
 def _finite(value: object, name: str) -> float:
@@ -411,6 +463,9 @@ def from_csv(path: str | Path, samples: int | None = None, mode: Mode = "linear"
                         width = len(cells)
                         continue
                     columns = [0, 1, 2]
+                if len(rows) >= MAX_POINTS:  # a huge file fails here, not in a MemoryError
+                    raise InputError(f"{path}, line {line}: more than {MAX_POINTS} points (coopik.paths.MAX_POINTS); "
+                                     "resample the path to fewer")  # fmt: skip
                 if len(cells) != width:
                     raise InputError(f"{path}, line {line}: expected {width} values (x, y, z), got {len(cells)}: {','.join(cells)!r}")
                 try:
