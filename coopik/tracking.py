@@ -51,6 +51,7 @@ import numpy as np
 from .exceptions import InputError, ResultsError
 from .ik import IKSolution, check_reach, resolve_objective, warm_up
 from .optimizers import as_seed
+from .paths import MAX_POINTS
 from .problem import ProblemSettings, relative_array
 from .robot import CooperativeRobot
 from .solvers import DEFAULT_ALGORITHM, PHASES, SolvedPoints, get_solver
@@ -610,6 +611,7 @@ def _open_output(folder: Path, fresh: TrackingResult, *, resume: bool, overwrite
     other run can change the folder between them and the writing.
     """
     writer = _ResultWriter(folder)
+    fresh_files = False  # this call writes a new run's files, which hold no point yet
     try:
         present = [name for name in RUN_FILES if (folder / name).exists()]
         if present and not (resume or overwrite):
@@ -626,10 +628,14 @@ def _open_output(folder: Path, fresh: TrackingResult, *, resume: bool, overwrite
                 warnings.warn(f"resuming {folder}: {previous.dropped_note}; they are solved again", ResultsWarning, stacklevel=3)
             previous._robot = fresh._robot
             result = previous
+        fresh_files = result is fresh
         writer.start(result)
         writer.write_summary(result)
     except BaseException:
         writer.close()
+        if fresh_files:  # interrupted before its first summary: no header-only files may block the next run
+            for name in RUN_FILES:
+                (folder / name).unlink(missing_ok=True)
         raise
     return writer, result
 
@@ -729,6 +735,8 @@ def track_path(
         raise InputError("path must be numbers of shape (M, 3)") from None
     if path.ndim != 2 or path.shape[1] != 3 or path.shape[0] < 1:
         raise InputError(f"path must have shape (M, 3) with M >= 1, got {path.shape}")
+    if path.shape[0] > MAX_POINTS:
+        raise InputError(f"path has {path.shape[0]} points; at most {MAX_POINTS} (coopik.paths.MAX_POINTS)")
     if not np.all(np.isfinite(path)):
         bad = int(np.flatnonzero(~np.all(np.isfinite(path), axis=1))[0])
         raise InputError(f"path point {bad} is not finite: {path[bad].tolist()}")

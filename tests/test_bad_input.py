@@ -501,8 +501,6 @@ def test_a_results_folder_that_is_a_file_exits_2_and_leaves_the_file_alone(capsy
     assert file.read_text() == "my notes\n"
 
 
-@pytest.mark.xfail(strict=True, reason="coopik.tracking._open_output: a Ctrl+C during the first checkpoint leaves "
-                   "header-only CSV files without summary.json, and both --resume and a fresh run are then refused")
 def test_a_ctrl_c_during_the_first_checkpoint_leaves_a_folder_the_next_run_can_use(capsys, tmp_path, monkeypatch):
     from coopik import tracking
 
