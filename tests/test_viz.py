@@ -42,6 +42,18 @@ def find_chromium() -> str | None:
     return None
 
 
+def require_chromium() -> str:
+    """The browser, or a skip; under CI (``CI`` set, as ``.ci/run`` runs) a missing browser fails
+    the test instead, so a broken install cannot turn the browser tests green by skipping."""
+    chromium = find_chromium()
+    if chromium is None:
+        message = "no Chromium found (looked for COOPIK_CHROMIUM, /usr/bin/chromium, chromium, google-chrome)"
+        if os.environ.get("CI"):
+            pytest.fail(message + "; CI must have it (.ci/run installs Debian's chromium)")
+        pytest.skip(message)
+    return chromium
+
+
 def smooth_run(robot: coopik.CooperativeRobot, m: int) -> types.SimpleNamespace:
     """A stand-in tracking result: the youBots face each other and sway, bases and arms alike."""
     t = np.linspace(0.0, 2.0 * np.pi, m)[:, None]
@@ -155,9 +167,7 @@ def robot_colour_shares(image: np.ndarray) -> tuple[float, float]:
 
 
 def test_exported_html_renders_robots_at_two_times(youbots, tmp_path):
-    chromium = find_chromium()
-    if chromium is None:
-        pytest.skip("no Chromium found (looked for COOPIK_CHROMIUM, /usr/bin/chromium, chromium, google-chrome)")
+    chromium = require_chromium()
     run = smooth_run(youbots, 40)
     early = viz.export_html(run, tmp_path / "early.html", start_frame=0)
     late = viz.export_html(run, tmp_path / "late.html", start_frame=10)  # sin(t) = 1: the widest sway
@@ -180,9 +190,7 @@ def test_exported_html_renders_robots_at_two_times(youbots, tmp_path):
 
 
 def test_tiago_dual_export_renders_in_chromium(tiago_page, tmp_path):
-    chromium = find_chromium()
-    if chromium is None:
-        pytest.skip("no Chromium found (looked for COOPIK_CHROMIUM, /usr/bin/chromium, chromium, google-chrome)")
+    chromium = require_chromium()
     empty = tmp_path / "empty.html"
     empty.write_text(viz.offline_visualizer().static_html())
     shots = screenshots(chromium, {"tiago": tiago_page, "empty": empty}, tmp_path)
