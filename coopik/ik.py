@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .exceptions import InputError, SettingsError
+from .kinematics.compiled import all_finite, within_reach
 from .problem import ProblemSettings, relative_array
 from .robot import CooperativeRobot
 from .solvers import DEFAULT_ALGORITHM, IKSolution, algorithms, get_solver
@@ -15,9 +16,9 @@ __all__ = ["IKSolution", "solve_ik", "check_reach", "check_target", "resolve_obj
 def check_reach(robot: CooperativeRobot, targets: np.ndarray) -> None:
     """Raise :class:`InputError` if a target lies beyond any reach of its end-effector."""
     reach = robot.reach()
-    distance = np.sqrt(np.einsum("ij,ij->i", targets, targets))
-    if (distance <= reach).all():
+    if within_reach(targets, reach):  # compiled: this check sits in front of every solve
         return
+    distance = np.linalg.norm(targets, axis=1)
     for name, target, d, bound in zip(robot.end_effectors, targets, distance, reach):
         if d > bound:
             raise InputError(
@@ -28,6 +29,9 @@ def check_reach(robot: CooperativeRobot, targets: np.ndarray) -> None:
 
 def check_target(target) -> np.ndarray:
     """``target`` as a finite (3,) float array [m], or an :class:`InputError`."""
+    if isinstance(target, np.ndarray) and target.shape == (3,) and target.dtype == np.float64:
+        if all_finite(target.reshape(1, 3)):
+            return target
     try:
         arr = np.asarray(target, dtype=np.float64)
     except (TypeError, ValueError):

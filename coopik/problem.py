@@ -31,7 +31,7 @@ from numba import njit
 
 from .exceptions import InputError, SettingsError
 from .kinematics import TreeArrays
-from .kinematics.compiled import LANES, block_buffers, block_placements, frame_position
+from .kinematics.compiled import LANES, all_finite, block_buffers, block_placements, frame_position
 from .optimizers.base import register_objective
 from .robot import CooperativeRobot
 
@@ -239,6 +239,9 @@ def _vector(value, shape: tuple[int, ...], name: str) -> np.ndarray:
 
 def relative_array(relative, n_ee: int) -> np.ndarray:
     """``relative`` as an (n_ee - 1, 3) array [m]; a flat vector of 3 (n_ee - 1) numbers is accepted."""
+    if (isinstance(relative, np.ndarray) and relative.shape == (n_ee - 1, 3) and relative.dtype == np.float64
+            and relative.flags.c_contiguous and all_finite(relative)):  # fmt: skip
+        return relative  # already what a solve needs: no copy, no conversion
     try:
         arr = np.asarray(relative, dtype=np.float64)
     except (TypeError, ValueError):

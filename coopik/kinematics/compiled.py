@@ -18,6 +18,7 @@ __all__ = [
     "LANES",
     "all_finite",
     "finite_in_box",
+    "within_reach",
     "fk_positions",
     "block_placements",
     "placements",
@@ -187,6 +188,15 @@ def finite_in_box(x, lower, upper):
         if v < lower[j] or v > upper[j]:
             outside = True
     return 2 if outside else 0
+
+
+@njit(cache=True, nogil=True)
+def within_reach(targets, reach):
+    """Whether every target (n_ee, 3) [m] lies within its end-effector's reach (n_ee,) of the origin."""
+    for e in range(targets.shape[0]):
+        if targets[e, 0] ** 2 + targets[e, 1] ** 2 + targets[e, 2] ** 2 > reach[e] ** 2:
+            return False
+    return True
 
 
 @njit(cache=True, nogil=True)

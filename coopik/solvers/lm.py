@@ -8,6 +8,7 @@ algorithm is in :mod:`coopik.solvers.lm_kernels`; this module holds its settings
 
 from __future__ import annotations
 
+import operator
 import time
 from dataclasses import asdict, dataclass
 
@@ -16,7 +17,7 @@ import numpy as np
 from ..exceptions import SettingsError
 from ..kinematics.compiled import fk_positions
 from .base import IKSolution, SolvedPoints, Solver
-from .lm_kernels import DONE, LocalKernel, local_ask, local_result, local_run, local_state, local_tell, local_track
+from .lm_kernels import DONE, LocalKernel, local_ask, local_point, local_result, local_run, local_state, local_tell, local_track
 
 __all__ = ["LMSettings", "LocalSolver", "LOCAL_TOLERANCE", "local_kernel", "run_local", "point_solution"]
 
@@ -71,7 +72,23 @@ def _box(robot, margin: float, unbounded_span: float) -> tuple[np.ndarray, np.nd
 
 
 def local_kernel(robot, tolerance: float, settings: LMSettings, restarts: int | None = None) -> LocalKernel:
-    """The kernel data of ``settings`` for ``robot`` (bounds shrunk by the margin)."""
+    """The kernel data of ``settings`` for ``robot`` (bounds shrunk by the margin), kept per robot,
+    tolerance and settings values (a warm solve costs less than building it)."""
+    cache = robot.__dict__.setdefault("_local_kernels", {})
+    key = (float(tolerance), restarts) + _KERNEL_FIELDS(settings)
+    kernel = cache.get(key)
+    if kernel is None:
+        kernel = cache[key] = _local_kernel(robot, tolerance, settings, restarts)
+    return kernel
+
+
+# the settings the kernel data is made of (hybrid's own fields do not enter it)
+_KERNEL_FIELDS = operator.attrgetter(
+    "max_iterations", "refine_iterations", "restarts", "near_restarts", "near_scale", "damping", "margin", "unbounded_span"
+)
+
+
+def _local_kernel(robot, tolerance: float, settings: LMSettings, restarts: int | None) -> LocalKernel:
     lower, upper, span = _box(robot, settings.margin, settings.unbounded_span)
     return LocalKernel(
         lower=lower,
@@ -177,7 +194,19 @@ class LocalSolver(Solver):
         targets = _targets(target, relative)
         kernel = local_kernel(robot, objective.tolerance, settings)
         seed = _seed(rng)
-        x, found, evaluations, starts = run_local(robot, x_prev, x_prev, targets, kernel, seed)
+        tree = robot.tree_arrays
+        if tree is not None:
+            x, found, evaluations, starts, errors, motion, max_step, fun = local_point(
+                x_prev, x_prev, targets, tree, kernel, seed, robot.lower, robot.upper
+            )
+            if found:  # the common case, measured in the kernel: no more Python than the answer
+                return IKSolution(
+                    x=x, errors=errors, motion=motion, max_step=max_step, found=True, in_bounds=True, fun=fun,
+                    generations=0, evaluations=evaluations, time=time.perf_counter() - start,
+                    phase="local" if starts <= 1 else "restart",
+                )  # fmt: skip
+        else:
+            x, found, evaluations, starts = run_local(robot, x_prev, x_prev, targets, kernel, seed)
         phase, generations = ("local" if starts <= 1 else "restart"), 0
         if not found:
             rescued = self.rescue(robot, x_prev, targets, seed, kernel, settings)

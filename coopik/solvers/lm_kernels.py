@@ -50,6 +50,7 @@ __all__ = [
     "local_result",
     "local_residual",
     "local_run",
+    "local_point",
     "local_track",
     "local_batch",
 ]
@@ -417,6 +418,43 @@ def local_run(x_start, x_prev, targets, tree, kernel, seed):
     """
     workspace = _workspace(tree, x_prev.shape[0], targets.shape[0], x_start)
     return _run(workspace, x_start, x_prev, targets, tree, kernel, seed)
+
+
+@njit(cache=True, nogil=True)
+def local_point(x_start, x_prev, targets, tree, kernel, seed, lower, upper):
+    """:func:`local_run` and the answer's measures, in one compiled call (a warm solve from
+    Python costs little more than the solve itself).
+
+    Returns:
+        ``(x (D,), found, evaluations, starts, errors (n_ee,) [m], motion, max_step, fun)``: the
+        errors measured by the FK of ``x``; found only if every error is below the tolerance
+        and x within ``[lower, upper]`` (the robot's bounds); motion ``|x - x_prev|``, the largest
+        joint step and ``|r|^2 / 2`` [m^2].
+    """
+    workspace = _workspace(tree, x_prev.shape[0], targets.shape[0], x_start)
+    x, found, evaluations, starts = _run(workspace, x_start, x_prev, targets, tree, kernel, seed)
+    x = x.copy()
+    R, P, c, s, _ = workspace[1]
+    ji, jf, fi, ff = tree
+    placements(x.reshape(1, x.shape[0]), ji, jf, True, R, P, c, s)
+    errors = np.empty(targets.shape[0])
+    for e in range(targets.shape[0]):
+        px, py, pz = frame_position(e, 0, fi, ff, R, P)
+        errors[e] = math.sqrt((targets[e, 0] - px) ** 2 + (targets[e, 1] - py) ** 2 + (targets[e, 2] - pz) ** 2)
+    motion = 0.0
+    max_step = 0.0
+    for j in range(x.shape[0]):
+        d = abs(x[j] - x_prev[j])
+        motion += d * d
+        max_step = max(max_step, d)
+        if not lower[j] <= x[j] <= upper[j]:
+            found = False
+    fun = 0.0
+    for e in range(errors.shape[0]):
+        fun += 0.5 * errors[e] ** 2
+        if not errors[e] < kernel.tolerance:
+            found = False
+    return x, found, evaluations, starts, errors, math.sqrt(motion), max_step, fun
 
 
 @njit(cache=True, nogil=True)
