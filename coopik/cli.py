@@ -7,12 +7,12 @@ Exit status: 0 done; 1 solved, but some points missed the tolerance (they are li
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 import warnings
 from pathlib import Path
 from typing import Sequence
-
-import numpy as np
 
 from .exceptions import CoopikError, InputError, SettingsError
 
@@ -87,43 +87,118 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", required=True, help="the URDF file to write")
     p.add_argument("--xacro-arg", action="append", default=[], metavar="NAME=VALUE", help="a xacro argument (repeatable)")
 
-    p = sub.add_parser("study", help="reproduce the paper's comparison study (Table 2, Figs. 6-13)",
-                       description="Run algorithms x paths (part 1) and repeated SDE runs (part 2), then write tables and plots.")  # fmt: skip
-    p.add_argument("--paths", nargs="+", help="paths to run (default: the paper's four)")
-    p.add_argument("--algorithms", nargs="+", help="algorithms of part 1 (default: sde cfpso fpa kabc)")
-    p.add_argument("--runs", type=int, default=25, help="SDE runs per path in part 2 (default 25; 0 skips part 2)")
-    p.add_argument("--points", type=int, default=200, help="points per path M (default 200)")
-    p.add_argument("--seed", type=int, default=1, help="base random seed (default 1)")
-    p.add_argument("--workers", type=int, default=None, help="parallel processes (default: the CPU count)")
-    p.add_argument("--out", default="results/study", help="output folder (default results/study)")
+    p = sub.add_parser("study", help="run a study on Dask: the paper's comparison (Table 2, Figs. 6-13) or a study file's grid",
+                       description="Without STUDY.yaml: run algorithms x paths (part 1) and repeated SDE runs (part 2) of the "
+                       "paper's study, then write tables and plots. With STUDY.yaml: run its grid of tasks x algorithms x "
+                       "seeds x settings and write results.csv and summary.md. Jobs run on a Dask LocalCluster (one "
+                       "process per worker) or on the cluster of --scheduler; complete jobs are skipped, partial ones "
+                       "resumed.")  # fmt: skip
+    p.add_argument("study", nargs="?", metavar="STUDY.yaml", help="a study file (see examples/studies); default: the paper's study")
+    p.add_argument("--paths", nargs="+", help="paths to run (default: the paper's four; not with STUDY.yaml)")
+    p.add_argument("--algorithms", nargs="+", help="algorithms of part 1 (default: sde cfpso fpa kabc hybrid; not with STUDY.yaml)")
+    p.add_argument("--runs", type=int, default=None, help="SDE runs per path in part 2 (default 25; 0 skips part 2; not with STUDY.yaml)")
+    p.add_argument("--points", type=int, default=None, help="points per path M (default 200, or the study file's)")
+    p.add_argument("--seed", type=int, default=None, help="base random seed (default 1; not with STUDY.yaml)")
+    p.add_argument("--workers", type=int, default=None, help="worker processes of the LocalCluster (default: the CPU count)")
+    p.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                   help="a running Dask scheduler (e.g. tcp://10.0.0.5:8786) whose workers run the jobs, instead of a LocalCluster")  # fmt: skip
+    p.add_argument("--out", default=None, help="output folder (default results/study, or the study file's output.dir)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return parser
 
 
+class _DeferredInterrupt:
+    """While active, Ctrl+C (SIGINT) only sets :attr:`caught`; leaving restores the previous handler.
+
+    A KeyboardInterrupt raised inside an import can be swallowed by the module being imported
+    (trimesh wraps its optional imports in ``except BaseException``) or leave a half-imported
+    module behind, so during start-up the signal is noted and acted on once the imports are done.
+    Only the main thread can set signal handlers, and a SIGINT ignored by the parent (a
+    background job) stays ignored; otherwise this does nothing.
+    """
+
+    def __init__(self):
+        self.caught = False
+        self._previous = None
+        try:
+            if threading.current_thread() is threading.main_thread() and signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
+                self._previous = signal.signal(signal.SIGINT, self._note)
+        except (ValueError, OSError):  # no signals here: nothing to defer
+            self._previous = None
+
+    def _note(self, signum, frame) -> None:
+        self.caught = True
+
+    def restore(self) -> None:
+        """Put the previous handler back (idempotent); from then on Ctrl+C raises KeyboardInterrupt."""
+        if self._previous is not None:
+            signal.signal(signal.SIGINT, self._previous)
+            self._previous = None
+
+
+def _preload(args) -> None:
+    """Import what ``args.command`` will use, so that no import runs while Ctrl+C raises.
+
+    Each is optional here: a missing dependency is reported by the command that needs it.
+    """
+    import importlib
+
+    names = {
+        "track": ["coopik.task", "coopik.tracking", "xacro", "yourdfpy"]
+        + ([] if getattr(args, "no_progress", True) else ["tqdm.auto"])
+        + ([] if getattr(args, "no_plots", True) else ["coopik.report"])
+        + ([] if getattr(args, "no_html", True) and not getattr(args, "view", False) else ["coopik.viz", "trimesh"]),
+        "view": ["coopik.tracking", "coopik.viz", "xacro", "yourdfpy", "trimesh"],
+        "info": ["coopik.robot", "coopik.task", "coopik.solvers", "xacro", "yourdfpy"],
+        "urdf": ["coopik.robot", "xacro", "yourdfpy"],
+        "study": ["coopik.study", "coopik.tracking", "xacro", "yourdfpy"],
+    }.get(args.command, [])
+    for name in names:
+        try:
+            importlib.import_module(name)
+        except Exception:  # noqa: BLE001  (reported, with its own message, where it is used)
+            pass
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``coopik`` with ``argv``; returns the exit status."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    if args.version:
-        from . import __version__
-
-        print(f"coopik {__version__}")
-        return EXIT_OK
-    if args.command is None:
-        parser.print_help()
-        return EXIT_BAD_INPUT
-    handler = {"track": _track, "view": _view, "info": _info, "urdf": _urdf, "study": _study}[args.command]
+    # First of all: a Ctrl+C from here on ends the command with status 130 and one line, never
+    # a traceback, however early it comes (during start-up it is acted on after the imports).
+    startup = _DeferredInterrupt()
+    command, started = "", False
     try:
+        try:
+            parser = build_parser()
+            args = parser.parse_args(argv)
+            if args.version:
+                from . import __version__
+
+                print(f"coopik {__version__}")
+                return EXIT_OK
+            if args.command is None:
+                parser.print_help()
+                return EXIT_BAD_INPUT
+            command = args.command
+            _preload(args)
+        finally:
+            startup.restore()
+        if startup.caught:
+            raise KeyboardInterrupt
+        handler = {"track": _track, "view": _view, "info": _info, "urdf": _urdf, "study": _study}[command]
+        started = True
         return handler(args)
     except CoopikError as err:
-        print(f"coopik {args.command}: error: {err}", file=sys.stderr)
+        print(f"coopik {command}: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except OSError as err:  # the file system said no (permissions, a full disk): not a coopik bug
-        print(f"coopik {args.command}: error: {err}", file=sys.stderr)
+        print(f"coopik {command}: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
-        again = "run the same command with --resume" if args.command == "track" else "run the same command again"
-        print(f"\ncoopik {args.command}: interrupted; what was solved is saved ({again} to continue)", file=sys.stderr)
+        if not started:
+            print(f"\ncoopik {command or '(starting)'}: interrupted before it started; nothing was written", file=sys.stderr)
+        else:
+            again = "run the same command with --resume" if command == "track" else "run the same command again"
+            print(f"\ncoopik {command}: interrupted; what was solved is saved ({again} to continue)", file=sys.stderr)
         return EXIT_INTERRUPTED
 
 
@@ -144,6 +219,8 @@ def _settings_for(task, written_for: str):
 
 
 def _track(args) -> int:
+    import numpy as np
+
     from .exceptions import TaskError
     from .problem import ProblemSettings
     from .solvers import get_solver as get
@@ -230,6 +307,8 @@ def _listed(points: list[int]) -> str:
 
 
 def _summary_table(result) -> str:
+    import numpy as np
+
     rows = [f"{'end-effector':<20} {'RMS error [m]':>14} {'max error [m]':>14}"]
     for name, rms, worst in zip(result.end_effectors, result.rms, result.errors.max(axis=0)):
         rows.append(f"{name:<20} {rms:>14.3e} {worst:>14.3e}")
@@ -342,11 +421,20 @@ def _urdf(args) -> int:
 
 
 def _study(args) -> int:
-    from .study import run_study
+    from .study import run_study, run_study_file
 
+    if args.study is not None:
+        given = [flag for flag, value in (("--paths", args.paths), ("--algorithms", args.algorithms),
+                                          ("--runs", args.runs), ("--seed", args.seed)) if value is not None]  # fmt: skip
+        if given:
+            raise InputError(f"{', '.join(given)}: not with a study file ({args.study}); set them in the file")
+        return run_study_file(args.study, out=None if args.out is None else Path(args.out), points=args.points,
+                              workers=args.workers, scheduler=args.scheduler, progress=not args.no_progress)  # fmt: skip
     return run_study(
-        paths=args.paths, algorithms=args.algorithms, runs=args.runs, points=args.points, seed=args.seed,
-        workers=args.workers, out=Path(args.out), progress=not args.no_progress,
+        paths=args.paths, algorithms=args.algorithms, runs=25 if args.runs is None else args.runs,
+        points=200 if args.points is None else args.points, seed=1 if args.seed is None else args.seed,
+        workers=args.workers, out=Path("results/study" if args.out is None else args.out),
+        progress=not args.no_progress, scheduler=args.scheduler,
     )  # fmt: skip
 
 
