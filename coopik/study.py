@@ -892,39 +892,18 @@ def load_study_file(path: str | Path) -> StudyFile:
         TaskError: the file is missing, not YAML, does not match the schema, or names a task
             file, algorithm or setting that is wrong (each with the file, line and dotted field).
     """
-    import yaml
     from pydantic import ValidationError
 
     from .solvers import get_solver, make_solver_settings
-    from .task import _duplicate_keys, _line_of, _task_error, _TaskLoader, load_task
+    from .task import _line_of, _task_error, load_task, read_yaml
 
     path = Path(path)
     display = str(path)
-    if not path.is_file():
-        raise TaskError(f"{display}: study file not found" + (" (it is a folder)" if path.is_dir() else ""))
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as err:
-        raise TaskError(f"{display}: cannot read the study file: {err}") from None
-    loader = _TaskLoader(text)
-    try:
-        root = loader.get_single_node()
-        data = loader.construct_document(root) if root is not None else None
-    except yaml.MarkedYAMLError as err:
-        mark = err.problem_mark or err.context_mark
-        where = f", line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        raise TaskError(f"{display}{where}: YAML syntax error: {err.problem or err}") from None
-    except yaml.YAMLError as err:
-        raise TaskError(f"{display}: YAML syntax error: {err}") from None
-    finally:
-        loader.dispose()
+    data, root = read_yaml(path, "study")
     schema = _study_models()
     if not isinstance(data, dict):
         kind = "nothing" if data is None else type(data).__name__
         raise TaskError(f"{display}: the top level must be a mapping with the keys {', '.join(schema.model_fields)}, got {kind}")
-    duplicate = _duplicate_keys(root)
-    if duplicate:
-        raise TaskError(f"{display}, line {duplicate[1]}: key {duplicate[0]!r} appears twice in the same mapping")
     try:
         spec = schema.model_validate(data)
     except ValidationError as exc:

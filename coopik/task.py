@@ -69,6 +69,7 @@ __all__ = [
     "PATH_TYPES",
     "YOUBOTS",
     "load_task",
+    "read_yaml",
 ]
 
 YOUBOTS = "youbots"  # the robot.model value naming the shipped two-youBot description
@@ -748,27 +749,24 @@ _TaskLoader.add_implicit_resolver(
 )
 
 
-def load_task(path: str | Path) -> Task:
-    """Read and validate a YAML task file.
+def read_yaml(path: Path, kind: str) -> tuple[Any, yaml.Node | None]:
+    """The data of a YAML file and its composed nodes (with line marks, for messages).
 
     Args:
-        path: the task file; relative paths inside it resolve against its folder.
-
-    Returns:
-        The validated :class:`Task`.
+        path: the file.
+        kind: what it is, for messages ("task", "study").
 
     Raises:
-        TaskError: the file is missing, unreadable, empty, not YAML (with the line), not a
-            mapping, or does not match the schema (file, line and dotted field of each problem).
+        TaskError: the file is missing or unreadable, not YAML (with the line and column), or
+            repeats a key in a mapping.
     """
-    path = Path(path)
     display = str(path)
     if not path.is_file():
-        raise TaskError(f"{display}: task file not found" + (" (it is a folder)" if path.is_dir() else ""))
+        raise TaskError(f"{display}: {kind} file not found" + (" (it is a folder)" if path.is_dir() else ""))
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as err:
-        raise TaskError(f"{display}: cannot read the task file: {err}") from None
+        raise TaskError(f"{display}: cannot read the {kind} file: {err}") from None
     # One parse gives both the nodes (with line marks, for messages) and the data.
     loader = _TaskLoader(text)
     try:
@@ -783,9 +781,27 @@ def load_task(path: str | Path) -> Task:
         raise TaskError(f"{display}: YAML syntax error: {err}") from None
     finally:
         loader.dispose()
-    if data is None:
-        raise TaskError(f"{display}: the task file is empty; expected a mapping with the keys {', '.join(Task.model_fields)}")
     duplicate = _duplicate_keys(root)
     if duplicate:
         raise TaskError(f"{display}, line {duplicate[1]}: key {duplicate[0]!r} appears twice in the same mapping")
-    return _validate(data, path, root, display=display)
+    return data, root
+
+
+def load_task(path: str | Path) -> Task:
+    """Read and validate a YAML task file.
+
+    Args:
+        path: the task file; relative paths inside it resolve against its folder.
+
+    Returns:
+        The validated :class:`Task`.
+
+    Raises:
+        TaskError: the file is missing, unreadable, empty, not YAML (with the line), not a
+            mapping, or does not match the schema (file, line and dotted field of each problem).
+    """
+    path = Path(path)
+    data, root = read_yaml(path, "task")
+    if data is None:
+        raise TaskError(f"{path}: the task file is empty; expected a mapping with the keys {', '.join(Task.model_fields)}")
+    return _validate(data, path, root, display=str(path))
