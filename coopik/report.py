@@ -260,7 +260,7 @@ def motion_time_table(results: Results) -> str:
         rel_paper = t_paper / PAPER_TIME["sde"] if t_paper else None
         rows.append([
             _label(a), _num(m_ours, ".4f"), _num(m_paper, ".4f"), _num(t_ours, ".4g"), _num(t_paper, ".4f"),
-            _DASH if speed is None else f"{speed:.0f}×", _num(rel_ours, ".3g"), _num(rel_paper, ".2f"),
+            _DASH if speed is None else f"{speed:.0f}×", _num(rel_ours, ".2f" if rel_ours is None or rel_ours >= 0.01 else ".1e"), _num(rel_paper, ".2f"),
         ])  # fmt: skip
     return _md(header, rows)
 

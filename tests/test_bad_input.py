@@ -599,8 +599,17 @@ except BaseException:
 """
 
 
+@pytest.fixture
+def sigint_handled():
+    """SIGINT handled as in a terminal, even when this run inherited it ignored (a shell's
+    background job ignores it, and coopik rightly keeps an inherited SIG_IGN)."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
 def test_a_ctrl_c_during_an_import_that_swallows_it_still_exits_130_before_anything_is_written(
-    capsys, tmp_path, monkeypatch
+    capsys, tmp_path, monkeypatch, sigint_handled
 ):
     (tmp_path / "coopik_test_swallower.py").write_text(SWALLOWER)
     monkeypatch.syspath_prepend(str(tmp_path))
