@@ -471,11 +471,11 @@ def _execute(
     from distributed import as_completed
     from distributed.scheduler import KilledWorker
 
-    bar = _bar(len(jobs), len(jobs) - len(todo), progress)
-    engine = None
+    bar = engine = None
     try:
         engine = _Engine(workers, scheduler)
         engine_info = {"scheduler": engine.where, "workers": engine.workers}
+        bar = _bar(len(jobs), len(jobs) - len(todo), progress)
         token = uuid.uuid4().hex[:8]  # keys unique on a shared scheduler, where another study may run
         futures = {}
         for i, job in enumerate(todo):
