@@ -420,7 +420,7 @@ class _Engine:
 
         from distributed import Client, LocalCluster
 
-        self.cluster = None
+        self.cluster = self.client = self._config = None
         if scheduler:
             try:
                 self.client = Client(scheduler, timeout=CONNECT_TIMEOUT)
@@ -433,21 +433,37 @@ class _Engine:
                 raise CoopikError(f"no worker joined the Dask scheduler at {scheduler} within {WORKER_WAIT:.0f} s") from None
             self.where = scheduler
         else:
-            # one single-threaded process per worker: the jobs are compiled, GIL-holding numba code
-            # no dashboard; the scheduler's HTTP endpoints (health, metrics) on a free local port, not 8787
-            self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
-                                        scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
-                                        silence_logs=logging.ERROR)  # fmt: skip
-            self.client = Client(self.cluster)
+            import dask
+
+            # while the cluster lives (its nannies pass the config on to every worker they start):
+            # no statistical profiler waking each worker every 10 ms to walk the job's stack
+            self._config = dask.config.set({"distributed.worker.profile.enabled": False})
+            self._config.__enter__()
+            try:
+                # one single-threaded process per worker: a job is one long compiled computation; no
+                # dashboard, and the scheduler's HTTP endpoints (health, metrics) on a free local port
+                self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                            dashboard_address=None, scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+                                            silence_logs=logging.ERROR)  # fmt: skip
+                self.client = Client(self.cluster)
+            except BaseException:
+                self.close()
+                raise
             self.where = "LocalCluster"
         self.workers = len(self.client.nthreads())
 
     def close(self) -> None:
         try:
-            self.client.close()
+            if getattr(self, "client", None) is not None:
+                self.client.close()
         finally:
-            if self.cluster is not None:
-                self.cluster.close()
+            try:
+                if self.cluster is not None:
+                    self.cluster.close()
+            finally:
+                if getattr(self, "_config", None) is not None:
+                    self._config.__exit__(None, None, None)
+                    self._config = None
 
 
 def _execute(
