@@ -33,17 +33,23 @@ def main() -> None:
     objective = coopik.ProblemSettings(tolerance=1e-6)
     lower, upper = robot.bounds
     coopik.solve_many(robot, targets[:50], relative[:50], robot.middle, args.algorithm, objective=objective)
-    print(f"load average at start: {os.getloadavg()}; {args.targets} cold targets, {args.algorithm}, tolerance 1e-6 m\n")
+    print(
+        f"load average at start: {os.getloadavg()}; {args.targets} cold targets, {args.algorithm}, tolerance 1e-6 m\n"
+    )
     print("| threads | reached | wall [s] | targets / s / core | speed-up |")
     print("|--:|--:|--:|--:|--:|")
     base = None
     for w in args.workers:
-        runs = [coopik.solve_many(robot, targets, relative, robot.middle, args.algorithm, objective=objective, workers=w)
-                for _ in range(args.repeats)]  # fmt: skip
+        runs = [
+            coopik.solve_many(robot, targets, relative, robot.middle, args.algorithm, objective=objective, workers=w)
+            for _ in range(args.repeats)
+        ]
         res = min(runs, key=lambda r: r.time)
         ok = (res.errors.max(axis=1) <= 1e-6) & np.all((res.x > lower) & (res.x < upper), axis=1)
         base = base or res.time
-        print(f"| {res.workers} | {100 * ok.mean():.2f} % | {res.time:.3f} | {res.throughput:,.0f} | {base / res.time:.2f}x |")
+        print(
+            f"| {res.workers} | {100 * ok.mean():.2f} % | {res.time:.3f} | {res.throughput:,.0f} | {base / res.time:.2f}x |"
+        )
     print(f"\nload average at end: {os.getloadavg()}")
 
 

@@ -37,10 +37,17 @@ ROBOTS = {
         [{"model": "youbot", "prefix": f"mm{k}_", "pose": [0.0, 0.5 * (k - 1), 0.0]} for k in range(1, 5)],
         [f"mm{k}_tool" for k in range(1, 5)],
     ),
-    "tiago_dual": lambda: coopik.CooperativeRobot.from_example_robot_data("tiago_dual", ["arm_left_tool_link", "arm_right_tool_link"]),
+    "tiago_dual": lambda: coopik.CooperativeRobot.from_example_robot_data(
+        "tiago_dual", ["arm_left_tool_link", "arm_right_tool_link"]
+    ),
 }
 # the bar per robot: the share of cold targets to reach, and the median time [s] (None: not set)
-GOALS = {"youbot pair": (1.0, 1e-4), "three youbots": (1.0, None), "four youbots": (1.0, None), "tiago_dual": (0.999, None)}
+GOALS = {
+    "youbot pair": (1.0, 1e-4),
+    "three youbots": (1.0, None),
+    "four youbots": (1.0, None),
+    "tiago_dual": (0.999, None),
+}
 
 
 def verdict(ok: bool) -> str:
@@ -62,8 +69,14 @@ def cold(robot, algorithm: str, n: int, tolerance: float, seed: int) -> dict:
         errors = np.linalg.norm(robot.positions(sol.x)[0] - P[i], axis=1)
         ok[i] = errors.max() <= tolerance and bool(np.all((sol.x > lower) & (sol.x < upper)))
         phases[sol.phase] = phases.get(sol.phase, 0) + 1
-    return {"share": ok.mean(), "found": int(ok.sum()), "median": float(np.median(times)),
-            "p95": float(np.percentile(times, 95)), "max": float(times.max()), "phases": phases}  # fmt: skip
+    return {
+        "share": ok.mean(),
+        "found": int(ok.sum()),
+        "median": float(np.median(times)),
+        "p95": float(np.percentile(times, 95)),
+        "max": float(times.max()),
+        "phases": phases,
+    }
 
 
 def tiago_circle(algorithm: str, tolerance: float | None) -> dict:
@@ -71,10 +84,14 @@ def tiago_circle(algorithm: str, tolerance: float | None) -> dict:
     x0 = robot.middle
     p = robot.positions(x0)[0]
     path = coopik.paths.circular(30, center=(p[0, 0] - 0.05, p[0, 1]), radius=0.05, z=p[0, 2])
-    res = coopik.track_path(robot, path, p[1:] - p[0], x0, algorithm, progress=False,
-                            objective=coopik.ProblemSettings(tolerance=tolerance))  # fmt: skip
-    return {"within": int((res.errors.max(axis=1) <= 1e-6).sum()), "max_error": float(res.errors.max()),
-            "found": int(res.found.sum())}  # fmt: skip
+    res = coopik.track_path(
+        robot, path, p[1:] - p[0], x0, algorithm, progress=False, objective=coopik.ProblemSettings(tolerance=tolerance)
+    )
+    return {
+        "within": int((res.errors.max(axis=1) <= 1e-6).sum()),
+        "max_error": float(res.errors.max()),
+        "found": int(res.found.sum()),
+    }
 
 
 def main() -> None:
@@ -85,7 +102,9 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=7, help="seed of the sampled configurations")
     args = parser.parse_args()
     print(f"load average at start: {os.getloadavg()}")
-    print(f"\n## Cold FK-sampled targets from mid-limits, {args.targets} per robot, within {args.tolerance:g} m strictly inside\n")
+    print(
+        f"\n## Cold FK-sampled targets from mid-limits, {args.targets} per robot, within {args.tolerance:g} m strictly inside\n"
+    )
     print("| robot | solver | D | reached | median [ms] | p95 [ms] | max [ms] | phases | goal |")
     print("|---|---|--:|--:|--:|--:|--:|---|---|")
     for name, build in ROBOTS.items():
@@ -96,8 +115,10 @@ def main() -> None:
             ok = r["share"] >= share and (median_goal is None or r["median"] <= median_goal)
             goal = f">= {share:.1%}" + (f", median <= {median_goal * 1e3:g} ms" if median_goal else "")
             phases = ", ".join(f"{k} {v}" for k, v in sorted(r["phases"].items()))
-            print(f"| {name} | {algorithm} | {robot.dof} | {r['found']}/{args.targets} | {r['median'] * 1e3:.3f} | "
-                  f"{r['p95'] * 1e3:.3f} | {r['max'] * 1e3:.1f} | {phases} | {goal}: {verdict(ok)} |")  # fmt: skip
+            print(
+                f"| {name} | {algorithm} | {robot.dof} | {r['found']}/{args.targets} | {r['median'] * 1e3:.3f} | "
+                f"{r['p95'] * 1e3:.3f} | {r['max'] * 1e3:.1f} | {phases} | {goal}: {verdict(ok)} |"
+            )
     print("\n## tiago_dual: a 5 cm circle of 30 points, the relative vector at mid-limits, from mid-limits\n")
     print("| solver | within 1e-6 m | found at its tolerance | max error [m] |")
     print("|---|--:|--:|--:|")

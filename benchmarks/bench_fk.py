@@ -109,7 +109,9 @@ def _machine() -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--repeats", type=int, default=15, help="timed repeats per measurement (median reported)")
     ap.add_argument("--seconds", type=float, default=0.2, help="approximate duration of one repeat [s]")
     ap.add_argument("--batches", type=int, nargs="+", default=[30, 3000], help="batch sizes")
@@ -158,7 +160,9 @@ def main(argv: list[str] | None = None) -> int:
     print("-" * len(head))
     for n, c, pb, pr in rows:
         print(f"{n:>6}  {c[0]:>{w}.3f}  {pb[0]:>{w}.3f}  {pr[0]:>{w}.3f}  {pb[0] / c[0]:>6.1f}x  {pr[0] / c[0]:>9.1f}x")
-        print(f"{'':>6}  {f'[{c[1]:.3f}, {c[2]:.3f}]':>{w}}  {f'[{pb[1]:.2f}, {pb[2]:.2f}]':>{w}}  {f'[{pr[1]:.2f}, {pr[2]:.2f}]':>{w}}")
+        print(
+            f"{'':>6}  {f'[{c[1]:.3f}, {c[2]:.3f}]':>{w}}  {f'[{pb[1]:.2f}, {pb[2]:.2f}]':>{w}}  {f'[{pr[1]:.2f}, {pr[2]:.2f}]':>{w}}"
+        )
     print("compiled   = robot.positions(X), the numba kernel through the public API (one call per batch)")
     print("pinocchio  = PinocchioFK.positions(X): to_q + framesForwardKinematics + copy, per row")
     print("pin. bare  = framesForwardKinematics only, q converted beforehand (Pinocchio's own cost)")
@@ -171,8 +175,9 @@ def main(argv: list[str] | None = None) -> int:
     fk_kernel = _median_us(lambda: _fk_repeat(X30, inner, arrays), 30 * inner, args.repeats, args.seconds)
     problem = CooperativeIKProblem(robot, [0.6, 0.0, 0.35], [[0.0, -0.5, 0.0]], robot.middle)
     f, e = np.empty(30), np.empty((30, robot.n_ee))
-    obj_kernel = _median_us(lambda: _objective_repeat(X30, inner, problem.kernel, f, e), 30 * inner,
-                            args.repeats, args.seconds)  # fmt: skip
+    obj_kernel = _median_us(
+        lambda: _objective_repeat(X30, inner, problem.kernel, f, e), 30 * inner, args.repeats, args.seconds
+    )
     c30 = next((c for n, c, _, _ in rows if n == 30), None)
     print(f"in-kernel cost per configuration (a batch of 30, {inner} times inside one compiled call)")
     head = f"{'what':<44}  {'µs/config':>10}"
@@ -183,8 +188,10 @@ def main(argv: list[str] | None = None) -> int:
     if c30 is not None:
         overhead = (c30[0] - fk_kernel[0]) * 30
         print(f"{'robot.positions at batch 30 (for reference)':<44}  {c30[0]:>10.3f}")
-        print(f"=> Python call overhead of robot.positions: {overhead:.2f} µs per call "
-              f"({overhead / 30:.3f} µs per configuration at batch 30)")  # fmt: skip
+        print(
+            f"=> Python call overhead of robot.positions: {overhead:.2f} µs per call "
+            f"({overhead / 30:.3f} µs per configuration at batch 30)"
+        )
     print()
 
     print("targets")

@@ -53,13 +53,15 @@ PATH_POINTS = 200  # the paper's M: the paths are sampled at this spacing, then 
 # ---- the plain numpy reference ------------------------------------------------------------
 
 # Table 1 (standard DH, SI): rows (a, alpha, d); theta is the joint variable.
-DH = np.array([
-    [0.033, PI / 2, 0.147],
-    [0.155, 0.0, 0.0],
-    [0.135, 0.0, 0.0],
-    [0.0, PI / 2, 0.0],
-    [0.0, 0.0, 0.2175],
-])  # fmt: skip
+DH = np.array(
+    [
+        [0.033, PI / 2, 0.147],
+        [0.155, 0.0, 0.0],
+        [0.135, 0.0, 0.0],
+        [0.0, PI / 2, 0.0],
+        [0.0, 0.0, 0.2175],
+    ]
+)
 MOUNT = np.array([0.1662, 0.0, 0.0989])  # bTm, world frame on the floor (reconstruction §2.3)
 
 
@@ -178,8 +180,17 @@ def _track(robot, algorithm, path, seed, warm_start):
     """Track ``path``; returns the result and the per-point wall times [s]."""
     stamps = []
     t0 = time.perf_counter()
-    res = coopik.track_path(robot, path, RELATIVE, X0, algorithm, rng=seed, progress=False, warm_start=warm_start,
-                            on_point=lambda k, sol: stamps.append(time.perf_counter()))  # fmt: skip
+    res = coopik.track_path(
+        robot,
+        path,
+        RELATIVE,
+        X0,
+        algorithm,
+        rng=seed,
+        progress=False,
+        warm_start=warm_start,
+        on_point=lambda k, sol: stamps.append(time.perf_counter()),
+    )
     wall = np.diff(np.array([t0] + stamps))
     return res, wall
 
@@ -199,8 +210,10 @@ def part_paths(robot, algorithms, points, seed, warm_start):
 
 def print_paths(runs, algorithms, points, title):
     print(title)
-    head = (f"{'algorithm':<9} {'path':<12} {'pts':>4} {'median ms':>9} {'p95 ms':>9} {'mean ms':>9} "
-            f"{'wall med':>9} {'mean G':>7} {'success':>8} {'RMS e [m]':>10} {'motion':>7}")  # fmt: skip
+    head = (
+        f"{'algorithm':<9} {'path':<12} {'pts':>4} {'median ms':>9} {'p95 ms':>9} {'mean ms':>9} "
+        f"{'wall med':>9} {'mean G':>7} {'success':>8} {'RMS e [m]':>10} {'motion':>7}"
+    )
     print(head)
     print("-" * len(head))
     for alg in algorithms:
@@ -208,8 +221,16 @@ def print_paths(runs, algorithms, points, title):
         for name, (res, wall) in zip(coopik.paths.names(), results):
             _path_row(alg, name, res.time, wall, res.generations, res.found, res.errors, res.motion)
         cat = lambda attr: np.concatenate([getattr(r, attr) for r, _ in results])  # noqa: E731
-        _path_row(alg, "all 4", cat("time"), np.concatenate([w for _, w in results]), cat("generations"),
-                  cat("found"), cat("errors"), cat("motion"))  # fmt: skip
+        _path_row(
+            alg,
+            "all 4",
+            cat("time"),
+            np.concatenate([w for _, w in results]),
+            cat("generations"),
+            cat("found"),
+            cat("errors"),
+            cat("motion"),
+        )
         print()
     print("time = IKSolution.time (compiled solve); wall med = median wall time per point of track_path;")
     print("success = every e_k < 1e-4 m inside the bounds; RMS e = max over the two end-effectors;")
@@ -220,8 +241,10 @@ def print_paths(runs, algorithms, points, title):
 def _path_row(alg, name, t, wall, gens, found, errors, motion):
     med, p95, mean = _stats(t)
     rms = float(np.sqrt(np.mean(errors**2, axis=0)).max())
-    print(f"{alg:<9} {name:<12} {t.size:>4} {_ms(med)} {_ms(p95)} {_ms(mean)} {_ms(float(np.median(wall)))} "
-          f"{gens.mean():>7.1f} {100 * found.mean():>7.1f}% {rms:>10.2e} {motion.mean():>7.4f}")  # fmt: skip
+    print(
+        f"{alg:<9} {name:<12} {t.size:>4} {_ms(med)} {_ms(p95)} {_ms(mean)} {_ms(float(np.median(wall)))} "
+        f"{gens.mean():>7.1f} {100 * found.mean():>7.1f}% {rms:>10.2e} {motion.mean():>7.4f}"
+    )
 
 
 def part_numpy(robot, points, seed, sde_runs):
@@ -235,11 +258,15 @@ def part_numpy(robot, points, seed, sde_runs):
     f_n, e_n = NumpyObjective(target, RELATIVE, X0, lower, upper)(Xc)
     dev_p = float(np.abs(numpy_positions(Xc) - robot.positions(Xc)).max())
     dev_f = float(np.abs(f_n - f_c).max())
-    print(f"part 2: plain numpy SDE (written in this benchmark) vs coopik's compiled SDE, "
-          f"first {points} points of each path")  # fmt: skip
+    print(
+        f"part 2: plain numpy SDE (written in this benchmark) vs coopik's compiled SDE, "
+        f"first {points} points of each path"
+    )
     print(f"check: numpy vs compiled over 300 random x: max |dp| = {dev_p:.1e} m, max |df'| = {dev_f:.1e}")
-    head = (f"{'path':<12} {'pts':>4} {'numpy med s':>11} {'numpy G':>8} {'numpy ok':>8} {'ms/gen':>7} "
-            f"{'coopik med ms':>13} {'coopik G':>8} {'ms/gen':>7} {'ratio med':>9} {'ratio mean':>10} {'ratio/gen':>9}")  # fmt: skip
+    head = (
+        f"{'path':<12} {'pts':>4} {'numpy med s':>11} {'numpy G':>8} {'numpy ok':>8} {'ms/gen':>7} "
+        f"{'coopik med ms':>13} {'coopik G':>8} {'ms/gen':>7} {'ratio med':>9} {'ratio mean':>10} {'ratio/gen':>9}"
+    )
     print(head)
     print("-" * len(head))
     rng = np.random.default_rng(seed + 12345)
@@ -264,8 +291,14 @@ def part_numpy(robot, points, seed, sde_runs):
         all_np_ok += ok_np
         all_c_t.append(t_c)
         all_c_g.append(g_c)
-    _numpy_row("all 4", np.array(all_np_t), np.array(all_np_g), np.array(all_np_ok),
-               np.concatenate(all_c_t), np.concatenate(all_c_g))  # fmt: skip
+    _numpy_row(
+        "all 4",
+        np.array(all_np_t),
+        np.array(all_np_g),
+        np.array(all_np_ok),
+        np.concatenate(all_c_t),
+        np.concatenate(all_c_g),
+    )
     print("ratio med = median numpy time per point / median coopik time per point (the headline figure);")
     print("ratio mean = the same with means; ratio/gen = numpy ms per generation / coopik ms per generation")
     print("(the implementation speed-up without the run-to-run spread of generation counts).")
@@ -276,10 +309,12 @@ def part_numpy(robot, points, seed, sde_runs):
 def _numpy_row(name, t_np, g_np, ok_np, t_c, g_c):
     per_gen_np = t_np.sum() / max(g_np.sum(), 1)
     per_gen_c = t_c.sum() / max(g_c.sum(), 1)
-    print(f"{name:<12} {t_np.size:>4} {np.median(t_np):>11.3f} {g_np.mean():>8.1f} {100 * ok_np.mean():>7.1f}% "
-          f"{per_gen_np * 1e3:>7.3f} {np.median(t_c) * 1e3:>13.2f} {g_c.mean():>8.1f} {per_gen_c * 1e3:>7.4f} "
-          f"{np.median(t_np) / np.median(t_c):>8.0f}x {t_np.mean() / t_c.mean():>9.0f}x "
-          f"{per_gen_np / per_gen_c:>8.0f}x")  # fmt: skip
+    print(
+        f"{name:<12} {t_np.size:>4} {np.median(t_np):>11.3f} {g_np.mean():>8.1f} {100 * ok_np.mean():>7.1f}% "
+        f"{per_gen_np * 1e3:>7.3f} {np.median(t_c) * 1e3:>13.2f} {g_c.mean():>8.1f} {per_gen_c * 1e3:>7.4f} "
+        f"{np.median(t_np) / np.median(t_c):>8.0f}x {t_np.mean() / t_c.mean():>9.0f}x "
+        f"{per_gen_np / per_gen_c:>8.0f}x"
+    )
 
 
 def part_random(robot, n, seed, warm_start):
@@ -290,8 +325,9 @@ def part_random(robot, n, seed, warm_start):
     t, wall, gens, found, emax = (np.empty(n) for _ in range(5))
     for i in range(n):
         t0 = time.perf_counter()
-        sol = coopik.solve_ik(robot, P[i, 0], P[i, 1:] - P[i, 0], robot.middle, "sde", rng=seed + 1 + i,
-                              warm_start=warm_start)  # fmt: skip
+        sol = coopik.solve_ik(
+            robot, P[i, 0], P[i, 1:] - P[i, 0], robot.middle, "sde", rng=seed + 1 + i, warm_start=warm_start
+        )
         wall[i] = time.perf_counter() - t0
         t[i], gens[i], found[i], emax[i] = sol.time, sol.generations, sol.found, sol.errors.max()
     return t, wall, gens, found.astype(bool), emax
@@ -300,16 +336,20 @@ def part_random(robot, n, seed, warm_start):
 def print_random(rows, n):
     print(f"part 3: {n} random reachable targets (x ~ U(bounds), target = p1(x), relative = p2(x) - p1(x)),")
     print("SDE with x_prev = robot.middle, tolerance 1e-4 m")
-    head = (f"{'warm_start':<10} {'n':>5} {'success':>8} {'median ms':>9} {'p95 ms':>9} {'mean ms':>9} "
-            f"{'wall med':>9} {'mean G':>7} {'Gmax hits':>9} {'median e of misses [m]':>22}")  # fmt: skip
+    head = (
+        f"{'warm_start':<10} {'n':>5} {'success':>8} {'median ms':>9} {'p95 ms':>9} {'mean ms':>9} "
+        f"{'wall med':>9} {'mean G':>7} {'Gmax hits':>9} {'median e of misses [m]':>22}"
+    )
     print(head)
     print("-" * len(head))
     for label, (t, wall, gens, found, emax) in rows:
         med, p95, mean = _stats(t)
         miss = emax[~found]
         miss_e = f"{np.median(miss):.2e}" if miss.size else "-"
-        print(f"{label:<10} {n:>5} {100 * found.mean():>7.1f}% {_ms(med)} {_ms(p95)} {_ms(mean)} "
-              f"{_ms(float(np.median(wall)))} {gens.mean():>7.1f} {int((gens >= 1000).sum()):>9} {miss_e:>22}")  # fmt: skip
+        print(
+            f"{label:<10} {n:>5} {100 * found.mean():>7.1f}% {_ms(med)} {_ms(p95)} {_ms(mean)} "
+            f"{_ms(float(np.median(wall)))} {gens.mean():>7.1f} {int((gens >= 1000).sum()):>9} {miss_e:>22}"
+        )
         med_ok = f"{np.median(t[found]) * 1e3:.2f}" if found.any() else "-"
         print(f"{'':<10} (median time of the solved ones: {med_ok} ms)")
     print()
@@ -317,8 +357,12 @@ def print_random(rows, n):
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--quick", action="store_true", help="smaller run: 10 path points, 3 numpy points, 100 random targets")
+    ap = argparse.ArgumentParser(
+        description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument(
+        "--quick", action="store_true", help="smaller run: 10 path points, 3 numpy points, 100 random targets"
+    )
     ap.add_argument("--warm-start", action="store_true", help="also run parts 1 and 3 with warm_start=True")
     ap.add_argument("--points", type=int, help="path points per path in part 1 (default 50, quick 10)")
     ap.add_argument("--numpy-points", type=int, help="points per path for the numpy reference (default 10, quick 3)")
@@ -352,7 +396,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.warm_start:
         t0 = time.perf_counter()
         warm = part_paths(robot, algorithms, points, args.seed, True)
-        print_paths(warm, algorithms, points, f"part 1b: path tracking, warm_start=True ({time.perf_counter() - t0:.0f} s)")
+        print_paths(
+            warm, algorithms, points, f"part 1b: path tracking, warm_start=True ({time.perf_counter() - t0:.0f} s)"
+        )
         print("warm-start effect over all 4 paths (cold -> warm)")
         head = f"{'algorithm':<9} {'median ms':>19} {'mean G':>15} {'success':>17} {'motion':>17}"
         print(head)
@@ -361,10 +407,12 @@ def main(argv: list[str] | None = None) -> int:
             c = [cold[alg, n][0] for n in coopik.paths.names()]
             w = [warm[alg, n][0] for n in coopik.paths.names()]
             cat = lambda rs, a: np.concatenate([getattr(r, a) for r in rs])  # noqa: E731
-            print(f"{alg:<9} {np.median(cat(c, 'time')) * 1e3:>8.2f} -> {np.median(cat(w, 'time')) * 1e3:>6.2f} "
-                  f"{cat(c, 'generations').mean():>6.1f} -> {cat(w, 'generations').mean():>5.1f} "
-                  f"{100 * cat(c, 'found').mean():>6.1f}% -> {100 * cat(w, 'found').mean():>5.1f}% "
-                  f"{cat(c, 'motion').mean():>7.4f} -> {cat(w, 'motion').mean():>6.4f}")  # fmt: skip
+            print(
+                f"{alg:<9} {np.median(cat(c, 'time')) * 1e3:>8.2f} -> {np.median(cat(w, 'time')) * 1e3:>6.2f} "
+                f"{cat(c, 'generations').mean():>6.1f} -> {cat(w, 'generations').mean():>5.1f} "
+                f"{100 * cat(c, 'found').mean():>6.1f}% -> {100 * cat(w, 'found').mean():>5.1f}% "
+                f"{cat(c, 'motion').mean():>7.4f} -> {cat(w, 'motion').mean():>6.4f}"
+            )
         print()
 
     t0 = time.perf_counter()

@@ -47,8 +47,8 @@ import os
 import platform
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 import pinocchio as pin
@@ -56,8 +56,7 @@ import pinocchio as pin
 import coopik
 
 PI = np.pi
-X0 = np.array([0.0, 0.0, 0.0, 0.0, PI / 2, -PI / 2, PI / 2, 0.0,
-               0.0, -0.5, 0.0, 0.0, PI / 2, -PI / 2, PI / 2, 0.0])  # fmt: skip
+X0 = np.array([0.0, 0.0, 0.0, 0.0, PI / 2, -PI / 2, PI / 2, 0.0, 0.0, -0.5, 0.0, 0.0, PI / 2, -PI / 2, PI / 2, 0.0])
 RELATIVE = np.array([[0.0, -0.5, 0.0]])  # p2* - p1*
 PATHS = ("sinusoidal", "circular", "trapezoidal", "rose")
 PATH_POINTS = 200  # the paths are sampled at the paper's spacing, then cut to --points
@@ -115,8 +114,9 @@ def make_tracik(robot: coopik.CooperativeRobot, tolerance: float) -> Solve:
         idx = chain_indices(robot, ee)
         s = pytracik.TRAC_IK(ROOT_LINK, tip, xml, tracik_default_timeout(), epsilon, pytracik.SolveType.Speed)
         if pytracik.get_num_joints(s) != idx.size + 3:
-            raise RuntimeError(f"TRAC-IK chain {ROOT_LINK} -> {tip} has {pytracik.get_num_joints(s)} joints, "
-                               f"expected {idx.size + 3}")  # fmt: skip
+            raise RuntimeError(
+                f"TRAC-IK chain {ROOT_LINK} -> {tip} has {pytracik.get_num_joints(s)} joints, expected {idx.size + 3}"
+            )
         pytracik.set_joint_limits(s, list(lower[idx]) + [-PI] * 3, list(upper[idx]) + [PI] * 3)
         solvers.append(s)
         chains.append(idx)
@@ -152,8 +152,10 @@ def make_pink(robot: coopik.CooperativeRobot, tolerance: float, max_iterations: 
     tasks = [FrameTask(ee, position_cost=1.0, orientation_cost=0.0) for ee in robot.end_effectors]
 
     def error(targets):
-        return max(np.linalg.norm(configuration.get_transform_frame_to_world(t.frame).translation - p)
-                   for t, p in zip(tasks, targets))  # fmt: skip
+        return max(
+            np.linalg.norm(configuration.get_transform_frame_to_world(t.frame).translation - p)
+            for t, p in zip(tasks, targets)
+        )
 
     def solve(targets: np.ndarray, x_start: np.ndarray) -> np.ndarray:
         configuration.update(robot.to_q(x_start))
@@ -178,8 +180,15 @@ def make_coopik(robot: coopik.CooperativeRobot, algorithm: str, tolerance: float
     calls = itertools.count()
 
     def solve(targets: np.ndarray, x_start: np.ndarray) -> np.ndarray:
-        sol = coopik.solve_ik(robot, targets[0], targets[1:] - targets[0], x_start, algorithm=algorithm,
-                              rng=next(calls), objective=objective)  # fmt: skip
+        sol = coopik.solve_ik(
+            robot,
+            targets[0],
+            targets[1:] - targets[0],
+            x_start,
+            algorithm=algorithm,
+            rng=next(calls),
+            objective=objective,
+        )
         return sol.x
 
     return solve
@@ -211,8 +220,16 @@ def run_points(robot, solve: Solve, targets: np.ndarray, x0: np.ndarray, warm: b
 
 def run_track_path(robot, algorithm: str, tolerance: float, path: np.ndarray) -> Run:
     t0 = time.perf_counter()
-    res = coopik.track_path(robot, path, RELATIVE, X0, algorithm=algorithm, rng=0, progress=False,
-                            objective=coopik.ProblemSettings(tolerance=tolerance))  # fmt: skip
+    res = coopik.track_path(
+        robot,
+        path,
+        RELATIVE,
+        X0,
+        algorithm=algorithm,
+        rng=0,
+        progress=False,
+        objective=coopik.ProblemSettings(tolerance=tolerance),
+    )
     wall = time.perf_counter() - t0
     return Run(np.asarray(res.x), np.asarray(res.time), wall / len(path))
 
@@ -232,20 +249,27 @@ class Metrics:
     violation: np.ndarray  # (M,) largest amount outside the bounds
 
     @staticmethod
-    def of(robot, run: Run, targets: np.ndarray, x0: np.ndarray) -> "Metrics":
+    def of(robot, run: Run, targets: np.ndarray, x0: np.ndarray) -> Metrics:
         lower, upper = robot.bounds
         errors = np.linalg.norm(robot.positions(run.X) - targets, axis=2)
         delta = np.diff(np.vstack([x0, run.X]), axis=0)
         violation = np.maximum(np.maximum(lower - run.X, run.X - upper).max(axis=1), 0.0)
-        return Metrics(run.times, run.wall_mean, errors, np.linalg.norm(delta, axis=1),
-                       np.abs(delta[1:]).max(axis=1), violation)  # fmt: skip
+        return Metrics(
+            run.times, run.wall_mean, errors, np.linalg.norm(delta, axis=1), np.abs(delta[1:]).max(axis=1), violation
+        )
 
     @staticmethod
-    def pool(parts: list["Metrics"]) -> "Metrics":
+    def pool(parts: list[Metrics]) -> Metrics:
         cat = lambda a: np.concatenate([getattr(m, a) for m in parts])  # noqa: E731
         walls = np.array([m.wall_mean * m.times.size for m in parts])
-        return Metrics(cat("times"), float(walls.sum() / sum(m.times.size for m in parts)), cat("errors"),
-                       cat("motion"), cat("steps"), cat("violation"))  # fmt: skip
+        return Metrics(
+            cat("times"),
+            float(walls.sum() / sum(m.times.size for m in parts)),
+            cat("errors"),
+            cat("motion"),
+            cat("steps"),
+            cat("violation"),
+        )
 
 
 # ---- printing ------------------------------------------------------------------------------
@@ -300,15 +324,35 @@ def motion_after_first(parts: dict[str, Metrics]) -> float:
 def print_paths(pooled: dict[str, Metrics], per_path: dict[str, dict[str, Metrics]], ref: str | None, points: int):
     print(f"## Workload 1: the four paper paths, {points} points each, warm-started from the previous solution\n")
     ref_t = float(np.median(pooled[ref].times)) if ref else None
-    head = ["solver", "median [ms]", "p95 [ms]", "mean wall [ms]", "RMS error [m]", "max error [m]",
-            "mean motion", "max joint step (k>1)", "max limit violation", f"median / {ref or '-'}"]  # fmt: skip
+    head = [
+        "solver",
+        "median [ms]",
+        "p95 [ms]",
+        "mean wall [ms]",
+        "RMS error [m]",
+        "max error [m]",
+        "mean motion",
+        "max joint step (k>1)",
+        "max limit violation",
+        f"median / {ref or '-'}",
+    ]
     rows = []
     for name, m in pooled.items():
         med = float(np.median(m.times))
-        rows.append([name, ms(med), ms(float(np.percentile(m.times, 95))), ms(m.wall_mean),
-                     f"{np.sqrt(np.mean(m.errors**2)):.1e}", f"{m.errors.max():.1e}", f"{m.motion.mean():.4f}",
-                     f"{m.steps.max():.4f}", f"{m.violation.max():.1e}",
-                     f"{med / ref_t:.3g}" if ref_t else "-"])  # fmt: skip
+        rows.append(
+            [
+                name,
+                ms(med),
+                ms(float(np.percentile(m.times, 95))),
+                ms(m.wall_mean),
+                f"{np.sqrt(np.mean(m.errors**2)):.1e}",
+                f"{m.errors.max():.1e}",
+                f"{m.motion.mean():.4f}",
+                f"{m.steps.max():.4f}",
+                f"{m.violation.max():.1e}",
+                f"{med / ref_t:.3g}" if ref_t else "-",
+            ]
+        )
     table(head, rows)
     print("time per point: wall time of one solve including the Python call; for the track_path rows")
     print("median/p95 are result.time (the solver's own time) and mean wall = wall time of the call / M.")
@@ -318,44 +362,79 @@ def print_paths(pooled: dict[str, Metrics], per_path: dict[str, dict[str, Metric
         pink = pooled["Pink"]
         for name, m in pooled.items():
             if name.startswith("coopik"):
-                print(f"mean motion of {name} = {100 * m.motion.mean() / pink.motion.mean():.1f} % of Pink's "
-                      f"(points k >= 1 only, without the jump from x0: "
-                      f"{100 * motion_after_first(per_path[name]) / motion_after_first(per_path['Pink']):.1f} %)")  # fmt: skip
+                print(
+                    f"mean motion of {name} = {100 * m.motion.mean() / pink.motion.mean():.1f} % of Pink's "
+                    f"(points k >= 1 only, without the jump from x0: "
+                    f"{100 * motion_after_first(per_path[name]) / motion_after_first(per_path['Pink']):.1f} %)"
+                )
         print()
     print("per path: median time [ms] / max error [m] / mean motion\n")
-    table(["solver"] + list(PATHS),
-          [[name] + [f"{ms(float(np.median(m.times)))} / {m.errors.max():.1e} / {m.motion.mean():.4f}"
-                     for m in per_path[name].values()] for name in pooled])  # fmt: skip
+    table(
+        ["solver"] + list(PATHS),
+        [
+            [name]
+            + [
+                f"{ms(float(np.median(m.times)))} / {m.errors.max():.1e} / {m.motion.mean():.4f}"
+                for m in per_path[name].values()
+            ]
+            for name in pooled
+        ],
+    )
 
 
 def print_cold(cold: dict[str, Metrics], ref: str | None, n: int):
     print(f"## Workload 2: {n} cold FK-sampled targets, every solve from robot.middle\n")
     ref_t = float(np.median(cold[ref].times)) if ref else None
-    head = ["solver", "success", "within 1e-4 m", "median [ms]", "p95 [ms]", "mean [ms]", "median error [m]",
-            "max limit violation", f"median / {ref or '-'}"]  # fmt: skip
+    head = [
+        "solver",
+        "success",
+        "within 1e-4 m",
+        "median [ms]",
+        "p95 [ms]",
+        "mean [ms]",
+        "median error [m]",
+        "max limit violation",
+        f"median / {ref or '-'}",
+    ]
     rows = []
     for name, m in cold.items():
         worst = m.errors.max(axis=1)
         ok = (worst <= COLD_SUCCESS) & (m.violation <= 0.0)
         med = float(np.median(m.times))
         loose = (worst <= 1e-4) & (m.violation <= 0.0)
-        rows.append([name, f"{100 * ok.mean():.1f} %", f"{100 * loose.mean():.1f} %", ms(med), ms(float(np.percentile(m.times, 95))),
-                     ms(float(m.times.mean())), f"{np.median(worst):.1e}", f"{m.violation.max():.1e}",
-                     f"{med / ref_t:.3g}" if ref_t else "-"])  # fmt: skip
+        rows.append(
+            [
+                name,
+                f"{100 * ok.mean():.1f} %",
+                f"{100 * loose.mean():.1f} %",
+                ms(med),
+                ms(float(np.percentile(m.times, 95))),
+                ms(float(m.times.mean())),
+                f"{np.median(worst):.1e}",
+                f"{m.violation.max():.1e}",
+                f"{med / ref_t:.3g}" if ref_t else "-",
+            ]
+        )
     table(head, rows)
     print(f"success = both errors <= {COLD_SUCCESS:g} m and x within the bounds; time = wall time per target.\n")
 
 
 def print_targets(pooled: dict[str, Metrics], cold: dict[str, Metrics], alg: str) -> None:
     """PASS/MISS against the figures the precise-solver issue asks of coopik's ``alg``."""
-    track, call, cold_run = (pooled.get(f"coopik {alg} track_path"), pooled.get(f"coopik {alg} solve_ik"),
-                             cold.get(f"coopik {alg}"))  # fmt: skip
+    track, call, cold_run = (
+        pooled.get(f"coopik {alg} track_path"),
+        pooled.get(f"coopik {alg} solve_ik"),
+        cold.get(f"coopik {alg}"),
+    )
     tracik, pink = pooled.get("TRAC-IK"), pooled.get("Pink")
     if track is None or call is None or cold_run is None:
         return
     checks = [
-        (f"every path point within {TOLERANCE.get(alg, 1e-4):g} m", track.errors.max() <= TOLERANCE.get(alg, 1e-4),
-         f"max {track.errors.max():.1e} m"),
+        (
+            f"every path point within {TOLERANCE.get(alg, 1e-4):g} m",
+            track.errors.max() <= TOLERANCE.get(alg, 1e-4),
+            f"max {track.errors.max():.1e} m",
+        ),
         ("no limit violation", track.violation.max() <= 0.0, f"max {track.violation.max():.1e}"),
         ("no joint step above 0.02 after the first point", track.steps.max() <= 0.02, f"max {track.steps.max():.4f}"),
     ]
@@ -364,18 +443,34 @@ def print_targets(pooled: dict[str, Metrics], cold: dict[str, Metrics], alg: str
         checks.append(("mean motion at most 0.5 % above Pink's", ratio <= 1.005, f"{100 * ratio:.2f} % of Pink's"))
     if tracik is not None:
         per_point = float(np.median(tracik.times))
-        checks.append(("track_path wall per point at least 10x below TRAC-IK's", track.wall_mean * 10 <= per_point,
-                       f"{track.wall_mean * 1e3:.4f} ms vs TRAC-IK {per_point * 1e3:.3f} ms ({per_point / track.wall_mean:.1f}x)"))
+        checks.append(
+            (
+                "track_path wall per point at least 10x below TRAC-IK's",
+                track.wall_mean * 10 <= per_point,
+                f"{track.wall_mean * 1e3:.4f} ms vs TRAC-IK {per_point * 1e3:.3f} ms ({per_point / track.wall_mean:.1f}x)",
+            )
+        )
     call_t = float(np.median(call.times))
     checks.append(("one warm solve_ik call <= 0.05 ms", call_t <= 5e-5, f"median {call_t * 1e3:.4f} ms"))
     if tracik is not None:
         one_robot = float(np.median(tracik.times)) / 2  # the adapter solves the two chains one after the other
-        checks.append(("... and below a TRAC-IK call for one robot", call_t < one_robot, f"TRAC-IK ~{one_robot * 1e3:.4f} ms per robot"))
+        checks.append(
+            (
+                "... and below a TRAC-IK call for one robot",
+                call_t < one_robot,
+                f"TRAC-IK ~{one_robot * 1e3:.4f} ms per robot",
+            )
+        )
     worst = cold_run.errors.max(axis=1)
     share = float(((worst <= COLD_SUCCESS) & (cold_run.violation <= 0.0)).mean())
     median = float(np.median(cold_run.times))
-    checks.append((f"cold targets all within {COLD_SUCCESS:g} m, median <= 0.1 ms", share == 1.0 and median <= 1e-4,
-                   f"{100 * share:.1f} %, median {median * 1e3:.3f} ms"))
+    checks.append(
+        (
+            f"cold targets all within {COLD_SUCCESS:g} m, median <= 0.1 ms",
+            share == 1.0 and median <= 1e-4,
+            f"{100 * share:.1f} %, median {median * 1e3:.3f} ms",
+        )
+    )
     print(f"## coopik {alg} against the precise-solver issue's figures\n")
     for what, ok, measured in checks:
         print(f"{'PASS' if ok else 'MISS'}  {what}: {measured}")
@@ -392,7 +487,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--cold", type=int, help="cold FK-sampled targets (default 1000, quick 50)")
     ap.add_argument("--quick", action="store_true", help="--points 20 --cold 50")
     ap.add_argument("--algorithms", nargs="+", default=["hybrid", "sde"], help="coopik algorithms (default hybrid sde)")
-    ap.add_argument("--peer-tol", type=float, default=1e-6, help="position tolerance of TRAC-IK and Pink [m] (default 1e-6)")
+    ap.add_argument(
+        "--peer-tol", type=float, default=1e-6, help="position tolerance of TRAC-IK and Pink [m] (default 1e-6)"
+    )
     args = ap.parse_args(argv)
     points = args.points or (20 if args.quick else PATH_POINTS)
     n_cold = args.cold or (50 if args.quick else 1000)
@@ -411,7 +508,7 @@ def main(argv: list[str] | None = None) -> int:
         try:
             adapters[name] = make(robot, args.peer_tol)
         except ImportError as err:
-            print(f"note: {name} skipped ({err}); install the peers with: pip install -e \".[bench]\"")
+            print(f'note: {name} skipped ({err}); install the peers with: pip install -e ".[bench]"')
             continue
         adapters[name](first, X0)
     coopik_algs: list[tuple[str, float]] = []
@@ -430,10 +527,17 @@ def main(argv: list[str] | None = None) -> int:
             tracked.append(alg)
         except coopik.CoopikError as err:
             print(f"note: coopik track_path with '{alg}' skipped ({err})")
-    print(f"TRAC-IK : pytracik, Speed, timeout {tracik_default_timeout() * 1e3:g} ms (its default), "
-          f"epsilon {args.peer_tol / np.sqrt(3):.2g} per twist component, free wrist (position only)")
-    print(f"Pink    : daqp, default limits, dt {PINK_DT:g} s, stop at {args.peer_tol:g} m or {PINK_MAX_ITERATIONS} iterations")
-    print("coopik  : " + ", ".join(f"{a} (tolerance {t:g} m on the paths, {COLD_SUCCESS:g} m cold)" for a, t in coopik_algs))
+    print(
+        f"TRAC-IK : pytracik, Speed, timeout {tracik_default_timeout() * 1e3:g} ms (its default), "
+        f"epsilon {args.peer_tol / np.sqrt(3):.2g} per twist component, free wrist (position only)"
+    )
+    print(
+        f"Pink    : daqp, default limits, dt {PINK_DT:g} s, stop at {args.peer_tol:g} m or {PINK_MAX_ITERATIONS} iterations"
+    )
+    print(
+        "coopik  : "
+        + ", ".join(f"{a} (tolerance {t:g} m on the paths, {COLD_SUCCESS:g} m cold)" for a, t in coopik_algs)
+    )
     print()
     ref = f"coopik {coopik_algs[0][0]}" if coopik_algs else None
 
@@ -462,8 +566,10 @@ def main(argv: list[str] | None = None) -> int:
     for alg, _ in coopik_algs:
         del adapters[f"coopik {alg} solve_ik"]
         adapters[f"coopik {alg}"] = make_coopik(robot, alg, COLD_SUCCESS)
-    cold = {name: Metrics.of(robot, run_points(robot, solve, targets, robot.middle, warm=False), targets, robot.middle)
-            for name, solve in adapters.items()}  # fmt: skip
+    cold = {
+        name: Metrics.of(robot, run_points(robot, solve, targets, robot.middle, warm=False), targets, robot.middle)
+        for name, solve in adapters.items()
+    }
     print_cold(cold, ref, n_cold)
     print(f"(workload 2 took {time.perf_counter() - t0:.0f} s)\n")
     if coopik_algs:

@@ -30,8 +30,24 @@ _LAZY = {
     "make_settings": "solvers",
     "CoopikError": "exceptions",
 }
-_SUBMODULES = ("exceptions", "optimizers", "paths", "solvers", "kinematics", "problem", "robot", "ik", "batch",
-               "tracking", "task", "team", "report", "viz", "study", "cli")  # fmt: skip
+_SUBMODULES = (
+    "exceptions",
+    "optimizers",
+    "paths",
+    "solvers",
+    "kinematics",
+    "problem",
+    "robot",
+    "ik",
+    "batch",
+    "tracking",
+    "task",
+    "team",
+    "report",
+    "viz",
+    "study",
+    "cli",
+)
 
 if TYPE_CHECKING:  # for type checkers and IDEs: the same names, imported eagerly
     from . import exceptions, optimizers, paths, solvers

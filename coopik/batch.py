@@ -168,8 +168,11 @@ def _per_point(robot, solver, targets, rel, X0, objective, settings, seeds, work
     with ThreadPoolExecutor(max_workers=workers) as pool:
         solutions = list(pool.map(one, range(targets.shape[0])))
     return BatchResult(
-        x=np.array([s.x for s in solutions]), errors=np.array([s.errors for s in solutions]),
+        x=np.array([s.x for s in solutions]),
+        errors=np.array([s.errors for s in solutions]),
         found=np.array([s.found for s in solutions], dtype=bool),
         evaluations=np.array([s.evaluations for s in solutions], dtype=np.int64),
-        phase=np.array([s.phase for s in solutions], dtype="<U7"), time=0.0, workers=workers,
-    )  # fmt: skip
+        phase=np.array([s.phase for s in solutions], dtype="<U7"),
+        time=0.0,
+        workers=workers,
+    )

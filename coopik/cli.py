@@ -11,8 +11,8 @@ import signal
 import sys
 import threading
 import warnings
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 from .exceptions import CoopikError, InputError, SettingsError
 
@@ -49,59 +49,106 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="store_true", help="print the version and exit")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
 
-    p = sub.add_parser("track", help="track a path from a YAML task file",
-                       description="Track the task's path point by point, writing results as they are solved.")  # fmt: skip
+    p = sub.add_parser(
+        "track",
+        help="track a path from a YAML task file",
+        description="Track the task's path point by point, writing results as they are solved.",
+    )
     p.add_argument("task", help="the YAML task file (see examples/tasks)")
     p.add_argument("--out", help="results folder (default: the task's output.dir)")
-    p.add_argument("--algorithm", help="solver, overriding solver.algorithm (see `coopik info --algorithms`; default hybrid)")
+    p.add_argument(
+        "--algorithm", help="solver, overriding solver.algorithm (see `coopik info --algorithms`; default hybrid)"
+    )
     p.add_argument("--seed", type=int, help="random seed, overriding solver.seed")
     p.add_argument("--points", type=int, help="number of path points M, overriding task.path.points")
     p.add_argument("--resume", action="store_true", help="continue an interrupted run saved in the results folder")
     p.add_argument("--overwrite", action="store_true", help="replace a run saved in the results folder")
-    p.add_argument("--warm-start", action="store_true", help="seed each point's population with the previous solution (extension)")
+    p.add_argument(
+        "--warm-start", action="store_true", help="seed each point's population with the previous solution (extension)"
+    )
     p.add_argument("--no-html", action="store_true", help="do not write animation.html")
     p.add_argument("--no-plots", action="store_true", help="do not write the tracking plots (PNG)")
-    p.add_argument("--view", action="store_true", help="open a live meshcat tab (127.0.0.1) and play the motion as it is solved")
+    p.add_argument(
+        "--view", action="store_true", help="open a live meshcat tab (127.0.0.1) and play the motion as it is solved"
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
-    p = sub.add_parser("view", help="replay a saved run in meshcat, or re-export its HTML animation",
-                       description="Replay a results folder live in a meshcat tab, or write it as one HTML file.")  # fmt: skip
+    p = sub.add_parser(
+        "view",
+        help="replay a saved run in meshcat, or re-export its HTML animation",
+        description="Replay a results folder live in a meshcat tab, or write it as one HTML file.",
+    )
     p.add_argument("results", help="a results folder written by `coopik track`")
     p.add_argument("--html", metavar="OUT", help="write a self-contained HTML animation here instead of opening a tab")
     p.add_argument("--fps", type=float, default=20.0, help="animation frames per second (default 20)")
 
-    p = sub.add_parser("info", help="print a model's decision variables, bounds and frames",
-                       description="Load a URDF/xacro file or an example-robot-data robot and describe it.",
-                       epilog=_TRUSTED_MODELS)  # fmt: skip
-    p.add_argument("model", nargs="?", default="youbots",
-                   help="a .urdf/.xacro path, an example-robot-data name, 'youbots' (default), or a task .yaml (its robot or team)")  # fmt: skip
+    p = sub.add_parser(
+        "info",
+        help="print a model's decision variables, bounds and frames",
+        description="Load a URDF/xacro file or an example-robot-data robot and describe it.",
+        epilog=_TRUSTED_MODELS,
+    )
+    p.add_argument(
+        "model",
+        nargs="?",
+        default="youbots",
+        help="a .urdf/.xacro path, an example-robot-data name, 'youbots' (default), or a task .yaml (its robot or team)",
+    )
     p.add_argument("--end-effectors", nargs="+", metavar="FRAME", help="end-effector frames, master first")
-    p.add_argument("--xacro-arg", action="append", default=[], metavar="NAME=VALUE", help="a xacro argument (repeatable)")
-    p.add_argument("--package-dir", action="append", default=[], metavar="DIR", help="a folder for package:// URIs (repeatable)")
+    p.add_argument(
+        "--xacro-arg", action="append", default=[], metavar="NAME=VALUE", help="a xacro argument (repeatable)"
+    )
+    p.add_argument(
+        "--package-dir", action="append", default=[], metavar="DIR", help="a folder for package:// URIs (repeatable)"
+    )
     p.add_argument("--frames", action="store_true", help="also list every frame of the model")
     p.add_argument("--algorithms", action="store_true", help="list the solvers (coopik.algorithms()) and exit")
 
-    p = sub.add_parser("urdf", help="expand a xacro file to URDF", description="Expand a xacro file to plain URDF.",
-                       epilog=_TRUSTED_MODELS)  # fmt: skip
+    p = sub.add_parser(
+        "urdf",
+        help="expand a xacro file to URDF",
+        description="Expand a xacro file to plain URDF.",
+        epilog=_TRUSTED_MODELS,
+    )
     p.add_argument("xacro", help="the .xacro file")
     p.add_argument("-o", "--output", required=True, help="the URDF file to write")
-    p.add_argument("--xacro-arg", action="append", default=[], metavar="NAME=VALUE", help="a xacro argument (repeatable)")
+    p.add_argument(
+        "--xacro-arg", action="append", default=[], metavar="NAME=VALUE", help="a xacro argument (repeatable)"
+    )
 
-    p = sub.add_parser("study", help="run a study on Dask: the paper's comparison (Table 2, Figs. 6-13) or a study file's grid",
-                       description="Without STUDY.yaml: run algorithms x paths (part 1) and repeated SDE runs (part 2) of the "
-                       "paper's study, then write tables and plots. With STUDY.yaml: run its grid of tasks x algorithms x "
-                       "seeds x settings and write results.csv and summary.md. Jobs run on a Dask LocalCluster (one "
-                       "process per worker) or on the cluster of --scheduler; complete jobs are skipped, partial ones "
-                       "resumed.")  # fmt: skip
-    p.add_argument("study", nargs="?", metavar="STUDY.yaml", help="a study file (see examples/studies); default: the paper's study")
+    p = sub.add_parser(
+        "study",
+        help="run a study on Dask: the paper's comparison (Table 2, Figs. 6-13) or a study file's grid",
+        description="Without STUDY.yaml: run algorithms x paths (part 1) and repeated SDE runs (part 2) of the "
+        "paper's study, then write tables and plots. With STUDY.yaml: run its grid of tasks x algorithms x "
+        "seeds x settings and write results.csv and summary.md. Jobs run on a Dask LocalCluster (one "
+        "process per worker) or on the cluster of --scheduler; complete jobs are skipped, partial ones "
+        "resumed.",
+    )
+    p.add_argument(
+        "study", nargs="?", metavar="STUDY.yaml", help="a study file (see examples/studies); default: the paper's study"
+    )
     p.add_argument("--paths", nargs="+", help="paths to run (default: the paper's four; not with STUDY.yaml)")
-    p.add_argument("--algorithms", nargs="+", help="algorithms of part 1 (default: sde cfpso fpa kabc hybrid; not with STUDY.yaml)")
-    p.add_argument("--runs", type=int, default=None, help="SDE runs per path in part 2 (default 25; 0 skips part 2; not with STUDY.yaml)")
+    p.add_argument(
+        "--algorithms", nargs="+", help="algorithms of part 1 (default: sde cfpso fpa kabc hybrid; not with STUDY.yaml)"
+    )
+    p.add_argument(
+        "--runs",
+        type=int,
+        default=None,
+        help="SDE runs per path in part 2 (default 25; 0 skips part 2; not with STUDY.yaml)",
+    )
     p.add_argument("--points", type=int, default=None, help="points per path M (default 200, or the study file's)")
     p.add_argument("--seed", type=int, default=None, help="base random seed (default 1; not with STUDY.yaml)")
-    p.add_argument("--workers", type=int, default=None, help="worker processes of the LocalCluster (default: the CPU count)")
-    p.add_argument("--scheduler", metavar="ADDRESS", default=None,
-                   help="a running Dask scheduler (e.g. tcp://10.0.0.5:8786) whose workers run the jobs, instead of a LocalCluster")  # fmt: skip
+    p.add_argument(
+        "--workers", type=int, default=None, help="worker processes of the LocalCluster (default: the CPU count)"
+    )
+    p.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        default=None,
+        help="a running Dask scheduler (e.g. tcp://10.0.0.5:8786) whose workers run the jobs, instead of a LocalCluster",
+    )
     p.add_argument("--out", default=None, help="output folder (default results/study, or the study file's output.dir)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return parser
@@ -121,7 +168,10 @@ class _DeferredInterrupt:
         self.caught = False
         self._previous = None
         try:
-            if threading.current_thread() is threading.main_thread() and signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
+            if (
+                threading.current_thread() is threading.main_thread()
+                and signal.getsignal(signal.SIGINT) is not signal.SIG_IGN
+            ):
                 self._previous = signal.signal(signal.SIGINT, self._note)
         except (ValueError, OSError):  # no signals here: nothing to defer
             self._previous = None
@@ -195,7 +245,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         if not started:
-            print(f"\ncoopik {command or '(starting)'}: interrupted before it started; nothing was written", file=sys.stderr)
+            print(
+                f"\ncoopik {command or '(starting)'}: interrupted before it started; nothing was written",
+                file=sys.stderr,
+            )
         else:
             again = "run the same command with --resume" if command == "track" else "run the same command again"
             print(f"\ncoopik {command}: interrupted; what was solved is saved ({again} to continue)", file=sys.stderr)
@@ -228,8 +281,10 @@ def _track(args) -> int:
     from .tracking import ResultsWarning, track_path
 
     if args.resume and args.overwrite:  # before the task is loaded: nothing to solve can make them agree
-        raise InputError("--resume and --overwrite contradict each other: --resume continues the run saved in the "
-                         "results folder, --overwrite replaces it; give one of them")  # fmt: skip
+        raise InputError(
+            "--resume and --overwrite contradict each other: --resume continues the run saved in the "
+            "results folder, --overwrite replaces it; give one of them"
+        )
     written = load_task(args.task)
     task = written.with_overrides(algorithm=args.algorithm, seed=args.seed, points=args.points, out=args.out)
     robot = task.build_robot()
@@ -265,9 +320,22 @@ def _track(args) -> int:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ResultsWarning)  # said below, on one line
-            result = track_path(robot, path, relative, x0, algorithm, settings, task.solver.seed,
-                                progress=not args.no_progress, objective=objective, warm_start=args.warm_start,
-                                out=out, resume=args.resume, overwrite=args.overwrite, on_point=on_point)  # fmt: skip
+            result = track_path(
+                robot,
+                path,
+                relative,
+                x0,
+                algorithm,
+                settings,
+                task.solver.seed,
+                progress=not args.no_progress,
+                objective=objective,
+                warm_start=args.warm_start,
+                out=out,
+                resume=args.resume,
+                overwrite=args.overwrite,
+                on_point=on_point,
+            )
     except InputError as err:  # what track_path rejects up front comes from the task file
         raise TaskError(f"{task.source}: task: {err}") from None
     if result.dropped:
@@ -297,7 +365,9 @@ def _track(args) -> int:
         if above:
             print(f"{len(above)} point(s) missed the tolerance {result.tolerance:g} m: {_listed(above)}")
         if outside:
-            print(f"{len(outside)} point(s) met the tolerance but lie outside the joint bounds (strict_bounds): {_listed(outside)}")
+            print(
+                f"{len(outside)} point(s) met the tolerance but lie outside the joint bounds (strict_bounds): {_listed(outside)}"
+            )
         return EXIT_MISSED
     return EXIT_OK
 
@@ -316,11 +386,15 @@ def _summary_table(result) -> str:
     rows.append(f"points within tolerance: {int(result.found.sum())}/{k} (tolerance {result.tolerance:g} m)")
     phases = ", ".join(f"{p} {n}" for p, n in result.summary()["phases"].items() if n)
     rows.append(f"solved by phase: {phases}")
-    rows.append(f"motion ||x(k) - x(k-1)||: mean {result.motion.mean():.4f}, max {result.motion.max():.4f}; "
-                f"largest joint step {result.max_step.max():.4f}")  # fmt: skip
-    rows.append(f"time per point: median {np.median(result.time) * 1e3:.2f} ms, mean {result.time.mean() * 1e3:.2f} ms; "
-                f"total {result.time.sum():.2f} s; mean generations {result.generations.mean():.0f}, "
-                f"evaluations {result.evaluations.mean():.1f}")  # fmt: skip
+    rows.append(
+        f"motion ||x(k) - x(k-1)||: mean {result.motion.mean():.4f}, max {result.motion.max():.4f}; "
+        f"largest joint step {result.max_step.max():.4f}"
+    )
+    rows.append(
+        f"time per point: median {np.median(result.time) * 1e3:.2f} ms, mean {result.time.mean() * 1e3:.2f} ms; "
+        f"total {result.time.sum():.2f} s; mean generations {result.generations.mean():.0f}, "
+        f"evaluations {result.evaluations.mean():.1f}"
+    )
     return "\n".join(rows)
 
 
@@ -424,18 +498,37 @@ def _study(args) -> int:
     from .study import run_study, run_study_file
 
     if args.study is not None:
-        given = [flag for flag, value in (("--paths", args.paths), ("--algorithms", args.algorithms),
-                                          ("--runs", args.runs), ("--seed", args.seed)) if value is not None]  # fmt: skip
+        given = [
+            flag
+            for flag, value in (
+                ("--paths", args.paths),
+                ("--algorithms", args.algorithms),
+                ("--runs", args.runs),
+                ("--seed", args.seed),
+            )
+            if value is not None
+        ]
         if given:
             raise InputError(f"{', '.join(given)}: not with a study file ({args.study}); set them in the file")
-        return run_study_file(args.study, out=None if args.out is None else Path(args.out), points=args.points,
-                              workers=args.workers, scheduler=args.scheduler, progress=not args.no_progress)  # fmt: skip
+        return run_study_file(
+            args.study,
+            out=None if args.out is None else Path(args.out),
+            points=args.points,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            progress=not args.no_progress,
+        )
     return run_study(
-        paths=args.paths, algorithms=args.algorithms, runs=25 if args.runs is None else args.runs,
-        points=200 if args.points is None else args.points, seed=1 if args.seed is None else args.seed,
-        workers=args.workers, out=Path("results/study" if args.out is None else args.out),
-        progress=not args.no_progress, scheduler=args.scheduler,
-    )  # fmt: skip
+        paths=args.paths,
+        algorithms=args.algorithms,
+        runs=25 if args.runs is None else args.runs,
+        points=200 if args.points is None else args.points,
+        seed=1 if args.seed is None else args.seed,
+        workers=args.workers,
+        out=Path("results/study" if args.out is None else args.out),
+        progress=not args.no_progress,
+        scheduler=args.scheduler,
+    )
 
 
 if __name__ == "__main__":

@@ -49,10 +49,14 @@ def resolve_objective(objective: ProblemSettings | None, solver) -> ProblemSetti
         # ProblemSettings is frozen: one resolved default per solver tolerance serves every call
         default = _RESOLVED_DEFAULTS.get(solver.default_tolerance)
         if default is None:
-            default = _RESOLVED_DEFAULTS[solver.default_tolerance] = ProblemSettings().resolved(solver.default_tolerance)
+            default = _RESOLVED_DEFAULTS[solver.default_tolerance] = ProblemSettings().resolved(
+                solver.default_tolerance
+            )
         return default
     if not isinstance(objective, ProblemSettings):
-        raise SettingsError(f"objective must be a ProblemSettings (see ProblemSettings.from_dict), got {type(objective).__name__}")
+        raise SettingsError(
+            f"objective must be a ProblemSettings (see ProblemSettings.from_dict), got {type(objective).__name__}"
+        )
     return objective if objective.tolerance is not None else objective.resolved(solver.default_tolerance)
 
 
@@ -61,7 +65,8 @@ _RESOLVED_DEFAULTS: dict[float, ProblemSettings] = {}
 
 def warm_up(robot: CooperativeRobot, algorithm: str = DEFAULT_ALGORITHM) -> None:
     """Compile (or load from numba's cache) the kernels ``algorithm`` needs, so that timed
-    solves measure solving, not just-in-time compilation."""
+    solves measure solving, not just-in-time compilation.
+    """
     get_solver(algorithm).warm_up(robot)
 
 

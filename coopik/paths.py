@@ -24,8 +24,9 @@ import csv
 import math
 import numbers
 import os
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Callable, Literal, Sequence
+from typing import Literal
 
 import numpy as np
 
@@ -376,7 +377,9 @@ def get(name: str) -> Callable[..., np.ndarray]:
 # ---- user paths --------------------------------------------------------------------------
 
 
-def waypoints(points_xyz: Sequence[Sequence[float]] | np.ndarray, samples: int | None = None, *, mode: Mode = "linear") -> np.ndarray:
+def waypoints(
+    points_xyz: Sequence[Sequence[float]] | np.ndarray, samples: int | None = None, *, mode: Mode = "linear"
+) -> np.ndarray:
     """A path through the given waypoints.
 
     Args:
@@ -464,10 +467,14 @@ def from_csv(path: str | Path, samples: int | None = None, mode: Mode = "linear"
                         continue
                     columns = [0, 1, 2]
                 if len(rows) >= MAX_POINTS:  # a huge file fails here, not in a MemoryError
-                    raise InputError(f"{path}, line {line}: more than {MAX_POINTS} points (coopik.paths.MAX_POINTS); "
-                                     "resample the path to fewer")  # fmt: skip
+                    raise InputError(
+                        f"{path}, line {line}: more than {MAX_POINTS} points (coopik.paths.MAX_POINTS); "
+                        "resample the path to fewer"
+                    )
                 if len(cells) != width:
-                    raise InputError(f"{path}, line {line}: expected {width} values (x, y, z), got {len(cells)}: {','.join(cells)!r}")
+                    raise InputError(
+                        f"{path}, line {line}: expected {width} values (x, y, z), got {len(cells)}: {','.join(cells)!r}"
+                    )
                 try:
                     values = [float(cells[i]) for i in columns]
                 except ValueError:

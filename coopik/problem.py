@@ -61,7 +61,9 @@ class ProblemSettings:
     alpha: float = 1.5  # weight of the position errors [1/m]
     beta: float = 0.6  # weight of the joint motion ||x - x_prev|| [1/(m or rad)]
     delta: float = 1000.0  # weight of the quadratic joint-limit penalty [1/(m or rad)^2]
-    tolerance: float | None = None  # position tolerance of every end-effector [m]; None: the solver's default (PAPER_TOLERANCE for the population algorithms)
+    tolerance: float | None = (
+        None  # position tolerance of every end-effector [m]; None: the solver's default (PAPER_TOLERANCE for the population algorithms)
+    )
     stop_rule: str = "max"  # "max": every e_k < tol (paper); "sum": sum e_k < tol; "fprime": f' < tol
     objective_norm: str = "norm"  # "norm" (paper) or "squared" (a known-wrong variant, kept for the test that shows it)
     strict_bounds: bool = True  # a solution counts as found only inside the bounds (off: the paper's rule)
@@ -72,20 +74,28 @@ class ProblemSettings:
             if name == "tolerance" and value is None:
                 continue
             if isinstance(value, bool):  # a bool is an int to Python: `alpha: true` would become 1
-                raise SettingsError(f"objective setting '{name}' must be a finite number >= 0, got the boolean "
-                                    f"{value!r} (true/false is not a number)")  # fmt: skip
+                raise SettingsError(
+                    f"objective setting '{name}' must be a finite number >= 0, got the boolean "
+                    f"{value!r} (true/false is not a number)"
+                )
             if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
                 raise SettingsError(f"objective setting '{name}' must be a finite number >= 0, got {value!r}")
         if self.tolerance is not None and self.tolerance <= 0:
-            raise SettingsError(f"objective setting 'tolerance' must be > 0 [m] (or None: the solver's default), got {self.tolerance!r}")
+            raise SettingsError(
+                f"objective setting 'tolerance' must be > 0 [m] (or None: the solver's default), got {self.tolerance!r}"
+            )
         if self.stop_rule not in STOP_RULES:
-            raise SettingsError(f"objective setting 'stop_rule' must be one of {', '.join(STOP_RULES)}, got {self.stop_rule!r}")
+            raise SettingsError(
+                f"objective setting 'stop_rule' must be one of {', '.join(STOP_RULES)}, got {self.stop_rule!r}"
+            )
         if self.objective_norm not in NORMS:
-            raise SettingsError(f"objective setting 'objective_norm' must be one of {', '.join(NORMS)}, got {self.objective_norm!r}")
+            raise SettingsError(
+                f"objective setting 'objective_norm' must be one of {', '.join(NORMS)}, got {self.objective_norm!r}"
+            )
         if not isinstance(self.strict_bounds, bool):
             raise SettingsError(f"objective setting 'strict_bounds' must be true or false, got {self.strict_bounds!r}")
 
-    def resolved(self, default: float) -> "ProblemSettings":
+    def resolved(self, default: float) -> ProblemSettings:
         """A copy whose tolerance is ``default`` [m] where it is None (the solver's default).
 
         Raises:
@@ -98,7 +108,7 @@ class ProblemSettings:
         return asdict(self)
 
     @classmethod
-    def from_dict(cls, values: dict | None) -> "ProblemSettings":
+    def from_dict(cls, values: dict | None) -> ProblemSettings:
         """Settings from a plain dict (a task file's ``solver.objective``), rejecting unknown keys."""
         known = [f.name for f in fields(cls)]
         unknown = [k for k in (values or {}) if k not in known]
@@ -239,8 +249,13 @@ def _vector(value, shape: tuple[int, ...], name: str) -> np.ndarray:
 
 def relative_array(relative, n_ee: int) -> np.ndarray:
     """``relative`` as an (n_ee - 1, 3) array [m]; a flat vector of 3 (n_ee - 1) numbers is accepted."""
-    if (isinstance(relative, np.ndarray) and relative.shape == (n_ee - 1, 3) and relative.dtype == np.float64
-            and relative.flags.c_contiguous and all_finite(relative)):  # fmt: skip
+    if (
+        isinstance(relative, np.ndarray)
+        and relative.shape == (n_ee - 1, 3)
+        and relative.dtype == np.float64
+        and relative.flags.c_contiguous
+        and all_finite(relative)
+    ):
         return relative  # already what a solve needs: no copy, no conversion
     try:
         arr = np.asarray(relative, dtype=np.float64)
@@ -286,7 +301,9 @@ class CooperativeIKProblem:
         self.robot = robot
         settings = settings if settings is not None else ProblemSettings()
         if not isinstance(settings, ProblemSettings):
-            raise SettingsError(f"objective settings must be a ProblemSettings (see ProblemSettings.from_dict), got {type(settings).__name__}")
+            raise SettingsError(
+                f"objective settings must be a ProblemSettings (see ProblemSettings.from_dict), got {type(settings).__name__}"
+            )
         self.settings = settings.resolved(PAPER_TOLERANCE)
         self.target = _vector(target, (3,), "target")
         self.relative = relative_array(relative, robot.n_ee)
@@ -350,7 +367,11 @@ class CooperativeIKProblem:
 
     def finished(self, x_best: np.ndarray, f_best: float, e_best: np.ndarray) -> bool:
         """The stop test (the compiled drivers' :func:`kernel_finished`) on a point, its f' and errors [m]."""
-        return bool(kernel_finished(np.asarray(x_best, dtype=np.float64), float(f_best), np.asarray(e_best, dtype=np.float64), self._data))
+        return bool(
+            kernel_finished(
+                np.asarray(x_best, dtype=np.float64), float(f_best), np.asarray(e_best, dtype=np.float64), self._data
+            )
+        )
 
     def is_solution(self, x: np.ndarray) -> bool:
         """Whether ``x`` meets the stop rule (and the bounds, with ``strict_bounds``)."""

@@ -9,25 +9,23 @@ attributes (``errors``, ``motion``, ``time``, ``x``, ``positions``, ``targets``,
 ``generations``, ``joint_names``, ``end_effectors``); the study groups them as
 ``results[algorithm][path]`` (part 1) and ``runs[path] = [result, ...]`` (part 2).
 
-The paper's numbers (reconstruction §7) sit beside ours in every table: :data:`PAPER_TABLE2`,
-:data:`PAPER_MOTION` and :data:`PAPER_TIME`.
+The paper's numbers (reconstruction §7) sit beside ours in every table: :data:`paper.TABLE2`,
+:data:`paper.MOTION` and :data:`paper.TIME`.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
 
+from . import paper
+
 __all__ = [
-    "PAPER_ALGORITHMS",
-    "PAPER_PATHS",
-    "PAPER_TABLE2",
-    "PAPER_MOTION",
-    "PAPER_TIME",
     "ALGORITHM_LABELS",
     "JUMP_STEP",
     "table2",
@@ -45,46 +43,6 @@ __all__ = [
     "plot_tracking",
     "write_report",
 ]
-
-# Column order of the paper's Table 2.
-PAPER_ALGORITHMS: tuple[str, ...] = ("cfpso", "fpa", "sde", "kabc")
-# Row order of Table 2 (the figure captions number the trajectories 1-4 in this order).
-PAPER_PATHS: tuple[str, ...] = ("sinusoidal", "circular", "trapezoidal", "rose")
-
-# Table 2 of the paper: RMS position error (e1, e2) [m] over the 200 points (reconstruction §7.1).
-PAPER_TABLE2: dict[str, dict[str, tuple[float, float]]] = {
-    "sinusoidal": {
-        "cfpso": (4.9927e-2, 4.8456e-2),
-        "fpa": (7.6444e-3, 7.3751e-3),
-        "sde": (6.8059e-5, 6.8210e-5),
-        "kabc": (5.2494e-3, 3.5065e-3),
-    },
-    "circular": {
-        "cfpso": (4.6660e-2, 5.4808e-2),
-        "fpa": (9.2997e-3, 9.5702e-3),
-        "sde": (6.3131e-5, 6.3632e-5),
-        "kabc": (3.2665e-3, 2.1096e-3),
-    },
-    "trapezoidal": {
-        "cfpso": (4.9342e-2, 4.3967e-2),
-        "fpa": (8.2215e-3, 8.9793e-3),
-        "sde": (6.7407e-5, 6.4637e-5),
-        "kabc": (3.9660e-3, 7.6678e-3),
-    },
-    "rose": {
-        "cfpso": (4.8983e-2, 3.9981e-2),
-        "fpa": (7.5944e-3, 8.0709e-3),
-        "sde": (6.6192e-5, 6.5240e-5),
-        "kabc": (2.5669e-3, 2.0876e-3),
-    },
-}
-
-# Mean motion error ||x(k) - x(k-1)|| over all trajectories (reconstruction §7.2). The paper's
-# SDE value contradicts its own text (see there): it is reported, not used as a check.
-PAPER_MOTION: dict[str, float] = {"cfpso": 1.6296, "fpa": 0.0959, "sde": 0.1033, "kabc": 0.0142}
-
-# Mean execution time per IK solve [s] on an Intel i7-4770 (reconstruction §7.3).
-PAPER_TIME: dict[str, float] = {"cfpso": 4.9043, "fpa": 4.4768, "sde": 1.5828, "kabc": 3.2938}
 
 ALGORITHM_LABELS: dict[str, str] = {
     "cfpso": "CFPSO", "fpa": "FPA", "sde": "SDE", "kabc": "KABC", "de": "DE", "hybrid": "hybrid", "lm": "LM",
@@ -126,15 +84,15 @@ def _ordered(names: Iterable[str], reference: Sequence[str]) -> list[str]:
 
 
 def _algorithms(results: Results) -> list[str]:
-    return _ordered(results, PAPER_ALGORITHMS)
+    return _ordered(results, paper.ALGORITHMS)
 
 
 def _paths(results: Results) -> list[str]:
-    return _ordered((p for per_path in results.values() for p in per_path), PAPER_PATHS)
+    return _ordered((p for per_path in results.values() for p in per_path), paper.PATHS)
 
 
 def _path_label(path: str) -> str:
-    return f"{PAPER_PATHS.index(path) + 1} {path}" if path in PAPER_PATHS else path
+    return f"{paper.PATHS.index(path) + 1} {path}" if path in paper.PATHS else path
 
 
 def _rms(result: Any) -> np.ndarray:
@@ -211,7 +169,7 @@ def rms_table(results: Results) -> str:
     algorithms, paths = _algorithms(results), _paths(results)
     header = ["trajectory", "error"]
     for a in algorithms:
-        header += [f"{_label(a)} ours"] + ([f"{_label(a)} paper"] if a in PAPER_ALGORITHMS else [])
+        header += [f"{_label(a)} ours"] + ([f"{_label(a)} paper"] if a in paper.ALGORITHMS else [])
     n_ee = max((len(_rms(r)) for per in results.values() for r in per.values()), default=2)
     rows = []
     for path in paths:
@@ -221,9 +179,9 @@ def rms_table(results: Results) -> str:
                 result = results[a].get(path)
                 ours = _rms(result)[e] if result is not None and e < len(_rms(result)) else None
                 row.append(_sci(ours))
-                if a in PAPER_ALGORITHMS:
-                    paper = PAPER_TABLE2.get(path, {}).get(a)
-                    row.append(_sci(paper[e]) if paper is not None and e < len(paper) else _DASH)
+                if a in paper.ALGORITHMS:
+                    published = paper.TABLE2.get(path, {}).get(a)
+                    row.append(_sci(published[e]) if published is not None and e < len(published) else _DASH)
             rows.append(row)
     return _md(header, rows, ["---", ":-:"] + ["--:"] * (len(header) - 2))
 
@@ -254,10 +212,10 @@ def motion_time_table(results: Results) -> str:
         times = _pooled(results, a, "time")
         m_ours = float(motion.mean()) if motion.size else None
         t_ours = float(times.mean()) if times.size else None
-        m_paper, t_paper = PAPER_MOTION.get(a), PAPER_TIME.get(a)
+        m_paper, t_paper = paper.MOTION.get(a), paper.TIME.get(a)
         speed = t_paper / t_ours if t_paper and t_ours else None
         rel_ours = t_ours / sde_ours if t_ours and sde_ours else None
-        rel_paper = t_paper / PAPER_TIME["sde"] if t_paper else None
+        rel_paper = t_paper / paper.TIME["sde"] if t_paper else None
         rows.append([
             _label(a), _num(m_ours, ".4f"), _num(m_paper, ".4f"), _num(t_ours, ".4g"), _num(t_paper, ".4f"),
             _DASH if speed is None else f"{speed:.0f}×", _num(rel_ours, ".2f" if rel_ours is None or rel_ours >= 0.01 else ".1e"), _num(rel_paper, ".2f"),
@@ -330,7 +288,7 @@ def part2_table(runs: Runs) -> str:
     header = ["trajectory", "runs", "RMS e1 mean", "RMS e1 max", "RMS e2 mean", "RMS e2 max", "points missed",
               "motion mean", "time/point [s]", "runs with a jump (jumps)", "max joint std over runs"]  # fmt: skip
     rows = []
-    for path in _ordered(runs, PAPER_PATHS):
+    for path in _ordered(runs, paper.PATHS):
         rs = list(runs[path])
         if not rs:
             continue
@@ -341,7 +299,11 @@ def part2_table(runs: Runs) -> str:
         times = np.concatenate([np.asarray(r.time, dtype=float) for r in rs])
         k = min(np.asarray(r.x).shape[0] for r in rs)
         jumps = [_jumps(r) for r in rs]
-        spread = float(np.max(np.std(np.stack([np.asarray(r.x)[:k] for r in rs]), axis=0))) if k and len(rs) > 1 else float("nan")
+        spread = (
+            float(np.max(np.std(np.stack([np.asarray(r.x)[:k] for r in rs]), axis=0)))
+            if k and len(rs) > 1
+            else float("nan")
+        )
         rows.append([
             _path_label(path), str(len(rs)), _sci(rms[:, 0].mean()), _sci(rms[:, 0].max()),
             _sci(rms[:, 1].mean() if rms.shape[1] > 1 else None), _sci(rms[:, 1].max() if rms.shape[1] > 1 else None),
@@ -496,7 +458,7 @@ def plot_paths_xy(results_by_path: Mapping[str, Any], file: str | Path, *, title
     Returns:
         ``file``.
     """
-    paths = _ordered(results_by_path, PAPER_PATHS)
+    paths = _ordered(results_by_path, paper.PATHS)
     rows, cols = _grid(len(paths))
     fig = Figure(figsize=(4.8 * cols, 4.2 * rows), layout="constrained")
     for i, path in enumerate(paths):
@@ -543,7 +505,7 @@ def plot_paths_3d(results_by_path: Mapping[str, Any], file: str | Path, *, title
     Returns:
         ``file``.
     """
-    paths = _ordered(results_by_path, PAPER_PATHS)
+    paths = _ordered(results_by_path, paper.PATHS)
     rows, cols = _grid(len(paths))
     fig = Figure(figsize=(5.0 * cols, 4.4 * rows), layout="constrained")
     for i, path in enumerate(paths):
@@ -597,7 +559,7 @@ def plot_joints(results_by_path: Mapping[str, Any], file: str | Path, *, robot: 
     Returns:
         ``file``.
     """
-    paths = _ordered(results_by_path, PAPER_PATHS)
+    paths = _ordered(results_by_path, paper.PATHS)
     first = results_by_path[paths[0]]
     names = list(first.joint_names)
     groups = _joint_groups(names)
@@ -631,9 +593,11 @@ def plot_runs_overlay(runs: Runs, file: str | Path, *, title: str = "", dpi: flo
     Returns:
         ``file``.
     """
-    paths = [p for p in _ordered(runs, PAPER_PATHS) if runs[p]]
+    paths = [p for p in _ordered(runs, paper.PATHS) if runs[p]]
     names = list(runs[paths[0]][0].joint_names)
-    columns = [(prefix, part, idx) for prefix, indices in _joint_groups(names) for part, idx in _split_base_arm(names, indices)]
+    columns = [
+        (prefix, part, idx) for prefix, indices in _joint_groups(names) for part, idx in _split_base_arm(names, indices)
+    ]
     rows, cols = len(paths), len(columns)
     fig = Figure(figsize=(3.3 * cols + 0.8, 2.4 * rows + 0.6), layout="constrained")
     for r_i, path in enumerate(paths):

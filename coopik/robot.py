@@ -15,8 +15,8 @@ import importlib.resources
 import io
 import logging
 import warnings
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Mapping, Sequence
 
 import numpy as np
 import pinocchio as pin
@@ -94,7 +94,8 @@ def _expand(path: Path, xacro_args: Mapping[str, str]) -> str:
     class Arguments(dict):
         """xacro's argument table, remembering the names the file declares or reads: xacro asks
         ``name not in args`` at every ``<xacro:arg>`` it processes (included files too) and looks
-        ``args[name]`` up for ``$(arg name)`` and ``xacro.arg(name)``."""
+        ``args[name]`` up for ``$(arg name)`` and ``xacro.arg(name)``.
+        """
 
         def __init__(self, given: Mapping[str, str]):
             super().__init__(given)
@@ -117,7 +118,9 @@ def _expand(path: Path, xacro_args: Mapping[str, str]) -> str:
     if unknown:
         what = "argument" if len(unknown) == 1 else "arguments"
         declared = f"declares: {', '.join(sorted(given.known))}" if given.known else "declares none"
-        raise ModelError(f"{path}: unknown xacro {what} {', '.join(repr(str(n)) for n in unknown)}; the file {declared}")
+        raise ModelError(
+            f"{path}: unknown xacro {what} {', '.join(repr(str(n)) for n in unknown)}; the file {declared}"
+        )
     return doc.toprettyxml(indent="  ")
 
 
@@ -130,15 +133,18 @@ _OPTIONAL_LIMIT_PROBLEMS = {
 
 
 def _urdf_problems(urdf) -> list[tuple[str, str, str]]:
-    """yourdfpy's validation problems as ``(kind, element name, message)``; kind is ``joint``,
-    ``link`` or ``""`` for the robot as a whole."""
+    """Yourdfpy's validation problems as ``(kind, element name, message)``; kind is ``joint``,
+    ``link`` or ``""`` for the robot as a whole.
+    """
     errors: list = []
     urdf.validate(validation_fn=lambda errs: errors.extend(errs) or not errs)
     if not errors:
         return []
     problems: list[tuple[str, str, str]] = []
-    checks = (("link", urdf.robot.links, getattr(urdf, "_validate_link", None)),
-              ("joint", urdf.robot.joints, getattr(urdf, "_validate_joint", None)))  # fmt: skip
+    checks = (
+        ("link", urdf.robot.links, getattr(urdf, "_validate_link", None)),
+        ("joint", urdf.robot.joints, getattr(urdf, "_validate_joint", None)),
+    )
     if all(check is not None for _, _, check in checks):
         # the same checks element by element, to know which joint or link each problem concerns
         for kind, elements, check in checks:
@@ -154,7 +160,8 @@ def _urdf_problems(urdf) -> list[tuple[str, str, str]]:
 
 def _chains(urdf, frames: Sequence[str]) -> dict[str, str]:
     """``joint name -> end-effector frame`` for the joints from the root to each frame (a frame is
-    a link or a joint of the URDF, as in Pinocchio); frames the file lacks are skipped."""
+    a link or a joint of the URDF, as in Pinocchio); frames the file lacks are skipped.
+    """
     by_child = {j.child: j for j in urdf.robot.joints}
     joints = {j.name: j for j in urdf.robot.joints}
     chains: dict[str, str] = {}
@@ -209,7 +216,9 @@ def _validate_urdf(
     chains = _chains(urdf, end_effectors or ())
     strict = {name: lacks for name, lacks in unlimited.items() if name in chains and name not in bounded}
     if strict:
-        listed = "; ".join(f"'{n}' (to '{chains[n]}') lacks {' and '.join(repr(m) for m in lacks)}" for n, lacks in strict.items())
+        listed = "; ".join(
+            f"'{n}' (to '{chains[n]}') lacks {' and '.join(repr(m) for m in lacks)}" for n, lacks in strict.items()
+        )
         first = next(iter(strict))
         raise BoundsError(
             f"{origin}: joint(s) on the end-effector chains without position limits: {listed}; "
@@ -385,8 +394,11 @@ class CooperativeRobot:
                 on_chain.add(j)
                 j = full_model.parents[j]
         # a follower on a chain moves its end-effector by its leader: the leader is decided
-        on_chain |= {full_model.getJointId(lead) for f, (lead, _, _) in self._mimic_full.items()
-                     if full_model.getJointId(f) in on_chain}  # fmt: skip
+        on_chain |= {
+            full_model.getJointId(lead)
+            for f, (lead, _, _) in self._mimic_full.items()
+            if full_model.getJointId(f) in on_chain
+        }
         self.locked_joints = [full_model.names[j] for j in range(1, full_model.njoints) if j not in on_chain]
         locked_ids = [j for j in range(1, full_model.njoints) if j not in on_chain]
         self.full_model = full_model
@@ -406,8 +418,10 @@ class CooperativeRobot:
         self._layout = self._joint_layout()
         self.joint_names = self._variable_names()
         # the v index of each decision variable (followers have none)
-        self._v_of_x = np.array([iv + k for how, _, _, iv, nv, _, _, _ in self._layout
-                                 if not how.startswith("mimic") for k in range(nv)], dtype=np.int64)  # fmt: skip
+        self._v_of_x = np.array(
+            [iv + k for how, _, _, iv, nv, _, _, _ in self._layout if not how.startswith("mimic") for k in range(nv)],
+            dtype=np.int64,
+        )
         self.angular = self._angular()  # (D,) bool: angles [rad]; the others are lengths [m]
         self.lower, self.upper = self._bounds(bounds or {}, origin)
         self._fk = make_backend(self.model, self.frame_ids, self.to_q, backend, self.tangent_map, self.mimic)
@@ -427,7 +441,7 @@ class CooperativeRobot:
         *,
         bounds: Mapping[str, Sequence[float]] | None = None,
         backend: str = "auto",
-    ) -> "CooperativeRobot":
+    ) -> CooperativeRobot:
         """Load a ``.urdf`` or ``.xacro`` file (xacro's Python API, no ROS needed).
 
         Args:
@@ -450,7 +464,7 @@ class CooperativeRobot:
         *,
         bounds: Mapping[str, Sequence[float]] | None = None,
         backend: str = "auto",
-    ) -> "CooperativeRobot":
+    ) -> CooperativeRobot:
         """Load a robot shipped by example-robot-data, e.g. ``tiago_dual``."""
         files = _example_robot_data_files()
         if name not in files:
@@ -458,7 +472,7 @@ class CooperativeRobot:
         return cls.load(name, end_effectors, bounds=bounds, backend=backend)
 
     @classmethod
-    def youbots(cls, *, backend: str = "auto", xacro_args: Mapping[str, str] | None = None) -> "CooperativeRobot":
+    def youbots(cls, *, backend: str = "auto", xacro_args: Mapping[str, str] | None = None) -> CooperativeRobot:
         """The paper's two KUKA youBots (``urdf/coop_youbots.urdf.xacro``), ``mm1_`` the master."""
         return cls.load("youbots", YOUBOT_END_EFFECTORS, xacro_args, backend=backend)
 
@@ -472,7 +486,7 @@ class CooperativeRobot:
         *,
         bounds: Mapping[str, Sequence[float]] | None = None,
         backend: str = "auto",
-    ) -> "CooperativeRobot":
+    ) -> CooperativeRobot:
         """A file path or an example-robot-data name, whichever ``model`` is."""
         source = load_model_source(model, xacro_args, package_dirs, end_effectors=end_effectors, bounds=bounds or {})
         robot = cls(_build_model(source), end_effectors, bounds=bounds, source=source, backend=backend)
@@ -493,7 +507,7 @@ class CooperativeRobot:
         *,
         bounds: Mapping[str, Sequence[float]] | None = None,
         backend: str = "auto",
-    ) -> "CooperativeRobot":
+    ) -> CooperativeRobot:
         """Several robots, each from its own model, in one world (see :mod:`coopik.team`).
 
         Args:
@@ -517,21 +531,25 @@ class CooperativeRobot:
         return robot
 
     @classmethod
-    def from_spec(cls, spec: Mapping) -> "CooperativeRobot":
+    def from_spec(cls, spec: Mapping) -> CooperativeRobot:
         """Rebuild a robot from its :attr:`spec` (as saved with a tracking result)."""
         if "team" in spec:
             return cls.team(spec["team"], spec["end_effectors"], bounds=spec.get("bounds") or None)
         return cls.load(
-            spec["model"], spec["end_effectors"], spec.get("xacro_args"), spec.get("package_dirs", ()),
+            spec["model"],
+            spec["end_effectors"],
+            spec.get("xacro_args"),
+            spec.get("package_dirs", ()),
             bounds=spec.get("bounds") or None,
-        )  # fmt: skip
+        )
 
     # ---- decision variables -------------------------------------------------------------
 
     @staticmethod
     def _mimic_relations(source: ModelSource | None) -> dict[str, tuple[str, float, float]]:
         """``follower -> (leader, multiplier, offset)`` from the ``<mimic>`` tags of the source's
-        URDF (URDF defaults: multiplier 1, offset 0); none without a source."""
+        URDF (URDF defaults: multiplier 1, offset 0); none without a source.
+        """
         if source is None:
             return {}
         from xml.etree import ElementTree
@@ -541,12 +559,16 @@ class CooperativeRobot:
             tag = joint.find("mimic")
             if tag is not None:
                 relations[str(joint.get("name"))] = (
-                    str(tag.get("joint")), float(tag.get("multiplier", 1.0)), float(tag.get("offset", 0.0))
+                    str(tag.get("joint")),
+                    float(tag.get("multiplier", 1.0)),
+                    float(tag.get("offset", 0.0)),
                 )
         return relations
 
     @staticmethod
-    def _resolve_mimic(model: pin.Model, relations: Mapping[str, Sequence], origin: str) -> dict[str, tuple[str, float, float]]:
+    def _resolve_mimic(
+        model: pin.Model, relations: Mapping[str, Sequence], origin: str
+    ) -> dict[str, tuple[str, float, float]]:
         """The relations checked against ``model`` and composed through chains: a follower of a
         follower mimics the first leader, ``q = m2 (m1 q_L + o1) + o2``.
 
@@ -566,9 +588,13 @@ class CooperativeRobot:
             if not model.existJointName(follower):
                 if follower in fixed:  # a <mimic> on a fixed joint moves nothing
                     continue
-                raise ModelError(f"{origin}: mimic joint '{follower}' (mimicking '{leader}') is not a joint of the model")
+                raise ModelError(
+                    f"{origin}: mimic joint '{follower}' (mimicking '{leader}') is not a joint of the model"
+                )
             if not model.existJointName(leader):
-                raise ModelError(f"{origin}: joint '{follower}' mimics '{leader}', which is not a moving joint of the model")
+                raise ModelError(
+                    f"{origin}: joint '{follower}' mimics '{leader}', which is not a moving joint of the model"
+                )
             for name in (follower, leader):
                 joint = model.joints[model.getJointId(name)]
                 if joint.nv != 1:
@@ -588,8 +614,10 @@ class CooperativeRobot:
                 leader, m2, o2 = checked[leader]
                 m, o = m * m2, m * o2 + o
                 if leader in path:
-                    cycle = path[path.index(leader):] + [leader]
-                    raise ModelError(f"{origin}: mimic joints form a cycle: {' -> '.join(cycle)} (each mimics the next)")
+                    cycle = path[path.index(leader) :] + [leader]
+                    raise ModelError(
+                        f"{origin}: mimic joints form a cycle: {' -> '.join(cycle)} (each mimics the next)"
+                    )
                 path.append(leader)
             resolved[follower] = (leader, m, o)
         return resolved
@@ -641,7 +669,9 @@ class CooperativeRobot:
                 leader, m, o = self.mimic[self.model.names[j]]
                 lead = self.model.joints[self.model.getJointId(leader)]
                 ix = lead.idx_v - int(np.searchsorted(skipped, lead.idx_v))
-                layout.append(("mimic" if joint.nq == 1 else "mimic_angle", joint.idx_q, joint.nq, joint.idx_v, 1, ix, m, o))
+                layout.append(
+                    ("mimic" if joint.nq == 1 else "mimic_angle", joint.idx_q, joint.nq, joint.idx_v, 1, ix, m, o)
+                )
                 continue
             if name == "JointModelPlanar":
                 how = "planar"
@@ -697,7 +727,10 @@ class CooperativeRobot:
             if leader in self.joint_names:
                 lo, hi = -np.inf, np.inf  # a continuous follower has no limits
                 if joint.nq == 1:
-                    lo, hi = self.full_model.lowerPositionLimit[joint.idx_q], self.full_model.upperPositionLimit[joint.idx_q]
+                    lo, hi = (
+                        self.full_model.lowerPositionLimit[joint.idx_q],
+                        self.full_model.upperPositionLimit[joint.idx_q],
+                    )
                 followed[follower] = (lo if _is_finite_limit(lo) else -np.inf, hi if _is_finite_limit(hi) else np.inf)
         for name, value in overrides.items():
             if name not in self.joint_names and name not in followed:
@@ -709,7 +742,9 @@ class CooperativeRobot:
             try:
                 lo, hi = (float(v) for v in value)
             except (TypeError, ValueError):
-                raise BoundsError(f"{origin}: bounds of '{name}' must be two numbers [lower, upper], got {value!r}") from None
+                raise BoundsError(
+                    f"{origin}: bounds of '{name}' must be two numbers [lower, upper], got {value!r}"
+                ) from None
             if not (np.isfinite(lo) and np.isfinite(hi) and lo <= hi):
                 raise BoundsError(f"{origin}: bounds of '{name}' must be finite with lower <= upper, got [{lo}, {hi}]")
             if name in followed:
@@ -739,9 +774,11 @@ class CooperativeRobot:
             lower[i], upper[i] = max(lower[i], a), min(upper[i], b)
         # a revolute or prismatic joint declares its range in the URDF; without one it is a
         # mistake (continuous joints and planar or floating bases are unbounded by design)
-        ranged = {self.joint_names.index(self.model.names[j]) for j in range(1, self.model.njoints)
-                  if self.model.joints[j].nq == 1 and self.model.joints[j].nv == 1
-                  and self.model.names[j] not in self.mimic}  # fmt: skip
+        ranged = {
+            self.joint_names.index(self.model.names[j])
+            for j in range(1, self.model.njoints)
+            if self.model.joints[j].nq == 1 and self.model.joints[j].nv == 1 and self.model.names[j] not in self.mimic
+        }
         missing = [self.joint_names[i] for i in sorted(ranged) if not (np.isfinite(lower[i]) and np.isfinite(upper[i]))]
         if missing:
             raise BoundsError(
@@ -752,8 +789,13 @@ class CooperativeRobot:
 
     def unbounded(self) -> list[str]:
         """The decision variables without finite bounds on both sides (a continuous joint, a planar
-        or floating base's coordinates): the local solvers need none, a population does."""
-        return [n for n, lo, hi in zip(self.joint_names, self.lower, self.upper) if not (np.isfinite(lo) and np.isfinite(hi))]
+        or floating base's coordinates): the local solvers need none, a population does.
+        """
+        return [
+            n
+            for n, lo, hi in zip(self.joint_names, self.lower, self.upper)
+            if not (np.isfinite(lo) and np.isfinite(hi))
+        ]
 
     @property
     def dof(self) -> int:
@@ -783,7 +825,8 @@ class CooperativeRobot:
     @property
     def tree_arrays(self):
         """The tree packed for compiled kernels, :class:`~coopik.kinematics.TreeArrays` (None with
-        the Pinocchio backend); built once, so per-call code can pass it without repacking."""
+        the Pinocchio backend); built once, so per-call code can pass it without repacking.
+        """
         return getattr(self._fk, "arrays", None)
 
     @property
@@ -795,7 +838,9 @@ class CooperativeRobot:
     def middle(self) -> np.ndarray:
         """The middle of the bounds (D,); the neutral value where a variable is unbounded."""
         finite = np.isfinite(self.lower) & np.isfinite(self.upper)
-        return np.where(finite, 0.5 * (np.where(finite, self.lower, 0.0) + np.where(finite, self.upper, 0.0)), self.neutral)
+        return np.where(
+            finite, 0.5 * (np.where(finite, self.lower, 0.0) + np.where(finite, self.upper, 0.0)), self.neutral
+        )
 
     def to_q(self, x: np.ndarray) -> np.ndarray:
         """Decision vector (D,) -> Pinocchio configuration (nq,) of the reduced model.
@@ -836,7 +881,8 @@ class CooperativeRobot:
 
     def from_q(self, q: np.ndarray) -> np.ndarray:
         """Pinocchio configuration (nq,) of the reduced model -> decision vector (D,) (see
-        :meth:`to_q`); mimic followers' values are dropped (their leaders decide them)."""
+        :meth:`to_q`); mimic followers' values are dropped (their leaders decide them).
+        """
         q = np.asarray(q, dtype=float)
         if q.shape != (self.model.nq,):
             raise InputError(f"q must have shape ({self.model.nq},), got {q.shape}")
@@ -885,13 +931,16 @@ class CooperativeRobot:
 
     def full_q(self, x: np.ndarray) -> np.ndarray:
         """Decision vector -> configuration of the full model (locked joints at neutral, every
-        mimic follower, locked or not, at ``multiplier * leader + offset``)."""
+        mimic follower, locked or not, at ``multiplier * leader + offset``).
+        """
         q = self._q_lock.copy()
         qr = self.to_q(x)
         for j in range(1, self.model.njoints):
             jf = self.full_model.getJointId(self.model.names[j])
             jr = self.model.joints[j]
-            q[self.full_model.joints[jf].idx_q : self.full_model.joints[jf].idx_q + jr.nq] = qr[jr.idx_q : jr.idx_q + jr.nq]
+            q[self.full_model.joints[jf].idx_q : self.full_model.joints[jf].idx_q + jr.nq] = qr[
+                jr.idx_q : jr.idx_q + jr.nq
+            ]
         return self._apply_mimic(self.full_model, q, self._mimic_full) if self._mimic_full else q
 
     def check_population(self, X: np.ndarray, name: str = "X") -> np.ndarray:
@@ -909,7 +958,8 @@ class CooperativeRobot:
 
     def check_configuration(self, x: np.ndarray, name: str = "x") -> np.ndarray:
         """``x`` as a finite (D,) float array within the bounds, or an :class:`InputError`
-        naming ``name`` and every joint outside its bounds."""
+        naming ``name`` and every joint outside its bounds.
+        """
         try:
             x = np.asarray(x, dtype=np.float64)
         except (TypeError, ValueError):
@@ -923,8 +973,11 @@ class CooperativeRobot:
         if status == 1:
             raise InputError(f"{name} has NaN or infinite entries: {x.tolist()}")
         if status == 2:
-            outside = [f"{n} = {v:.6g} not in [{lo:.6g}, {hi:.6g}]"
-                       for n, v, lo, hi in zip(self.joint_names, x, self.lower, self.upper) if not lo <= v <= hi]  # fmt: skip
+            outside = [
+                f"{n} = {v:.6g} not in [{lo:.6g}, {hi:.6g}]"
+                for n, v, lo, hi in zip(self.joint_names, x, self.lower, self.upper)
+                if not lo <= v <= hi
+            ]
             raise InputError(f"{name} lies outside the bounds: " + "; ".join(outside))
         return x
 
@@ -961,7 +1014,8 @@ class CooperativeRobot:
         """End-effector positions (N, n_ee, 3) [m], rotations (N, n_ee, 3, 3) and Jacobians
         (N, n_ee, 6, D) of a population, in Pinocchio's ``LOCAL_WORLD_ALIGNED`` convention:
         rows 0-2 the frame origin's linear velocity, rows 3-5 its angular velocity, both in
-        world axes, per unit change of each decision variable."""
+        world axes, per unit change of each decision variable.
+        """
         return self._fk.jacobians(self.check_population(X))
 
     def reach(self) -> np.ndarray:

@@ -45,20 +45,19 @@ import tempfile
 import time
 import uuid
 import warnings
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
-from typing import Any, Callable, Optional, Sequence
+from typing import Any
 
 import numpy as np
 
+from . import paper
 from .exceptions import CoopikError, InputError, ResultsError, SettingsError, TaskError
 
 __all__ = [
     "STUDY_PATHS",
     "PART1_ALGORITHMS",
-    "PART1_X0",
-    "PART2_X0",
-    "RELATIVE",
     "PART2_ALGORITHM",
     "RESULTS_FILE",
     "StudyJob",
@@ -73,19 +72,11 @@ __all__ = [
     "run_study_file",
 ]
 
-STUDY_PATHS: tuple[str, ...] = ("sinusoidal", "circular", "trapezoidal", "rose")
+STUDY_PATHS: tuple[str, ...] = paper.PATHS
 # the paper's four, and the default solver beside them (its own column in Table 2)
 PART1_ALGORITHMS: tuple[str, ...] = ("sde", "cfpso", "fpa", "kabc", "hybrid")
 PART2_ALGORITHM = "sde"
 
-_H = math.pi / 2
-_Q = math.pi / 4
-# Reconstruction §5.4 (PROPOSED): the paper's x0 vectors are lost. Layout per robot:
-# [x_b, y_b, θ_b, θ1..θ5]; MM2 stands 0.5 m to the -y side so that p2 = p1 + RELATIVE at x0.
-PART1_X0: np.ndarray = np.array([0, 0, 0, 0, _H, -_H, _H, 0] + [0, -0.5, 0, 0, _H, -_H, _H, 0], dtype=float)
-PART2_X0: np.ndarray = np.array([0, 0, 0, 0, _Q, _Q, _Q, 0] + [0, -0.5, 0, 0, _Q, _Q, _Q, 0], dtype=float)
-# p2* - p1* in the world frame [m] (reconstruction §5.3: d = (0, 0.5, 0) with p2* = p1* - d).
-RELATIVE: np.ndarray = np.array([[0.0, -0.5, 0.0]])
 
 STUDY_FILE = "study.json"
 RESULTS_FILE = "results.csv"  # one row per job, every study
@@ -119,14 +110,20 @@ class StudyJob:
     @property
     def x0(self) -> np.ndarray:
         """The initial configuration of the job's part."""
-        return PART1_X0 if self.part == 1 else PART2_X0
+        return paper.PART1_X0 if self.part == 1 else paper.PART2_X0
 
     def inputs(self) -> dict:
         """What :func:`~coopik.tracking.track_path` gets, as a worker receives it (no file needed)."""
         from .paths import get as get_path
 
-        return {"path": get_path(self.path)(self.points), "relative": RELATIVE, "x0": self.x0,
-                "settings": None, "objective": None, "robot": None}  # fmt: skip
+        return {
+            "path": get_path(self.path)(self.points),
+            "relative": paper.RELATIVE,
+            "x0": self.x0,
+            "settings": None,
+            "objective": None,
+            "robot": None,
+        }
 
     def record(self) -> dict:
         """The job as study.json lists it."""
@@ -167,13 +164,26 @@ class GridJob:
 
     def inputs(self) -> dict:
         """What :func:`~coopik.tracking.track_path` gets, as a worker receives it (no file needed)."""
-        return {"path": self.path, "relative": self.relative, "x0": self.x0, "settings": self.settings,
-                "objective": self.objective, "robot": self.robot}  # fmt: skip
+        return {
+            "path": self.path,
+            "relative": self.relative,
+            "x0": self.x0,
+            "settings": self.settings,
+            "objective": self.objective,
+            "robot": self.robot,
+        }
 
     def record(self) -> dict:
         """The job as study.json lists it."""
-        return {"task": self.task, "algorithm": self.algorithm, "seed": self.seed, "settings": dict(self.swept),
-                "points": self.points, "folder": self.folder, "name": self.name}  # fmt: skip
+        return {
+            "task": self.task,
+            "algorithm": self.algorithm,
+            "seed": self.seed,
+            "settings": dict(self.swept),
+            "points": self.points,
+            "folder": self.folder,
+            "name": self.name,
+        }
 
     def row(self) -> dict:
         """The job's key columns in results.csv."""
@@ -281,13 +291,19 @@ def _robot(payload: dict | None = None):
 
             # from the URDF text, not the file: a worker need not see the client's files
             source = ModelSource(payload["xml"], payload["origin"], [])
-            robot = CooperativeRobot(pin.buildModelFromXML(payload["xml"]), payload["end_effectors"],
-                                     bounds=payload["bounds"] or None, source=source)  # fmt: skip
+            robot = CooperativeRobot(
+                pin.buildModelFromXML(payload["xml"]),
+                payload["end_effectors"],
+                bounds=payload["bounds"] or None,
+                source=source,
+            )
             robot.spec = payload["spec"]
             if model_hash(robot) != payload["model_hash"]:
-                raise ResultsError(f"the robot built on {socket.gethostname()} from {payload['origin']} differs from "
-                                   "the client's (its joint bounds or end-effectors); check the coopik and Pinocchio "
-                                   "versions of the workers")  # fmt: skip
+                raise ResultsError(
+                    f"the robot built on {socket.gethostname()} from {payload['origin']} differs from "
+                    "the client's (its joint bounds or end-effectors); check the coopik and Pinocchio "
+                    "versions of the workers"
+                )
         _ROBOTS[key] = robot
     return robot
 
@@ -350,9 +366,19 @@ def _run_work(work: dict) -> dict:
                     (folder / name).write_bytes(data)
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # a torn saved row is solved again; the client said so
-                track_path(robot, work["path"], work["relative"], work["x0"], work["algorithm"], work["settings"],
-                           work["seed"], progress=False, objective=work["objective"], out=folder,
-                           resume=bool(prefix))  # fmt: skip
+                track_path(
+                    robot,
+                    work["path"],
+                    work["relative"],
+                    work["x0"],
+                    work["algorithm"],
+                    work["settings"],
+                    work["seed"],
+                    progress=False,
+                    objective=work["objective"],
+                    out=folder,
+                    resume=bool(prefix),
+                )
             files = {name: (folder / name).read_bytes() for name in RUN_FILES}
     except CoopikError as err:
         return where | {"error": f"{type(err).__name__}: {err}"}
@@ -430,7 +456,9 @@ class _Engine:
                 self.client.wait_for_workers(1, timeout=WORKER_WAIT)
             except TimeoutError:
                 self.client.close()
-                raise CoopikError(f"no worker joined the Dask scheduler at {scheduler} within {WORKER_WAIT:.0f} s") from None
+                raise CoopikError(
+                    f"no worker joined the Dask scheduler at {scheduler} within {WORKER_WAIT:.0f} s"
+                ) from None
             self.where = scheduler
         else:
             import dask
@@ -442,9 +470,14 @@ class _Engine:
             try:
                 # one single-threaded process per worker: a job is one long compiled computation; no
                 # dashboard, and the scheduler's HTTP endpoints (health, metrics) on a free local port
-                self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                            dashboard_address=None, scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
-                                            silence_logs=logging.ERROR)  # fmt: skip
+                self.cluster = LocalCluster(
+                    n_workers=workers,
+                    threads_per_worker=1,
+                    processes=True,
+                    dashboard_address=None,
+                    scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+                    silence_logs=logging.ERROR,
+                )
                 self.client = Client(self.cluster)
             except BaseException:
                 self.close()
@@ -496,7 +529,11 @@ def _execute(
         futures = {}
         for i, job in enumerate(todo):
             resumed = status[id(job)] == "partial"
-            work = job.inputs() | {"algorithm": job.algorithm, "seed": job.seed, "prefix": _prefix(job) if resumed else None}
+            work = job.inputs() | {
+                "algorithm": job.algorithm,
+                "seed": job.seed,
+                "prefix": _prefix(job) if resumed else None,
+            }
             key = f"coopik-job-{token}-{i:04d}"
             # earlier jobs first (the slow ones lead); a job that raises is run again, and one whose
             # worker dies is run again by the scheduler (up to distributed.scheduler.allowed-failures)
@@ -525,11 +562,19 @@ def _execute(
                         failures.append((job, f"{type(err).__name__}: {err}"))
                     else:
                         stored[id(job)] = result
-                        outcomes.append({
-                            "job": job.name, "status": "resumed" if resumed else "ran", "wall_time": done["wall_time"],
-                            "solve_time": float(np.sum(result.time)), "missed": int((~result.found).sum()),
-                            "worker": done["worker"], "host": done["host"], "pid": done["pid"], "key": key,
-                        })  # fmt: skip
+                        outcomes.append(
+                            {
+                                "job": job.name,
+                                "status": "resumed" if resumed else "ran",
+                                "wall_time": done["wall_time"],
+                                "solve_time": float(np.sum(result.time)),
+                                "missed": int((~result.found).sum()),
+                                "worker": done["worker"],
+                                "host": done["host"],
+                                "pid": done["pid"],
+                                "key": key,
+                            }
+                        )
             future.release()
             if bar is not None:
                 bar.set_postfix_str(job.name, refresh=False)
@@ -575,8 +620,12 @@ def _write_results_csv(out: Path, rows: list[dict]) -> Path:
     writer = csv.DictWriter(text, fieldnames=columns, lineterminator="\n", restval="")
     writer.writeheader()
     for row in rows:
-        writer.writerow({c: (repr(v) if isinstance(v, float) and math.isfinite(v) else "" if isinstance(v, float) else v)
-                         for c, v in row.items()})  # fmt: skip
+        writer.writerow(
+            {
+                c: (repr(v) if isinstance(v, float) and math.isfinite(v) else "" if isinstance(v, float) else v)
+                for c, v in row.items()
+            }
+        )
     file = out / RESULTS_FILE
     file.write_text(text.getvalue())
     return file
@@ -605,7 +654,13 @@ def _writable(out: Path) -> None:
 
 
 def _run_jobs(
-    jobs: list[Job], out: Path, workers: int | None, scheduler: str | None, progress: bool, config: dict, header: str,
+    jobs: list[Job],
+    out: Path,
+    workers: int | None,
+    scheduler: str | None,
+    progress: bool,
+    config: dict,
+    header: str,
     report: Callable[[list[Job], dict], tuple[list[Path], list[str], str]],
 ) -> tuple[dict, list[tuple[Job, str]], list[str]]:
     """Run ``jobs``, then ``report(jobs, results)`` -> (files, misses, text to print); write study.json.
@@ -626,8 +681,11 @@ def _run_jobs(
     outcomes, failures, where, stored = _execute(jobs, status, workers, scheduler, progress)
     wall = time.perf_counter() - start
 
-    results = {id(j): stored.get(id(j)) or TrackingResult.load(j.folder)
-               for j in jobs if status[id(j)] == "complete" or id(j) in stored}  # fmt: skip
+    results = {
+        id(j): stored.get(id(j)) or TrackingResult.load(j.folder)
+        for j in jobs
+        if status[id(j)] == "complete" or id(j) in stored
+    }
     rows = [_result_row(j, results[id(j)]) for j in jobs if id(j) in results]
     written, missed, text = report(jobs, results)
     written = [_write_results_csv(out, rows)] + written
@@ -666,12 +724,16 @@ def _run_jobs(
     if text:
         print()
         print(text)
-    print(f"jobs: {counts['ran']} ran, {counts['resumed']} resumed, {counts['skipped']} already complete; "
-          f"wall time {wall:.1f} s ({where['workers']} worker(s))")  # fmt: skip
+    print(
+        f"jobs: {counts['ran']} ran, {counts['resumed']} resumed, {counts['skipped']} already complete; "
+        f"wall time {wall:.1f} s ({where['workers']} worker(s))"
+    )
     print(f"tables and figures in {out}: " + ", ".join(p.name for p in written))
     if failures:
         listed = "; ".join(f"{j.name}: {e}" for j, e in failures[:10])
-        raise CoopikError(f"{len(failures)} of {len(jobs)} study job(s) failed (the others are saved in {out}): {listed}")
+        raise CoopikError(
+            f"{len(failures)} of {len(jobs)} study job(s) failed (the others are saved in {out}): {listed}"
+        )
     return record, failures, missed
 
 
@@ -684,8 +746,10 @@ def _previous_invocations(out: Path) -> list[dict]:
 
 
 def _print_missed(what: str, missed: list[str]) -> None:
-    print(f"{what} that missed the tolerance: " + "; ".join(missed[:20]) + (" ..." if len(missed) > 20 else ""),
-          file=sys.stderr)  # fmt: skip
+    print(
+        f"{what} that missed the tolerance: " + "; ".join(missed[:20]) + (" ..." if len(missed) > 20 else ""),
+        file=sys.stderr,
+    )
 
 
 # ---- the paper's study -------------------------------------------------------------------
@@ -777,13 +841,16 @@ def run_study(
         written = write_report(out, results, part2)
         text = table2(results) if results else ""
         if part2:
-            text += (("\n" if text else "") + f"### Part 2: {runs} {PART2_ALGORITHM.upper()} runs per path from the "
-                     f"part-2 x0\n\n" + part2_table(part2) + "\n")  # fmt: skip
+            text += (
+                ("\n" if text else "") + f"### Part 2: {runs} {PART2_ALGORITHM.upper()} runs per path from the "
+                f"part-2 x0\n\n" + part2_table(part2) + "\n"
+            )
         return written, _sde_misses(results, part2), text
 
     config = {"paths": paths, "algorithms": algorithms, "runs": runs, "points": points, "seed": seed}
-    _, _, missed = _run_jobs(jobs, out, workers, scheduler, progress, config,
-                             f"M = {points}, runs = {runs}, seed = {seed}", report)  # fmt: skip
+    _, _, missed = _run_jobs(
+        jobs, out, workers, scheduler, progress, config, f"M = {points}, runs = {runs}, seed = {seed}", report
+    )
     if missed:
         _print_missed("SDE points", missed)
         return 1
@@ -798,7 +865,9 @@ def _sde_misses(results: dict, runs: dict) -> list[str]:
     for path, rs in runs.items():
         for result in rs:
             if result.failed.size:
-                listed.append(f"part2 {path} seed {result.seed}: k = {', '.join(str(int(k)) for k in result.failed[:10])}")
+                listed.append(
+                    f"part2 {path} seed {result.seed}: k = {', '.join(str(int(k)) for k in result.failed[:10])}"
+                )
     return listed
 
 
@@ -828,17 +897,17 @@ def _study_models():
     class StudyOutputSpec(_Spec):
         """The ``output`` section."""
 
-        dir: Optional[StrictStr] = None  # the study folder, relative to the study file
+        dir: StrictStr | None = None  # the study folder, relative to the study file
 
     class StudyFileSpec(_Spec):
         """A study file: a grid of tasks x algorithms x seeds x settings."""
 
         tasks: Annotated[list[StrictStr], Field(min_length=1)]
-        algorithms: Optional[Annotated[list[Annotated[StrictStr, Field(min_length=1)]], Field(min_length=1)]] = None
+        algorithms: Annotated[list[Annotated[StrictStr, Field(min_length=1)]], Field(min_length=1)] | None = None
         # checked after validation, so that errors point at the item's line (a union reports every branch)
         seeds: Any = None
         settings: dict[StrictStr, Any] = {}
-        points: Optional[Annotated[StrictInt, Field(ge=2)]] = None
+        points: Annotated[StrictInt, Field(ge=2)] | None = None
         output: StudyOutputSpec = StudyOutputSpec()
 
     _MODELS = StudyFileSpec
@@ -919,12 +988,16 @@ def load_study_file(path: str | Path) -> StudyFile:
     schema = _study_models()
     if not isinstance(data, dict):
         kind = "nothing" if data is None else type(data).__name__
-        raise TaskError(f"{display}: the top level must be a mapping with the keys {', '.join(schema.model_fields)}, got {kind}")
+        raise TaskError(
+            f"{display}: the top level must be a mapping with the keys {', '.join(schema.model_fields)}, got {kind}"
+        )
     try:
         spec = schema.model_validate(data)
     except ValidationError as exc:
-        problems = [(loc, _line_of(root, loc), message)
-                    for loc, message in (_describe(e, schema) for e in exc.errors(include_url=False))]  # fmt: skip
+        problems = [
+            (loc, _line_of(root, loc), message)
+            for loc, message in (_describe(e, schema) for e in exc.errors(include_url=False))
+        ]
         raise _task_error(display, problems) from None
 
     folder = path.absolute().parent
@@ -940,8 +1013,11 @@ def load_study_file(path: str | Path) -> StudyFile:
         except TaskError as err:
             raise study.error(("tasks", i), str(err)) from None
         if task.name in names:
-            raise study.error(("tasks", i), f"two tasks named {task.name!r} (tasks[{names[task.name]}] too): their "
-                              "results would share a folder; rename one file")  # fmt: skip
+            raise study.error(
+                ("tasks", i),
+                f"two tasks named {task.name!r} (tasks[{names[task.name]}] too): their "
+                "results would share a folder; rename one file",
+            )
         names[task.name] = i
         study.tasks.append(task)
 
@@ -976,15 +1052,20 @@ def load_study_file(path: str | Path) -> StudyFile:
             known = [f.name for f in fields(get_solver(algorithm).settings_class)]
             for name, values in study.settings.items():
                 if name not in known:
-                    raise study.error(("settings", name), f"{algorithm!r} has no setting {name!r}; its settings: "
-                                      + ", ".join(k for k in known))  # fmt: skip
+                    raise study.error(
+                        ("settings", name),
+                        f"{algorithm!r} has no setting {name!r}; its settings: " + ", ".join(k for k in known),
+                    )
                 for j, value in enumerate(values):
                     try:
                         get_solver(algorithm).check_settings(
-                            make_solver_settings(algorithm, **(_task_settings(task, algorithm) | {name: value})))
+                            make_solver_settings(algorithm, **(_task_settings(task, algorithm) | {name: value}))
+                        )
                     except (SettingsError, TypeError, ValueError) as err:
                         loc = ("settings", name, j) if isinstance(spec.settings[name], list) else ("settings", name)
-                        raise study.error(loc, f"{err} (for {algorithm!r}, with the settings of tasks[{task_i}])") from None
+                        raise study.error(
+                            loc, f"{err} (for {algorithm!r}, with the settings of tasks[{task_i}])"
+                        ) from None
     return study
 
 
@@ -1067,13 +1148,29 @@ def study_file_jobs(study: StudyFile, out: Path, points: int | None = None) -> l
                 swept = tuple(zip(names, combo))
                 try:
                     settings = get_solver(algorithm).check_settings(
-                        make_solver_settings(algorithm, **(_task_settings(task, algorithm) | dict(swept))))
+                        make_solver_settings(algorithm, **(_task_settings(task, algorithm) | dict(swept)))
+                    )
                 except (SettingsError, TypeError, ValueError) as err:
-                    raise study.error(("settings",), f"{err} (for {algorithm!r} with {dict(swept)}, tasks[{i}])") from None
+                    raise study.error(
+                        ("settings",), f"{err} (for {algorithm!r} with {dict(swept)}, tasks[{i}])"
+                    ) from None
                 for seed in study.seeds or [task.solver.seed]:
                     folder = out / task.name / algorithm
-                    job = GridJob(task.name, algorithm, seed, swept, path.shape[0], "", path, relative, x0, settings,
-                                  objective, payload, payload["model_hash"])  # fmt: skip
+                    job = GridJob(
+                        task.name,
+                        algorithm,
+                        seed,
+                        swept,
+                        path.shape[0],
+                        "",
+                        path,
+                        relative,
+                        x0,
+                        settings,
+                        objective,
+                        payload,
+                        payload["model_hash"],
+                    )
                     folder = folder / job.label if swept else folder
                     jobs.append(_with_folder(job, str(folder / f"seed_{seed}")))
     return jobs
@@ -1092,8 +1189,11 @@ def _grid_summary(jobs: list[GridJob], results: dict[int, Any], settings: list[s
     groups: dict[tuple, list] = {}
     for job in jobs:
         groups.setdefault((job.task, job.algorithm, job.swept), []).append(results.get(id(job)))
-    header = ["task", "algorithm"] + settings + ["runs", "points found", "RMS error (mean over runs) [m]",
-                                                 "max error [m]", "motion mean", "time/point [s]"]  # fmt: skip
+    header = (
+        ["task", "algorithm"]
+        + settings
+        + ["runs", "points found", "RMS error (mean over runs) [m]", "max error [m]", "motion mean", "time/point [s]"]
+    )
     rows = []
     for (task, algorithm, swept), rs in groups.items():
         done = [r for r in rs if r is not None]
@@ -1148,15 +1248,25 @@ def run_study_file(
     def report(jobs, results) -> tuple[list[Path], list[str], str]:
         text = _grid_summary(jobs, results, settings)
         summary = out / SUMMARY_FILE
-        summary.write_text(f"# Study {study.name}\n\nFrom `{study.source}`: {len(jobs)} jobs, one row per task, "
-                           f"algorithm and settings, over the seeds; every job is a row of `{RESULTS_FILE}`.\n\n"
-                           + text + "\n")  # fmt: skip
-        missed = [f"{j.name}: k = {', '.join(str(int(k)) for k in results[id(j)].failed[:10])}"
-                  for j in jobs if id(j) in results and results[id(j)].failed.size]  # fmt: skip
+        summary.write_text(
+            f"# Study {study.name}\n\nFrom `{study.source}`: {len(jobs)} jobs, one row per task, "
+            f"algorithm and settings, over the seeds; every job is a row of `{RESULTS_FILE}`.\n\n" + text + "\n"
+        )
+        missed = [
+            f"{j.name}: k = {', '.join(str(int(k)) for k in results[id(j)].failed[:10])}"
+            for j in jobs
+            if id(j) in results and results[id(j)].failed.size
+        ]
         return [summary], missed, text
 
-    config = {"file": str(study.source), "tasks": [str(t.source) for t in study.tasks], "algorithms": study.algorithms,
-              "seeds": study.seeds, "settings": study.settings, "points": points if points is not None else study.points}  # fmt: skip
+    config = {
+        "file": str(study.source),
+        "tasks": [str(t.source) for t in study.tasks],
+        "algorithms": study.algorithms,
+        "seeds": study.seeds,
+        "settings": study.settings,
+        "points": points if points is not None else study.points,
+    }
     header = f"{len(study.tasks)} task(s)" + (f", settings {', '.join(settings)}" if settings else "")
     _, _, missed = _run_jobs(jobs, out, workers, scheduler, progress, config, header, report)
     if missed:

@@ -31,8 +31,9 @@ from __future__ import annotations
 import math
 import numbers
 import re
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Annotated, Any, Literal, Mapping, Optional, Union
+from typing import Annotated, Any, Literal
 
 import numpy as np
 import yaml
@@ -74,7 +75,7 @@ __all__ = [
 
 YOUBOTS = "youbots"  # the robot.model value naming the shipped two-youBot description
 
-Loc = tuple[Union[str, int], ...]
+Loc = tuple[str | int, ...]
 
 # ---- schema ------------------------------------------------------------------------------
 
@@ -114,7 +115,9 @@ class _ModelFiles(_Spec):
 class TeamMemberSpec(_ModelFiles):
     """One entry of ``robot.team``: a robot from its own model, placed in the world."""
 
-    model: StrictStr  # file relative to the task file, example-robot-data name, or "youbot" (the project's single youBot)
+    model: (
+        StrictStr  # file relative to the task file, example-robot-data name, or "youbot" (the project's single youBot)
+    )
     prefix: StrictStr = ""  # put before every link, joint and frame name of this member
     pose: Vec3 = [0.0, 0.0, 0.0]  # x [m], y [m], theta [rad] of the member's root in the world
     base: Literal["fixed", "planar", "floating"] = "fixed"  # planar / floating: a mobile root for a fixed-base model
@@ -122,11 +125,12 @@ class TeamMemberSpec(_ModelFiles):
 
 class RobotSpec(_ModelFiles):
     """The ``robot`` section: one model (``model``, with xacro_args and package_dirs) or several
-    composed (``team``, each member with its own)."""
+    composed (``team``, each member with its own).
+    """
 
-    model: Optional[StrictStr] = None  # file relative to the task file, example-robot-data name, or "youbots"
-    team: Optional[Annotated[list[TeamMemberSpec], Field(min_length=1)]] = None  # instead of model: several robots
-    end_effectors: Optional[list[StrictStr]] = None  # frame names, master first; default only for "youbots"
+    model: StrictStr | None = None  # file relative to the task file, example-robot-data name, or "youbots"
+    team: Annotated[list[TeamMemberSpec], Field(min_length=1)] | None = None  # instead of model: several robots
+    end_effectors: list[StrictStr] | None = None  # frame names, master first; default only for "youbots"
     bounds: dict[StrictStr, Pair] = {}  # decision variable name -> [lower, upper] [m or rad]
 
 
@@ -171,7 +175,7 @@ class WaypointsPath(_Spec):
 
     type: Literal["waypoints"]
     waypoints: Annotated[list[Vec3], Field(min_length=2)]  # [m] (x, y, z) each
-    points: Optional[Count] = None  # M after resampling; None keeps the waypoints
+    points: Count | None = None  # M after resampling; None keeps the waypoints
     mode: Mode = "linear"
 
 
@@ -180,12 +184,12 @@ class CsvPath(_Spec):
 
     type: Literal["csv"]
     file: StrictStr  # relative to the task file
-    points: Optional[Count] = None  # M after resampling; None keeps the file's points
+    points: Count | None = None  # M after resampling; None keeps the file's points
     mode: Mode = "linear"
 
 
 PathSpec = Annotated[
-    Union[SinusoidalPath, CircularPath, TrapezoidalPath, RosePath, WaypointsPath, CsvPath],
+    SinusoidalPath | CircularPath | TrapezoidalPath | RosePath | WaypointsPath | CsvPath,
     Field(discriminator="type"),
 ]
 _PATH_MODELS: dict[str, type[_Spec]] = {
@@ -221,7 +225,7 @@ class SolverSpec(_Spec):
 class OutputSpec(_Spec):
     """The ``output`` section."""
 
-    dir: Optional[StrictStr] = None  # results folder relative to the task file; None: results/<task name>
+    dir: StrictStr | None = None  # results folder relative to the task file; None: results/<task name>
 
 
 class Task(_Spec):
@@ -239,12 +243,12 @@ class Task(_Spec):
 
     _source: Path = PrivateAttr(default_factory=lambda: Path.cwd() / "<task>")  # absolute path of the file
     _display: str = PrivateAttr(default="<task>")  # the file as the user named it, for messages
-    _nodes: Optional[yaml.Node] = PrivateAttr(default=None)  # composed YAML, for line numbers
+    _nodes: yaml.Node | None = PrivateAttr(default=None)  # composed YAML, for line numbers
 
     # ---- construction ---------------------------------------------------------------------
 
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any], *, source: str | Path | None = None) -> "Task":
+    def from_dict(cls, data: Mapping[str, Any], *, source: str | Path | None = None) -> Task:
         """Validate a task given as a mapping (the parsed YAML).
 
         Args:
@@ -263,7 +267,7 @@ class Task(_Spec):
         seed: int | None = None,
         points: int | None = None,
         out: str | Path | None = None,
-    ) -> "Task":
+    ) -> Task:
         """A copy with command-line overrides applied (None keeps the file's value).
 
         Args:
@@ -331,14 +335,26 @@ class Task(_Spec):
         try:
             if spec.team is not None:
                 members = [
-                    TeamMember(self._model_file(m.model, YOUBOT), m.prefix, tuple(m.pose), m.base, m.xacro_args,
-                               self._package_dirs(m.package_dirs, ("robot", "team", i, "package_dirs")))
+                    TeamMember(
+                        self._model_file(m.model, YOUBOT),
+                        m.prefix,
+                        tuple(m.pose),
+                        m.base,
+                        m.xacro_args,
+                        self._package_dirs(m.package_dirs, ("robot", "team", i, "package_dirs")),
+                    )
                     for i, m in enumerate(spec.team)
-                ]  # fmt: skip
+                ]
                 return CooperativeRobot.team(members, end_effectors, bounds=bounds, backend=backend)
             package_dirs = self._package_dirs(spec.package_dirs, ("robot", "package_dirs"))
-            return CooperativeRobot.load(self._model_file(spec.model, YOUBOTS), end_effectors, spec.xacro_args,
-                                         package_dirs, bounds=bounds, backend=backend)  # fmt: skip
+            return CooperativeRobot.load(
+                self._model_file(spec.model, YOUBOTS),
+                end_effectors,
+                spec.xacro_args,
+                package_dirs,
+                bounds=bounds,
+                backend=backend,
+            )
         except FrameNotFound as err:
             raise self._error(("robot", "end_effectors"), str(err)) from None
         except (JointNotFound, BoundsError) as err:
@@ -509,11 +525,16 @@ class Task(_Spec):
         # Rules pydantic cannot express well: file existence, the youBot-only default and the
         # shape of `initial`. Checked at load so that a typo fails before any robot is built.
         if (self.robot.model is None) == (self.robot.team is None):
-            raise self._error(("robot",), "give either robot.model (one description) or robot.team (several), not "
-                              + ("both" if self.robot.model is not None else "neither"))  # fmt: skip
+            raise self._error(
+                ("robot",),
+                "give either robot.model (one description) or robot.team (several), not "
+                + ("both" if self.robot.model is not None else "neither"),
+            )
         if self.robot.team is not None and (self.robot.xacro_args or self.robot.package_dirs):
-            raise self._error(("robot", "xacro_args" if self.robot.xacro_args else "package_dirs"),
-                              "with robot.team, give xacro_args and package_dirs per member")  # fmt: skip
+            raise self._error(
+                ("robot", "xacro_args" if self.robot.xacro_args else "package_dirs"),
+                "with robot.team, give xacro_args and package_dirs per member",
+            )
         self._check_model_files()
         if self.robot.end_effectors is None and self.robot.model != YOUBOTS:
             raise self._error(
@@ -677,7 +698,10 @@ def _describe(error: Mapping[str, Any]) -> tuple[Loc, str]:
     if kind == "missing":
         return loc, f"required key {loc[-1]!r} is missing"
     if kind == "less_than_equal" and loc[-1:] == ("points",):
-        return loc, f"must be at most {paths.MAX_POINTS} points (coopik.paths.MAX_POINTS), got {_short(error.get('input'))}"
+        return (
+            loc,
+            f"must be at most {paths.MAX_POINTS} points (coopik.paths.MAX_POINTS), got {_short(error.get('input'))}",
+        )
     if kind in ("too_short", "too_long"):
         ctx = error.get("ctx", {})
         bound = "at least" if kind == "too_short" else "at most"
@@ -803,5 +827,7 @@ def load_task(path: str | Path) -> Task:
     path = Path(path)
     data, root = read_yaml(path, "task")
     if data is None:
-        raise TaskError(f"{path}: the task file is empty; expected a mapping with the keys {', '.join(Task.model_fields)}")
+        raise TaskError(
+            f"{path}: the task file is empty; expected a mapping with the keys {', '.join(Task.model_fields)}"
+        )
     return _validate(data, path, root, display=str(path))

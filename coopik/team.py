@@ -13,9 +13,9 @@ from __future__ import annotations
 
 import importlib.resources
 import xml.etree.ElementTree as ET
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Mapping, Sequence
 
 import numpy as np
 
@@ -40,16 +40,24 @@ class TeamMember:
 
     def __post_init__(self):
         if self.base not in BASES:
-            raise ModelError(f"team member '{self.prefix or self.model}': base must be one of {', '.join(BASES)}, got {self.base!r}")
+            raise ModelError(
+                f"team member '{self.prefix or self.model}': base must be one of {', '.join(BASES)}, got {self.base!r}"
+            )
         pose = tuple(float(v) for v in self.pose)
         if len(pose) != 3 or not np.all(np.isfinite(pose)):
-            raise ModelError(f"team member '{self.prefix or self.model}': pose must be 3 finite numbers [x, y, theta], got {self.pose!r}")
+            raise ModelError(
+                f"team member '{self.prefix or self.model}': pose must be 3 finite numbers [x, y, theta], got {self.pose!r}"
+            )
         object.__setattr__(self, "pose", pose)
 
     def to_dict(self) -> dict:
         """The member as plain data (for saved runs)."""
         data = asdict(self)
-        data["pose"], data["xacro_args"], data["package_dirs"] = list(self.pose), dict(self.xacro_args), list(self.package_dirs)
+        data["pose"], data["xacro_args"], data["package_dirs"] = (
+            list(self.pose),
+            dict(self.xacro_args),
+            list(self.package_dirs),
+        )
         return data
 
 
@@ -136,7 +144,9 @@ def compose_team(members: Sequence[TeamMember]):
         x, y, theta = member.pose
         joint_name = f"{member.prefix}{'base' if member.base != 'fixed' else 'mount'}"
         if f"joint {joint_name}" in names:
-            raise ModelError(f"team member {member.prefix or member.model}: its model already has a joint '{joint_name}'")
+            raise ModelError(
+                f"team member {member.prefix or member.model}: its model already has a joint '{joint_name}'"
+            )
         joint = ET.SubElement(team, "joint", {"name": joint_name, "type": member.base})
         ET.SubElement(joint, "parent", {"link": "world"})
         ET.SubElement(joint, "child", {"link": root_link})
@@ -144,7 +154,9 @@ def compose_team(members: Sequence[TeamMember]):
         if member.base == "planar":
             ET.SubElement(joint, "axis", {"xyz": "0 0 1"})
     xml = ET.tostring(team, encoding="unicode")
-    return ModelSource(xml, "team(" + ", ".join(f"{m.prefix}{Path(o).name}" for m, o in zip(members, origins)) + ")", package_dirs)
+    return ModelSource(
+        xml, "team(" + ", ".join(f"{m.prefix}{Path(o).name}" for m, o in zip(members, origins)) + ")", package_dirs
+    )
 
 
 def _youbot_or(model: str) -> str | Path:

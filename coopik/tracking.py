@@ -41,9 +41,9 @@ import platform
 import time
 import warnings
 import zlib
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
 from xml.etree import ElementTree
 
 import numpy as np
@@ -202,7 +202,7 @@ class TrackingResult:
         return Path(folder)
 
     @classmethod
-    def load(cls, folder: str | Path) -> "TrackingResult":
+    def load(cls, folder: str | Path) -> TrackingResult:
         """Read a results folder written by :meth:`save` or by :func:`track_path` (even a partial one).
 
         A folder whose rows are torn or inconsistent (see the module's notes) is not refused:
@@ -233,8 +233,12 @@ def _metrics_fields(result: TrackingResult, k: int) -> list[str]:
     row += [repr(float(v)) for v in result.errors[k]]
     row += [repr(float(v)) for v in result.positions[k].ravel()]
     row += [repr(float(result.motion[k])), repr(float(result.max_step[k])), repr(float(result.time[k]))]
-    row += [str(int(result.generations[k])), str(int(result.evaluations[k])), str(int(result.found[k])),
-            str(int(result.in_bounds[k]))]  # fmt: skip
+    row += [
+        str(int(result.generations[k])),
+        str(int(result.evaluations[k])),
+        str(int(result.found[k])),
+        str(int(result.in_bounds[k])),
+    ]
     return row + [str(result.phase[k])]
 
 
@@ -272,7 +276,9 @@ def _header_line(columns: list[str]) -> str:
 def _urdf_digest(xml: str) -> str:
     # Canonical XML without comments or layout: xacro writes its source path into a comment,
     # and a moved checkout or a reformatted file is the same model.
-    return hashlib.sha256(ElementTree.canonicalize(xml_data=xml, with_comments=False, strip_text=True).encode()).hexdigest()
+    return hashlib.sha256(
+        ElementTree.canonicalize(xml_data=xml, with_comments=False, strip_text=True).encode()
+    ).hexdigest()
 
 
 def model_hash(robot: CooperativeRobot) -> dict[str, str]:
@@ -294,7 +300,11 @@ def model_hash(robot: CooperativeRobot) -> dict[str, str]:
     return {"urdf": urdf, **digests}
 
 
-_MODEL_PARTS = {"urdf": "its URDF text (after xacro)", "end_effectors": "its end-effectors", "bounds": "its joint bounds"}
+_MODEL_PARTS = {
+    "urdf": "its URDF text (after xacro)",
+    "end_effectors": "its end-effectors",
+    "bounds": "its joint bounds",
+}
 
 
 def _lock_folder(folder: Path) -> int | None:
@@ -346,7 +356,7 @@ class _ResultWriter:
         self._files: dict[str, object] = {}
         self._lock = _lock_folder(folder)
 
-    def __enter__(self) -> "_ResultWriter":
+    def __enter__(self) -> _ResultWriter:
         return self
 
     def __exit__(self, *exc) -> None:
@@ -357,7 +367,10 @@ class _ResultWriter:
         if result.model_hash is None and result._robot is not None:
             result.model_hash = model_hash(result._robot)  # here, not per track_path: only saved runs need it
         trajectory, metrics = _rows_text(result, 0, result.completed)
-        headers = {TRAJECTORY: ["k"] + result.joint_names, METRICS: _metric_columns(result.end_effectors) + list(CHECKSUMS)}
+        headers = {
+            TRAJECTORY: ["k"] + result.joint_names,
+            METRICS: _metric_columns(result.end_effectors) + list(CHECKSUMS),
+        }
         try:
             self.folder.mkdir(parents=True, exist_ok=True)
             for name, rows in ((TRAJECTORY, trajectory), (METRICS, metrics)):
@@ -484,7 +497,12 @@ def _consistent_prefix(trajectory: _Rows, metrics: _Rows, count: int, checksumme
             if checksummed and rows is metrics and m[-1] != _checksum(m[:-1]):
                 return xs, ms, phases, f"{where}: the row does not match its checksum (a torn or altered row)"
             if checksummed and rows is trajectory and m[-2] != _checksum(t):
-                return xs, ms, phases, f"{where}: the row does not match its checksum in {METRICS} line {m_line} (a torn or altered row)"
+                return (
+                    xs,
+                    ms,
+                    phases,
+                    f"{where}: the row does not match its checksum in {METRICS} line {m_line} (a torn or altered row)",
+                )
             try:
                 parsed.append([float(v) for v in fields[1:stop]])
             except ValueError as err:
@@ -512,14 +530,18 @@ def _read_folder(folder: Path) -> TrackingResult:
         columns = _metric_columns(ees)
         checksummed = metrics.header == columns + list(CHECKSUMS)
         if not checksummed and len(metrics.header) != len(columns):  # without checksums: written before coopik had them
-            raise ResultsError(f"{metrics.path}: expected a header of {len(columns) + len(CHECKSUMS)} columns: "
-                               f"{', '.join(columns + list(CHECKSUMS))}")  # fmt: skip
+            raise ResultsError(
+                f"{metrics.path}: expected a header of {len(columns) + len(CHECKSUMS)} columns: "
+                f"{', '.join(columns + list(CHECKSUMS))}"
+            )
         xs, ms, phases, problem = _consistent_prefix(trajectory, metrics, count, checksummed)
         k = len(xs)
         phase = np.array(phases, dtype="<U7")
         unknown = sorted(set(phase.tolist()) - set(PHASES))
         if unknown:
-            raise ResultsError(f"{metrics.path}: unknown phase(s) {', '.join(unknown)}; expected one of {', '.join(PHASES)}")
+            raise ResultsError(
+                f"{metrics.path}: unknown phase(s) {', '.join(unknown)}; expected one of {', '.join(PHASES)}"
+            )
         x = np.array(xs, dtype=float).reshape(k, len(joints))
         met = np.array(ms, dtype=float).reshape(k, len(columns) - 1)  # every column but the phase
         c = 4 + n
@@ -548,9 +570,10 @@ def _read_folder(folder: Path) -> TrackingResult:
             warm_start=bool(s.get("warm_start", False)),
             model_hash=s.get("model_hash"),
             dropped=count - k,
-            dropped_note="" if problem is None else
-            f"{problem}; kept the {k} point(s) before it and dropped {count - k} point(s) that {SUMMARY} counts",
-        )  # fmt: skip
+            dropped_note=""
+            if problem is None
+            else f"{problem}; kept the {k} point(s) before it and dropped {count - k} point(s) that {SUMMARY} counts",
+        )
     except ResultsError:
         raise
     except (OSError, json.JSONDecodeError, KeyError, TypeError, ValueError, IndexError) as err:
@@ -575,15 +598,30 @@ def load_result(folder: str | Path) -> TrackingResult:
 def _empty_result(robot, path, relative, x0, algorithm, seed, settings, objective, warm_start) -> TrackingResult:
     D, n = robot.dof, robot.n_ee
     return TrackingResult(
-        path=path, relative=relative, x0=x0,
-        x=np.empty((0, D)), errors=np.empty((0, n)), positions=np.empty((0, n, 3)),
-        motion=np.empty(0), max_step=np.empty(0), time=np.empty(0),
-        generations=np.empty(0, dtype=int), evaluations=np.empty(0, dtype=int),
-        found=np.empty(0, dtype=bool), in_bounds=np.empty(0, dtype=bool), phase=np.empty(0, dtype="<U7"),
-        joint_names=list(robot.joint_names), end_effectors=list(robot.end_effectors),
-        algorithm=algorithm, seed=seed, settings=settings.to_dict(), objective=objective.to_dict(),
-        model=robot.spec, warm_start=warm_start, _robot=robot,
-    )  # fmt: skip
+        path=path,
+        relative=relative,
+        x0=x0,
+        x=np.empty((0, D)),
+        errors=np.empty((0, n)),
+        positions=np.empty((0, n, 3)),
+        motion=np.empty(0),
+        max_step=np.empty(0),
+        time=np.empty(0),
+        generations=np.empty(0, dtype=int),
+        evaluations=np.empty(0, dtype=int),
+        found=np.empty(0, dtype=bool),
+        in_bounds=np.empty(0, dtype=bool),
+        phase=np.empty(0, dtype="<U7"),
+        joint_names=list(robot.joint_names),
+        end_effectors=list(robot.end_effectors),
+        algorithm=algorithm,
+        seed=seed,
+        settings=settings.to_dict(),
+        objective=objective.to_dict(),
+        model=robot.spec,
+        warm_start=warm_start,
+        _robot=robot,
+    )
 
 
 def _append(result: TrackingResult, solved: SolvedPoints, positions: np.ndarray, lower, upper) -> None:
@@ -598,8 +636,19 @@ def _append(result: TrackingResult, solved: SolvedPoints, positions: np.ndarray,
 
 def _truncate(result: TrackingResult, count: int) -> None:
     """Keep the first ``count`` points (what the files hold when a chunk's write was interrupted)."""
-    for name in ("x", "errors", "positions", "motion", "max_step", "time", "generations", "evaluations", "found",
-                 "in_bounds", "phase"):  # fmt: skip
+    for name in (
+        "x",
+        "errors",
+        "positions",
+        "motion",
+        "max_step",
+        "time",
+        "generations",
+        "evaluations",
+        "found",
+        "in_bounds",
+        "phase",
+    ):
         setattr(result, name, getattr(result, name)[:count])
 
 
@@ -615,17 +664,23 @@ def _open_output(folder: Path, fresh: TrackingResult, *, resume: bool, overwrite
     try:
         present = [name for name in RUN_FILES if (folder / name).exists()]
         if present and not (resume or overwrite):
-            raise ResultsError(f"{folder} holds a saved run already ({', '.join(present)}); resume it "
-                               "(resume=True, --resume) or replace it (overwrite=True, --overwrite)")  # fmt: skip
+            raise ResultsError(
+                f"{folder} holds a saved run already ({', '.join(present)}); resume it "
+                "(resume=True, --resume) or replace it (overwrite=True, --overwrite)"
+            )
         result = fresh
         if resume and present:
             if SUMMARY not in present:
-                raise ResultsError(f"cannot resume {folder}: it holds {', '.join(present)} but no {SUMMARY}, which says "
-                                   "how many of their points were saved; replace it (overwrite=True, --overwrite)")  # fmt: skip
+                raise ResultsError(
+                    f"cannot resume {folder}: it holds {', '.join(present)} but no {SUMMARY}, which says "
+                    "how many of their points were saved; replace it (overwrite=True, --overwrite)"
+                )
             previous = _read_folder(folder)
             _resumable(previous, fresh, folder)
             if previous.dropped:
-                warnings.warn(f"resuming {folder}: {previous.dropped_note}; they are solved again", ResultsWarning, stacklevel=3)
+                warnings.warn(
+                    f"resuming {folder}: {previous.dropped_note}; they are solved again", ResultsWarning, stacklevel=3
+                )
             previous._robot = fresh._robot
             result = previous
         fresh_files = result is fresh
@@ -663,13 +718,17 @@ def _resumable(previous: TrackingResult, fresh: TrackingResult, folder: Path) ->
 def _same_model(previous: TrackingResult, fresh: TrackingResult, folder: Path) -> None:
     old, new = previous.model_hash, fresh.model_hash or model_hash(fresh.robot())
     if not isinstance(old, dict):
-        raise ResultsError(f"cannot resume {folder}: its {SUMMARY} records no model hash (written by an older coopik), "
-                           "so a changed robot model would go unnoticed; replace it (overwrite=True, --overwrite)")  # fmt: skip
+        raise ResultsError(
+            f"cannot resume {folder}: its {SUMMARY} records no model hash (written by an older coopik), "
+            "so a changed robot model would go unnoticed; replace it (overwrite=True, --overwrite)"
+        )
     changed = [_MODEL_PARTS.get(part, part) for part in sorted(set(old) | set(new)) if old.get(part) != new.get(part)]
     if changed:
-        raise ResultsError(f"cannot resume {folder}: the robot model changed since the run was saved: "
-                           f"{' and '.join(changed)} differ; resume with the model it was saved with, or replace "
-                           "the run (overwrite=True, --overwrite)")  # fmt: skip
+        raise ResultsError(
+            f"cannot resume {folder}: the robot model changed since the run was saved: "
+            f"{' and '.join(changed)} differ; resume with the model it was saved with, or replace "
+            "the run (overwrite=True, --overwrite)"
+        )
 
 
 def track_path(
@@ -723,8 +782,10 @@ def track_path(
             ``resume`` nor ``overwrite`` is given, or holds a run that this one cannot resume.
     """
     if resume and overwrite:
-        raise InputError("resume=True and overwrite=True contradict each other: resume continues the run saved in out, "
-                         "overwrite replaces it; pass one of them")  # fmt: skip
+        raise InputError(
+            "resume=True and overwrite=True contradict each other: resume continues the run saved in out, "
+            "overwrite replaces it; pass one of them"
+        )
     solver = get_solver(algorithm)
     solver.check_robot(robot)
     settings = solver.check_settings(settings)
@@ -770,8 +831,9 @@ def track_path(
         while k < M:
             stop = min(M, k + chunk)
             begin = time.perf_counter()
-            solved = solver.track(robot, path[k:stop], relative, x_prev, objective, settings, seeds[k:stop],
-                                  warm_start=warm_start)  # fmt: skip
+            solved = solver.track(
+                robot, path[k:stop], relative, x_prev, objective, settings, seeds[k:stop], warm_start=warm_start
+            )
             if solver.batched and time.perf_counter() - begin < 0.25 * CHECKPOINT_INTERVAL:
                 chunk *= 2  # compiled solvers: fewer, longer calls, so per-call costs stay small
             positions = solved.positions if solved.positions is not None else robot.positions(solved.x)
@@ -806,11 +868,18 @@ def track_path(
 def _solution(result: TrackingResult, k: int) -> IKSolution:
     """Point ``k`` of a result as an :class:`IKSolution` (for ``on_point`` callbacks)."""
     return IKSolution(
-        x=result.x[k], errors=result.errors[k], motion=float(result.motion[k]), max_step=float(result.max_step[k]),
-        found=bool(result.found[k]), in_bounds=bool(result.in_bounds[k]), fun=float("nan"),
-        generations=int(result.generations[k]), evaluations=int(result.evaluations[k]), time=float(result.time[k]),
+        x=result.x[k],
+        errors=result.errors[k],
+        motion=float(result.motion[k]),
+        max_step=float(result.max_step[k]),
+        found=bool(result.found[k]),
+        in_bounds=bool(result.in_bounds[k]),
+        fun=float("nan"),
+        generations=int(result.generations[k]),
+        evaluations=int(result.evaluations[k]),
+        time=float(result.time[k]),
         phase=str(result.phase[k]),
-    )  # fmt: skip
+    )
 
 
 def _progress(total: int, initial: int, algorithm: str, enabled: bool):
@@ -819,4 +888,6 @@ def _progress(total: int, initial: int, algorithm: str, enabled: bool):
     from tqdm.auto import tqdm
 
     # disable=None: no bar when stderr is not a terminal (logs, pipes)
-    return tqdm(total=total, initial=initial, desc=f"tracking ({algorithm})", unit="pt", dynamic_ncols=True, disable=None)
+    return tqdm(
+        total=total, initial=initial, desc=f"tracking ({algorithm})", unit="pt", dynamic_ncols=True, disable=None
+    )

@@ -45,9 +45,10 @@ import time
 import urllib.parse
 import warnings
 import webbrowser
+from collections.abc import Sequence
 from functools import lru_cache
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -106,7 +107,8 @@ class VizError(CoopikError):
 
 def _meshcat() -> Any:
     """meshcat, imported quietly: its server module installs a pyzmq event loop that pyzmq
-    reports as deprecated, on every import, in every program that shows a robot."""
+    reports as deprecated, on every import, in every program that shows a robot.
+    """
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message=".*zmq.eventloop.ioloop is deprecated.*")
         import meshcat
@@ -118,7 +120,7 @@ def _meshcat() -> Any:
 
 @lru_cache(maxsize=1)
 def _viewer_script() -> str:
-    """meshcat's bundled viewer (three.js and friends), read once per process."""
+    """Meshcat's bundled viewer (three.js and friends), read once per process."""
     meshcat = _meshcat()
     path = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
     if not path.is_file():
@@ -199,7 +201,7 @@ class _SceneRecorder:
         """The page showing the scene, paused at ``start_time`` [s] of the animation if given."""
         return _page(self.commands(), start_time=start_time, title=title, legend=self.legend)
 
-    def open(self) -> "_SceneRecorder":
+    def open(self) -> _SceneRecorder:
         raise VizError("an offline visualizer has no server to open; write static_html() to a file instead")
 
     def wait(self) -> str:
@@ -225,7 +227,7 @@ _SHARE_MIN_BYTES = 1024  # primitives (a few numbers) are not worth a reference
 
 
 def _compact_animation(command: dict) -> dict:
-    """meshcat's animation command with each track's keys as two Float32Arrays.
+    """Meshcat's animation command with each track's keys as two Float32Arrays.
 
     meshcat lowers a track to one ``{time, value}`` map per frame; three.js also parses a
     track given as flat ``times`` and ``values`` arrays, which pack about 3x smaller and an
@@ -415,7 +417,7 @@ def read_scene(page: str) -> list[dict]:
     return _expand_shared(commands)
 
 
-def offline_visualizer() -> "meshcat.Visualizer":
+def offline_visualizer() -> meshcat.Visualizer:
     """A meshcat :class:`~meshcat.Visualizer` that needs no server.
 
     Everything drawn into it is recorded; its ``static_html()`` returns a self-contained page
@@ -635,7 +637,7 @@ def display_mesh(
 
 @lru_cache(maxsize=1)
 def _mesh_geometry_class() -> type:
-    """meshcat's geometry of an indexed mesh: Float32 positions, Uint16 (or Uint32) faces.
+    """Meshcat's geometry of an indexed mesh: Float32 positions, Uint16 (or Uint32) faces.
 
     No normals are sent: the material is flat-shaded (the look of the STL files, one normal
     per triangle), three.js working them out on the GPU.
@@ -744,7 +746,7 @@ def _mesh_file(filename: str, package_dirs: Sequence[str]) -> str | None:
     return next((str(c) for c in candidates if c.is_file()), None)
 
 
-def _visual_model(robot: "CooperativeRobot") -> tuple[Any, Any]:
+def _visual_model(robot: CooperativeRobot) -> tuple[Any, Any]:
     """The robot's model and visual geometry; a mesh file that cannot be read becomes a grey box.
 
     The robot's own :meth:`~coopik.robot.CooperativeRobot.visual_model` fails on the first
@@ -797,9 +799,11 @@ def _visual_model(robot: "CooperativeRobot") -> tuple[Any, Any]:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 geom = pin.buildGeomFromUrdfString(
-                    robot.full_model, ET.tostring(root, encoding="unicode"), pin.GeometryType.VISUAL,
+                    robot.full_model,
+                    ET.tostring(root, encoding="unicode"),
+                    pin.GeometryType.VISUAL,
                     package_dirs=source.package_dirs,
-                )  # fmt: skip
+                )
             break
         except Exception as err:  # noqa: BLE001 - Pinocchio raises ValueError or RuntimeError
             culprit = _failing_mesh(str(err), meshes, replaced, dirs)
@@ -852,7 +856,7 @@ def _mirror_rotation(scale: Sequence[float]) -> np.ndarray:
 class _Scene:
     """The robots and markers drawn into one meshcat visualizer (live or recording)."""
 
-    def __init__(self, robot: "CooperativeRobot", vis: "meshcat.Visualizer"):
+    def __init__(self, robot: CooperativeRobot, vis: meshcat.Visualizer):
         import pinocchio as pin
 
         _meshcat()
@@ -978,9 +982,7 @@ class _Scene:
             [centers[:, idx if idx.size else slice(None)].reshape(-1, 3).mean(axis=0) for idx in self._chain_geoms]
         )
 
-    def frame_camera(
-        self, points: np.ndarray, centroids: np.ndarray, path: np.ndarray, force: bool = False
-    ) -> None:
+    def frame_camera(self, points: np.ndarray, centroids: np.ndarray, path: np.ndarray, force: bool = False) -> None:
         """Point the default camera at everything and lay the floor under it.
 
         Args:
@@ -1021,12 +1023,12 @@ class _Scene:
         ee: np.ndarray,
         fps: float,
         placements: np.ndarray,
-    ) -> "meshcat.animation.Animation":
+    ) -> meshcat.animation.Animation:
         """Per-frame transforms of the robot visuals, target spheres and object bars."""
         import pinocchio as pin
 
         anim = _meshcat().animation.Animation(default_framerate=fps)
-        moving = (np.abs(placements - placements[:1]).max(axis=(0, 2, 3)) > _STATIC_TOLERANCE)
+        moving = np.abs(placements - placements[:1]).max(axis=(0, 2, 3)) > _STATIC_TOLERANCE
         quats = np.empty(placements.shape[:2] + (4,))
         for i in range(placements.shape[0]):
             for k in np.flatnonzero(moving):
@@ -1056,7 +1058,7 @@ class _Scene:
         obtained: np.ndarray | None,
         fps: float,
         start_frame: int = 0,
-    ) -> "meshcat.animation.Animation | None":
+    ) -> meshcat.animation.Animation | None:
         """Draw paths, markers and the robots at ``start_frame``; return the animation (M > 1).
 
         ``targets`` may run past ``X`` (a run stopped part way): the whole desired path is
@@ -1080,7 +1082,7 @@ class _Scene:
 
 
 def _motion_inputs(
-    robot: "CooperativeRobot", X: Any, targets: Any, obtained: Any, fps: float
+    robot: CooperativeRobot, X: Any, targets: Any, obtained: Any, fps: float
 ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
     X = robot.check_population(X, "X")
     if len(X) == 0:
@@ -1109,7 +1111,7 @@ def _check_start(start_frame: int | None, m: int) -> int | None:
 
 
 def animation_html(
-    robot: "CooperativeRobot",
+    robot: CooperativeRobot,
     X: np.ndarray,
     targets: np.ndarray | None = None,
     obtained: np.ndarray | None = None,
@@ -1154,7 +1156,7 @@ def export_html(
     result: Any,
     path: str | os.PathLike,
     *,
-    robot: "CooperativeRobot | None" = None,
+    robot: CooperativeRobot | None = None,
     fps: float = 20,
     start_frame: int | None = None,
     loop: bool = True,
@@ -1344,7 +1346,7 @@ class Viewer:
         InputError: ``zmq_url`` is not on 127.0.0.1.
     """
 
-    def __init__(self, robot: "CooperativeRobot", *, zmq_url: str | None = None, open: bool = False):
+    def __init__(self, robot: CooperativeRobot, *, zmq_url: str | None = None, open: bool = False):
         import zmq
 
         meshcat = _meshcat()
@@ -1391,7 +1393,7 @@ class Viewer:
         return self._live.zmq_url
 
     @property
-    def meshcat(self) -> "meshcat.Visualizer":
+    def meshcat(self) -> meshcat.Visualizer:
         """The underlying meshcat visualizer, to draw anything else into the scene."""
         return self._vis
 
@@ -1511,7 +1513,7 @@ class Viewer:
         if self._server is not None:
             self._server.close()
 
-    def __enter__(self) -> "Viewer":
+    def __enter__(self) -> Viewer:
         return self
 
     def __exit__(self, *exc: object) -> None:

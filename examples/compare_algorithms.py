@@ -12,5 +12,7 @@ print(f"{'algorithm':<10} {'RMS e1 [m]':>11} {'RMS e2 [m]':>11} {'found':>6} {'m
 for name in coopik.algorithms():
     res = coopik.track_path(robot, path, [[0.0, -0.5, 0.0]], x0, algorithm=name, rng=1, progress=False)
     e1, e2 = res.rms
-    print(f"{name:<10} {e1:>11.2e} {e2:>11.2e} {int(res.found.sum()):>3}/{res.n_points} {res.motion[1:].mean():>8.4f} "
-          f"{np.median(res.time) * 1e3:>12.3f}")
+    print(
+        f"{name:<10} {e1:>11.2e} {e2:>11.2e} {int(res.found.sum()):>3}/{res.n_points} {res.motion[1:].mean():>8.4f} "
+        f"{np.median(res.time) * 1e3:>12.3f}"
+    )

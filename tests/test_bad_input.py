@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import EXAMPLES
 
 import coopik
 from coopik import cli, paths
@@ -30,8 +31,6 @@ from coopik.exceptions import InputError, SettingsError
 from coopik.optimizers import SDESettings, minimize
 from coopik.optimizers import base as optimizers_base
 from coopik.robot import youbots_xacro_path
-
-from conftest import EXAMPLES
 
 BASE = """\
 robot:
@@ -79,7 +78,11 @@ def snapshot(folder: Path) -> dict[str, bytes]:
 
 # (id, the task file's text, fragments the message must hold); each exits 2 before any robot is built
 YAML_CASES = [
-    ("syntax-unclosed-list", BASE.replace("[[0.0, -0.5, 0.0]]", "[[0.0, -0.5, 0.0]"), ["task.yaml", "YAML syntax error", "line"]),
+    (
+        "syntax-unclosed-list",
+        BASE.replace("[[0.0, -0.5, 0.0]]", "[[0.0, -0.5, 0.0]"),
+        ["task.yaml", "YAML syntax error", "line"],
+    ),
     ("syntax-tab-indent", BASE.replace("  model: youbots", "\tmodel: youbots"), ["task.yaml", "YAML syntax error"]),
     ("syntax-bad-mapping", "robot: {model: youbots\ntask: ]\n", ["task.yaml", "YAML syntax error"]),
     ("empty-file", "", ["task.yaml", "empty"]),
@@ -87,9 +90,17 @@ YAML_CASES = [
     ("list-at-top-level", "- robot\n- task\n", ["task.yaml", "top level must be a mapping", "list"]),
     ("scalar-at-top-level", "hello\n", ["task.yaml", "top level must be a mapping"]),
     ("duplicate-top-key", BASE + "robot:\n  model: youbots\n", ["task.yaml", "'robot' appears twice"]),
-    ("duplicate-nested-key", BASE.replace("  model: youbots", "  model: youbots\n  model: youbots"), ["line 3", "'model' appears twice"]),
+    (
+        "duplicate-nested-key",
+        BASE.replace("  model: youbots", "  model: youbots\n  model: youbots"),
+        ["line 3", "'model' appears twice"],
+    ),
     ("unknown-top-key", BASE + "robots: {}\n", ["robots", "allowed keys"]),
-    ("unknown-nested-key", BASE.replace("points: 4}", "points: 4, radious: 0.1}"), ["task.path.radious", "allowed keys"]),
+    (
+        "unknown-nested-key",
+        BASE.replace("points: 4}", "points: 4, radious: 0.1}"),
+        ["task.path.radious", "allowed keys"],
+    ),
     ("unknown-solver-key", BASE + "solver: {algo: sde}\n", ["solver.algo"]),
     ("missing-robot", BASE.replace("robot:\n  model: youbots\n", ""), ["robot", "missing"]),
     ("missing-path", BASE.replace("  path: {type: circular, points: 4}\n", ""), ["task.path", "missing"]),
@@ -113,20 +124,40 @@ YAML_CASES = [
     ("initial-unknown-word", BASE.replace("initial: neutral", "initial: home"), ["task.initial", "home"]),
     ("initial-nan-item", BASE.replace("initial: neutral", "initial: [0.0, .nan]"), ["task.initial[1]", "finite"]),
     ("initial-bool-item", BASE.replace("initial: neutral", "initial: {mm1_base_x: true}"), ["task.initial.mm1_base_x"]),
-    ("waypoints-one-point", BASE.replace("{type: circular, points: 4}", "{type: waypoints, waypoints: [[0.5, 0, 0.3]]}"),
-     ["task.path.waypoints", "at least 2"]),
-    ("csv-file-missing", BASE.replace("{type: circular, points: 4}", "{type: csv, file: gone.csv}"), ["task.path.file", "gone.csv"]),
-    ("model-file-missing", BASE.replace("model: youbots", "model: gone.urdf\n  end_effectors: [tool]"), ["robot.model", "gone.urdf"]),
+    (
+        "waypoints-one-point",
+        BASE.replace("{type: circular, points: 4}", "{type: waypoints, waypoints: [[0.5, 0, 0.3]]}"),
+        ["task.path.waypoints", "at least 2"],
+    ),
+    (
+        "csv-file-missing",
+        BASE.replace("{type: circular, points: 4}", "{type: csv, file: gone.csv}"),
+        ["task.path.file", "gone.csv"],
+    ),
+    (
+        "model-file-missing",
+        BASE.replace("model: youbots", "model: gone.urdf\n  end_effectors: [tool]"),
+        ["robot.model", "gone.urdf"],
+    ),
     ("end-effectors-missing", BASE.replace("model: youbots", "model: tiago_dual"), ["robot.end_effectors", "required"]),
     ("xacro-args-list", BASE.replace("model: youbots", "model: youbots\n  xacro_args: [a, b]"), ["robot.xacro_args"]),
     # absurd sizes: refused with the limit named, before anything is allocated
     ("points-1e12", BASE.replace("points: 4", "points: 1000000000000"), ["task.path.points", f"{paths.MAX_POINTS}"]),
-    ("points-over-2**63", BASE.replace("points: 4", f"points: {2**63 + 7}"), ["task.path.points", f"{paths.MAX_POINTS}"]),
+    (
+        "points-over-2**63",
+        BASE.replace("points: 4", f"points: {2**63 + 7}"),
+        ["task.path.points", f"{paths.MAX_POINTS}"],
+    ),
     ("points-10**100", BASE.replace("points: 4", f"points: {10**100}"), ["task.path.points", f"{paths.MAX_POINTS}"]),
-    ("waypoints-resampled-1e12", BASE.replace("{type: circular, points: 4}",
-                                              "{type: waypoints, waypoints: [[0.5, 0, 0.3], [0.6, 0, 0.3]], points: 1000000000000}"),
-     ["task.path.points", f"{paths.MAX_POINTS}"]),
-]  # fmt: skip
+    (
+        "waypoints-resampled-1e12",
+        BASE.replace(
+            "{type: circular, points: 4}",
+            "{type: waypoints, waypoints: [[0.5, 0, 0.3], [0.6, 0, 0.3]], points: 1000000000000}",
+        ),
+        ["task.path.points", f"{paths.MAX_POINTS}"],
+    ),
+]
 
 
 @pytest.mark.parametrize("text, fragments", [c[1:] for c in YAML_CASES], ids=[c[0] for c in YAML_CASES])
@@ -147,29 +178,63 @@ def test_a_task_file_that_is_not_text_exits_2_naming_it(capsys, tmp_path):
 
 # the errors that need the robot: relative count, initial values, frames, bounds, solver settings
 ROBOT_CASES = [
-    ("relative-count", BASE.replace("[[0.0, -0.5, 0.0]]", "[[0.0, -0.5, 0.0], [0.0, 0.5, 0.0]]"), ["task.relative", "expected 1"]),
-    ("initial-unknown-joint", BASE.replace("initial: neutral", "initial: {elbow: 0.1}"), ["task.initial.elbow", "mm1_base_x"]),
+    (
+        "relative-count",
+        BASE.replace("[[0.0, -0.5, 0.0]]", "[[0.0, -0.5, 0.0], [0.0, 0.5, 0.0]]"),
+        ["task.relative", "expected 1"],
+    ),
+    (
+        "initial-unknown-joint",
+        BASE.replace("initial: neutral", "initial: {elbow: 0.1}"),
+        ["task.initial.elbow", "mm1_base_x"],
+    ),
     ("initial-wrong-length", BASE.replace("initial: neutral", "initial: [0.0, 0.0]"), ["task.initial", "expected 16"]),
-    ("initial-outside-bounds", BASE.replace("initial: neutral", "initial: {mm1_arm_joint_1: 50.0}"),
-     ["task.initial.mm1_arm_joint_1", "outside its bounds"]),
-    ("unknown-end-effector", BASE.replace("model: youbots", "model: youbots\n  end_effectors: [mm1_tool, hand]"),
-     ["robot.end_effectors", "hand"]),
-    ("bounds-unknown-joint", BASE.replace("model: youbots", "model: youbots\n  bounds: {knee: [0, 1]}"), ["robot.bounds", "knee"]),
-    ("unknown-xacro-arg", BASE.replace("model: youbots", "model: youbots\n  xacro_args: {nope: 1}"), ["robot.model", "nope"]),
+    (
+        "initial-outside-bounds",
+        BASE.replace("initial: neutral", "initial: {mm1_arm_joint_1: 50.0}"),
+        ["task.initial.mm1_arm_joint_1", "outside its bounds"],
+    ),
+    (
+        "unknown-end-effector",
+        BASE.replace("model: youbots", "model: youbots\n  end_effectors: [mm1_tool, hand]"),
+        ["robot.end_effectors", "hand"],
+    ),
+    (
+        "bounds-unknown-joint",
+        BASE.replace("model: youbots", "model: youbots\n  bounds: {knee: [0, 1]}"),
+        ["robot.bounds", "knee"],
+    ),
+    (
+        "unknown-xacro-arg",
+        BASE.replace("model: youbots", "model: youbots\n  xacro_args: {nope: 1}"),
+        ["robot.model", "nope"],
+    ),
     ("unknown-algorithm", BASE + "solver: {algorithm: simplex}\n", ["solver.algorithm", "simplex", "hybrid"]),
     ("unknown-setting", BASE + "solver: {settings: {restartz: 3}}\n", ["solver.settings", "restartz"]),
     ("negative-restarts", BASE + "solver: {settings: {restarts: -1}}\n", ["solver.settings", "restarts"]),
     ("unknown-objective", BASE + "solver: {objective: {gamma: 1}}\n", ["solver.objective", "gamma"]),
     ("negative-tolerance", BASE + "solver: {objective: {tolerance: -1.0}}\n", ["solver.objective", "tolerance"]),
-    ("population-1e9", BASE + "solver: {algorithm: sde, settings: {population: 1000000000}}\n",
-     ["solver.settings", "population", f"{optimizers_base.MAX_POPULATION}"]),
-    ("population-over-2**63", BASE + f"solver: {{algorithm: sde, settings: {{population: {2**63 + 1}}}}}\n",
-     ["solver.settings", "population", f"{optimizers_base.MAX_POPULATION}"]),
-    ("global-population-1e9", BASE + "solver: {settings: {global_settings: {population: 1000000000}}}\n",
-     ["solver.settings", "population", f"{optimizers_base.MAX_POPULATION}"]),
-    ("max-generations-1e15", BASE + "solver: {algorithm: de, settings: {max_generations: 1000000000000000}}\n",
-     ["solver.settings", "max_generations", f"{optimizers_base.MAX_GENERATIONS}"]),
-]  # fmt: skip
+    (
+        "population-1e9",
+        BASE + "solver: {algorithm: sde, settings: {population: 1000000000}}\n",
+        ["solver.settings", "population", f"{optimizers_base.MAX_POPULATION}"],
+    ),
+    (
+        "population-over-2**63",
+        BASE + f"solver: {{algorithm: sde, settings: {{population: {2**63 + 1}}}}}\n",
+        ["solver.settings", "population", f"{optimizers_base.MAX_POPULATION}"],
+    ),
+    (
+        "global-population-1e9",
+        BASE + "solver: {settings: {global_settings: {population: 1000000000}}}\n",
+        ["solver.settings", "population", f"{optimizers_base.MAX_POPULATION}"],
+    ),
+    (
+        "max-generations-1e15",
+        BASE + "solver: {algorithm: de, settings: {max_generations: 1000000000000000}}\n",
+        ["solver.settings", "max_generations", f"{optimizers_base.MAX_GENERATIONS}"],
+    ),
+]
 
 
 @pytest.mark.parametrize("text, fragments", [c[1:] for c in ROBOT_CASES], ids=[c[0] for c in ROBOT_CASES])
@@ -184,10 +249,17 @@ def test_a_task_wrong_for_its_robot_or_solver_exits_2_naming_the_field(capsys, t
 # ---- sizes through the Python API ---------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("make", [
-    lambda m: paths.circular(m), lambda m: paths.sinusoidal(m), lambda m: paths.trapezoidal(m), lambda m: paths.rose(m),
-    lambda m: paths.waypoints([[0.5, 0, 0.3], [0.6, 0, 0.3]], m),
-], ids=["circular", "sinusoidal", "trapezoidal", "rose", "waypoints"])  # fmt: skip
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda m: paths.circular(m),
+        lambda m: paths.sinusoidal(m),
+        lambda m: paths.trapezoidal(m),
+        lambda m: paths.rose(m),
+        lambda m: paths.waypoints([[0.5, 0, 0.3], [0.6, 0, 0.3]], m),
+    ],
+    ids=["circular", "sinusoidal", "trapezoidal", "rose", "waypoints"],
+)
 @pytest.mark.parametrize("m", [10**12, 2**63 + 1, np.int64(2**62)], ids=["1e12", "2**63+1", "int64"])
 def test_a_path_of_absurd_size_is_an_input_error_naming_points_and_the_cap(make, m):
     with pytest.raises(InputError, match=rf"(points|samples) must be at most {paths.MAX_POINTS}"):
@@ -208,10 +280,14 @@ def test_a_csv_path_longer_than_the_cap_is_refused_naming_the_file_and_line(tmp_
         paths.from_csv(file)
 
 
-@pytest.mark.parametrize("field, value, cap", [
-    ("population", 10**9, "MAX_POPULATION"), ("population", 2**63 + 1, "MAX_POPULATION"),
-    ("max_generations", 10**15, "MAX_GENERATIONS"),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    "field, value, cap",
+    [
+        ("population", 10**9, "MAX_POPULATION"),
+        ("population", 2**63 + 1, "MAX_POPULATION"),
+        ("max_generations", 10**15, "MAX_GENERATIONS"),
+    ],
+)
 def test_absurd_optimizer_sizes_are_settings_errors_naming_field_and_cap(field, value, cap):
     with pytest.raises(SettingsError, match=rf"'{field}' must be at most {getattr(optimizers_base, cap)}"):
         SDESettings(**{field: value})
@@ -243,11 +319,19 @@ def youbots_urdf(tmp_path_factory) -> Path:
 
 
 def _model(kind: str, folder: Path, urdf: Path) -> Path:
-    file = folder / {"not-xml": "hello.urdf", "truncated": "half.urdf", "not-urdf": "svg.urdf", "bad-xacro": "bad.xacro"}[kind]
+    file = (
+        folder
+        / {"not-xml": "hello.urdf", "truncated": "half.urdf", "not-urdf": "svg.urdf", "bad-xacro": "bad.xacro"}[kind]
+    )
     text = urdf.read_text()
-    file.write_text({"not-xml": "hello, I am no robot\n", "truncated": text[: len(text) // 2],
-                     "not-urdf": '<svg xmlns="http://www.w3.org/2000/svg"/>',
-                     "bad-xacro": '<robot xmlns:xacro="http://www.ros.org/wiki/xacro" name="r"><link name="${nope}"/></robot>'}[kind])  # fmt: skip
+    file.write_text(
+        {
+            "not-xml": "hello, I am no robot\n",
+            "truncated": text[: len(text) // 2],
+            "not-urdf": '<svg xmlns="http://www.w3.org/2000/svg"/>',
+            "bad-xacro": '<robot xmlns:xacro="http://www.ros.org/wiki/xacro" name="r"><link name="${nope}"/></robot>',
+        }[kind]
+    )
     return file
 
 
@@ -258,7 +342,9 @@ def test_a_broken_model_file_exits_2_naming_the_file(capsys, tmp_path, youbots_u
     if how == "info":
         code, _, err = run(capsys, "info", model, "--end-effectors", "mm1_tool")
     else:
-        task = write(tmp_path, BASE.replace("model: youbots", f"model: {model.name}\n  end_effectors: [mm1_tool, mm2_tool]"))
+        task = write(
+            tmp_path, BASE.replace("model: youbots", f"model: {model.name}\n  end_effectors: [mm1_tool, mm2_tool]")
+        )
         code, _, err = run(capsys, "track", task, "--out", tmp_path / "out", *QUIET)
         assert "robot.model" in err
     check(code, err, 2, model.name)
@@ -308,14 +394,17 @@ def test_bad_track_arguments_exit_2_naming_the_flag_or_field(capsys, tmp_path, e
     assert not out_dir.exists()
 
 
-@pytest.mark.parametrize("argv, fragments", [
-    (["track", "{tmp}/none.yaml"], ["none.yaml", "not found"]),
-    (["track", "{tmp}"], ["it is a folder"]),
-    (["track"], ["task"]),
-    (["teleport"], ["teleport"]),
-    (["view"], ["results"]),
-    (["info", "{tmp}/task.yml"], ["task.yml"]),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    "argv, fragments",
+    [
+        (["track", "{tmp}/none.yaml"], ["none.yaml", "not found"]),
+        (["track", "{tmp}"], ["it is a folder"]),
+        (["track"], ["task"]),
+        (["teleport"], ["teleport"]),
+        (["view"], ["results"]),
+        (["info", "{tmp}/task.yml"], ["task.yml"]),
+    ],
+)
 def test_missing_or_wrong_files_and_commands_exit_2(capsys, tmp_path, argv, fragments):
     code, _, err = run(capsys, *[a.format(tmp=tmp_path) for a in argv])
     check(code, err, 2, *fragments)
@@ -345,15 +434,29 @@ RESUME_CASES = [
     ("changed-seed", lambda t: t, ["--resume", "--seed", "9"], ["seed", "0", "9"]),
     ("changed-algorithm", lambda t: t, ["--resume", "--algorithm", "lm"], ["algorithm", "hybrid", "lm"]),
     ("changed-points", lambda t: t, ["--resume", "--points", "5"], ["its path differs"]),
-    ("changed-radius", lambda t: t.replace("points: 4}", "points: 4, radius: 0.15}"), ["--resume"], ["its path differs"]),
+    (
+        "changed-radius",
+        lambda t: t.replace("points: 4}", "points: 4, radius: 0.15}"),
+        ["--resume"],
+        ["its path differs"],
+    ),
     ("changed-path-type", lambda t: t.replace("circular", "rose"), ["--resume"], ["its path differs"]),
     ("changed-relative", lambda t: t.replace("-0.5", "-0.45"), ["--resume"], ["its relative differs"]),
-    ("changed-initial", lambda t: t.replace("initial: neutral", "initial: {mm2_base_y: -0.5}"), ["--resume"], ["its x0 differs"]),
-    ("changed-bounds", lambda t: t.replace("model: youbots", "model: youbots\n  bounds: {mm1_base_x: [-1.0, 1.0]}"),
-     ["--resume"], ["robot model changed", "bounds"]),
+    (
+        "changed-initial",
+        lambda t: t.replace("initial: neutral", "initial: {mm2_base_y: -0.5}"),
+        ["--resume"],
+        ["its x0 differs"],
+    ),
+    (
+        "changed-bounds",
+        lambda t: t.replace("model: youbots", "model: youbots\n  bounds: {mm1_base_x: [-1.0, 1.0]}"),
+        ["--resume"],
+        ["robot model changed", "bounds"],
+    ),
     ("changed-settings", lambda t: t + "solver: {settings: {restarts: 3}}\n", ["--resume"], ["settings"]),
     ("neither-resume-nor-overwrite", lambda t: t, [], ["holds a saved run already", "--resume", "--overwrite"]),
-]  # fmt: skip
+]
 
 
 @pytest.mark.parametrize("edit, extra, fragments", [c[1:] for c in RESUME_CASES], ids=[c[0] for c in RESUME_CASES])
@@ -368,12 +471,15 @@ def test_a_resume_that_does_not_match_the_saved_run_exits_2_and_keeps_every_save
     assert snapshot(out) == before
 
 
-@pytest.mark.parametrize("files, fragments", [
-    ({"summary.json": '{"hello": "world"}'}, ["summary.json", "not a valid coopik summary"]),
-    ({"summary.json": "{torn"}, ["summary.json"]),
-    ({"trajectory.csv": "t,x\n0,1\n"}, ["no summary.json", "--overwrite"]),
-    ({"metrics.csv": "whatever\n", "notes.txt": "mine"}, ["no summary.json"]),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    "files, fragments",
+    [
+        ({"summary.json": '{"hello": "world"}'}, ["summary.json", "not a valid coopik summary"]),
+        ({"summary.json": "{torn"}, ["summary.json"]),
+        ({"trajectory.csv": "t,x\n0,1\n"}, ["no summary.json", "--overwrite"]),
+        ({"metrics.csv": "whatever\n", "notes.txt": "mine"}, ["no summary.json"]),
+    ],
+)
 def test_resume_into_a_foreign_folder_exits_2_and_leaves_its_files_alone(capsys, tmp_path, files, fragments):
     folder = tmp_path / "foreign"
     folder.mkdir()
@@ -402,11 +508,16 @@ def _corrupt(kind: str, folder: Path) -> None:
         (folder / "summary.json").mkdir()
 
 
-@pytest.mark.parametrize("kind, fragments", [
-    ("summary-garbage", ["summary.json"]), ("summary-missing-keys", ["summary.json"]),
-    ("metrics-header", ["metrics.csv", "header"]), ("trajectory-gone", ["trajectory.csv"]),
-    ("summary-is-a-folder", ["not a coopik results folder"]),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    "kind, fragments",
+    [
+        ("summary-garbage", ["summary.json"]),
+        ("summary-missing-keys", ["summary.json"]),
+        ("metrics-header", ["metrics.csv", "header"]),
+        ("trajectory-gone", ["trajectory.csv"]),
+        ("summary-is-a-folder", ["not a coopik results folder"]),
+    ],
+)
 def test_view_of_a_corrupted_results_folder_exits_2_naming_the_file(capsys, tmp_path, saved_run, kind, fragments):
     _, out = _copy_run(saved_run, tmp_path)
     _corrupt(kind, out)
@@ -416,10 +527,14 @@ def test_view_of_a_corrupted_results_folder_exits_2_naming_the_file(capsys, tmp_
     assert not html.exists()
 
 
-@pytest.mark.parametrize("target, fragments", [
-    ("{tmp}/gone", ["gone", "summary.json"]), ("{tmp}", ["not a coopik results folder"]),
-    ("{tmp}/file.txt", ["file.txt"]),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    "target, fragments",
+    [
+        ("{tmp}/gone", ["gone", "summary.json"]),
+        ("{tmp}", ["not a coopik results folder"]),
+        ("{tmp}/file.txt", ["file.txt"]),
+    ],
+)
 def test_view_of_a_missing_or_foreign_folder_exits_2_naming_it(capsys, tmp_path, target, fragments):
     (tmp_path / "file.txt").write_text("hello")
     code, _, err = run(capsys, "view", target.format(tmp=tmp_path), "--html", tmp_path / "a.html")
@@ -430,7 +545,10 @@ def test_view_of_a_missing_or_foreign_folder_exits_2_naming_it(capsys, tmp_path,
 
 
 def test_points_that_miss_the_tolerance_exit_1_listing_them_without_a_traceback(capsys, tmp_path):
-    starved = BASE.replace("points: 4", "points: 2") + "solver: {algorithm: sde, settings: {population: 5, max_generations: 1}}\n"
+    starved = (
+        BASE.replace("points: 4", "points: 2")
+        + "solver: {algorithm: sde, settings: {population: 5, max_generations: 1}}\n"
+    )
     out = tmp_path / "out"
     code, stdout, err = run(capsys, "track", write(tmp_path, starved), "--out", out, *QUIET)
     assert code == 1 and "Traceback" not in err, err
@@ -541,8 +659,9 @@ def test_ctrl_c_at_any_moment_exits_130_in_one_line_and_the_folder_can_be_resume
     m = 120 if when != "mid-run" else 40
     argv = ["track", str(EXAMPLES / "precise_circle.yaml"), "--out", str(out), "--points", str(m), *QUIET]
     argv += ["--algorithm", "sde"] if when == "mid-run" else []
-    proc = subprocess.Popen([_executable(), *argv], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            preexec_fn=_restore_sigint)  # fmt: skip
+    proc = subprocess.Popen(
+        [_executable(), *argv], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=_restore_sigint
+    )
     if when == "mid-run":
         deadline = time.monotonic() + 120
         while not (out / "summary.json").exists() and proc.poll() is None and time.monotonic() < deadline:
@@ -561,8 +680,10 @@ def test_ctrl_c_at_any_moment_exits_130_in_one_line_and_the_folder_can_be_resume
         assert coopik.TrackingResult.load(out).completed == m
     else:
         if proc.returncode != 130 and _before_main(err):
-            pytest.xfail("the signal came before cli.main() ran (Python's start-up or `import coopik.cli`), "
-                         "where no handler of coopik's can be installed yet" + _import_cost())  # fmt: skip
+            pytest.xfail(
+                "the signal came before cli.main() ran (Python's start-up or `import coopik.cli`), "
+                "where no handler of coopik's can be installed yet" + _import_cost()
+            )
         assert proc.returncode == 130, err
         assert "Traceback" not in err, err
         lines = [line for line in err.splitlines() if line.strip()]
@@ -586,7 +707,9 @@ def _before_main(err: str) -> bool:
 def _import_cost() -> str:
     probe = "import sys, time; t = time.perf_counter(); import coopik.cli; print(time.perf_counter() - t, 'numba' in sys.modules)"
     seconds, heavy = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True).stdout.split()
-    return f"; `import coopik.cli` takes {float(seconds):.2f} s" + (" and loads numba (coopik/__init__.py is eager)" if heavy == "True" else "")
+    return f"; `import coopik.cli` takes {float(seconds):.2f} s" + (
+        " and loads numba (coopik/__init__.py is eager)" if heavy == "True" else ""
+    )
 
 
 SWALLOWER = """\

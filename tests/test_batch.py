@@ -18,7 +18,9 @@ def cold(youbot_pair):
 
 def test_cold_fk_sampled_targets_are_all_reached_and_the_errors_are_the_real_distances(youbot_pair, cold):
     targets, relative = cold
-    res = coopik.solve_many(youbot_pair, targets, relative, youbot_pair.middle, objective=coopik.ProblemSettings(tolerance=1e-6))
+    res = coopik.solve_many(
+        youbot_pair, targets, relative, youbot_pair.middle, objective=coopik.ProblemSettings(tolerance=1e-6)
+    )
     full = np.concatenate([targets[:, None], targets[:, None] + relative], axis=1)
     np.testing.assert_allclose(res.errors, np.linalg.norm(youbot_pair.positions(res.x) - full, axis=2), atol=1e-15)
     assert res.found.all() and res.errors.max() <= 1e-6
@@ -53,13 +55,16 @@ def test_a_population_algorithm_solves_a_batch_too(youbot_pair):
     assert res.found.all() and res.errors.max() < 1e-4 and set(res.phase) == {"global"}
 
 
-@pytest.mark.parametrize("bad, match", [
-    (dict(targets=np.zeros((0, 3))), "targets"),
-    (dict(targets=np.array([[np.nan, 0.0, 0.3]])), "target 0"),
-    (dict(targets=np.array([[30.0, 0.0, 0.3]])), "target 0"),
-    (dict(x_prev=np.zeros(5)), "x_prev"),
-    (dict(relative=np.zeros((2, 2, 3))), "relative"),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    "bad, match",
+    [
+        (dict(targets=np.zeros((0, 3))), "targets"),
+        (dict(targets=np.array([[np.nan, 0.0, 0.3]])), "target 0"),
+        (dict(targets=np.array([[30.0, 0.0, 0.3]])), "target 0"),
+        (dict(x_prev=np.zeros(5)), "x_prev"),
+        (dict(relative=np.zeros((2, 2, 3))), "relative"),
+    ],
+)
 def test_bad_batches_raise_input_errors_naming_the_argument(youbot_pair, bad, match):
     args = dict(targets=np.array([[0.6, 0.0, 0.35]]), relative=[[0.0, -0.5, 0.0]], x_prev=youbot_pair.middle) | bad
     with pytest.raises(InputError, match=match):

@@ -10,11 +10,10 @@ from pathlib import Path
 
 import pinocchio as pin
 import pytest
+from conftest import EXAMPLES
 
 from coopik import cli
 from coopik.robot import youbots_xacro_path
-
-from conftest import EXAMPLES
 
 YOUBOT_VARIABLES = [
     f"{p}{j}"
@@ -120,8 +119,9 @@ def test_urdf_on_a_broken_xacro_prints_a_one_line_message(capsys, tmp_path):
 
 def test_track_circular_5_points_exits_0_and_writes_the_results(capsys, tmp_path):
     out_dir = tmp_path / "circ"
-    code, out, err = run(capsys, "track", EXAMPLES / "circular.yaml", "--points", 5, "--out", out_dir,
-                         "--no-html", "--no-progress")  # fmt: skip
+    code, out, err = run(
+        capsys, "track", EXAMPLES / "circular.yaml", "--points", 5, "--out", out_dir, "--no-html", "--no-progress"
+    )
     assert code == 0, err
     for name in ("trajectory.csv", "metrics.csv", "summary.json"):
         assert (out_dir / name).is_file()
@@ -135,8 +135,21 @@ def test_track_circular_5_points_exits_0_and_writes_the_results(capsys, tmp_path
 
 def test_track_overrides_seed_and_algorithm(capsys, tmp_path):
     out_dir = tmp_path / "de"
-    code, _, err = run(capsys, "track", EXAMPLES / "circular.yaml", "--points", 2, "--out", out_dir, "--seed", 4,
-                       "--algorithm", "de", "--no-html", "--no-progress")  # fmt: skip
+    code, _, err = run(
+        capsys,
+        "track",
+        EXAMPLES / "circular.yaml",
+        "--points",
+        2,
+        "--out",
+        out_dir,
+        "--seed",
+        4,
+        "--algorithm",
+        "de",
+        "--no-html",
+        "--no-progress",
+    )
     assert code in (0, 1), err
     summary = json.loads((out_dir / "summary.json").read_text())
     assert summary["seed"] == 4 and summary["algorithm"] == "de"
@@ -183,8 +196,17 @@ def test_track_of_a_missing_task_file_exits_2(capsys, tmp_path):
 
 
 def test_track_with_an_unknown_algorithm_exits_2_listing_the_names(capsys, tmp_path):
-    code, _, err = run(capsys, "track", EXAMPLES / "circular.yaml", "--algorithm", "simplex",
-                       "--out", tmp_path / "o", "--no-html", "--no-progress")  # fmt: skip
+    code, _, err = run(
+        capsys,
+        "track",
+        EXAMPLES / "circular.yaml",
+        "--algorithm",
+        "simplex",
+        "--out",
+        tmp_path / "o",
+        "--no-html",
+        "--no-progress",
+    )
     assert code == 2
     assert_clean_error(err, "simplex", "sde", "kabc")
 
@@ -233,7 +255,9 @@ def _executable() -> str:
 
 
 def test_executable_exits_2_on_a_missing_model_without_a_traceback(tmp_path):
-    proc = subprocess.run([_executable(), "info", str(tmp_path / "gone.xacro")], capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [_executable(), "info", str(tmp_path / "gone.xacro")], capture_output=True, text=True, timeout=120
+    )
     assert proc.returncode == 2
     assert_clean_error(proc.stderr, "gone.xacro")
     assert proc.stdout == ""
@@ -244,8 +268,20 @@ def test_executable_exits_2_on_a_missing_model_without_a_traceback(tmp_path):
 
 def test_track_with_kabc_exits_1_for_missed_points_not_2_and_notes_that_f_and_cr_are_ignored(capsys, tmp_path):
     out_dir = tmp_path / "kabc"
-    code, out, err = run(capsys, "track", EXAMPLES / "circular.yaml", "--algorithm", "kabc", "--points", 2,
-                         "--out", out_dir, "--no-html", "--no-plots", "--no-progress")  # fmt: skip
+    code, out, err = run(
+        capsys,
+        "track",
+        EXAMPLES / "circular.yaml",
+        "--algorithm",
+        "kabc",
+        "--points",
+        2,
+        "--out",
+        out_dir,
+        "--no-html",
+        "--no-plots",
+        "--no-progress",
+    )
     assert code == 1, err  # KABC misses the 1e-4 m tolerance; the task's F and CR are not an error
     assert "Traceback" not in err
     notes = [line for line in err.splitlines() if line.startswith("note:")]
@@ -278,8 +314,20 @@ def test_view_of_a_folder_with_a_corrupted_summary_exits_2_without_traceback(cap
 
 def test_track_with_resume_and_overwrite_exits_2_naming_both_flags_before_solving(capsys, tmp_path):
     out_dir = tmp_path / "both"
-    code, out, err = run(capsys, "track", EXAMPLES / "circular.yaml", "--points", 2, "--out", out_dir,
-                         "--resume", "--overwrite", "--no-html", "--no-plots", "--no-progress")  # fmt: skip
+    code, out, err = run(
+        capsys,
+        "track",
+        EXAMPLES / "circular.yaml",
+        "--points",
+        2,
+        "--out",
+        out_dir,
+        "--resume",
+        "--overwrite",
+        "--no-html",
+        "--no-plots",
+        "--no-progress",
+    )
     assert code == 2
     assert_clean_error(err, "--resume", "--overwrite")
     assert not out_dir.exists()
@@ -292,7 +340,17 @@ def _drop_last_metrics_row(folder: Path) -> None:
 
 def test_track_resume_after_metrics_lost_its_last_row_solves_it_again_and_says_one_point_was_dropped(capsys, tmp_path):
     out_dir = tmp_path / "circ"
-    argv = ["track", EXAMPLES / "circular.yaml", "--points", 3, "--out", out_dir, "--no-html", "--no-plots", "--no-progress"]
+    argv = [
+        "track",
+        EXAMPLES / "circular.yaml",
+        "--points",
+        3,
+        "--out",
+        out_dir,
+        "--no-html",
+        "--no-plots",
+        "--no-progress",
+    ]
     assert run(capsys, *argv)[0] == 0
     _drop_last_metrics_row(out_dir)
     code, out, err = run(capsys, *argv, "--resume")
@@ -307,8 +365,21 @@ def test_track_resume_after_metrics_lost_its_last_row_solves_it_again_and_says_o
 
 def test_view_of_a_folder_with_a_truncated_row_writes_the_consistent_points_and_notes_file_and_line(capsys, tmp_path):
     out_dir = tmp_path / "circ"
-    assert run(capsys, "track", EXAMPLES / "circular.yaml", "--points", 3, "--out", out_dir,
-               "--no-html", "--no-plots", "--no-progress")[0] == 0  # fmt: skip
+    assert (
+        run(
+            capsys,
+            "track",
+            EXAMPLES / "circular.yaml",
+            "--points",
+            3,
+            "--out",
+            out_dir,
+            "--no-html",
+            "--no-plots",
+            "--no-progress",
+        )[0]
+        == 0
+    )
     trajectory = out_dir / "trajectory.csv"
     trajectory.write_text(trajectory.read_text().rstrip("\n")[:-5])
     html = tmp_path / "a.html"

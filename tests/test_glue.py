@@ -21,6 +21,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import PAPER_RELATIVE, PART1_X0
 
 import coopik
 import coopik.report as report
@@ -28,8 +29,6 @@ from coopik import cli
 from coopik.exceptions import ResultsError
 from coopik.optimizers import SDESettings
 from coopik.tracking import METRICS, SUMMARY, TRAJECTORY
-
-from conftest import PAPER_RELATIVE, PART1_X0
 
 ARM2_MM1 = 4  # mm1_arm_joint_2, bounds [0, 2.70526] rad
 
@@ -79,8 +78,17 @@ def test_track_path_with_warm_start_stays_at_x0_on_a_path_that_holds_still(youbo
     robot = youbot_pair
     p = robot.positions(PART1_X0)[0]
     path = np.repeat(p[:1], 3, axis=0)
-    result = coopik.track_path(robot, path, [p[1] - p[0]], PART1_X0, algorithm="sde", rng=0, progress=False,
-                               settings=SDESettings(max_generations=1), warm_start=True)  # fmt: skip
+    result = coopik.track_path(
+        robot,
+        path,
+        [p[1] - p[0]],
+        PART1_X0,
+        algorithm="sde",
+        rng=0,
+        progress=False,
+        settings=SDESettings(max_generations=1),
+        warm_start=True,
+    )
     assert result.warm_start
     assert result.found.all()
     np.testing.assert_array_equal(result.generations, 0)
@@ -115,8 +123,18 @@ def mixed_run(youbot_pair, tmp_path_factory):
     x0, relative, start, beyond = _at_bound_setup(robot)
     path = np.array([start, beyond, start])
     out = tmp_path_factory.mktemp("mixed")
-    result = coopik.track_path(robot, path, relative, x0, algorithm="sde", rng=2, progress=False, warm_start=True,
-                               objective=coopik.ProblemSettings(strict_bounds=False), out=out)  # fmt: skip
+    result = coopik.track_path(
+        robot,
+        path,
+        relative,
+        x0,
+        algorithm="sde",
+        rng=2,
+        progress=False,
+        warm_start=True,
+        objective=coopik.ProblemSettings(strict_bounds=False),
+        out=out,
+    )
     return result, out
 
 
@@ -144,8 +162,9 @@ def test_solve_ik_reports_an_answer_outside_the_bounds_as_out_of_bounds_and_not_
     robot = youbot_pair
     x0, relative, _, beyond = _at_bound_setup(robot)
     for strict in (False, True):
-        sol = coopik.solve_ik(robot, beyond, relative, x0, algorithm="sde", rng=0,
-                              objective=coopik.ProblemSettings(strict_bounds=strict))  # fmt: skip
+        sol = coopik.solve_ik(
+            robot, beyond, relative, x0, algorithm="sde", rng=0, objective=coopik.ProblemSettings(strict_bounds=strict)
+        )
         inside = bool(recomputed_in_bounds(robot, sol.x)[0])
         errors = recomputed_errors(robot, sol.x, np.vstack([beyond, beyond + relative[0]])[None])[0]
         assert sol.in_bounds == inside, f"strict_bounds={strict}"
@@ -289,8 +308,17 @@ def test_a_second_run_into_a_folder_holding_a_run_raises_and_leaves_it_byte_iden
     assert {p.name for p in before} >= {TRAJECTORY, METRICS, SUMMARY}
     other = coopik.paths.circular(200)[:2]
     with pytest.raises(ResultsError, match="holds a saved run"):
-        coopik.track_path(youbot_pair, other, PAPER_RELATIVE, PART1_X0, algorithm="sde", rng=9, progress=False,
-                          settings=SDESettings(max_generations=2), out=out)  # fmt: skip
+        coopik.track_path(
+            youbot_pair,
+            other,
+            PAPER_RELATIVE,
+            PART1_X0,
+            algorithm="sde",
+            rng=9,
+            progress=False,
+            settings=SDESettings(max_generations=2),
+            out=out,
+        )
     assert snapshot(out) == before
 
 
@@ -321,8 +349,10 @@ def drawn(monkeypatch):
 
 
 def _lines(ax):
-    return [(line.get_label(), np.asarray(line.get_xdata(), float), np.asarray(line.get_ydata(), float),
-             line.get_color()) for line in ax.get_lines()]  # fmt: skip
+    return [
+        (line.get_label(), np.asarray(line.get_xdata(), float), np.asarray(line.get_ydata(), float), line.get_color())
+        for line in ax.get_lines()
+    ]
 
 
 def _by_label(ax, label):
@@ -345,8 +375,19 @@ def test_plot_tracking_draws_the_results_errors_motion_time_positions_targets_an
     result, _ = mixed_run
     if partial:  # a partial run: K < M points solved, the desired path drawn whole
         result = coopik.TrackingResult.load(_copy_of(result, tmp_path / "run"))
-        for name in ("x", "errors", "positions", "motion", "max_step", "time", "generations", "evaluations",
-                     "found", "in_bounds", "phase"):  # fmt: skip
+        for name in (
+            "x",
+            "errors",
+            "positions",
+            "motion",
+            "max_step",
+            "time",
+            "generations",
+            "evaluations",
+            "found",
+            "in_bounds",
+            "phase",
+        ):
             setattr(result, name, getattr(result, name)[:2])
     written = report.plot_tracking(result, tmp_path / "plots")
     assert [p.name for p in written] == ["tracking_paths.png", "tracking_errors.png", "tracking_joints.png"]

@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import PAPER_RELATIVE, PART1_X0
 
 import coopik
 from coopik.exceptions import InputError, SettingsError
 from coopik.optimizers import SDESettings
-
-from conftest import PAPER_RELATIVE, PART1_X0
 
 N_TARGETS = 10
 
@@ -114,7 +113,9 @@ def test_x_prev_outside_the_bounds_raises_input_error(youbot_pair):
 
 
 def test_generation_budget_of_one_reports_not_found_honestly(youbot_pair):
-    sol = coopik.solve_ik(youbot_pair, [0.9, 0.3, 0.2], PAPER_RELATIVE, PART1_X0, "sde", settings=SDESettings(max_generations=1), rng=0)
+    sol = coopik.solve_ik(
+        youbot_pair, [0.9, 0.3, 0.2], PAPER_RELATIVE, PART1_X0, "sde", settings=SDESettings(max_generations=1), rng=0
+    )
     assert sol.generations <= 1
     assert not sol.found
     assert np.any(sol.errors >= 1e-4)

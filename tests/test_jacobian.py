@@ -40,7 +40,9 @@ MODELS = {
         "tiago_dual", ["arm_left_tool_link", "arm_right_tool_link"], backend=backend
     ),
     "pr2": lambda backend: coopik.CooperativeRobot.from_example_robot_data(
-        "pr2", ["l_gripper_tool_frame", "r_gripper_tool_frame"], bounds={n: (-3.0, 3.0) for n in PR2_CONTINUOUS},
+        "pr2",
+        ["l_gripper_tool_frame", "r_gripper_tool_frame"],
+        bounds={n: (-3.0, 3.0) for n in PR2_CONTINUOUS},
         backend=backend,
     ),
     "panda": lambda backend: coopik.CooperativeRobot.from_example_robot_data(

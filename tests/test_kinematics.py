@@ -42,7 +42,9 @@ def _silently(load):
 @pytest.fixture(scope="module")
 def tiago_dual():
     return _silently(
-        lambda: coopik.CooperativeRobot.from_example_robot_data("tiago_dual", ["arm_left_tool_link", "arm_right_tool_link"])
+        lambda: coopik.CooperativeRobot.from_example_robot_data(
+            "tiago_dual", ["arm_left_tool_link", "arm_right_tool_link"]
+        )
     )
 
 
@@ -189,7 +191,9 @@ def test_youbot_tree_uses_only_the_prismatic_and_cheap_z_revolute_kinds(youbot_p
 def test_compiled_fk_matches_pinocchio_on_a_continuous_unaligned_joint(tmp_path):
     text = GENERAL_URDF.replace(
         '<joint name="r_unaligned" type="revolute">', '<joint name="r_unaligned" type="continuous">'
-    ).replace('<axis xyz="0.6 0 0.8"/>\n    <limit lower="-2" upper="2" effort="1" velocity="1"/>', '<axis xyz="0.6 0 0.8"/>')
+    ).replace(
+        '<axis xyz="0.6 0 0.8"/>\n    <limit lower="-2" upper="2" effort="1" velocity="1"/>', '<axis xyz="0.6 0 0.8"/>'
+    )
     path = tmp_path / "continuous_unaligned.urdf"
     path.write_text(text)
     robot = coopik.CooperativeRobot.from_file(path, ["tip", "side"], bounds={"r_unaligned": (-3.0, 3.0)})
@@ -221,6 +225,8 @@ PLANAR_URDF = """\
   </joint>
 </robot>
 """
+
+
 @pytest.fixture
 def planar_file(tmp_path):
     path = tmp_path / "planar.urdf"
@@ -247,7 +253,9 @@ def test_planar_joint_is_compiled_with_the_child_frames_x_y_theta_as_unbounded_v
     for a, b, t, q in [(0.3, 0.2, 0.0, 0.5), (-0.4, 0.7, 1.1, -0.9), (2.0, -3.0, -2.5, 0.0)]:
         reach = 0.1 + 0.3 * math.cos(q)
         p = robot.positions(np.array([a, b, t, q]))[0, 0]
-        np.testing.assert_allclose(p, [a + reach * math.cos(t), b + reach * math.sin(t), 0.2 - 0.3 * math.sin(q)], atol=1e-12)
+        np.testing.assert_allclose(
+            p, [a + reach * math.cos(t), b + reach * math.sin(t), 0.2 - 0.3 * math.sin(q)], atol=1e-12
+        )
         np.testing.assert_allclose(robot.from_q(robot.to_q(np.array([a, b, t, q]))), [a, b, t, q], atol=1e-12)
     X = np.random.default_rng(9).uniform(-3, 3, (50, 4))
     _assert_full_model_agrees(robot, X)

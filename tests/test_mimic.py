@@ -203,7 +203,9 @@ def test_plain_models_carry_no_follower_nodes(youbot_pair):
 
 def test_panda_second_finger_follows_the_first():
     # a real model: panda_finger_joint2 mimics panda_finger_joint1
-    robot = coopik.CooperativeRobot.from_example_robot_data("panda", ["panda_hand_tcp", "panda_leftfinger", "panda_rightfinger"])
+    robot = coopik.CooperativeRobot.from_example_robot_data(
+        "panda", ["panda_hand_tcp", "panda_leftfinger", "panda_rightfinger"]
+    )
     assert "panda_finger_joint2" in robot.mimic and "panda_finger_joint2" not in robot.joint_names
     assert robot.dof == robot.model.nv - 1
     X = robot.sample(10, 7)

@@ -25,14 +25,17 @@ from coopik.optimizers import (
     FPASettings,
     KABCSettings,
     StoppingObjective,
+    cfpso,
     compiled_objective,
+    fpa,
     get,
+    kabc,
     make_settings,
     minimize,
     names,
     register_objective,
+    sde,
 )
-from coopik.optimizers import cfpso, fpa, kabc, sde
 from coopik.optimizers.base import greedy_init
 from coopik.problem import CooperativeIKProblem, CooperativeKernel
 
@@ -93,14 +96,17 @@ CASES = {
 
 def run(name: str, algorithm: str, settings: dict, seed, tolerance: float | None = None):
     f, d, half, _ = BENCHMARKS[name]
-    return minimize(f, box(d, half), algorithm=algorithm, settings=make_settings(algorithm, **settings),
-                    rng=seed, target=tolerance)  # fmt: skip
+    return minimize(
+        f, box(d, half), algorithm=algorithm, settings=make_settings(algorithm, **settings), rng=seed, target=tolerance
+    )
 
 
 @pytest.fixture(scope="module")
 def cooperative():
     robot = coopik.CooperativeRobot.youbots()
-    x0 = np.array([0, 0, 0, 0, np.pi / 2, -np.pi / 2, np.pi / 2, 0, 0, -0.5, 0, 0, np.pi / 2, -np.pi / 2, np.pi / 2, 0.0])
+    x0 = np.array(
+        [0, 0, 0, 0, np.pi / 2, -np.pi / 2, np.pi / 2, 0, 0, -0.5, 0, 0, np.pi / 2, -np.pi / 2, np.pi / 2, 0.0]
+    )
     return robot, CooperativeIKProblem(robot, [0.55, 0.0, 0.40], [[0.0, -0.5, 0.0]], x0)
 
 
@@ -183,8 +189,9 @@ def test_a_plain_python_callable_runs_with_every_algorithm(algorithm):
         calls.append(X.shape)
         return np.sum((X - 0.25) ** 2, axis=1)
 
-    result = minimize(f, box(3, 1.0), algorithm=algorithm, settings=make_settings(algorithm, max_generations=500),
-                      rng=4, target=1e-2)  # fmt: skip
+    result = minimize(
+        f, box(3, 1.0), algorithm=algorithm, settings=make_settings(algorithm, max_generations=500), rng=4, target=1e-2
+    )
     assert result.found and result.fun <= 1e-2 and result.errors is None
     assert result.evaluations == sum(n for n, _ in calls) and all(d == 3 for _, d in calls)
     assert result.fun == float(f(result.x[None])[0])
@@ -207,7 +214,9 @@ class _BoxSphere:
 def test_a_stopping_objective_stops_by_its_own_test_and_reports_its_aux_values(algorithm):
     objective = _BoxSphere()
     assert isinstance(objective, StoppingObjective)
-    result = minimize(objective, box(3, 5.0), algorithm=algorithm, settings=make_settings(algorithm, max_generations=2000), rng=1)
+    result = minimize(
+        objective, box(3, 5.0), algorithm=algorithm, settings=make_settings(algorithm, max_generations=2000), rng=1
+    )
     assert result.found and result.generations < 2000
     np.testing.assert_array_equal(result.errors, np.abs(result.x))
     assert np.all(result.errors < 0.1) and not np.all(np.abs(result.x) < 1e-3)  # it stopped at 0.1, not later
@@ -319,7 +328,9 @@ def test_compiled_and_python_drivers_agree_on_the_cooperative_problem(algorithm,
     robot, problem = cooperative
     settings = make_settings(algorithm, max_generations=300)
     compiled = minimize(problem, robot.bounds, algorithm=algorithm, settings=settings, rng=5)
-    python = minimize(problem, robot.bounds, algorithm=algorithm, settings=settings, rng=5, callback=lambda x, f, g: None)
+    python = minimize(
+        problem, robot.bounds, algorithm=algorithm, settings=settings, rng=5, callback=lambda x, f, g: None
+    )
     np.testing.assert_array_equal(compiled.x, python.x)
     assert compiled.fun == python.fun
     assert compiled.generations == python.generations
@@ -427,9 +438,14 @@ def test_fpa_values_out_of_range_raise_naming_them(name, value):
 
 @pytest.mark.parametrize(
     ("values", "name"),
-    [(dict(food_sources=1), "food_sources"), (dict(food_sources=20.0), "food_sources"),
-     (dict(population=10), "food_sources"), (dict(limit=0), "limit"), (dict(limit=2.5), "limit")],
-)  # fmt: skip
+    [
+        (dict(food_sources=1), "food_sources"),
+        (dict(food_sources=20.0), "food_sources"),
+        (dict(population=10), "food_sources"),
+        (dict(limit=0), "limit"),
+        (dict(limit=2.5), "limit"),
+    ],
+)
 def test_kabc_bad_food_sources_or_limit_raise_naming_them(values, name):
     with pytest.raises(SettingsError, match=f"'{name}'"):
         KABCSettings(**values)
@@ -563,8 +579,9 @@ def test_kabc_fitness_is_1_over_1_plus_f_or_1_plus_abs_f():
 
 
 def _sde_state(X: np.ndarray, f: np.ndarray, params: tuple):
-    return greedy_init(np.ascontiguousarray(X, dtype=np.float64), np.asarray(f, dtype=np.float64), params,
-                       np.random.default_rng(0))  # fmt: skip
+    return greedy_init(
+        np.ascontiguousarray(X, dtype=np.float64), np.asarray(f, dtype=np.float64), params, np.random.default_rng(0)
+    )
 
 
 def _far_best_population(n: int, d: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -583,7 +600,9 @@ def _mutant_candidates(X: np.ndarray, F: float) -> tuple[list[np.ndarray], list[
     for i in range(n):
         others = [r for r in range(n) if r != i]
         rand1.append(np.array([X[a] + F * (X[b] - X[c]) for a, b, c in permutations(others, 3)]))
-        best2.append(np.array([X[best] + F * (X[a] - X[b]) + F * (X[c] - X[d]) for a, b, c, d in permutations(others, 4)]))
+        best2.append(
+            np.array([X[best] + F * (X[a] - X[b]) + F * (X[c] - X[d]) for a, b, c, d in permutations(others, 4)])
+        )
     return rand1, best2
 
 

@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import PAPER_RELATIVE, PART1_X0
 
 import coopik
 from coopik.exceptions import CoopikError, InputError, SettingsError
@@ -25,8 +26,6 @@ from coopik.problem import (
     evaluate_positions,
     stop_test,
 )
-
-from conftest import PAPER_RELATIVE, PART1_X0
 
 TARGET = np.array([0.6, 0.1, 0.35])
 
@@ -99,7 +98,15 @@ def test_the_kernel_names_its_data_and_shares_the_robots_tree(youbot_pair):
     np.testing.assert_array_equal(k.x_prev, PART1_X0)
     np.testing.assert_array_equal(k.lower, youbot_pair.bounds[0])
     np.testing.assert_array_equal(k.upper, youbot_pair.bounds[1])
-    assert (k.alpha, k.beta, k.delta, k.squared, k.tolerance, k.rule, k.strict) == (2.0, 0.25, 10.0, False, 1e-5, 1, False)
+    assert (k.alpha, k.beta, k.delta, k.squared, k.tolerance, k.rule, k.strict) == (
+        2.0,
+        0.25,
+        10.0,
+        False,
+        1e-5,
+        1,
+        False,
+    )
 
 
 def test_fprime_matches_numpy_eqs_12_to_18_on_populations_with_out_of_bounds_rows(youbot_pair):
@@ -118,7 +125,12 @@ def test_penalty_is_zero_inside_and_on_the_bounds_and_quadratic_outside(youbot_p
     lower, upper = youbot_pair.bounds
     problem = CooperativeIKProblem(youbot_pair, TARGET, PAPER_RELATIVE, PART1_X0)
     base, _ = numpy_fprime(youbot_pair, PART1_X0, TARGET, PAPER_RELATIVE, PART1_X0, delta=0.0)
-    for j, value, excess in [(4, lower[4], 0.0), (4, lower[4] - 0.01, 0.01), (6, upper[6] + 0.03, 0.03), (0, upper[0] + 0.5, 0.5)]:
+    for j, value, excess in [
+        (4, lower[4], 0.0),
+        (4, lower[4] - 0.01, 0.01),
+        (6, upper[6] + 0.03, 0.03),
+        (0, upper[0] + 0.5, 0.5),
+    ]:
         x = PART1_X0.copy()
         x[j] = value
         f_no_penalty, _ = numpy_fprime(youbot_pair, x, TARGET, PAPER_RELATIVE, PART1_X0, delta=0.0)
@@ -153,7 +165,9 @@ def test_relative_given_as_a_flat_3_vector_is_accepted_for_two_end_effectors(you
 def test_squared_variant_is_the_sum_of_squares_and_differs_from_the_paper_norms(youbot_pair):
     X = population(youbot_pair, n=50, seed=2)
     norm = CooperativeIKProblem(youbot_pair, TARGET, PAPER_RELATIVE, PART1_X0)
-    squared = CooperativeIKProblem(youbot_pair, TARGET, PAPER_RELATIVE, PART1_X0, ProblemSettings(objective_norm="squared"))
+    squared = CooperativeIKProblem(
+        youbot_pair, TARGET, PAPER_RELATIVE, PART1_X0, ProblemSettings(objective_norm="squared")
+    )
     f_sq_ref, _ = numpy_fprime(youbot_pair, X, TARGET, PAPER_RELATIVE, PART1_X0, squared=True)
     np.testing.assert_allclose(squared(X), f_sq_ref, rtol=1e-12, atol=1e-12)
     assert np.all(np.abs(squared(X) - norm(X)) > 1e-6)

@@ -8,11 +8,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from coopik import report
+from coopik import paper, report
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
-JOINTS = [f"mm{r}_{j}" for r in (1, 2) for j in
-          ("base_x", "base_y", "base_theta", *(f"arm_joint_{i}" for i in range(1, 6)))]  # fmt: skip
+JOINTS = [
+    f"mm{r}_{j}" for r in (1, 2) for j in ("base_x", "base_y", "base_theta", *(f"arm_joint_{i}" for i in range(1, 6)))
+]
 
 
 def fake_result(m: int = 20, rms: float = 1e-4, algorithm: str = "sde", seed: int = 0) -> types.SimpleNamespace:
@@ -25,12 +26,22 @@ def fake_result(m: int = 20, rms: float = 1e-4, algorithm: str = "sde", seed: in
     errors = np.full((m, 2), rms)
     x = np.cumsum(rng.normal(0.0, 0.01, (m, 16)), axis=0)
     return types.SimpleNamespace(
-        algorithm=algorithm, seed=seed, path=path, relative=relative, targets=targets,
-        positions=targets + rng.normal(0.0, rms / 2, targets.shape), errors=errors, x=x,
-        motion=np.abs(rng.normal(0.01, 0.002, m)), time=np.abs(rng.normal(0.02, 0.002, m)),
-        generations=np.full(m, 400), found=np.ones(m, dtype=bool), tolerance=1e-4,
-        joint_names=list(JOINTS), end_effectors=["mm1_tool", "mm2_tool"],
-    )  # fmt: skip
+        algorithm=algorithm,
+        seed=seed,
+        path=path,
+        relative=relative,
+        targets=targets,
+        positions=targets + rng.normal(0.0, rms / 2, targets.shape),
+        errors=errors,
+        x=x,
+        motion=np.abs(rng.normal(0.01, 0.002, m)),
+        time=np.abs(rng.normal(0.02, 0.002, m)),
+        generations=np.full(m, 400),
+        found=np.ones(m, dtype=bool),
+        tolerance=1e-4,
+        joint_names=list(JOINTS),
+        end_effectors=["mm1_tool", "mm2_tool"],
+    )
 
 
 PATHS = ("sinusoidal", "rose")
@@ -39,8 +50,10 @@ PATHS = ("sinusoidal", "rose")
 @pytest.fixture(scope="module")
 def results() -> dict:
     """Part 1 with two algorithms on two paths: SDE at RMS 7.0e-5, CFPSO at 3.0e-2."""
-    return {a: {p: fake_result(rms=r, algorithm=a, seed=i) for i, p in enumerate(PATHS)}
-            for a, r in (("sde", 7.0e-5), ("cfpso", 3.0e-2))}  # fmt: skip
+    return {
+        a: {p: fake_result(rms=r, algorithm=a, seed=i) for i, p in enumerate(PATHS)}
+        for a, r in (("sde", 7.0e-5), ("cfpso", 3.0e-2))
+    }
 
 
 @pytest.fixture(scope="module")
@@ -49,11 +62,11 @@ def runs() -> dict:
 
 
 def test_paper_constants_are_the_papers() -> None:
-    assert report.PAPER_TABLE2["sinusoidal"]["sde"] == (6.8059e-5, 6.8210e-5)
-    assert report.PAPER_TABLE2["rose"]["kabc"] == (2.5669e-3, 2.0876e-3)
-    assert report.PAPER_TIME == {"sde": 1.5828, "kabc": 3.2938, "fpa": 4.4768, "cfpso": 4.9043}
-    assert report.PAPER_MOTION["cfpso"] == 1.6296
-    assert set(report.PAPER_TABLE2) == set(report.PAPER_PATHS)
+    assert paper.TABLE2["sinusoidal"]["sde"] == (6.8059e-5, 6.8210e-5)
+    assert paper.TABLE2["rose"]["kabc"] == (2.5669e-3, 2.0876e-3)
+    assert paper.TIME == {"sde": 1.5828, "kabc": 3.2938, "fpa": 4.4768, "cfpso": 4.9043}
+    assert paper.MOTION["cfpso"] == 1.6296
+    assert set(paper.TABLE2) == set(paper.PATHS)
 
 
 def test_table2_puts_ours_beside_the_papers(results) -> None:
@@ -62,7 +75,9 @@ def test_table2_puts_ours_beside_the_papers(results) -> None:
     assert len(rms_lines) == 4  # 2 paths x (e1, e2)
     header = next(line for line in text.splitlines() if line.startswith("| trajectory | error"))
     # the paper's column order: CFPSO before SDE, each ours then the paper's
-    assert header.index("CFPSO ours") < header.index("CFPSO paper") < header.index("SDE ours") < header.index("SDE paper")
+    assert (
+        header.index("CFPSO ours") < header.index("CFPSO paper") < header.index("SDE ours") < header.index("SDE paper")
+    )
     assert "FPA" not in header and "KABC" not in header  # not run, no empty columns
     sinus_e1 = next(line for line in rms_lines if "1 sinusoidal" in line)
     assert "7.0000e-05" in sinus_e1 and "6.8059e-05" in sinus_e1  # ours and the paper's SDE

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import PAPER_RELATIVE, PART1_X0
 
 import coopik
 import coopik.tracking
@@ -20,8 +21,6 @@ from coopik.exceptions import InputError, ResultsError, SettingsError
 from coopik.optimizers import SDESettings, minimize
 from coopik.problem import ProblemSettings
 from coopik.tracking import METRICS, SUMMARY, TRAJECTORY
-
-from conftest import PAPER_RELATIVE, PART1_X0
 
 TESTS = Path(__file__).resolve().parent
 SEED = 5
@@ -80,8 +79,12 @@ def test_a_second_run_into_a_folder_being_written_is_refused_naming_the_pid_and_
     youbot_pair, circle3, tmp_path
 ):
     out, ready, release = tmp_path / "run", tmp_path / "ready", tmp_path / "release"
-    holder = subprocess.Popen([sys.executable, "-c", HOLDER, out, ready, release, TESTS],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)  # fmt: skip
+    holder = subprocess.Popen(
+        [sys.executable, "-c", HOLDER, out, ready, release, TESTS],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         deadline = time.monotonic() + 120
         while not ready.exists():
@@ -219,8 +222,13 @@ def test_numpy_numbers_are_still_accepted_as_objective_settings():
 
 def test_an_objective_that_returns_only_nan_is_reported_as_such_not_as_a_used_budget():
     bounds = (-np.ones(4), np.ones(4))
-    result = minimize(lambda X: np.full(X.shape[0], np.nan), bounds, algorithm="sde",
-                      settings=SDESettings(population=10, max_generations=5), rng=0)  # fmt: skip
+    result = minimize(
+        lambda X: np.full(X.shape[0], np.nan),
+        bounds,
+        algorithm="sde",
+        settings=SDESettings(population=10, max_generations=5),
+        rng=0,
+    )
     assert not result.found
     assert "NaN for every point" in result.message
     assert "budget" not in result.message
@@ -232,6 +240,11 @@ def test_an_objective_that_is_nan_on_part_of_the_box_reports_its_usual_message()
         f = (X**2).sum(axis=1)
         return np.where(X[:, 0] > 0, np.nan, f)
 
-    result = minimize(half_nan, (-np.ones(3), np.ones(3)), algorithm="sde",
-                      settings=SDESettings(population=10, max_generations=5), rng=0)  # fmt: skip
+    result = minimize(
+        half_nan,
+        (-np.ones(3), np.ones(3)),
+        algorithm="sde",
+        settings=SDESettings(population=10, max_generations=5),
+        rng=0,
+    )
     assert result.message == "generation budget used" and np.isfinite(result.fun) and result.x[0] <= 0

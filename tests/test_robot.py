@@ -13,11 +13,10 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
+from conftest import PART1_X0
 
 import coopik
 from coopik.exceptions import BoundsError, CoopikError, FrameNotFound, JointNotFound, ModelError
-
-from conftest import PART1_X0
 
 # ---- an independent implementation of the paper's kinematics ------------------------------
 
@@ -476,7 +475,9 @@ def test_an_unknown_xacro_argument_is_a_model_error_listing_the_declared_ones():
 
 
 def test_an_unknown_xacro_argument_of_a_file_declaring_none_says_so(tmp_path):
-    path = _write(tmp_path, "plain.urdf.xacro", ARM_URDF.replace("<robot ", '<robot xmlns:xacro="http://www.ros.org/wiki/xacro" '))
+    path = _write(
+        tmp_path, "plain.urdf.xacro", ARM_URDF.replace("<robot ", '<robot xmlns:xacro="http://www.ros.org/wiki/xacro" ')
+    )
     with pytest.raises(ModelError) as err:
         coopik.robot.load_model_source(path, {"gui": "false"})
     assert str(err.value) == f"{path}: unknown xacro argument 'gui'; the file declares none"
@@ -486,10 +487,15 @@ def test_an_unknown_xacro_argument_of_a_file_declaring_none_says_so(tmp_path):
 def test_cli_with_an_unknown_xacro_argument_exits_2_with_one_line(capfd, tmp_path, command):
     from coopik import cli
 
-    argv = [command, str(TWO_ARGS), "--xacro-arg", "prefx=1"] + (["-o", str(tmp_path / "out.urdf")] if command == "urdf" else [])
+    argv = [command, str(TWO_ARGS), "--xacro-arg", "prefx=1"] + (
+        ["-o", str(tmp_path / "out.urdf")] if command == "urdf" else []
+    )
     assert cli.main(argv) == 2
     out, err = capfd.readouterr()
-    assert err == f"coopik {command}: error: {TWO_ARGS}: unknown xacro argument 'prefx'; the file declares: length, prefix\n"
+    assert (
+        err
+        == f"coopik {command}: error: {TWO_ARGS}: unknown xacro argument 'prefx'; the file declares: length, prefix\n"
+    )
     assert not (tmp_path / "out.urdf").exists()
 
 

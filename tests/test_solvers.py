@@ -105,8 +105,9 @@ def test_lm_answers_to_cold_targets_of_near_limit_configurations_lie_inside_by_t
     P = youbot_pair.positions(X)
     settings = LMSettings(margin=margin)
     for k in range(X.shape[0]):
-        sol = coopik.solve_ik(youbot_pair, P[k, 0], P[k, 1:] - P[k, 0], youbot_pair.middle, algorithm="lm",
-                              settings=settings, rng=k)  # fmt: skip
+        sol = coopik.solve_ik(
+            youbot_pair, P[k, 0], P[k, 1:] - P[k, 0], youbot_pair.middle, algorithm="lm", settings=settings, rng=k
+        )
         assert _margin_inside(youbot_pair, sol.x) >= margin * (1 - 1e-6), k
         assert sol.in_bounds
 
@@ -197,8 +198,9 @@ def test_lm_moves_no_more_than_the_numpy_minimum_motion_solution_for_a_1cm_move(
 def test_lm_refine_phase_moves_no_more_than_reaching_alone(youbot_pair, distance):
     target, _ = _nearby_target(youbot_pair, distance)
     default = coopik.solve_ik(youbot_pair, target, PAPER_RELATIVE, PART1_X0, algorithm="lm")
-    reach_only = coopik.solve_ik(youbot_pair, target, PAPER_RELATIVE, PART1_X0, algorithm="lm",
-                                 settings=LMSettings(refine_iterations=0))  # fmt: skip
+    reach_only = coopik.solve_ik(
+        youbot_pair, target, PAPER_RELATIVE, PART1_X0, algorithm="lm", settings=LMSettings(refine_iterations=0)
+    )
     assert default.found and reach_only.found
     assert default.motion <= reach_only.motion + 1e-12
 
@@ -226,8 +228,9 @@ def test_lm_without_restarts_stalls_in_the_planar_arms_joint_limit_local_minimum
     range: reaching them means turning almost a full turn the other way, which first takes
     the tip away from the target, so no local descent from x_prev gets there.
     """
-    sol = coopik.solve_ik(planar_arm, STALL_TARGET, NO_RELATIVE, STALL_X_PREV, algorithm="lm",
-                          settings=LMSettings(restarts=0))  # fmt: skip
+    sol = coopik.solve_ik(
+        planar_arm, STALL_TARGET, NO_RELATIVE, STALL_X_PREV, algorithm="lm", settings=LMSettings(restarts=0)
+    )
     assert not sol.found
     assert sol.errors[0] > 0.1
     assert sol.in_bounds and _margin_inside(planar_arm, sol.x) >= LMSettings().margin * (1 - 1e-6)
@@ -237,8 +240,9 @@ def test_lm_without_restarts_stalls_in_the_planar_arms_joint_limit_local_minimum
 
 
 def test_hybrid_without_restarts_solves_the_joint_limit_local_minimum_in_its_global_phase(planar_arm):
-    sol = coopik.solve_ik(planar_arm, STALL_TARGET, NO_RELATIVE, STALL_X_PREV, algorithm="hybrid",
-                          settings=HybridSettings(restarts=0))  # fmt: skip
+    sol = coopik.solve_ik(
+        planar_arm, STALL_TARGET, NO_RELATIVE, STALL_X_PREV, algorithm="hybrid", settings=HybridSettings(restarts=0)
+    )
     assert sol.found and sol.errors[0] < 1e-9 and sol.in_bounds
     assert sol.phase == "global"
     # one of the two closed-form solutions
@@ -246,8 +250,9 @@ def test_hybrid_without_restarts_solves_the_joint_limit_local_minimum_in_its_glo
 
 
 def test_lm_with_restarts_solves_the_joint_limit_local_minimum_by_a_restart(planar_arm):
-    sol = coopik.solve_ik(planar_arm, STALL_TARGET, NO_RELATIVE, STALL_X_PREV, algorithm="lm",
-                          settings=LMSettings(restarts=20))  # fmt: skip
+    sol = coopik.solve_ik(
+        planar_arm, STALL_TARGET, NO_RELATIVE, STALL_X_PREV, algorithm="lm", settings=LMSettings(restarts=20)
+    )
     assert sol.found and sol.errors[0] < 1e-9
     assert sol.phase == "restart"
     assert min(np.abs(sol.x - s).max() for s in _planar_ik(STALL_RADIUS, STALL_ANGLE)) < 1e-6
@@ -271,24 +276,30 @@ def _nearest_motion() -> float:
 
 
 def test_lm_first_start_at_a_singular_posture_cannot_move(multiturn_arm):
-    sol = coopik.solve_ik(multiturn_arm, SINGULAR_TARGET, NO_RELATIVE, SINGULAR_X_PREV, algorithm="lm",
-                          settings=LMSettings(restarts=0))  # fmt: skip
+    sol = coopik.solve_ik(
+        multiturn_arm, SINGULAR_TARGET, NO_RELATIVE, SINGULAR_X_PREV, algorithm="lm", settings=LMSettings(restarts=0)
+    )
     assert not sol.found and sol.motion < 1e-9
 
 
 def test_lm_first_restart_perturbs_x_prev_and_lands_on_the_nearest_solution(multiturn_arm):
     settings = LMSettings(restarts=1, near_restarts=1)
     for seed in range(10):
-        sol = coopik.solve_ik(multiturn_arm, SINGULAR_TARGET, NO_RELATIVE, SINGULAR_X_PREV, algorithm="lm",
-                              settings=settings, rng=seed)  # fmt: skip
+        sol = coopik.solve_ik(
+            multiturn_arm, SINGULAR_TARGET, NO_RELATIVE, SINGULAR_X_PREV, algorithm="lm", settings=settings, rng=seed
+        )
         assert sol.found and sol.phase == "restart", seed
         assert sol.motion == pytest.approx(_nearest_motion(), abs=1e-6), seed
 
 
 def test_uniform_restarts_land_on_far_solutions_so_the_near_restart_check_discriminates(multiturn_arm):
     settings = LMSettings(restarts=1, near_restarts=0)
-    motions = [coopik.solve_ik(multiturn_arm, SINGULAR_TARGET, NO_RELATIVE, SINGULAR_X_PREV, algorithm="lm",
-                               settings=settings, rng=seed).motion for seed in range(10)]  # fmt: skip
+    motions = [
+        coopik.solve_ik(
+            multiturn_arm, SINGULAR_TARGET, NO_RELATIVE, SINGULAR_X_PREV, algorithm="lm", settings=settings, rng=seed
+        ).motion
+        for seed in range(10)
+    ]
     assert max(motions) > 3.0
 
 
@@ -300,8 +311,15 @@ def test_restarts_give_identical_x_for_the_same_seed_and_depend_on_the_seed(mult
     settings = get_solver(algorithm).settings_class(restarts=20)
 
     def solve(seed):
-        sol = coopik.solve_ik(multiturn_arm, SINGULAR_TARGET, NO_RELATIVE, SINGULAR_X_PREV, algorithm=algorithm,
-                              settings=settings, rng=seed)  # fmt: skip
+        sol = coopik.solve_ik(
+            multiturn_arm,
+            SINGULAR_TARGET,
+            NO_RELATIVE,
+            SINGULAR_X_PREV,
+            algorithm=algorithm,
+            settings=settings,
+            rng=seed,
+        )
         assert sol.found and sol.phase == "restart"
         return sol.x
 
@@ -313,8 +331,15 @@ def test_restarts_give_identical_x_for_the_same_seed_and_depend_on_the_seed(mult
 
 def test_hybrid_global_phase_gives_identical_x_for_the_same_seed(planar_arm):
     def solve(seed):
-        return coopik.solve_ik(planar_arm, STALL_TARGET, NO_RELATIVE, STALL_X_PREV, algorithm="hybrid",
-                               settings=HybridSettings(restarts=0), rng=seed)  # fmt: skip
+        return coopik.solve_ik(
+            planar_arm,
+            STALL_TARGET,
+            NO_RELATIVE,
+            STALL_X_PREV,
+            algorithm="hybrid",
+            settings=HybridSettings(restarts=0),
+            rng=seed,
+        )
 
     first = solve(3)
     assert first.phase == "global"
@@ -323,8 +348,10 @@ def test_hybrid_global_phase_gives_identical_x_for_the_same_seed(planar_arm):
 
 def test_hybrid_track_path_of_20_circle_points_is_identical_twice(youbot_pair):
     path = coopik.paths.circular(200)[:20]
-    a, b = (coopik.track_path(youbot_pair, path, PAPER_RELATIVE, PART1_X0, algorithm="hybrid", rng=9, progress=False)
-            for _ in range(2))  # fmt: skip
+    a, b = (
+        coopik.track_path(youbot_pair, path, PAPER_RELATIVE, PART1_X0, algorithm="hybrid", rng=9, progress=False)
+        for _ in range(2)
+    )
     for name in ("x", "errors", "found", "phase", "evaluations", "generations"):
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
 
@@ -344,8 +371,9 @@ def test_pinocchio_backend_solves_the_first_circle_point_like_the_compiled_backe
     youbot_pair, youbot_pair_pinocchio, algorithm
 ):
     ref = coopik.solve_ik(youbot_pair, FIRST_CIRCLE_POINT, PAPER_RELATIVE, PART1_X0, algorithm=algorithm, rng=0)
-    sol = coopik.solve_ik(youbot_pair_pinocchio, FIRST_CIRCLE_POINT, PAPER_RELATIVE, PART1_X0, algorithm=algorithm,
-                          rng=0)  # fmt: skip
+    sol = coopik.solve_ik(
+        youbot_pair_pinocchio, FIRST_CIRCLE_POINT, PAPER_RELATIVE, PART1_X0, algorithm=algorithm, rng=0
+    )
     assert sol.found and sol.errors.max() < 1e-9
     np.testing.assert_allclose(sol.x, ref.x, rtol=0, atol=1e-9)
 
@@ -356,8 +384,9 @@ def test_pinocchio_backend_tracks_3_circle_points_like_the_compiled_backend(
 ):
     path = coopik.paths.circular(200)[:3]
     ref = coopik.track_path(youbot_pair, path, PAPER_RELATIVE, PART1_X0, algorithm=algorithm, rng=0, progress=False)
-    res = coopik.track_path(youbot_pair_pinocchio, path, PAPER_RELATIVE, PART1_X0, algorithm=algorithm, rng=0,
-                            progress=False)  # fmt: skip
+    res = coopik.track_path(
+        youbot_pair_pinocchio, path, PAPER_RELATIVE, PART1_X0, algorithm=algorithm, rng=0, progress=False
+    )
     assert res.found.all() and res.errors.max() < 1e-9
     assert res.phase.tolist() == ref.phase.tolist()
     np.testing.assert_allclose(res.x, ref.x, rtol=0, atol=1e-9)
@@ -369,8 +398,16 @@ def test_pinocchio_backend_tracks_3_circle_points_like_the_compiled_backend(
 @pytest.mark.parametrize("name", coopik.paths.names())
 def test_hybrid_tracks_50_points_of_each_paper_path_to_1e_9_with_small_steps(youbot_pair, name):
     path = coopik.paths.get(name)(200)[:50]
-    res = coopik.track_path(youbot_pair, path, PAPER_RELATIVE, PART1_X0, algorithm="hybrid", rng=0, progress=False,
-                            objective=coopik.ProblemSettings(tolerance=1e-9))  # fmt: skip
+    res = coopik.track_path(
+        youbot_pair,
+        path,
+        PAPER_RELATIVE,
+        PART1_X0,
+        algorithm="hybrid",
+        rng=0,
+        progress=False,
+        objective=coopik.ProblemSettings(tolerance=1e-9),
+    )
     assert res.completed == 50 and res.tolerance == 1e-9
     assert res.found.all()
     errors = np.linalg.norm(youbot_pair.positions(res.x) - res.targets, axis=2)
@@ -385,8 +422,9 @@ def test_resumed_hybrid_run_equals_an_uninterrupted_run(youbot_pair, tmp_path, m
     path = coopik.paths.circular(200)[:20]
 
     def track(**kwargs):
-        return coopik.track_path(youbot_pair, path, PAPER_RELATIVE, PART1_X0, algorithm="hybrid", rng=5, progress=False,
-                                 **kwargs)  # fmt: skip
+        return coopik.track_path(
+            youbot_pair, path, PAPER_RELATIVE, PART1_X0, algorithm="hybrid", rng=5, progress=False, **kwargs
+        )
 
     reference = track()
     out = tmp_path / "run"
@@ -417,8 +455,9 @@ def test_unknown_algorithm_raises_settings_error_listing_every_valid_name(youbot
     for name in coopik.algorithms():
         assert name in str(err.value)
     with pytest.raises(SettingsError, match="unknown algorithm 'nope'"):
-        coopik.track_path(youbot_pair, coopik.paths.circular(200)[:2], PAPER_RELATIVE, PART1_X0, algorithm="nope",
-                          progress=False)  # fmt: skip
+        coopik.track_path(
+            youbot_pair, coopik.paths.circular(200)[:2], PAPER_RELATIVE, PART1_X0, algorithm="nope", progress=False
+        )
 
 
 @pytest.mark.parametrize(
@@ -445,11 +484,18 @@ def test_settings_of_an_unrelated_class_raise_settings_error(youbot_pair, algori
     others = {get_solver(n).settings_class for n in coopik.algorithms()} - {own}
     for cls in sorted((c for c in others if not issubclass(c, own)), key=lambda c: c.__name__):
         with pytest.raises(SettingsError, match=own.__name__):
-            coopik.solve_ik(youbot_pair, FIRST_CIRCLE_POINT, PAPER_RELATIVE, PART1_X0, algorithm=algorithm,
-                            settings=cls())  # fmt: skip
+            coopik.solve_ik(
+                youbot_pair, FIRST_CIRCLE_POINT, PAPER_RELATIVE, PART1_X0, algorithm=algorithm, settings=cls()
+            )
 
 
 def test_lm_rejects_hybrid_settings_whose_global_rescue_it_would_ignore(youbot_pair):
     with pytest.raises(SettingsError, match="LMSettings"):
-        coopik.solve_ik(youbot_pair, FIRST_CIRCLE_POINT, PAPER_RELATIVE, PART1_X0, algorithm="lm",
-                        settings=HybridSettings(global_algorithm="de"))  # fmt: skip
+        coopik.solve_ik(
+            youbot_pair,
+            FIRST_CIRCLE_POINT,
+            PAPER_RELATIVE,
+            PART1_X0,
+            algorithm="lm",
+            settings=HybridSettings(global_algorithm="de"),
+        )

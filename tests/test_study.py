@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import coopik
-from coopik import study
+from coopik import paper, study
 from coopik.cli import main
 from coopik.exceptions import CoopikError, TaskError
 from coopik.task import load_task
@@ -35,8 +35,9 @@ def summaries(out: Path) -> dict[Path, int]:
 @pytest.fixture(scope="module")
 def tiny(tmp_path_factory) -> tuple[Path, int]:
     out = tmp_path_factory.mktemp("study")
-    status = study.run_study(paths=PATHS, algorithms=ALGORITHMS, runs=RUNS, points=M, seed=3, workers=1,
-                             out=out, progress=False)  # fmt: skip
+    status = study.run_study(
+        paths=PATHS, algorithms=ALGORITHMS, runs=RUNS, points=M, seed=3, workers=1, out=out, progress=False
+    )
     return out, status
 
 
@@ -44,8 +45,8 @@ def test_constants() -> None:
     assert study.STUDY_PATHS == ("sinusoidal", "circular", "trapezoidal", "rose")
     assert study.PART1_ALGORITHMS == ("sde", "cfpso", "fpa", "kabc", "hybrid")
     h, q = np.pi / 2, np.pi / 4
-    assert np.allclose(study.PART1_X0, [0, 0, 0, 0, h, -h, h, 0, 0, -0.5, 0, 0, h, -h, h, 0])
-    assert np.allclose(study.PART2_X0, [0, 0, 0, 0, q, q, q, 0, 0, -0.5, 0, 0, q, q, q, 0])
+    assert np.allclose(paper.PART1_X0, [0, 0, 0, 0, h, -h, h, 0, 0, -0.5, 0, 0, h, -h, h, 0])
+    assert np.allclose(paper.PART2_X0, [0, 0, 0, 0, q, q, q, 0, 0, -0.5, 0, 0, q, q, q, 0])
 
 
 def test_tiny_study_writes_every_job_and_the_report(tiny) -> None:
@@ -55,17 +56,26 @@ def test_tiny_study_writes_every_job_and_the_report(tiny) -> None:
         for p in PATHS:
             result = coopik.TrackingResult.load(out / "part1" / a / p)
             assert result.completed == M and result.algorithm == a
-            assert np.allclose(result.x0, study.PART1_X0)
+            assert np.allclose(result.x0, paper.PART1_X0)
     for p in PATHS:
         seeds = [coopik.TrackingResult.load(out / "part2" / p / f"run_{i:02d}").seed for i in (1, 2)]
         assert seeds == [3, 4]  # seed + i - 1
-        assert np.allclose(coopik.TrackingResult.load(out / "part2" / p / "run_01").x0, study.PART2_X0)
+        assert np.allclose(coopik.TrackingResult.load(out / "part2" / p / "run_01").x0, paper.PART2_X0)
     report = {p.name for p in out.iterdir() if p.is_file()}
     assert report == {
-        "study.json", "results.csv", "table2.md", "part2_runs.md", "fig06_position_error.png", "fig07_motion_error.png",
-        "fig08_time_per_point.png", "fig09_paths_xy_sde.png", "fig10_paths_3d_sde.png",
-        "fig11_joints_mm1_sde.png", "fig12_joints_mm2_sde.png", "fig13_runs_overlay_sde.png",
-    } | ({"fig11_joints_mm1_cfpso.png", "fig12_joints_mm2_cfpso.png"} if BASELINE == "cfpso" else set())  # fmt: skip
+        "study.json",
+        "results.csv",
+        "table2.md",
+        "part2_runs.md",
+        "fig06_position_error.png",
+        "fig07_motion_error.png",
+        "fig08_time_per_point.png",
+        "fig09_paths_xy_sde.png",
+        "fig10_paths_3d_sde.png",
+        "fig11_joints_mm1_sde.png",
+        "fig12_joints_mm2_sde.png",
+        "fig13_runs_overlay_sde.png",
+    } | ({"fig11_joints_mm1_cfpso.png", "fig12_joints_mm2_cfpso.png"} if BASELINE == "cfpso" else set())
     for name in report:
         assert (out / name).stat().st_size > 0, name
     table = (out / "table2.md").read_text()
@@ -85,8 +95,9 @@ def test_second_call_skips_finished_jobs(tiny, monkeypatch, capsys) -> None:
     before = summaries(out)
     assert len(before) == 8
     monkeypatch.setattr("coopik.report.write_report", lambda *a, **k: [])  # the report was tested above
-    again = study.run_study(paths=PATHS, algorithms=ALGORITHMS, runs=RUNS, points=M, seed=3, workers=1,
-                            out=out, progress=False)  # fmt: skip
+    again = study.run_study(
+        paths=PATHS, algorithms=ALGORITHMS, runs=RUNS, points=M, seed=3, workers=1, out=out, progress=False
+    )
     assert again == status
     assert summaries(out) == before  # no job folder was written again
     record = json.loads((out / "study.json").read_text())
@@ -114,19 +125,39 @@ def test_job_status_tells_complete_partial_and_foreign(tiny, tmp_path: Path) -> 
 
 def test_jobs_order_and_folders(tmp_path: Path) -> None:
     jobs = study.study_jobs(["circular"], ["sde", "fpa"], 3, 10, 7, tmp_path)
-    assert [j.name for j in jobs] == ["part1 fpa/circular", "part1 sde/circular", "part2 sde/circular/run_01",
-                                      "part2 sde/circular/run_02", "part2 sde/circular/run_03"]  # fmt: skip
+    assert [j.name for j in jobs] == [
+        "part1 fpa/circular",
+        "part1 sde/circular",
+        "part2 sde/circular/run_01",
+        "part2 sde/circular/run_02",
+        "part2 sde/circular/run_03",
+    ]
     assert jobs[0].folder == str(tmp_path / "part1" / "fpa" / "circular")
     assert jobs[-1].folder == str(tmp_path / "part2" / "circular" / "run_03") and jobs[-1].seed == 9
 
 
-@pytest.mark.parametrize("kwargs", [
-    {"paths": ["spiral"]}, {"algorithms": ["nope"]}, {"runs": -1}, {"points": 1}, {"workers": 0},
-    {"workers": None, "scheduler": ""}, {"workers": 2, "scheduler": "tcp://127.0.0.1:8786"},
-])  # fmt: skip
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {"paths": ["spiral"]},
+        {"algorithms": ["nope"]},
+        {"runs": -1},
+        {"points": 1},
+        {"workers": 0},
+        {"workers": None, "scheduler": ""},
+        {"workers": 2, "scheduler": "tcp://127.0.0.1:8786"},
+    ],
+)
 def test_bad_input_is_refused_before_any_work(kwargs, tmp_path: Path) -> None:
-    args = {"paths": ["rose"], "algorithms": ["sde"], "runs": 0, "points": 3, "workers": 1,
-            "out": tmp_path / "s", "progress": False} | kwargs  # fmt: skip
+    args = {
+        "paths": ["rose"],
+        "algorithms": ["sde"],
+        "runs": 0,
+        "points": 3,
+        "workers": 1,
+        "out": tmp_path / "s",
+        "progress": False,
+    } | kwargs
     with pytest.raises(CoopikError):
         study.run_study(**args)
     assert not (tmp_path / "s").exists()
@@ -150,8 +181,21 @@ def test_results_csv_has_one_row_per_job(tiny) -> None:
     with open(out / "results.csv") as f:
         rows = list(csv.DictReader(f))
     assert len(rows) == 8
-    assert {"part", "task", "algorithm", "run", "seed", "points", "found", "rms_mm1_tool", "rms_mm2_tool",
-            "max_error", "motion_mean", "time_mean", "folder"} <= set(rows[0])  # fmt: skip
+    assert {
+        "part",
+        "task",
+        "algorithm",
+        "run",
+        "seed",
+        "points",
+        "found",
+        "rms_mm1_tool",
+        "rms_mm2_tool",
+        "max_error",
+        "motion_mean",
+        "time_mean",
+        "folder",
+    } <= set(rows[0])
     for row in rows:
         result = coopik.TrackingResult.load(row["folder"])
         assert float(row["rms_mm2_tool"]) == result.rms[1] and int(row["found"]) == result.found.sum()
@@ -165,14 +209,29 @@ def test_a_partial_job_is_resumed_to_the_uninterrupted_numbers(tiny, tmp_path: P
     folder = copy / "part2" / "rose" / "run_02"
     full = coopik.TrackingResult.load(folder)
     keep = 2
-    cut = {f: getattr(full, f)[:keep] for f in ("x", "errors", "positions", "motion", "max_step", "time",
-                                                 "generations", "evaluations", "found", "in_bounds", "phase")}  # fmt: skip
+    cut = {
+        f: getattr(full, f)[:keep]
+        for f in (
+            "x",
+            "errors",
+            "positions",
+            "motion",
+            "max_step",
+            "time",
+            "generations",
+            "evaluations",
+            "found",
+            "in_bounds",
+            "phase",
+        )
+    }
     shutil.rmtree(folder)
     dataclasses.replace(full, **cut).save(folder)
     job = next(j for j in study.study_jobs(PATHS, ALGORITHMS, RUNS, M, 3, copy) if j.folder == str(folder))
     assert study.job_status(job) == "partial"
-    study.run_study(paths=PATHS, algorithms=ALGORITHMS, runs=RUNS, points=M, seed=3, workers=1, out=copy,
-                    progress=False)  # fmt: skip
+    study.run_study(
+        paths=PATHS, algorithms=ALGORITHMS, runs=RUNS, points=M, seed=3, workers=1, out=copy, progress=False
+    )
     record = json.loads((copy / "study.json").read_text())
     assert sorted(o["status"] for o in record["outcomes"]) == ["resumed"] + ["skipped"] * 7
     assert study.job_status(job) == "complete"
@@ -211,7 +270,9 @@ def test_a_study_file_runs_its_grid(tmp_path: Path, capsys) -> None:
     with open(out / "results.csv") as f:
         rows = list(csv.DictReader(f))
     assert [(r["task"], r["algorithm"], r["seed"], r["F"], r["population"], r["points"]) for r in rows] == [
-        ("circular", "sde", "5", "0.4", "20", "5"), ("circular", "sde", "5", "0.6", "20", "5")]  # fmt: skip
+        ("circular", "sde", "5", "0.4", "20", "5"),
+        ("circular", "sde", "5", "0.6", "20", "5"),
+    ]
     assert {"found", "rms_mm1_tool", "rms_mm2_tool", "max_error", "motion_mean", "time_mean"} <= set(rows[0])
     summary = (out / "summary.md").read_text()
     assert "| circular | sde | 0.4 | 20 | 1/1 |" in summary and "| circular | sde | 0.6 | 20 | 1/1 |" in summary
@@ -223,9 +284,18 @@ def test_a_study_file_runs_its_grid(tmp_path: Path, capsys) -> None:
     task = load_task(file.parent / "tasks" / "circular.yaml").with_overrides(points=5)
     robot = task.build_robot()
     settings = coopik.make_settings("sde", **(dict(task.solver.settings) | {"F": 0.6, "population": 20}))
-    coopik.track_path(robot, task.path_points(), task.relative_array(robot), task.initial_x(robot), "sde", settings, 5,
-                      progress=False, objective=coopik.ProblemSettings.from_dict(task.solver.objective),
-                      out=tmp_path / "direct")  # fmt: skip
+    coopik.track_path(
+        robot,
+        task.path_points(),
+        task.relative_array(robot),
+        task.initial_x(robot),
+        "sde",
+        settings,
+        5,
+        progress=False,
+        objective=coopik.ProblemSettings.from_dict(task.solver.objective),
+        out=tmp_path / "direct",
+    )
     _same_run(folder, tmp_path / "direct")
     assert coopik.TrackingResult.load(folder).settings["F"] == 0.6
 
@@ -242,23 +312,31 @@ def test_the_shipped_sweep_is_a_valid_grid(tmp_path: Path) -> None:
     assert len(jobs) == 12 and {j.points for j in jobs} == {20}
     assert jobs[0].folder == str(tmp_path / "circular" / "sde" / "F=0.4,CR=0.7" / "seed_1")
     assert {(j.settings.F, j.settings.CR, j.seed) for j in jobs} == {
-        (f, c, s) for f in (0.4, 0.5, 0.6) for c in (0.7, 0.9) for s in (1, 2)}  # fmt: skip
+        (f, c, s) for f in (0.4, 0.5, 0.6) for c in (0.7, 0.9) for s in (1, 2)
+    }
     assert all(study.job_status(j) == "missing" for j in jobs)
 
 
-@pytest.mark.parametrize("text, where, words", [
-    ("tasks: [tasks/circular.yaml]\nseed: [1]\n", "line 2: seed", "unknown key 'seed'; allowed keys here: tasks"),
-    ("tasks: [tasks/circular.yaml]\noutput: {folder: x}\n", "line 2: output.folder", "allowed keys here: dir"),
-    ("algorithms: [sde]\n", "tasks", "required key 'tasks' is missing"),
-    ("tasks: [tasks/none.yaml]\n", "line 1: tasks[0]", "task file not found"),
-    ("tasks:\n  - tasks/circular.yaml\nalgorithms: [sde, nope]\n", "line 3: algorithms[1]", "unknown algorithm 'nope'"),
-    ("tasks: [tasks/circular.yaml]\nsettings:\n  G: [1, 2]\n", "line 3: settings.G", "'sde' has no setting 'G'"),
-    ("tasks: [tasks/circular.yaml]\nsettings:\n  F: [0.5, 5.0]\n", "line 3: settings.F[1]", "F"),
-    ("tasks: [tasks/circular.yaml]\nsettings:\n  F: [0.5, 0.5]\n", "line 3: settings.F[1]", "listed twice"),
-    ("tasks: [tasks/circular.yaml]\nseeds: [1, 1]\n", "line 2: seeds[1]", "seed 1 is listed twice"),
-    ("tasks: [tasks/circular.yaml]\nseeds: {first: 1}\n", "line 2: seeds", "'count' is missing"),
-    ("tasks: [tasks/circular.yaml]\npoints: 1\n", "line 2: points", "greater than or equal to 2"),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    "text, where, words",
+    [
+        ("tasks: [tasks/circular.yaml]\nseed: [1]\n", "line 2: seed", "unknown key 'seed'; allowed keys here: tasks"),
+        ("tasks: [tasks/circular.yaml]\noutput: {folder: x}\n", "line 2: output.folder", "allowed keys here: dir"),
+        ("algorithms: [sde]\n", "tasks", "required key 'tasks' is missing"),
+        ("tasks: [tasks/none.yaml]\n", "line 1: tasks[0]", "task file not found"),
+        (
+            "tasks:\n  - tasks/circular.yaml\nalgorithms: [sde, nope]\n",
+            "line 3: algorithms[1]",
+            "unknown algorithm 'nope'",
+        ),
+        ("tasks: [tasks/circular.yaml]\nsettings:\n  G: [1, 2]\n", "line 3: settings.G", "'sde' has no setting 'G'"),
+        ("tasks: [tasks/circular.yaml]\nsettings:\n  F: [0.5, 5.0]\n", "line 3: settings.F[1]", "F"),
+        ("tasks: [tasks/circular.yaml]\nsettings:\n  F: [0.5, 0.5]\n", "line 3: settings.F[1]", "listed twice"),
+        ("tasks: [tasks/circular.yaml]\nseeds: [1, 1]\n", "line 2: seeds[1]", "seed 1 is listed twice"),
+        ("tasks: [tasks/circular.yaml]\nseeds: {first: 1}\n", "line 2: seeds", "'count' is missing"),
+        ("tasks: [tasks/circular.yaml]\npoints: 1\n", "line 2: points", "greater than or equal to 2"),
+    ],
+)
 def test_a_bad_study_file_names_its_line_and_field(text: str, where: str, words: str, tmp_path: Path) -> None:
     file = _study_file(tmp_path, text)
     with pytest.raises(TaskError) as caught:

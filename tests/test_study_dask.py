@@ -93,29 +93,76 @@ def test_a_worker_killed_mid_study_loses_nothing(tmp_path: Path) -> None:
         log = folder / f"{name}.log"
         logs.append(log)
         with open(log, "w") as f:  # the child keeps its own descriptor
-            procs[name] = subprocess.Popen(argv, cwd=folder, stdout=f, stderr=subprocess.STDOUT,
-                                           start_new_session=True)  # fmt: skip
+            procs[name] = subprocess.Popen(argv, cwd=folder, stdout=f, stderr=subprocess.STDOUT, start_new_session=True)
 
     try:
         scheduler_file = tmp_path / "scheduler.json"
-        start("scheduler", dask + ["scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
-                                   "--scheduler-file", str(scheduler_file)])  # fmt: skip
-        _until("the scheduler file", lambda: scheduler_file.is_file() and scheduler_file.stat().st_size, START_TIMEOUT, logs)
+        start(
+            "scheduler",
+            dask
+            + [
+                "scheduler",
+                "--host",
+                "127.0.0.1",
+                "--port",
+                "0",
+                "--no-dashboard",
+                "--scheduler-file",
+                str(scheduler_file),
+            ],
+        )
+        _until(
+            "the scheduler file",
+            lambda: scheduler_file.is_file() and scheduler_file.stat().st_size,
+            START_TIMEOUT,
+            logs,
+        )
         address = json.loads(scheduler_file.read_text())["address"]
         for name in ("worker_a", "worker_b"):
             # no nanny: the process killed below is the worker itself, not a parent that restarts it
-            start(name, dask + ["worker", address, "--name", name, "--nthreads", "1", "--nworkers", "1", "--no-nanny",
-                                "--no-dashboard", "--local-directory", str(tmp_path / name / "scratch"),
-                                "--death-timeout", "30"])  # fmt: skip
+            start(
+                name,
+                dask
+                + [
+                    "worker",
+                    address,
+                    "--name",
+                    name,
+                    "--nthreads",
+                    "1",
+                    "--nworkers",
+                    "1",
+                    "--no-nanny",
+                    "--no-dashboard",
+                    "--local-directory",
+                    str(tmp_path / name / "scratch"),
+                    "--death-timeout",
+                    "30",
+                ],
+            )
         monitor = distributed.Client(address, timeout=START_TIMEOUT)
         monitor.wait_for_workers(2, timeout=START_TIMEOUT)
 
         log = tmp_path / "study.log"
         logs.append(log)
         with open(log, "w") as f:
-            run = subprocess.Popen([sys.executable, "-m", "coopik.cli", "study", *ARGS, "--scheduler", address,
-                                    "--out", str(out), "--no-progress"], cwd=tmp_path, stdout=f,
-                                   stderr=subprocess.STDOUT)  # fmt: skip
+            run = subprocess.Popen(
+                [
+                    sys.executable,
+                    "-m",
+                    "coopik.cli",
+                    "study",
+                    *ARGS,
+                    "--scheduler",
+                    address,
+                    "--out",
+                    str(out),
+                    "--no-progress",
+                ],
+                cwd=tmp_path,
+                stdout=f,
+                stderr=subprocess.STDOUT,
+            )
         procs["study"] = run
         _until("the first job", lambda: _complete(out) >= 1 or run.poll() is not None, STUDY_TIMEOUT, logs)
         assert run.poll() is None, "the study ended before a worker could be killed\n" + _tails(logs)
@@ -143,8 +190,18 @@ def test_a_worker_killed_mid_study_loses_nothing(tmp_path: Path) -> None:
 
         # the same numbers as one LocalCluster
         local = tmp_path / "local"
-        assert study.run_study(paths=["circular"], algorithms=["sde", "hybrid"], runs=2, points=40, workers=2,
-                               out=local, progress=False) == status  # fmt: skip
+        assert (
+            study.run_study(
+                paths=["circular"],
+                algorithms=["sde", "hybrid"],
+                runs=2,
+                points=40,
+                workers=2,
+                out=local,
+                progress=False,
+            )
+            == status
+        )
         _same_numbers(out, local)
     finally:
         if monitor is not None:

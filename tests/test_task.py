@@ -94,7 +94,12 @@ def test_waypoints_example_is_40_points_at_equal_arc_length_inside_the_paper_box
 
 def test_minimal_task_takes_the_defaults(tmp_path, robot):
     task = load_task(write(tmp_path, BASE, "mini.yaml"))
-    assert (task.solver.algorithm, task.solver.seed, task.solver.settings, task.solver.objective) == ("hybrid", 0, {}, {})
+    assert (task.solver.algorithm, task.solver.seed, task.solver.settings, task.solver.objective) == (
+        "hybrid",
+        0,
+        {},
+        {},
+    )
     assert task.output_dir() == tmp_path / "results" / "mini"
     assert task.robot.end_effectors is None  # the youbots default [mm1_tool, mm2_tool] applies
     np.testing.assert_array_equal(task.initial_x(robot), robot.neutral)
@@ -115,19 +120,32 @@ def test_initial_vector_is_used_as_given(tmp_path, robot):
 
 
 def test_paper_path_options_z_center_radius_are_passed_through(tmp_path):
-    file = write(tmp_path, BASE.replace("points: 200", "points: 20\n    z: 0.3\n    center: [0.5, 0.1]\n    radius: 0.1"))
-    np.testing.assert_array_equal(load_task(file).path_points(), paths.circular(20, center=(0.5, 0.1), radius=0.1, z=0.3))
+    file = write(
+        tmp_path, BASE.replace("points: 200", "points: 20\n    z: 0.3\n    center: [0.5, 0.1]\n    radius: 0.1")
+    )
+    np.testing.assert_array_equal(
+        load_task(file).path_points(), paths.circular(20, center=(0.5, 0.1), radius=0.1, z=0.3)
+    )
 
 
 def test_csv_path_is_read_relative_to_the_task_file(tmp_path):
     (tmp_path / "data").mkdir()
     paths.to_csv(tmp_path / "data" / "p.csv", paths.rose(30))
-    file = write(tmp_path, BASE.replace("type: circular\n    points: 200", "type: csv\n    file: data/p.csv\n    points: 12\n    mode: arclength"))
-    np.testing.assert_array_equal(load_task(file).path_points(), paths.from_csv(tmp_path / "data" / "p.csv", 12, "arclength"))
+    file = write(
+        tmp_path,
+        BASE.replace(
+            "type: circular\n    points: 200", "type: csv\n    file: data/p.csv\n    points: 12\n    mode: arclength"
+        ),
+    )
+    np.testing.assert_array_equal(
+        load_task(file).path_points(), paths.from_csv(tmp_path / "data" / "p.csv", 12, "arclength")
+    )
 
 
 def test_xacro_args_scalars_become_text(tmp_path):
-    file = write(tmp_path, BASE.replace("model: youbots", "model: youbots\n  xacro_args: {gui: false, scale: 2, name: a}"))
+    file = write(
+        tmp_path, BASE.replace("model: youbots", "model: youbots\n  xacro_args: {gui: false, scale: 2, name: a}")
+    )
     assert load_task(file).robot.xacro_args == {"gui": "false", "scale": "2", "name": "a"}
 
 
@@ -240,7 +258,13 @@ def test_missing_path_is_named(tmp_path):
 
 
 def test_waypoint_with_two_coordinates_is_named_by_index(tmp_path):
-    file = write(tmp_path, BASE.replace("type: circular\n    points: 200", "type: waypoints\n    waypoints:\n      - [0.4, 0.0, 0.35]\n      - [0.5, 0.1]"))
+    file = write(
+        tmp_path,
+        BASE.replace(
+            "type: circular\n    points: 200",
+            "type: waypoints\n    waypoints:\n      - [0.4, 0.0, 0.35]\n      - [0.5, 0.1]",
+        ),
+    )
     assert "line 10: task.path.waypoints[1]: expected at least 3 items, got 2" in task_error(file)
 
 
@@ -277,7 +301,10 @@ def test_initial_vector_of_wrong_length_gives_the_expected_length(tmp_path, robo
 
 def test_initial_value_outside_the_bounds_names_the_joint_and_bounds(tmp_path, robot):
     task = load_task(write(tmp_path, BASE.replace("initial: neutral", "initial: {mm1_arm_joint_2: 3.0}")))
-    with pytest.raises(TaskError, match=r"task\.initial\.mm1_arm_joint_2: 3\.0 for joint mm1_arm_joint_2 is outside its bounds \[0\.0, 2\.70526"):
+    with pytest.raises(
+        TaskError,
+        match=r"task\.initial\.mm1_arm_joint_2: 3\.0 for joint mm1_arm_joint_2 is outside its bounds \[0\.0, 2\.70526",
+    ):
         task.initial_x(robot)
 
 
@@ -311,7 +338,9 @@ def test_missing_model_file_names_robot_model(tmp_path):
 
 def test_unknown_model_name_names_robot_model_at_build_time(tmp_path):
     task = load_task(write(tmp_path, BASE.replace("model: youbots", "model: no_such_robot\n  end_effectors: [a]")))
-    with pytest.raises(TaskError, match=r"line 2: robot\.model: 'no_such_robot' is neither a file nor an example-robot-data robot"):
+    with pytest.raises(
+        TaskError, match=r"line 2: robot\.model: 'no_such_robot' is neither a file nor an example-robot-data robot"
+    ):
         task.build_robot()
 
 
@@ -321,19 +350,25 @@ def test_end_effectors_are_required_unless_model_is_youbots(tmp_path):
 
 
 def test_unknown_end_effector_frame_names_robot_end_effectors(tmp_path):
-    task = load_task(write(tmp_path, BASE.replace("model: youbots", "model: youbots\n  end_effectors: [mm1_tool, mm3_tool]")))
+    task = load_task(
+        write(tmp_path, BASE.replace("model: youbots", "model: youbots\n  end_effectors: [mm1_tool, mm3_tool]"))
+    )
     with pytest.raises(TaskError, match=r"line 3: robot\.end_effectors: .*no frame named 'mm3_tool'"):
         task.build_robot()
 
 
 def test_bounds_for_an_unknown_joint_name_robot_bounds(tmp_path):
-    task = load_task(write(tmp_path, BASE.replace("model: youbots", "model: youbots\n  bounds: {mm3_base_x: [-1.0, 1.0]}")))
+    task = load_task(
+        write(tmp_path, BASE.replace("model: youbots", "model: youbots\n  bounds: {mm3_base_x: [-1.0, 1.0]}"))
+    )
     with pytest.raises(TaskError, match=r"line 3: robot\.bounds: .*'mm3_base_x'.*not a decision variable"):
         task.build_robot()
 
 
 def test_malformed_bounds_pair_is_named_by_joint(tmp_path):
-    message = task_error(write(tmp_path, BASE.replace("model: youbots", "model: youbots\n  bounds: {mm1_base_x: [1.0]}")))
+    message = task_error(
+        write(tmp_path, BASE.replace("model: youbots", "model: youbots\n  bounds: {mm1_base_x: [1.0]}"))
+    )
     assert "robot.bounds.mm1_base_x: expected at least 2 items, got 1" in message
 
 

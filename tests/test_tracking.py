@@ -8,12 +8,11 @@ import shutil
 
 import numpy as np
 import pytest
+from conftest import PAPER_RELATIVE, PART1_X0
 
 import coopik
 from coopik.exceptions import InputError, ResultsError
 from coopik.tracking import METRICS, SUMMARY, TRAJECTORY
-
-from conftest import PAPER_RELATIVE, PART1_X0
 
 M = 10
 SEED = 5
@@ -123,20 +122,39 @@ def _interrupt_at(k_stop):
     return on_point
 
 
-def test_interrupted_run_keeps_points_0_to_4_and_resume_matches_the_uninterrupted_run(tracked, youbot_pair, circle10, tmp_path):
+def test_interrupted_run_keeps_points_0_to_4_and_resume_matches_the_uninterrupted_run(
+    tracked, youbot_pair, circle10, tmp_path
+):
     reference, _ = tracked
     out = tmp_path / "interrupted"
     with pytest.raises(KeyboardInterrupt):
-        track(youbot_pair, circle10, PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False,
-                          out=out, on_point=_interrupt_at(4))  # fmt: skip
+        track(
+            youbot_pair,
+            circle10,
+            PAPER_RELATIVE,
+            PART1_X0,
+            rng=SEED,
+            progress=False,
+            out=out,
+            on_point=_interrupt_at(4),
+        )
     partial = coopik.TrackingResult.load(out)
     assert partial.completed == 5
     assert json.loads((out / SUMMARY).read_text())["status"] == "partial"
     np.testing.assert_array_equal(partial.x, reference.x[:5])
 
     seen = []
-    resumed = track(youbot_pair, circle10, PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False,
-                                out=out, resume=True, on_point=lambda k, sol: seen.append(k))  # fmt: skip
+    resumed = track(
+        youbot_pair,
+        circle10,
+        PAPER_RELATIVE,
+        PART1_X0,
+        rng=SEED,
+        progress=False,
+        out=out,
+        resume=True,
+        on_point=lambda k, sol: seen.append(k),
+    )
     assert seen == list(range(5, M))  # only the missing points are solved again
     assert resumed.completed == M
     assert_same_run(reference, resumed)
@@ -147,11 +165,18 @@ def test_interrupted_run_keeps_points_0_to_4_and_resume_matches_the_uninterrupte
 def test_resume_with_a_different_seed_raises_results_error(youbot_pair, circle10, tmp_path):
     out = tmp_path / "run"
     with pytest.raises(KeyboardInterrupt):
-        track(youbot_pair, circle10, PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False,
-                          out=out, on_point=_interrupt_at(1))  # fmt: skip
+        track(
+            youbot_pair,
+            circle10,
+            PAPER_RELATIVE,
+            PART1_X0,
+            rng=SEED,
+            progress=False,
+            out=out,
+            on_point=_interrupt_at(1),
+        )
     with pytest.raises(ResultsError, match="seed"):
-        track(youbot_pair, circle10, PAPER_RELATIVE, PART1_X0, rng=SEED + 1, progress=False,
-                          out=out, resume=True)  # fmt: skip
+        track(youbot_pair, circle10, PAPER_RELATIVE, PART1_X0, rng=SEED + 1, progress=False, out=out, resume=True)
     # the folder is left as it was
     assert coopik.TrackingResult.load(out).completed == 2
 
@@ -159,11 +184,27 @@ def test_resume_with_a_different_seed_raises_results_error(youbot_pair, circle10
 def test_resume_with_a_different_path_raises_results_error(youbot_pair, circle10, tmp_path):
     out = tmp_path / "run"
     with pytest.raises(KeyboardInterrupt):
-        track(youbot_pair, circle10, PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False,
-                          out=out, on_point=_interrupt_at(0))  # fmt: skip
+        track(
+            youbot_pair,
+            circle10,
+            PAPER_RELATIVE,
+            PART1_X0,
+            rng=SEED,
+            progress=False,
+            out=out,
+            on_point=_interrupt_at(0),
+        )
     with pytest.raises(ResultsError, match="path"):
-        track(youbot_pair, circle10 + [0.01, 0.0, 0.0], PAPER_RELATIVE, PART1_X0, rng=SEED,
-                          progress=False, out=out, resume=True)  # fmt: skip
+        track(
+            youbot_pair,
+            circle10 + [0.01, 0.0, 0.0],
+            PAPER_RELATIVE,
+            PART1_X0,
+            rng=SEED,
+            progress=False,
+            out=out,
+            resume=True,
+        )
 
 
 def test_load_of_a_folder_without_summary_raises_results_error(tmp_path):
@@ -231,8 +272,17 @@ def test_resume_after_a_torn_last_row_completes_identical_to_an_uninterrupted_ru
     assert coopik.TrackingResult.load(out).completed == 5  # the torn row is not trusted
 
     seen = []
-    resumed = track(youbot_pair, circle10[:SIX], PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False,
-                                out=out, resume=True, on_point=lambda k, sol: seen.append(k))  # fmt: skip
+    resumed = track(
+        youbot_pair,
+        circle10[:SIX],
+        PAPER_RELATIVE,
+        PART1_X0,
+        rng=SEED,
+        progress=False,
+        out=out,
+        resume=True,
+        on_point=lambda k, sol: seen.append(k),
+    )
     assert seen == [5]
     assert_same_run(reference, resumed)
     assert_same_run(reference, coopik.TrackingResult.load(out))
@@ -253,8 +303,7 @@ def test_resume_with_a_robot_of_different_bounds_raises_results_error_naming_the
     _set_completed(out, 3)
     narrower = coopik.CooperativeRobot.load("youbots", ["mm1_tool", "mm2_tool"], bounds={"mm1_base_x": (-1.5, 1.5)})
     with pytest.raises(ResultsError, match="robot model"):
-        track(narrower, circle10[:SIX], PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False,
-                          out=out, resume=True)  # fmt: skip
+        track(narrower, circle10[:SIX], PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False, out=out, resume=True)
     assert coopik.TrackingResult.load(out).completed == 3  # the folder is left as it was
 
 
@@ -322,8 +371,17 @@ def _truncate_last_line(path, chars):
 
 def _resume6(youbot_pair, circle10, out):
     seen = []
-    resumed = track(youbot_pair, circle10[:SIX], PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False,
-                    out=out, resume=True, on_point=lambda k, sol: seen.append(k))  # fmt: skip
+    resumed = track(
+        youbot_pair,
+        circle10[:SIX],
+        PAPER_RELATIVE,
+        PART1_X0,
+        rng=SEED,
+        progress=False,
+        out=out,
+        resume=True,
+        on_point=lambda k, sol: seen.append(k),
+    )
     return resumed, seen
 
 

@@ -9,8 +9,8 @@ import shutil
 import subprocess
 import types
 import urllib.error
-import warnings
 import urllib.request
+import warnings
 from pathlib import Path
 
 import numpy as np

@@ -11,7 +11,7 @@ from .._numba_cache import configure as _configure_numba_cache
 _configure_numba_cache()  # before any kernel of the package is defined
 
 import warnings
-from typing import Callable, Mapping
+from collections.abc import Callable, Mapping
 
 import numpy as np
 import pinocchio as pin
@@ -46,7 +46,8 @@ class CompiledFK:
 
     def jacobians(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Positions (N, n_ee, 3) [m], rotations (N, n_ee, 3, 3) and LOCAL_WORLD_ALIGNED
-        Jacobians (N, n_ee, 6, D) for X (N, D)."""
+        Jacobians (N, n_ee, 6, D) for X (N, D).
+        """
         return fk_jacobians(X if X.flags.c_contiguous else np.ascontiguousarray(X), *self.arrays)
 
 

@@ -52,7 +52,8 @@ def block_placements(X, n0, count, ji, jf, positions_only, R, P, c, s):
 def placements(x, ji, jf, positions_only, R, P, c, s):
     """World placements of one configuration ``x`` (1, D) into single-lane buffers
     (``R`` (nj, 3, 3, 1), ``P`` (nj, 3, 1), from ``block_buffers(nj, 1)``): the local solvers'
-    FK, which evaluates one configuration at a time."""
+    FK, which evaluates one configuration at a time.
+    """
     lane_placements(1, x, 0, 1, ji, jf, positions_only, R, P, c, s)
 
 
@@ -93,8 +94,12 @@ def _lane_placements(lanes, X, n0, count, ji, jf, positions_only, R, P, c, s):
             else:
                 for a in range(3):
                     for k in range(width):
-                        P[j, a, k] = (P[par, a, k] + R[par, a, 0, k] * jf[j, 9] + R[par, a, 1, k] * jf[j, 10]
-                                      + R[par, a, 2, k] * jf[j, 11])  # fmt: skip
+                        P[j, a, k] = (
+                            P[par, a, k]
+                            + R[par, a, 0, k] * jf[j, 9]
+                            + R[par, a, 1, k] * jf[j, 10]
+                            + R[par, a, 2, k] * jf[j, 11]
+                        )
                     if ji[j, 3]:
                         for b in range(3):
                             for k in range(width):
@@ -102,14 +107,18 @@ def _lane_placements(lanes, X, n0, count, ji, jf, positions_only, R, P, c, s):
                     else:
                         for b in range(3):
                             for k in range(width):
-                                R[j, a, b, k] = (R[par, a, 0, k] * jf[j, b] + R[par, a, 1, k] * jf[j, 3 + b]
-                                                 + R[par, a, 2, k] * jf[j, 6 + b])  # fmt: skip
+                                R[j, a, b, k] = (
+                                    R[par, a, 0, k] * jf[j, b]
+                                    + R[par, a, 1, k] * jf[j, 3 + b]
+                                    + R[par, a, 2, k] * jf[j, 6 + b]
+                                )
             kd = ji[j, 1]
             if kd == 0:  # prismatic: p += A axis q
                 for a in range(3):
                     for k in range(width):
-                        P[j, a, k] += c[k] * (R[j, a, 0, k] * jf[j, 12] + R[j, a, 1, k] * jf[j, 13]
-                                              + R[j, a, 2, k] * jf[j, 14])  # fmt: skip
+                        P[j, a, k] += c[k] * (
+                            R[j, a, 0, k] * jf[j, 12] + R[j, a, 1, k] * jf[j, 13] + R[j, a, 2, k] * jf[j, 14]
+                        )
                 continue
             if positions_only and ji[j, 4]:
                 continue
@@ -148,8 +157,6 @@ def _lane_placements(lanes, X, n0, count, ji, jf, positions_only, R, P, c, s):
                         R[j, a, 1, k] = a0 * m01 + a1 * m11 + a2 * m21
                         R[j, a, 2, k] = a0 * m02 + a1 * m12 + a2 * m22
 
-
-
     return impl
 
 
@@ -160,9 +167,11 @@ def frame_position(e, lane, fi, ff, R, P):
     u0, u1, u2 = ff[e, 9], ff[e, 10], ff[e, 11]
     if j < 0:
         return u0, u1, u2
-    return (P[j, 0, lane] + R[j, 0, 0, lane] * u0 + R[j, 0, 1, lane] * u1 + R[j, 0, 2, lane] * u2,
-            P[j, 1, lane] + R[j, 1, 0, lane] * u0 + R[j, 1, 1, lane] * u1 + R[j, 1, 2, lane] * u2,
-            P[j, 2, lane] + R[j, 2, 0, lane] * u0 + R[j, 2, 1, lane] * u1 + R[j, 2, 2, lane] * u2)  # fmt: skip
+    return (
+        P[j, 0, lane] + R[j, 0, 0, lane] * u0 + R[j, 0, 1, lane] * u1 + R[j, 0, 2, lane] * u2,
+        P[j, 1, lane] + R[j, 1, 0, lane] * u0 + R[j, 1, 1, lane] * u1 + R[j, 1, 2, lane] * u2,
+        P[j, 2, lane] + R[j, 2, 0, lane] * u0 + R[j, 2, 1, lane] * u1 + R[j, 2, 2, lane] * u2,
+    )
 
 
 @njit(cache=True, nogil=True)
@@ -174,7 +183,9 @@ def frame_rotation(e, lane, fi, ff, R, out):
             if j < 0:
                 out[a, b] = ff[e, 3 * a + b]
             else:
-                out[a, b] = R[j, a, 0, lane] * ff[e, b] + R[j, a, 1, lane] * ff[e, 3 + b] + R[j, a, 2, lane] * ff[e, 6 + b]
+                out[a, b] = (
+                    R[j, a, 0, lane] * ff[e, b] + R[j, a, 1, lane] * ff[e, 3 + b] + R[j, a, 2, lane] * ff[e, 6 + b]
+                )
 
 
 @njit(cache=True, nogil=True)
@@ -212,14 +223,16 @@ def all_finite(X):
 @njit(cache=True, nogil=True)
 def block_buffers(nj, lanes=LANES):
     """Scratch for :func:`block_placements` (or, with ``lanes = 1``, :func:`placements`): R, P
-    and two lane vectors."""
+    and two lane vectors.
+    """
     return np.empty((nj, 3, 3, lanes)), np.empty((nj, 3, lanes)), np.empty(lanes), np.empty(lanes)
 
 
 @njit(cache=True, nogil=True)
 def fk_positions(X, ji, jf, fi, ff):
     """End-effector positions (N, n_ee, 3) [m] of a population X (N, D); the tree from
-    :meth:`KinematicTree.arrays`."""
+    :meth:`KinematicTree.arrays`.
+    """
     N = X.shape[0]
     n_ee = fi.shape[0]
     out = np.empty((N, n_ee, 3))

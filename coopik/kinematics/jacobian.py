@@ -70,7 +70,8 @@ def frame_jacobian(e, lane, ji, jf, fi, ff, R, P, J):
 @njit(cache=True, nogil=True)
 def fk_frames(X, ji, jf, fi, ff, jacobians):
     """Positions (N, n_ee, 3) [m], rotations (N, n_ee, 3, 3) and, with ``jacobians`` (else an
-    empty array), the Jacobians (N, n_ee, 6, D) of the end-effector frames for X (N, D)."""
+    empty array), the Jacobians (N, n_ee, 6, D) of the end-effector frames for X (N, D).
+    """
     N, D = X.shape
     n_ee = fi.shape[0]
     pos = np.empty((N, n_ee, 3))

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 import pinocchio as pin
@@ -43,7 +43,8 @@ class PinocchioFK:
 
     def jacobians(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Positions (N, n_ee, 3) [m], rotations (N, n_ee, 3, 3) and Jacobians (N, n_ee, 6, D)
-        (``pin.computeFrameJacobian``, LOCAL_WORLD_ALIGNED) for X (N, D)."""
+        (``pin.computeFrameJacobian``, LOCAL_WORLD_ALIGNED) for X (N, D).
+        """
         N, n_ee = X.shape[0], len(self._frame_ids)
         pos = np.empty((N, n_ee, 3))
         rot = np.empty((N, n_ee, 3, 3))

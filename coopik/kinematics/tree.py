@@ -2,13 +2,23 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Mapping, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
 
-__all__ = ["KinematicTree", "TreeArrays", "UnsupportedJoint", "PRISMATIC", "REVOLUTE_X", "REVOLUTE_Y", "REVOLUTE_Z", "REVOLUTE"]
+__all__ = [
+    "KinematicTree",
+    "TreeArrays",
+    "UnsupportedJoint",
+    "PRISMATIC",
+    "REVOLUTE_X",
+    "REVOLUTE_Y",
+    "REVOLUTE_Z",
+    "REVOLUTE",
+]
 
 # Joint kinds of the kernel. Axis-aligned revolute joints get their own kinds because
 # rotating two columns costs far less than a general Rodrigues product.
@@ -51,10 +61,14 @@ _X, _Y, _Z = (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)
 _MULTI_DOF = {
     "JointModelPlanar": ((PRISMATIC, _X, 0), (PRISMATIC, _Y, 1), (REVOLUTE_Z, _Z, 2)),
     "JointModelFreeFlyer": (
-        (PRISMATIC, _X, 0), (PRISMATIC, _Y, 1), (PRISMATIC, _Z, 2),
-        (REVOLUTE_Z, _Z, 5), (REVOLUTE_Y, _Y, 4), (REVOLUTE_X, _X, 3),
+        (PRISMATIC, _X, 0),
+        (PRISMATIC, _Y, 1),
+        (PRISMATIC, _Z, 2),
+        (REVOLUTE_Z, _Z, 5),
+        (REVOLUTE_Y, _Y, 4),
+        (REVOLUTE_X, _X, 3),
     ),
-}  # fmt: skip
+}
 
 
 class UnsupportedJoint(Exception):
@@ -91,7 +105,7 @@ class KinematicTree:
     @classmethod
     def from_model(
         cls, model: pin.Model, frame_ids: list[int], mimic: Mapping[str, tuple[str, float, float]] | None = None
-    ) -> "KinematicTree":
+    ) -> KinematicTree:
         """Read the tree of ``model``; multi-DOF joints become chains of 1-DOF nodes.
 
         A planar joint is a prismatic x, a prismatic y and a revolute z node (its decision
@@ -109,8 +123,10 @@ class KinematicTree:
         mimic = dict(mimic or {})
         # decision columns: the model's v indices without the followers' (1-DOF joints each)
         skipped = sorted(model.joints[model.getJointId(f)].idx_v for f in mimic)
-        columns = {j: model.joints[j].idx_v - int(np.searchsorted(skipped, model.joints[j].idx_v))
-                  for j in range(1, model.njoints)}  # fmt: skip
+        columns = {
+            j: model.joints[j].idx_v - int(np.searchsorted(skipped, model.joints[j].idx_v))
+            for j in range(1, model.njoints)
+        }
         parent, kind, x_index, R0, p0, axes, follows = [], [], [], [], [], [], []
         last = {0: -1}  # Pinocchio joint -> its last node (children hang from it)
         data = q_ref = None

@@ -9,12 +9,14 @@ from .._numba_cache import configure as _configure_numba_cache
 
 _configure_numba_cache()  # before any kernel of the package is defined
 
-from . import sde  # noqa: F401  (registers sde and de; imported first so names() lists them first)
+from . import sde  # noqa: F401  (registers sde and de first, so names() lists the paper's method first)
+
+# isort: split
 from . import cfpso, fpa, kabc  # noqa: F401  (register the paper's baselines)
 from .base import (
     CompiledObjective,
-    OptimizeResult,
     Optimizer,
+    OptimizeResult,
     OptimizerSettings,
     StoppingObjective,
     as_generator,

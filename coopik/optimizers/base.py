@@ -25,8 +25,9 @@ so for a given seed they return the same numbers.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, fields
-from typing import Callable, ClassVar, Protocol, runtime_checkable
+from typing import ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 from numba import njit, types
@@ -97,19 +98,27 @@ class OptimizerSettings:
                 f"'population' must be at least {self.min_population} for {type(self).__name__}, got {self.population}"
             )
         if self.population > MAX_POPULATION:
-            raise SettingsError(f"'population' must be at most {MAX_POPULATION} "
-                                f"(coopik.optimizers.base.MAX_POPULATION), got {self.population}")  # fmt: skip
+            raise SettingsError(
+                f"'population' must be at most {MAX_POPULATION} "
+                f"(coopik.optimizers.base.MAX_POPULATION), got {self.population}"
+            )
         if isinstance(self.max_generations, bool) or not isinstance(self.max_generations, (int, np.integer)):
             raise SettingsError(f"'max_generations' must be an integer, got {self.max_generations!r}")
         if self.max_generations < 1:
             raise SettingsError(f"'max_generations' must be >= 1, got {self.max_generations}")
         if self.max_generations > MAX_GENERATIONS:
-            raise SettingsError(f"'max_generations' must be at most {MAX_GENERATIONS} "
-                                f"(coopik.optimizers.base.MAX_GENERATIONS), got {self.max_generations}")  # fmt: skip
+            raise SettingsError(
+                f"'max_generations' must be at most {MAX_GENERATIONS} "
+                f"(coopik.optimizers.base.MAX_GENERATIONS), got {self.max_generations}"
+            )
 
     def _check_range(self, name: str, lo: float, hi: float, *, open_low: bool = False) -> None:
         value = getattr(self, name)
-        if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)) or not np.isfinite(value):
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, (int, float, np.floating, np.integer))
+            or not np.isfinite(value)
+        ):
             raise SettingsError(f"'{name}' must be a number in [{lo}, {hi}], got {value!r}")
         if (value <= lo if open_low else value < lo) or value > hi:
             bracket = "(" if open_low else "["
@@ -139,7 +148,9 @@ class OptimizeResult:
     evaluations: int  # objective evaluations, counting the initial population
     found: bool  # the stop test held at x (for the cooperative problem: every e_k below tolerance)
     history: np.ndarray = field(repr=False)  # (generations + 1,) best objective after each generation
-    errors: np.ndarray | None = None  # (aux_size,) the objective's auxiliary values at x (cooperative problem: e_k [m]); None for plain callables
+    errors: np.ndarray | None = (
+        None  # (aux_size,) the objective's auxiliary values at x (cooperative problem: e_k [m]); None for plain callables
+    )
     time: float = 0.0  # wall time of the run [s]
     message: str = ""
 
@@ -190,7 +201,9 @@ class CompiledObjective:
     """
 
     kernel_type: type  # a typing.NamedTuple class: the data the functions read
-    evaluate: Callable  # evaluate(X (N, D), kernel, f_out (N,), aux_out (N, aux_size)): f(X) and per-individual aux values
+    evaluate: (
+        Callable  # evaluate(X (N, D), kernel, f_out (N,), aux_out (N, aux_size)): f(X) and per-individual aux values
+    )
     finished: Callable  # finished(x_best (D,), f_best, aux_best (aux_size,), kernel) -> bool: the stop test
     aux_size: Callable  # aux_size(kernel) -> int: the number of auxiliary values per individual
 
@@ -198,7 +211,9 @@ class CompiledObjective:
 _OBJECTIVES: dict[type, CompiledObjective] = {}
 
 
-def register_objective(kernel_type: type, evaluate: Callable, finished: Callable, aux_size: Callable) -> CompiledObjective:
+def register_objective(
+    kernel_type: type, evaluate: Callable, finished: Callable, aux_size: Callable
+) -> CompiledObjective:
     """Register the compiled objective that reads kernels of ``kernel_type``.
 
     Args:
@@ -287,7 +302,8 @@ def check_settings(opt: Optimizer, settings) -> None:
 
 def settings_from(cls: type, algorithm: str, values: dict):
     """An instance of the settings dataclass ``cls`` of ``algorithm`` from keyword values, with a
-    clear error for unknown keys (every settings class of the optimizers and solvers)."""
+    clear error for unknown keys (every settings class of the optimizers and solvers).
+    """
     known = [f.name for f in fields(cls)]
     unknown = [k for k in values if k not in known]
     if unknown:
@@ -340,7 +356,9 @@ def _check_bounds(bounds) -> tuple[np.ndarray, np.ndarray]:
     if lower.ndim != 1 or lower.shape != upper.shape or lower.size == 0:
         raise InputError(f"bounds must be two 1-D arrays of the same length, got {lower.shape} and {upper.shape}")
     if not (np.all(np.isfinite(lower)) and np.all(np.isfinite(upper)) and np.all(lower <= upper)):
-        raise InputError("bounds must be finite with lower <= upper in every coordinate (equal bounds fix a coordinate)")
+        raise InputError(
+            "bounds must be finite with lower <= upper in every coordinate (equal bounds fix a coordinate)"
+        )
     return lower, upper
 
 
@@ -626,5 +644,13 @@ def _run_compiled(opt, kernel, X0, lower, upper, settings, rng) -> OptimizeResul
             cause = cause.__cause__ or cause.__context__
         raise
     g, evaluations, stopped = (int(c) for c in counters)
-    return OptimizeResult(best_x, float(best_f[0]), g, evaluations, bool(stopped), history[: g + 1], best_aux,
-                          message="stop test met" if stopped else "generation budget used")  # fmt: skip
+    return OptimizeResult(
+        best_x,
+        float(best_f[0]),
+        g,
+        evaluations,
+        bool(stopped),
+        history[: g + 1],
+        best_aux,
+        message="stop test met" if stopped else "generation budget used",
+    )

@@ -124,4 +124,8 @@ def _drive(X0, lower, upper, params, gmax, rng, kernel):
     return run_loop("cfpso", X0, lower, upper, params, gmax, rng, kernel)
 
 
-register(Optimizer("cfpso", CFPSOSettings, _init, _ask, _tell, _drive, "constriction-factor PSO (Clerc-Kennedy), global best"))
+register(
+    Optimizer(
+        "cfpso", CFPSOSettings, _init, _ask, _tell, _drive, "constriction-factor PSO (Clerc-Kennedy), global best"
+    )
+)

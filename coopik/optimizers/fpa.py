@@ -65,14 +65,23 @@ class FPASettings(OptimizerSettings):
         if self.lam >= 2.0:
             raise SettingsError(f"'lam' must be in (0.0, 2.0), got {self.lam} (sigma_u vanishes at 2)")
         value = self.levy_scale
-        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
-                or not math.isfinite(value) or value <= 0:  # fmt: skip
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, (int, float, np.integer, np.floating))
+            or not math.isfinite(value)
+            or value <= 0
+        ):
             raise SettingsError(f"'levy_scale' must be a finite number > 0, got {value!r}")
         self._check_choice("global_if", GLOBAL_IF)
 
     def params(self) -> tuple:
-        return (float(self.p), float(self.lam), mantegna_sigma(float(self.lam)), float(self.levy_scale),
-                GLOBAL_IF.index(self.global_if))  # fmt: skip
+        return (
+            float(self.p),
+            float(self.lam),
+            mantegna_sigma(float(self.lam)),
+            float(self.levy_scale),
+            GLOBAL_IF.index(self.global_if),
+        )
 
 
 @njit(cache=True, nogil=True)
@@ -110,4 +119,14 @@ def _drive(X0, lower, upper, params, gmax, rng, kernel):
     return run_loop("fpa", X0, lower, upper, params, gmax, rng, kernel)
 
 
-register(Optimizer("fpa", FPASettings, _init, _ask, _tell, _drive, "flower pollination algorithm (Yang 2012), Mantegna Levy flights"))
+register(
+    Optimizer(
+        "fpa",
+        FPASettings,
+        _init,
+        _ask,
+        _tell,
+        _drive,
+        "flower pollination algorithm (Yang 2012), Mantegna Levy flights",
+    )
+)

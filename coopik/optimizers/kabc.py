@@ -56,8 +56,12 @@ def _is_int(value) -> bool:
 class KABCSettings(OptimizerSettings):
     """KABC (basic ABC) settings (paper defaults: N = 30, Gmax = 1000, Pf = 20, L = N D / 2)."""
 
-    food_sources: int = 20  # Pf, employed bees = food sources, an integer in [2, population]; Po = population - Pf onlookers
-    limit: int | None = None  # L, trials without improvement before a source is abandoned, an integer >= 1; None: N D / 2
+    food_sources: int = (
+        20  # Pf, employed bees = food sources, an integer in [2, population]; Po = population - Pf onlookers
+    )
+    limit: int | None = (
+        None  # L, trials without improvement before a source is abandoned, an integer >= 1; None: N D / 2
+    )
 
     min_population: ClassVar[int] = 2  # a move needs a partner source k != i
 
@@ -173,6 +177,15 @@ def _drive(X0, lower, upper, params, gmax, rng, kernel):
     return run_loop("kabc", X0, lower, upper, params, gmax, rng, kernel)
 
 
-register(Optimizer("kabc", KABCSettings, _init, _ask, _tell, _drive,
-                   "basic ABC with KABC's Pf/Po/limit split (KABC's own change not recovered)",
-                   initial_size=lambda s: s.food_sources))  # fmt: skip
+register(
+    Optimizer(
+        "kabc",
+        KABCSettings,
+        _init,
+        _ask,
+        _tell,
+        _drive,
+        "basic ABC with KABC's Pf/Po/limit split (KABC's own change not recovered)",
+        initial_size=lambda s: s.food_sources,
+    )
+)

@@ -113,5 +113,7 @@ def _drive(X0, lower, upper, params, gmax, rng, kernel):
     return run_loop("sde", X0, lower, upper, params, gmax, rng, kernel)
 
 
-register(Optimizer("sde", SDESettings, _init, _ask, _tell, _drive, "self-adaptive DE, SAMDECO mutation (the paper's method)"))
+register(
+    Optimizer("sde", SDESettings, _init, _ask, _tell, _drive, "self-adaptive DE, SAMDECO mutation (the paper's method)")
+)
 register(Optimizer("de", DESettings, _init, _ask, _tell, _drive, "classic DE/rand/1/bin"))

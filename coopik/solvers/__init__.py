@@ -6,7 +6,16 @@ fails), ``lm`` (the compiled local solver), then the population algorithms of
 """
 
 from ..optimizers import names as _population_names
-from .base import PHASES, IKSolution, SolvedPoints, Solver, algorithms, get_solver, make_solver_settings, register_solver
+from .base import (
+    PHASES,
+    IKSolution,
+    SolvedPoints,
+    Solver,
+    algorithms,
+    get_solver,
+    make_solver_settings,
+    register_solver,
+)
 from .hybrid import HybridSettings, HybridSolver
 from .lm import LOCAL_TOLERANCE, LMSettings, LocalSolver
 from .population import PopulationSolver

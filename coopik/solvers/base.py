@@ -10,8 +10,9 @@ files, the CLI and studies treat every name of :func:`algorithms` alike.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, ClassVar, Sequence
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -67,7 +68,7 @@ class SolvedPoints:
     positions: np.ndarray | None = None  # (K, n_ee, 3) [m] end-effector positions, when the solver measured them
 
     @classmethod
-    def from_solutions(cls, solutions: Sequence[IKSolution]) -> "SolvedPoints":
+    def from_solutions(cls, solutions: Sequence[IKSolution]) -> SolvedPoints:
         """Stack single-point solutions (at least one)."""
         return cls(
             x=np.array([s.x for s in solutions]),
@@ -124,14 +125,17 @@ class Solver(ABC):
 
     def check_robot(self, robot) -> None:
         """Raise a :class:`~coopik.exceptions.CoopikError` if this solver cannot run on ``robot``
-        (called before any solving; the default accepts every robot)."""
+        (called before any solving; the default accepts every robot).
+        """
 
     def point_seeds(self, seed: int, points: int) -> Sequence:
         """One seed per path point from a run's seed, so that a resumed run repeats every point."""
         return np.random.SeedSequence(seed).spawn(points)
 
     @abstractmethod
-    def solve(self, robot, target, relative, x_prev, objective, settings, rng, *, warm_start: bool = False) -> IKSolution:
+    def solve(
+        self, robot, target, relative, x_prev, objective, settings, rng, *, warm_start: bool = False
+    ) -> IKSolution:
         """Solve one point.
 
         Args:
@@ -145,7 +149,9 @@ class Solver(ABC):
             warm_start: put ``x_prev`` into a population's first generation (population solvers).
         """
 
-    def track(self, robot, path, relative, x_prev, objective, settings, seeds, *, warm_start: bool = False) -> SolvedPoints:
+    def track(
+        self, robot, path, relative, x_prev, objective, settings, seeds, *, warm_start: bool = False
+    ) -> SolvedPoints:
         """Solve the points ``path`` (K, 3) in order, each from the previous solution.
 
         Args:
@@ -159,8 +165,16 @@ class Solver(ABC):
         lower, upper = robot.bounds
         solutions = []
         for k in range(path.shape[0]):
-            sol = self.solve(robot, path[k], relative, x_prev, objective, settings, np.random.default_rng(seeds[k]),
-                             warm_start=warm_start)  # fmt: skip
+            sol = self.solve(
+                robot,
+                path[k],
+                relative,
+                x_prev,
+                objective,
+                settings,
+                np.random.default_rng(seeds[k]),
+                warm_start=warm_start,
+            )
             solutions.append(sol)
             # a slightly infeasible answer (strict_bounds off) must not make the next x_prev invalid
             x_prev = np.clip(sol.x, lower, upper)
@@ -168,7 +182,8 @@ class Solver(ABC):
 
     def warm_up(self, robot) -> None:
         """Compile (or load from numba's cache) what this solver runs, so timed solves measure
-        solving; once per process (compiled code does not depend on the robot)."""
+        solving; once per process (compiled code does not depend on the robot).
+        """
         if not getattr(self, "_warm", False):
             self._warm_up(robot)
             self._warm = True
@@ -203,7 +218,8 @@ def algorithms() -> list[str]:
 
 def make_solver_settings(algorithm: str, **values) -> Any:
     """Settings of ``algorithm`` (any name of :func:`algorithms`) from keyword values, with a clear
-    error for unknown keys."""
+    error for unknown keys.
+    """
     from ..optimizers.base import settings_from
 
     return settings_from(get_solver(algorithm).settings_class, algorithm, values)

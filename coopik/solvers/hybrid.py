@@ -39,9 +39,13 @@ class HybridSettings(LMSettings):
     def validate(self) -> None:
         super().validate()
         if self.global_algorithm not in names():
-            raise SettingsError(f"'global_algorithm' must be one of {', '.join(names())}, got {self.global_algorithm!r}")
+            raise SettingsError(
+                f"'global_algorithm' must be one of {', '.join(names())}, got {self.global_algorithm!r}"
+            )
         if not isinstance(self.global_settings, dict):
-            raise SettingsError(f"'global_settings' must be a mapping of {self.global_algorithm}'s settings, got {self.global_settings!r}")
+            raise SettingsError(
+                f"'global_settings' must be a mapping of {self.global_algorithm}'s settings, got {self.global_settings!r}"
+            )
         make_settings(self.global_algorithm, **self.global_settings)  # unknown keys fail here, naming them
         if isinstance(self.global_rounds, bool) or not isinstance(self.global_rounds, int) or self.global_rounds < 1:
             raise SettingsError(f"'global_rounds' must be an integer >= 1, got {self.global_rounds!r}")
@@ -77,10 +81,14 @@ class HybridSolver(LocalSolver):
         evaluations = generations = 0
         x, found = x_prev, False
         # the population is drawn in the bounds, and around x_prev over the restart span where there are none
-        box = (np.where(np.isfinite(robot.lower), robot.lower, x_prev - 0.5 * kernel.span),
-               np.where(np.isfinite(robot.upper), robot.upper, x_prev + 0.5 * kernel.span))  # fmt: skip
+        box = (
+            np.where(np.isfinite(robot.lower), robot.lower, x_prev - 0.5 * kernel.span),
+            np.where(np.isfinite(robot.upper), robot.upper, x_prev + 0.5 * kernel.span),
+        )
         for _ in range(settings.global_rounds):
-            res = minimize(problem, box, algorithm=settings.global_algorithm, settings=global_settings, rng=rng, x0=x_prev)
+            res = minimize(
+                problem, box, algorithm=settings.global_algorithm, settings=global_settings, rng=rng, x0=x_prev
+            )
             x, found, more, _ = run_local(robot, res.x, x_prev, targets, polish, seed)
             evaluations += res.evaluations + more
             generations += res.generations

@@ -17,7 +17,17 @@ import numpy as np
 from ..exceptions import SettingsError
 from ..kinematics.compiled import fk_positions
 from .base import IKSolution, SolvedPoints, Solver
-from .lm_kernels import DONE, LocalKernel, local_ask, local_point, local_result, local_run, local_state, local_tell, local_track
+from .lm_kernels import (
+    DONE,
+    LocalKernel,
+    local_ask,
+    local_point,
+    local_result,
+    local_run,
+    local_state,
+    local_tell,
+    local_track,
+)
 
 __all__ = ["LMSettings", "LocalSolver", "LOCAL_TOLERANCE", "local_kernel", "run_local", "point_solution"]
 
@@ -35,7 +45,9 @@ class LMSettings:
     near_scale: float = 0.05  # first perturbation's standard deviation, as a share of each range (doubled per restart)
     damping: float = 0.1  # c in the damping lam = mu c |r|^2 [1/m^2]
     margin: float = 1e-9  # [m or rad] every iterate stays this far inside the bounds
-    unbounded_span: float = 2.0  # [m] restarts of an unbounded length (a planar base's x, y) spread over this around x_prev (angles: 2 pi)
+    unbounded_span: float = (
+        2.0  # [m] restarts of an unbounded length (a planar base's x, y) spread over this around x_prev (angles: 2 pi)
+    )
 
     def __post_init__(self):
         self.validate()
@@ -73,7 +85,8 @@ def _box(robot, margin: float, unbounded_span: float) -> tuple[np.ndarray, np.nd
 
 def local_kernel(robot, tolerance: float, settings: LMSettings, restarts: int | None = None) -> LocalKernel:
     """The kernel data of ``settings`` for ``robot`` (bounds shrunk by the margin), kept per robot,
-    tolerance and settings values (a warm solve costs less than building it)."""
+    tolerance and settings values (a warm solve costs less than building it).
+    """
     cache = robot.__dict__.setdefault("_local_kernels", {})
     key = (float(tolerance), restarts) + _KERNEL_FIELDS(settings)
     kernel = cache.get(key)
@@ -84,7 +97,14 @@ def local_kernel(robot, tolerance: float, settings: LMSettings, restarts: int | 
 
 # the settings the kernel data is made of (hybrid's own fields do not enter it)
 _KERNEL_FIELDS = operator.attrgetter(
-    "max_iterations", "refine_iterations", "restarts", "near_restarts", "near_scale", "damping", "margin", "unbounded_span"
+    "max_iterations",
+    "refine_iterations",
+    "restarts",
+    "near_restarts",
+    "near_scale",
+    "damping",
+    "margin",
+    "unbounded_span",
 )
 
 
@@ -113,8 +133,14 @@ def _python_run(robot, x_start, x_prev, targets, kernel, seed):
         if state[0][0] == DONE:
             break
         pos, _, jac = robot.jacobians(xt)
-        local_tell(state, kernel, x_prev, seed, np.ascontiguousarray((targets - pos[0]).ravel()),
-                   np.ascontiguousarray(jac[0][:, :3, :].reshape(m, D)))  # fmt: skip
+        local_tell(
+            state,
+            kernel,
+            x_prev,
+            seed,
+            np.ascontiguousarray((targets - pos[0]).ravel()),
+            np.ascontiguousarray(jac[0][:, :3, :].reshape(m, D)),
+        )
     return local_result(state)
 
 
@@ -141,7 +167,9 @@ def run_local(robot, x_start, x_prev, targets, kernel, seed) -> tuple[np.ndarray
     return local_run(x_start, x_prev, targets, tree, kernel, seed)
 
 
-def point_solution(robot, x, x_prev, targets, found, evaluations, elapsed, phase, tolerance, generations=0) -> IKSolution:
+def point_solution(
+    robot, x, x_prev, targets, found, evaluations, elapsed, phase, tolerance, generations=0
+) -> IKSolution:
     """The :class:`IKSolution` of a local answer, its errors measured by the robot's FK."""
     tree = robot.tree_arrays  # x comes from the solver: the compiled FK needs no input checks
     d = (fk_positions(x.reshape(1, -1), *tree) if tree is not None else robot.positions(x))[0] - targets
@@ -149,11 +177,18 @@ def point_solution(robot, x, x_prev, targets, found, evaluations, elapsed, phase
     step = np.abs(x - x_prev)
     in_bounds = bool(((x >= robot.lower) & (x <= robot.upper)).all())
     return IKSolution(
-        x=x, errors=errors, motion=float(np.sqrt(step @ step)), max_step=float(step.max()),
-        found=bool(found and errors.max() < tolerance and in_bounds), in_bounds=in_bounds,
-        fun=0.5 * float(errors @ errors), generations=generations, evaluations=int(evaluations),
-        time=elapsed, phase=phase,
-    )  # fmt: skip
+        x=x,
+        errors=errors,
+        motion=float(np.sqrt(step @ step)),
+        max_step=float(step.max()),
+        found=bool(found and errors.max() < tolerance and in_bounds),
+        in_bounds=in_bounds,
+        fun=0.5 * float(errors @ errors),
+        generations=generations,
+        evaluations=int(evaluations),
+        time=elapsed,
+        phase=phase,
+    )
 
 
 def _targets(target, relative) -> np.ndarray:
@@ -166,7 +201,8 @@ def _targets(target, relative) -> np.ndarray:
 
 def _seed(rng) -> int:
     """A seed word for the kernels' restarts: an int seed itself (mod 2^32: building a Generator
-    costs more than a warm solve), or one drawn from a Generator or SeedSequence."""
+    costs more than a warm solve), or one drawn from a Generator or SeedSequence.
+    """
     if isinstance(rng, np.random.SeedSequence):
         return int(rng.generate_state(1)[0])
     if isinstance(rng, (int, np.integer)) and not isinstance(rng, bool) and rng >= 0:
@@ -201,10 +237,18 @@ class LocalSolver(Solver):
             )
             if found:  # the common case, measured in the kernel: no more Python than the answer
                 return IKSolution(
-                    x=x, errors=errors, motion=motion, max_step=max_step, found=True, in_bounds=True, fun=fun,
-                    generations=0, evaluations=evaluations, time=time.perf_counter() - start,
+                    x=x,
+                    errors=errors,
+                    motion=motion,
+                    max_step=max_step,
+                    found=True,
+                    in_bounds=True,
+                    fun=fun,
+                    generations=0,
+                    evaluations=evaluations,
+                    time=time.perf_counter() - start,
                     phase="local" if starts <= 1 else "restart",
-                )  # fmt: skip
+                )
         else:
             x, found, evaluations, starts = run_local(robot, x_prev, x_prev, targets, kernel, seed)
         phase, generations = ("local" if starts <= 1 else "restart"), 0
@@ -215,8 +259,18 @@ class LocalSolver(Solver):
                 evaluations += more
                 if found:
                     x, phase = x_rescued, "global"
-        return point_solution(robot, x, x_prev, targets, found, evaluations, time.perf_counter() - start, phase,
-                              objective.tolerance, generations)  # fmt: skip
+        return point_solution(
+            robot,
+            x,
+            x_prev,
+            targets,
+            found,
+            evaluations,
+            time.perf_counter() - start,
+            phase,
+            objective.tolerance,
+            generations,
+        )
 
     def track(self, robot, path, relative, x_prev, objective, settings, seeds, *, warm_start=False) -> SolvedPoints:
         kernel = local_kernel(robot, objective.tolerance, settings)
@@ -228,7 +282,8 @@ class LocalSolver(Solver):
 
     def rescue(self, robot, x_prev, targets, seed, kernel, settings):
         """What runs where no local start reaches a point: ``(x, found, evaluations, generations)``,
-        or None (``lm`` has nothing more; ``hybrid`` runs its global search)."""
+        or None (``lm`` has nothing more; ``hybrid`` runs its global search).
+        """
         return None
 
     def _warm_up(self, robot) -> None:
@@ -283,5 +338,16 @@ def track_local(robot, path, relative, x_prev, kernel, seeds, tolerance, rescue)
     steps = np.abs(X - np.vstack([x_prev[None], np.clip(X[:-1], robot.lower, robot.upper)]))
     found &= errors.max(axis=1) < tolerance
     found &= robot.in_bounds(X)
-    return SolvedPoints(x=X, errors=errors, motion=np.sqrt((steps**2).sum(axis=1)), max_step=steps.max(axis=1), found=found, fun=0.5 * (errors**2).sum(axis=1), generations=generations,
-                        evaluations=evaluations, time=times, phase=phase, positions=positions)  # fmt: skip
+    return SolvedPoints(
+        x=X,
+        errors=errors,
+        motion=np.sqrt((steps**2).sum(axis=1)),
+        max_step=steps.max(axis=1),
+        found=found,
+        fun=0.5 * (errors**2).sum(axis=1),
+        generations=generations,
+        evaluations=evaluations,
+        time=times,
+        phase=phase,
+        positions=positions,
+    )

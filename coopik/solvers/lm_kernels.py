@@ -93,8 +93,18 @@ def local_state(D, m, x_start):
     reals = np.zeros(6)
     # scratch of the step: dx, z over the free set, free flags, J J^T + lam I, y, rhs, the pull z;
     # then a refine trial being corrected back onto the targets: its x, r and J
-    work = (np.empty(D), np.empty(D), np.zeros(D, dtype=np.bool_), np.empty((m, m)), np.empty(m), np.empty(m),
-            np.empty(D), np.empty(D), np.empty(m), np.empty((m, D)))
+    work = (
+        np.empty(D),
+        np.empty(D),
+        np.zeros(D, dtype=np.bool_),
+        np.empty((m, m)),
+        np.empty(m),
+        np.empty(m),
+        np.empty(D),
+        np.empty(D),
+        np.empty(m),
+        np.empty((m, D)),
+    )
     state = (ints, reals, np.empty(D), np.empty(D), np.empty(m), np.empty((m, D)), np.empty(D), work)
     reset_state(state, x_start)
     return state
@@ -123,7 +133,7 @@ def _clip_into(x, lower, upper):
 
 @njit(cache=True, nogil=True)
 def _solve_spd(A, b, y):
-    """y = A^-1 b for a small symmetric positive (semi)definite A, by Cholesky in place."""
+    """Y = A^-1 b for a small symmetric positive (semi)definite A, by Cholesky in place."""
     m = b.shape[0]
     for i in range(m):
         for k in range(i + 1):
@@ -217,7 +227,8 @@ def _measure(r, xt, x_prev, n_ee):
 @njit(cache=True, nogil=True)
 def local_ask(state, kernel, x_prev):
     """The next configuration to evaluate (the state's trial vector); when the phase is
-    :data:`DONE` after the call, the solve ended without needing it."""
+    :data:`DONE` after the call, the solve ended without needing it.
+    """
     ints, reals, x, xt, r, J, best, work = state
     phase = ints[_PHASE]
     if phase == INIT or phase == DONE:

@@ -38,17 +38,34 @@ class PopulationSolver(Solver):
 
     def solve(self, robot, target, relative, x_prev, objective, settings, rng, *, warm_start=False) -> IKSolution:
         problem = CooperativeIKProblem(robot, target, relative, x_prev, objective)
-        res = minimize(problem, robot.bounds, algorithm=self.name, settings=settings, rng=rng,
-                       x0=problem.x_prev if warm_start else None)  # fmt: skip
+        res = minimize(
+            problem,
+            robot.bounds,
+            algorithm=self.name,
+            settings=settings,
+            rng=rng,
+            x0=problem.x_prev if warm_start else None,
+        )
         step = np.abs(res.x - problem.x_prev)
         return IKSolution(
-            x=res.x, errors=res.errors, motion=float(np.linalg.norm(step)), max_step=float(step.max()),
-            found=res.found, in_bounds=bool(robot.in_bounds(res.x)[0]), fun=res.fun, generations=res.generations,
-            evaluations=res.evaluations, time=res.time, phase="global",
-        )  # fmt: skip
+            x=res.x,
+            errors=res.errors,
+            motion=float(np.linalg.norm(step)),
+            max_step=float(step.max()),
+            found=res.found,
+            in_bounds=bool(robot.in_bounds(res.x)[0]),
+            fun=res.fun,
+            generations=res.generations,
+            evaluations=res.evaluations,
+            time=res.time,
+            phase="global",
+        )
 
     def _warm_up(self, robot) -> None:
         x = robot.middle
         problem = CooperativeIKProblem(robot, robot.positions(x)[0, 0], np.zeros((robot.n_ee - 1, 3)), x)
-        box = (np.where(np.isfinite(robot.lower), robot.lower, x - 1.0), np.where(np.isfinite(robot.upper), robot.upper, x + 1.0))
+        box = (
+            np.where(np.isfinite(robot.lower), robot.lower, x - 1.0),
+            np.where(np.isfinite(robot.upper), robot.upper, x + 1.0),
+        )
         minimize(problem, box, algorithm=self.name, settings=self.settings_class(max_generations=1), rng=0)
