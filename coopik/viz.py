@@ -52,7 +52,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .exceptions import CoopikError, InputError, ModelError
+from .exceptions import InputError, ModelError, VizError
 
 if TYPE_CHECKING:  # imported lazily at run time: meshcat pulls in zmq, IPython and Pillow
     import meshcat
@@ -96,10 +96,6 @@ SERVER_REPLY_TIMEOUT = 60.0  # [s] a whole scene with meshes can take a few seco
 
 # Per-frame tracks below this change are dropped: the static transform already holds them.
 _STATIC_TOLERANCE = 1e-9
-
-
-class VizError(CoopikError):
-    """The meshcat server cannot be started or reached, or a view cannot be built."""
 
 
 # ---- offline recording ---------------------------------------------------------------------

@@ -9,6 +9,8 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
+from ..exceptions import UnsupportedJoint
+
 __all__ = [
     "KinematicTree",
     "TreeArrays",
@@ -69,10 +71,6 @@ _MULTI_DOF = {
         (REVOLUTE_X, _X, 3),
     ),
 }
-
-
-class UnsupportedJoint(Exception):
-    """The model has a joint type the compiled kernel does not cover (internal signal)."""
 
 
 @dataclass(frozen=True)
@@ -146,7 +144,7 @@ class KinematicTree:
                     axis = column[:3] if jkind == PRISMATIC else column[3:]
                 nodes = ((jkind, axis, 0),)
             else:
-                raise UnsupportedJoint(f"joint '{model.names[j]}' has type {name}")
+                raise UnsupportedJoint(f"joint '{model.names[j]}' has type {name}", joint=model.names[j], kind=name)
             lead = mimic.get(model.names[j])
             for n, (jkind, axis, offset) in enumerate(nodes):
                 parent.append(last[model.parents[j]] if n == 0 else len(parent) - 1)
