@@ -1,13 +1,13 @@
 """Constriction-factor particle swarm optimisation, CFPSO (reconstruction.md section 6.1).
 
 Clerc and Kennedy's constricted PSO with a global-best topology, as Collins & Shen (2017) use
-it and the paper's baseline names it. Each generation, for every particle i:
+it and the paper's baseline names it. Each generation, for every particle i::
 
     v_i <- chi [ v_i + C1 r1 o (pbest_i - x_i) + C2 r2 o (gbest - x_i) ]
     v_ij <- clip(v_ij, -vmax_j, vmax_j),  vmax_j = vmax_fraction (u_j - l_j)   (optional)
     x_i <- x_i + v_i
 
-with r1, r2 ~ U[0, 1]^D drawn per particle and generation, and
+with r1, r2 ~ U[0, 1]^D drawn per particle and generation, and::
 
     chi = 2 / | 2 - phi - sqrt(phi^2 - 4 phi) |,   phi = C1 + C2 > 4
 

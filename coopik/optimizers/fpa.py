@@ -1,6 +1,6 @@
 """Flower pollination algorithm, FPA (Yang 2012; reconstruction.md section 6.2).
 
-Each generation, for every flower i:
+Each generation, for every flower i::
 
     global (biotic) pollination, if rand < p:   x_i' = x_i + L o (g* - x_i)
     local (abiotic) pollination, otherwise:     x_i' = x_i + eps (x_j - x_k)

@@ -1,6 +1,6 @@
 """Self-adaptive differential evolution with the SAMDECO mutation (paper eqs. 19-23).
 
-Each generation, for every individual i (r1..r4 distinct and != i, reconstruction.md section 4):
+Each generation, for every individual i (r1..r4 distinct and != i, reconstruction.md section 4)::
 
     v_i = x_r1 + F (x_r2 - x_r3)                              if rand >= G / Gmax  (DE/rand/1)
     v_i = x_best + F (x_r1 - x_r2) + F (x_r3 - x_r4)          otherwise            (DE/best/2)
