@@ -64,8 +64,9 @@ _RESOLVED_DEFAULTS: dict[float, ProblemSettings] = {}
 
 
 def warm_up(robot: CooperativeRobot, algorithm: str = DEFAULT_ALGORITHM) -> None:
-    """Compile (or load from numba's cache) the kernels ``algorithm`` needs, so that timed
-    solves measure solving, not just-in-time compilation.
+    """Compile (or load from numba's cache) the kernels ``algorithm`` needs.
+
+    Timed solves then measure solving, not just-in-time compilation.
     """
     get_solver(algorithm).warm_up(robot)
 

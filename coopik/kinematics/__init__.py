@@ -45,8 +45,9 @@ class CompiledFK:
         return fk_placements(X if X.flags.c_contiguous else np.ascontiguousarray(X), *self.arrays)
 
     def jacobians(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Positions (N, n_ee, 3) [m], rotations (N, n_ee, 3, 3) and LOCAL_WORLD_ALIGNED
-        Jacobians (N, n_ee, 6, D) for X (N, D).
+        """Positions, rotations and LOCAL_WORLD_ALIGNED Jacobians for X (N, D).
+
+        Shapes: positions (N, n_ee, 3) [m], rotations (N, n_ee, 3, 3), Jacobians (N, n_ee, 6, D).
         """
         return fk_jacobians(X if X.flags.c_contiguous else np.ascontiguousarray(X), *self.arrays)
 

@@ -37,8 +37,9 @@ LANES = 8
 
 @njit(cache=True, nogil=True)
 def block_placements(X, n0, count, ji, jf, positions_only, R, P, c, s):
-    """World placements of rows ``n0 .. n0 + count - 1`` of ``X`` (count <= LANES) into
-    ``R`` (nj, 3, 3, LANES) and ``P`` (nj, 3, LANES); unused lanes repeat row ``n0``.
+    """World placements of rows ``n0 .. n0 + count - 1`` of ``X`` (count <= LANES).
+
+    Written into ``R`` (nj, 3, 3, LANES) and ``P`` (nj, 3, LANES); unused lanes repeat row ``n0``.
     ``ji``, ``jf``: the joints of :meth:`KinematicTree.arrays`; ``c``, ``s``: scratch (LANES,).
 
     With ``positions_only`` the rotation of ``spin`` joints is skipped: it cannot move a frame
@@ -50,9 +51,10 @@ def block_placements(X, n0, count, ji, jf, positions_only, R, P, c, s):
 
 @njit(cache=True, nogil=True)
 def placements(x, ji, jf, positions_only, R, P, c, s):
-    """World placements of one configuration ``x`` (1, D) into single-lane buffers
-    (``R`` (nj, 3, 3, 1), ``P`` (nj, 3, 1), from ``block_buffers(nj, 1)``): the local solvers'
-    FK, which evaluates one configuration at a time.
+    """World placements of one configuration ``x`` (1, D): the local solvers' FK.
+
+    Written into single-lane buffers (``R`` (nj, 3, 3, 1), ``P`` (nj, 3, 1), from
+    ``block_buffers(nj, 1)``): the local solvers evaluate one configuration at a time.
     """
     lane_placements(1, x, 0, 1, ji, jf, positions_only, R, P, c, s)
 
@@ -222,16 +224,18 @@ def all_finite(X):
 
 @njit(cache=True, nogil=True)
 def block_buffers(nj, lanes=LANES):
-    """Scratch for :func:`block_placements` (or, with ``lanes = 1``, :func:`placements`): R, P
-    and two lane vectors.
+    """Scratch for :func:`block_placements` (or, with ``lanes = 1``, :func:`placements`).
+
+    Returns R, P and two lane vectors.
     """
     return np.empty((nj, 3, 3, lanes)), np.empty((nj, 3, lanes)), np.empty(lanes), np.empty(lanes)
 
 
 @njit(cache=True, nogil=True)
 def fk_positions(X, ji, jf, fi, ff):
-    """End-effector positions (N, n_ee, 3) [m] of a population X (N, D); the tree from
-    :meth:`KinematicTree.arrays`.
+    """End-effector positions (N, n_ee, 3) [m] of a population X (N, D).
+
+    The tree comes from :meth:`KinematicTree.arrays`.
     """
     N = X.shape[0]
     n_ee = fi.shape[0]

@@ -34,9 +34,13 @@ def frame_jacobian(e, lane, ji, jf, fi, ff, R, P, J):
     Args:
         e: the end-effector index.
         lane: the lane of ``R``/``P`` (0 for single-configuration buffers).
-        ji, jf, fi, ff: the tree (:class:`~coopik.kinematics.TreeArrays`).
-        R, P: placements from :func:`~coopik.kinematics.compiled.block_placements` or
+        ji: the tree's joint integers (:class:`~coopik.kinematics.TreeArrays` ``joint_ints``).
+        jf: the tree's joint reals (``joint_reals``).
+        fi: the tree's frame integers (``frame_ints``).
+        ff: the tree's frame reals (``frame_reals``).
+        R: rotations from :func:`~coopik.kinematics.compiled.block_placements` or
             :func:`~coopik.kinematics.compiled.placements`.
+        P: positions [m] from the same call.
         J: (6, D) output: rows 0-2 linear [m/(m or rad)], rows 3-5 angular [rad/(m or rad)];
             columns of joints off the frame's chain are zero.
     """
@@ -69,8 +73,10 @@ def frame_jacobian(e, lane, ji, jf, fi, ff, R, P, J):
 
 @njit(cache=True, nogil=True)
 def fk_frames(X, ji, jf, fi, ff, jacobians):
-    """Positions (N, n_ee, 3) [m], rotations (N, n_ee, 3, 3) and, with ``jacobians`` (else an
-    empty array), the Jacobians (N, n_ee, 6, D) of the end-effector frames for X (N, D).
+    """Positions, rotations and, if asked, Jacobians of the end-effector frames for X (N, D).
+
+    Positions (N, n_ee, 3) [m], rotations (N, n_ee, 3, 3) and, with ``jacobians`` (else an
+    empty array), the Jacobians (N, n_ee, 6, D).
     """
     N, D = X.shape
     n_ee = fi.shape[0]

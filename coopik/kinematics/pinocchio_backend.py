@@ -42,8 +42,10 @@ class PinocchioFK:
         return pos, rot
 
     def jacobians(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Positions (N, n_ee, 3) [m], rotations (N, n_ee, 3, 3) and Jacobians (N, n_ee, 6, D)
-        (``pin.computeFrameJacobian``, LOCAL_WORLD_ALIGNED) for X (N, D).
+        """Positions, rotations and LOCAL_WORLD_ALIGNED Jacobians for X (N, D), by Pinocchio.
+
+        Shapes: positions (N, n_ee, 3) [m], rotations (N, n_ee, 3, 3), Jacobians (N, n_ee, 6, D)
+        (``pin.computeFrameJacobian``).
         """
         N, n_ee = X.shape[0], len(self._frame_ids)
         pos = np.empty((N, n_ee, 3))

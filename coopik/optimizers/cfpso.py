@@ -51,6 +51,7 @@ class CFPSOSettings(OptimizerSettings):
     vmax_fraction: float | None = 1.0  # velocity clamp as a fraction of each range u_j - l_j, > 0; None: no clamp
 
     def validate(self) -> None:
+        """Raise :class:`SettingsError` for a value out of range (C1, C2 > 0 and C1 + C2 > 4)."""
         super().validate()
         for name in ("C1", "C2"):
             self._check_positive(name)
@@ -71,6 +72,7 @@ class CFPSOSettings(OptimizerSettings):
         return constriction(float(self.C1) + float(self.C2))
 
     def params(self) -> tuple:
+        """``(C1, C2, chi, vmax_fraction)`` for the numba functions."""
         # An infinite fraction disables the clamp without a second code path in the kernel.
         vmax = math.inf if self.vmax_fraction is None else float(self.vmax_fraction)
         return (float(self.C1), float(self.C2), self.chi, vmax)

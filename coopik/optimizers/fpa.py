@@ -59,6 +59,7 @@ class FPASettings(OptimizerSettings):
     global_if: str = "rand<p"  # "rand<p": global with probability p (paper); "rand>p": with 1 - p (Yang's code)
 
     def validate(self) -> None:
+        """Raise :class:`SettingsError` for a value out of range (names the field)."""
         super().validate()
         self._check_range("p", 0.0, 1.0)
         self._check_range("lam", 0.0, 2.0, open_low=True)
@@ -75,6 +76,7 @@ class FPASettings(OptimizerSettings):
         self._check_choice("global_if", GLOBAL_IF)
 
     def params(self) -> tuple:
+        """``(p, lam, sigma_u, levy_scale, global_if index)`` for the numba functions."""
         return (
             float(self.p),
             float(self.lam),

@@ -66,6 +66,7 @@ class KABCSettings(OptimizerSettings):
     min_population: ClassVar[int] = 2  # a move needs a partner source k != i
 
     def validate(self) -> None:
+        """Raise :class:`SettingsError` for a value out of range (names the field)."""
         super().validate()
         if not _is_int(self.food_sources) or self.food_sources < 2:
             raise SettingsError(f"'food_sources' must be an integer >= 2, got {self.food_sources!r}")
@@ -78,6 +79,7 @@ class KABCSettings(OptimizerSettings):
             raise SettingsError(f"'limit' must be an integer >= 1 or None (N D / 2), got {self.limit!r}")
 
     def params(self) -> tuple:
+        """``(food_sources, onlookers, limit)`` for the numba functions."""
         # A negative limit tells the kernel to use N D / 2, since D is only known there.
         limit = -1.0 if self.limit is None else float(self.limit)
         return (int(self.food_sources), int(self.population) - int(self.food_sources), limit)

@@ -43,6 +43,7 @@ class SDESettings(OptimizerSettings):
     min_population: ClassVar[int] = 5  # best/2 needs four others besides i
 
     def validate(self) -> None:
+        """Raise :class:`SettingsError` for a value out of range (names the field)."""
         super().validate()
         self._check_range("F", 0.0, 2.0)
         self._check_range("CR", 0.0, 1.0)
@@ -50,6 +51,7 @@ class SDESettings(OptimizerSettings):
         self._check_choice("switch", SWITCHES)
 
     def params(self) -> tuple:
+        """``(F, CR, mutation index, switch index)`` for the numba functions."""
         return (float(self.F), float(self.CR), MUTATIONS.index(self.mutation), SWITCHES.index(self.switch))
 
 

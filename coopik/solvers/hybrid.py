@@ -37,6 +37,7 @@ class HybridSettings(LMSettings):
     reach_beta: float = 0.01  # weight of the motion in the reach-first objective [1/(m or rad)]
 
     def validate(self) -> None:
+        """Raise :class:`SettingsError` for a value out of range, the global search's included."""
         super().validate()
         if self.global_algorithm not in names():
             raise SettingsError(
@@ -55,6 +56,7 @@ class HybridSettings(LMSettings):
                 raise SettingsError(f"'{name}' must be a finite number > 0, got {value!r}")
 
     def to_dict(self) -> dict:
+        """The settings as a plain dict, ``global_settings`` included."""
         return asdict(self)
 
 
@@ -66,8 +68,10 @@ class HybridSolver(LocalSolver):
     settings_class = HybridSettings
 
     def rescue(self, robot, x_prev, targets, seed, kernel: LocalKernel, settings: HybridSettings):
-        """The global phase: up to ``global_rounds`` searches of the reach-first objective, each
-        seeded with ``x_prev`` and polished by ``lm`` (no restarts), until one reaches.
+        """The global phase: searches of the reach-first objective, each polished by ``lm``.
+
+        Up to ``global_rounds`` searches, each seeded with ``x_prev`` and polished by ``lm`` (no
+        restarts), until one reaches.
 
         Returns:
             ``(x, found, evaluations, generations)``; x is the last polished candidate when

@@ -84,8 +84,9 @@ def _box(robot, margin: float, unbounded_span: float) -> tuple[np.ndarray, np.nd
 
 
 def local_kernel(robot, tolerance: float, settings: LMSettings, restarts: int | None = None) -> LocalKernel:
-    """The kernel data of ``settings`` for ``robot`` (bounds shrunk by the margin), kept per robot,
-    tolerance and settings values (a warm solve costs less than building it).
+    """The kernel data of ``settings`` for ``robot`` (bounds shrunk by the margin).
+
+    Kept per robot, tolerance and settings values: a warm solve costs less than building it.
     """
     cache = robot.__dict__.setdefault("_local_kernels", {})
     key = (float(tolerance), restarts) + _KERNEL_FIELDS(settings)
@@ -200,8 +201,10 @@ def _targets(target, relative) -> np.ndarray:
 
 
 def _seed(rng) -> int:
-    """A seed word for the kernels' restarts: an int seed itself (mod 2^32: building a Generator
-    costs more than a warm solve), or one drawn from a Generator or SeedSequence.
+    """A seed word for the kernels' restarts.
+
+    An int seed itself (mod 2^32: building a Generator costs more than a warm solve), or one
+    drawn from a Generator or SeedSequence.
     """
     if isinstance(rng, np.random.SeedSequence):
         return int(rng.generate_state(1)[0])
@@ -222,10 +225,12 @@ class LocalSolver(Solver):
     batched = True
 
     def point_seeds(self, seed: int, points: int) -> np.ndarray:
+        """One seed word per path point from a run's seed, so that a resumed run repeats every point."""
         # one word per point, drawn at once: spawning a SeedSequence per point costs more than solving it
         return np.random.SeedSequence(seed).generate_state(points).astype(np.int64)
 
     def solve(self, robot, target, relative, x_prev, objective, settings, rng, *, warm_start=False) -> IKSolution:
+        """Solve one point by the compiled local starts, then :meth:`rescue` (see :meth:`Solver.solve`)."""
         start = time.perf_counter()
         targets = _targets(target, relative)
         kernel = local_kernel(robot, objective.tolerance, settings)
@@ -273,6 +278,7 @@ class LocalSolver(Solver):
         )
 
     def track(self, robot, path, relative, x_prev, objective, settings, seeds, *, warm_start=False) -> SolvedPoints:
+        """Track ``path`` in the compiled local loop, rescuing what it misses (see :meth:`Solver.track`)."""
         kernel = local_kernel(robot, objective.tolerance, settings)
 
         def rescue(prev, targets, seed):
@@ -281,8 +287,10 @@ class LocalSolver(Solver):
         return track_local(robot, path, relative, x_prev, kernel, seeds, objective.tolerance, rescue)
 
     def rescue(self, robot, x_prev, targets, seed, kernel, settings):
-        """What runs where no local start reaches a point: ``(x, found, evaluations, generations)``,
-        or None (``lm`` has nothing more; ``hybrid`` runs its global search).
+        """What runs where no local start reaches a point.
+
+        Returns ``(x, found, evaluations, generations)``, or None (``lm`` has nothing more;
+        ``hybrid`` runs its global search).
         """
         return None
 
@@ -295,8 +303,10 @@ class LocalSolver(Solver):
 
 
 def track_local(robot, path, relative, x_prev, kernel, seeds, tolerance, rescue) -> SolvedPoints:
-    """Track ``path`` with the compiled local loop; ``rescue(x_prev, targets, seed)`` solves a
-    point no local start reached and returns ``(x, found, evaluations, generations)`` or None.
+    """Track ``path`` with the compiled local loop, handing what it misses to ``rescue``.
+
+    ``rescue(x_prev, targets, seed)`` solves a point no local start reached and returns
+    ``(x, found, evaluations, generations)`` or None.
 
     The time of the points solved inside one compiled call is that call's time shared out in
     proportion to each point's kinematics evaluations (a rescued point has its own time).

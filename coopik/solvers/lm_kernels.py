@@ -159,8 +159,10 @@ def _solve_spd(A, b, y):
 
 @njit(cache=True, nogil=True)
 def _bounded_step(J, r, x, z, lam, lower, upper, work):
-    """``dx = z + J_F^T (J_F J_F^T + lam I)^-1 (r - J z)`` over the free variables F, with the
-    active set: the variable leaving its box first is fixed on its bound and the rest re-solved.
+    """The bounded damped step ``dx`` over the free variables F, with an active set.
+
+    ``dx = z + J_F^T (J_F J_F^T + lam I)^-1 (r - J z)``; the variable leaving its box first is
+    fixed on its bound and the rest re-solved.
 
     Returns ``dx`` (a work array): ``x + dx`` lies inside ``[lower, upper]``.
     """
@@ -226,8 +228,9 @@ def _measure(r, xt, x_prev, n_ee):
 
 @njit(cache=True, nogil=True)
 def local_ask(state, kernel, x_prev):
-    """The next configuration to evaluate (the state's trial vector); when the phase is
-    :data:`DONE` after the call, the solve ended without needing it.
+    """The next configuration to evaluate (the state's trial vector).
+
+    When the phase is :data:`DONE` after the call, the solve ended without needing it.
     """
     ints, reals, x, xt, r, J, best, work = state
     phase = ints[_PHASE]
@@ -433,8 +436,9 @@ def local_run(x_start, x_prev, targets, tree, kernel, seed):
 
 @njit(cache=True, nogil=True)
 def local_point(x_start, x_prev, targets, tree, kernel, seed, lower, upper):
-    """:func:`local_run` and the answer's measures, in one compiled call (a warm solve from
-    Python costs little more than the solve itself).
+    """:func:`local_run` and the answer's measures, in one compiled call.
+
+    A warm solve from Python then costs little more than the solve itself.
 
     Returns:
         ``(x (D,), found, evaluations, starts, errors (n_ee,) [m], motion, max_step, fun)``: the

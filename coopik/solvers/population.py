@@ -29,6 +29,7 @@ class PopulationSolver(Solver):
         self.settings_class = optimizer.settings_class
 
     def check_robot(self, robot) -> None:
+        """Raise :class:`BoundsError` if a variable has no bounds to draw the population within."""
         unbounded = robot.unbounded()
         if unbounded:
             raise BoundsError(
@@ -37,6 +38,7 @@ class PopulationSolver(Solver):
             )
 
     def solve(self, robot, target, relative, x_prev, objective, settings, rng, *, warm_start=False) -> IKSolution:
+        """Solve one point by the population algorithm on the paper's objective (see :meth:`Solver.solve`)."""
         problem = CooperativeIKProblem(robot, target, relative, x_prev, objective)
         res = minimize(
             problem,
