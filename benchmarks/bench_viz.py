@@ -13,18 +13,15 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
 import coopik
-from coopik import viz
+from coopik import paper, viz
 
 __all__ = ["tracked_run", "main"]
 
 
 def tracked_run(robot: coopik.CooperativeRobot, m: int) -> coopik.TrackingResult:
-    """The paper's circular path tracked by SDE (part-1 x0), the run ``coopik track`` exports."""
-    x0 = np.array([0, 0, 0, 0, np.pi / 2, -np.pi / 2, np.pi / 2, 0, 0, -0.5, 0, 0, np.pi / 2, -np.pi / 2, np.pi / 2, 0])
-    return coopik.track_path(robot, coopik.paths.circular(m), [[0.0, -0.5, 0.0]], x0, rng=1, progress=False)
+    """The paper's circular path from its part-1 x0, tracked by the default solver (hybrid)."""
+    return coopik.track_path(robot, coopik.paths.circular(m), paper.RELATIVE, paper.x0(1), rng=1, progress=False)
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -1,0 +1,127 @@
+"""Export of a joint trajectory as one self-contained HTML animation (no server needed).
+
+A recording meshcat "window" keeps the scene's commands, and the page inlines meshcat's viewer
+script and replays them. Geometry is sent once; the animation only holds per-frame poses (as
+Float32Arrays), and each distinct mesh is held once however many links use it: a 200-point
+youBot run takes about 1.3 MB, a 200-point tiago_dual run about 2.6 MB (12.5 MB before the
+meshes were simplified and shared). Open a page at a given frame with
+``animation.html#frame=K`` (paused there).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ..exceptions import InputError, VizError
+from .recording import offline_visualizer
+from .scene import Scene, motion_inputs
+
+if TYPE_CHECKING:
+    from ..robot import CooperativeRobot
+
+__all__ = ["animation_html", "export_html"]
+
+
+def _check_start(start_frame: int | None, m: int) -> int | None:
+    if start_frame is None:
+        return None
+    k = int(start_frame)
+    if not 0 <= k < m:
+        raise InputError(f"start_frame must be in [0, {m - 1}], got {start_frame}", name="start_frame")
+    return k
+
+
+def animation_html(
+    robot: CooperativeRobot,
+    X: np.ndarray,
+    targets: np.ndarray | None = None,
+    obtained: np.ndarray | None = None,
+    fps: float = 20,
+    *,
+    start_frame: int | None = None,
+    loop: bool = True,
+    title: str = "coopik animation",
+) -> str:
+    """A self-contained HTML page animating a joint trajectory (no server needed).
+
+    Args:
+        robot: the robot the trajectory is for.
+        X: joint trajectory (M, D), one decision vector per path point.
+        targets: desired end-effector positions (M', n_ee, 3) [m], M' >= M (the whole path of
+            a run stopped part way), drawn as a green line and spheres; None draws none.
+        obtained: end-effector positions reached (M, n_ee, 3) [m]; by default the forward
+            kinematics of ``X``.
+        fps: animation frames (path points) per second.
+        start_frame: open paused at this frame; None plays from the start on load.
+        loop: repeat the animation forever (otherwise it plays once).
+        title: the page title.
+
+    Returns:
+        The HTML text (meshcat's viewer script inlined).
+
+    Raises:
+        InputError: arrays of the wrong shape, non-finite values, or a bad ``fps``/``start_frame``.
+    """
+    X, targets, obtained = motion_inputs(robot, X, targets, obtained, fps)
+    start = _check_start(start_frame, len(X))
+    vis = offline_visualizer()
+    scene = Scene(robot, vis)
+    anim = scene.load_motion(X, targets, obtained, fps, start or 0)
+    if anim is not None:
+        # Infinity packs as a msgpack float and becomes JS Infinity: THREE.LoopRepeat forever.
+        vis.set_animation(anim, play=start is None, repetitions=math.inf if loop else 1)
+    return vis.window.get_scene(start_time=None if start is None else start / fps, title=title)
+
+
+def export_html(
+    result: Any,
+    path: str | os.PathLike,
+    *,
+    robot: CooperativeRobot | None = None,
+    fps: float = 20,
+    start_frame: int | None = None,
+    loop: bool = True,
+) -> Path:
+    """Write a tracking result's animation to one self-contained HTML file.
+
+    Args:
+        result: a :class:`~coopik.tracking.TrackingResult` (or anything with ``x`` (M, D),
+            ``targets`` (M, n_ee, 3), ``positions`` (M, n_ee, 3) and ``robot()``).
+        path: the ``.html`` file to write, or a folder (made if missing) to write
+            ``animation.html`` in.
+        robot: the robot, if not ``result.robot()``.
+        fps: path points per second.
+        start_frame: open paused at this frame (None: play on load).
+        loop: repeat the animation forever.
+
+    Returns:
+        The path written.
+
+    Raises:
+        InputError: the result's arrays do not match the robot.
+        VizError: the file cannot be written.
+    """
+    if robot is None:
+        if not callable(getattr(result, "robot", None)):
+            raise InputError("the result does not know its robot (no robot() method): pass robot=...", name="robot")
+        robot = result.robot()
+    if getattr(result, "x", None) is None:
+        raise InputError("the result has no joint trajectory x (M, D)", name="result")
+    obtained = getattr(result, "positions", None)
+    html = animation_html(
+        robot, result.x, getattr(result, "targets", None), obtained, fps, start_frame=start_frame, loop=loop
+    )
+    out = Path(path)
+    if out.is_dir() or out.suffix.lower() not in (".html", ".htm"):
+        out = out / "animation.html"
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(html, encoding="utf-8")
+    except OSError as err:
+        raise VizError(f"cannot write {out}: {err}") from None
+    return out

@@ -1,0 +1,188 @@
+"""The robots' visual geometry as drawn: URDF colours flat-shaded, display meshes, grey boxes.
+
+A mesh file that cannot be found or read is drawn as a small grey box, with a warning naming
+it, and the rest of the robot as usual.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import warnings
+from collections.abc import Sequence
+from functools import lru_cache
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from ..exceptions import ModelError
+from .codec import import_meshcat
+from .meshes import display_mesh, mesh_geometry_class
+
+if TYPE_CHECKING:
+    from ..robot import CooperativeRobot
+
+__all__ = ["PLACEHOLDER_RGBA", "PLACEHOLDER_SIZE", "visual_model", "visualizer_class"]
+
+PLACEHOLDER_SIZE = 0.05  # [m] edge of the grey box drawn for a mesh file that cannot be read
+PLACEHOLDER_RGBA = (0.55, 0.55, 0.55, 1.0)
+
+
+def _material(geometry_object: Any, color: Sequence[float] | None = None) -> Any:
+    """The Phong material Pinocchio's visualizer gives a geometry (URDF colour), flat-shaded."""
+    import pinocchio as pin
+
+    mg = import_meshcat().geometry
+
+    def hex_color(rgba: Sequence[float]) -> int:
+        return int(rgba[0] * 255) * 256**2 + int(rgba[1] * 255) * 256 + int(rgba[2] * 255)
+
+    rgba = geometry_object.meshColor if color is None else color
+    material = mg.MeshPhongMaterial(flatShading=True)
+    material.color = hex_color(rgba)
+    if float(rgba[3]) != 1.0:
+        material.transparent = True
+        material.opacity = float(rgba[3])
+    phong = geometry_object.meshMaterial
+    if geometry_object.overrideMaterial and isinstance(phong, pin.GeometryPhongMaterial):
+        material.properties.update(
+            emissive=hex_color(phong.meshEmissionColor),
+            specular=hex_color(phong.meshSpecularColor),
+            shininess=phong.meshShininess * 100.0,
+        )
+    return material
+
+
+@lru_cache(maxsize=1)
+def visualizer_class() -> type:
+    """Pinocchio's MeshcatVisualizer, drawing triangle-mesh files from their display copy."""
+    import pinocchio as pin
+    from pinocchio.visualize import MeshcatVisualizer
+
+    class DisplayMeshVisualizer(MeshcatVisualizer):
+        def loadViewerGeometryObject(self, geometry_object, geometry_type, color=None):  # noqa: N802
+            mesh = None
+            if geometry_type == pin.GeometryType.VISUAL and getattr(geometry_object, "meshPath", ""):
+                mesh = display_mesh(geometry_object.meshPath, geometry_object.meshScale)
+            if mesh is None:
+                return super().loadViewerGeometryObject(geometry_object, geometry_type, color)
+            mg = import_meshcat().geometry
+            node = self.viewer[self.getViewerNodeName(geometry_object, geometry_type)]
+            node.set_object(mg.Mesh(mesh_geometry_class()(*mesh), _material(geometry_object, color)))
+
+    return DisplayMeshVisualizer
+
+
+def _ros_dirs() -> list[str]:
+    """The folders Pinocchio also looks for ``package://`` roots in (ROS 1 and ROS 2)."""
+    dirs = [d for d in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep) if d]
+    dirs += [str(Path(d) / "share") for d in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if d]
+    return dirs
+
+
+def _mesh_file(filename: str, package_dirs: Sequence[str]) -> str | None:
+    """The file a URDF mesh ``filename`` names, as Pinocchio resolves it, if it exists."""
+    scheme, sep, rest = filename.partition("://")
+    if sep and scheme in ("package", "model"):
+        candidates = [Path(d) / rest for d in package_dirs]
+    elif sep and scheme == "file":
+        candidates = [Path(rest)]
+    elif sep:
+        return None
+    elif Path(filename).is_absolute():
+        candidates = [Path(filename)]
+    else:
+        candidates = [Path(d) / filename for d in package_dirs]
+    return next((str(c) for c in candidates if c.is_file()), None)
+
+
+def visual_model(robot: CooperativeRobot) -> tuple[Any, Any]:
+    """The robot's model and visual geometry; a mesh file that cannot be read becomes a grey box.
+
+    The robot's own :meth:`~coopik.robot.CooperativeRobot.visual_model` fails on the first
+    mesh file it cannot find or load. Here each such ``<mesh>`` gives way to a
+    :data:`PLACEHOLDER_SIZE` box at the visual's origin, with one warning naming the file, and
+    the rest of the robot is drawn as usual.
+    """
+    try:
+        return robot.visual_model()
+    except ModelError as err:
+        source = getattr(robot, "source", None)
+        if source is None:
+            raise
+        first_error = err
+    import xml.etree.ElementTree as ET
+
+    import pinocchio as pin
+
+    try:
+        root = ET.fromstring(source.xml)
+    except ET.ParseError:
+        raise first_error from None
+    dirs = list(source.package_dirs) + _ros_dirs()
+    meshes: dict[str, list[tuple[str, ET.Element, ET.Element]]] = {}
+    for link in root.iter("link"):
+        for visual in link.findall("visual"):
+            geometry = visual.find("geometry")
+            mesh = None if geometry is None else geometry.find("mesh")
+            if mesh is not None:
+                meshes.setdefault(mesh.get("filename", ""), []).append((link.get("name", "?"), visual, geometry))
+    replaced: dict[str, str] = {}  # filename -> why
+
+    def replace(filename: str, why: str) -> None:
+        replaced[filename] = why
+        for _, visual, geometry in meshes[filename]:
+            for child in list(geometry):
+                geometry.remove(child)
+            ET.SubElement(geometry, "box", size=" ".join([repr(PLACEHOLDER_SIZE)] * 3))
+            for material in visual.findall("material"):
+                visual.remove(material)
+            material = ET.SubElement(visual, "material", name="coopik_missing_mesh")
+            ET.SubElement(material, "color", rgba=" ".join(map(repr, PLACEHOLDER_RGBA)))
+
+    for filename in meshes:
+        if _mesh_file(filename, dirs) is None:
+            replace(filename, "not found")
+    geom = None
+    for _ in range(len(meshes) + 1):
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                geom = pin.buildGeomFromUrdfString(
+                    robot.full_model,
+                    ET.tostring(root, encoding="unicode"),
+                    pin.GeometryType.VISUAL,
+                    package_dirs=source.package_dirs,
+                )
+            break
+        except Exception as err:  # noqa: BLE001 - Pinocchio raises ValueError or RuntimeError
+            culprit = _failing_mesh(str(err), meshes, replaced, dirs)
+            if culprit is None:
+                raise first_error from None
+            replace(*culprit)
+    if geom is None:
+        raise first_error
+    for filename, why in replaced.items():
+        links = sorted({link for link, _, _ in meshes[filename]})
+        warnings.warn(
+            f"{source.origin}: mesh file {filename} {why} (link {', '.join(links)}): drawn as a grey box",
+            UserWarning,
+            stacklevel=4,
+        )
+    return robot.full_model, geom
+
+
+def _failing_mesh(
+    message: str, meshes: dict[str, list], replaced: dict[str, str], dirs: Sequence[str]
+) -> tuple[str, str] | None:
+    """The URDF mesh filename a Pinocchio error is about, and why, if it is one not yet replaced."""
+    match = re.search(r"Mesh (.+?) could not be found", message)
+    if match and match.group(1) in meshes and match.group(1) not in replaced:
+        return match.group(1), "not found"
+    match = re.search(r"Could not load resource (.+)", message)
+    if match:
+        resource = match.group(1).strip()
+        for filename in meshes:
+            names = (filename, _mesh_file(filename, dirs), filename.split("://")[-1])
+            if filename not in replaced and resource in names:
+                return filename, "cannot be loaded"
+    return None
