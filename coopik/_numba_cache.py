@@ -4,6 +4,9 @@ numba invalidates a cached function only when the function's own file changes, b
 compiled drivers call kernels from other files (the objective, the FK). So the cache lives in
 a folder named after a hash of every source file that holds kernels: any edit to them starts a
 new cache, and a stale kernel can never be loaded. ``NUMBA_CACHE_DIR``, if set, is respected.
+
+Importing this module configures numba (:func:`configure`), so a kernel package imports it
+before it defines any kernel.
 """
 
 from __future__ import annotations
@@ -16,8 +19,9 @@ from pathlib import Path
 __all__ = ["configure"]
 
 
-# the files that hold compiled kernels (an edit anywhere else keeps the cache)
-_KERNEL_SOURCES = ("kinematics/*.py", "problem.py", "optimizers/*.py", "solvers/*.py")
+# the files that hold compiled kernels, and registry.py, through which the compiled loop finds
+# an algorithm's functions while it compiles (an edit anywhere else keeps the cache)
+_KERNEL_SOURCES = ("kinematics/*.py", "problem.py", "optimizers/*.py", "solvers/*.py", "registry.py")
 
 
 def _fingerprint(package: Path) -> str:
@@ -48,3 +52,6 @@ def configure() -> None:
     import numba
 
     numba.config.CACHE_DIR = str(folder)
+
+
+configure()

@@ -17,6 +17,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ..exceptions import SettingsError
+from ..registry import Registry
 
 __all__ = [
     "PHASES",
@@ -118,14 +119,16 @@ class Solver(ABC):
         if type(settings) is not self.settings_class:
             raise SettingsError(
                 f"settings for '{self.name}' must be {self.settings_class.__name__} "
-                f"(see coopik.make_settings), got {type(settings).__name__}"
+                f"(see coopik.make_settings), got {type(settings).__name__}",
+                field="settings",
             )
         settings.validate()
         return settings
 
-    def check_robot(self, robot) -> None:
-        """Raise a :class:`~coopik.exceptions.CoopikError` if this solver cannot run on ``robot``
-        (called before any solving; the default accepts every robot).
+    def check_robot(self, robot) -> None:  # noqa: B027  (an optional hook, empty on purpose)
+        """Raise a :class:`~coopik.exceptions.CoopikError` if this solver cannot run on ``robot``.
+
+        An optional hook, called before any solving; the default accepts every robot.
         """
 
     def point_seeds(self, seed: int, points: int) -> Sequence:
@@ -155,9 +158,14 @@ class Solver(ABC):
         """Solve the points ``path`` (K, 3) in order, each from the previous solution.
 
         Args:
-            path: (K, 3) master targets [m].
+            robot: the :class:`~coopik.CooperativeRobot`.
+            path: (K, 3) master targets [m], checked.
+            relative: (n_ee - 1, 3) p_k* - p_1* [m], checked.
+            x_prev: (D,) configuration before the first point, inside the bounds, checked.
+            objective: :class:`~coopik.ProblemSettings` with its tolerance resolved.
+            settings: this solver's settings, checked.
             seeds: K entries of :meth:`point_seeds`.
-            Others: as :meth:`solve`.
+            warm_start: as :meth:`solve`, for every point.
 
         Returns:
             The K solutions; a point that misses is kept, and the next starts from it.
@@ -181,44 +189,42 @@ class Solver(ABC):
         return SolvedPoints.from_solutions(solutions)
 
     def warm_up(self, robot) -> None:
-        """Compile (or load from numba's cache) what this solver runs, so timed solves measure
-        solving; once per process (compiled code does not depend on the robot).
+        """Compile (or load from numba's cache) what this solver runs, so timed solves measure solving.
+
+        Once per process: compiled code does not depend on the robot.
         """
         if not getattr(self, "_warm", False):
             self._warm_up(robot)
             self._warm = True
 
-    def _warm_up(self, robot) -> None:
-        """Run each compiled function of the solver once (subclasses)."""
+    def _warm_up(self, robot) -> None:  # noqa: B027  (an optional hook, empty on purpose)
+        """Run each compiled function of the solver once: an optional hook for compiled solvers."""
 
 
-_SOLVERS: dict[str, Solver] = {}
+_SOLVERS: Registry[Solver] = Registry("solver", field="algorithm")
 
 
 def register_solver(solver: Solver) -> Solver:
-    """Add a solver to the registry (its name must be new)."""
-    if solver.name in _SOLVERS:
-        raise ValueError(f"solver '{solver.name}' is registered already")
-    _SOLVERS[solver.name] = solver
-    return solver
+    """Add a solver to the registry (its name must be new; raises ValueError otherwise)."""
+    return _SOLVERS.register(solver)
 
 
 def get_solver(name: str) -> Solver:
     """The solver called ``name``, or a :class:`SettingsError` listing every valid name."""
-    try:
-        return _SOLVERS[name]
-    except (KeyError, TypeError):
-        raise SettingsError(f"unknown algorithm '{name}'; choose one of {', '.join(_SOLVERS)}") from None
+    return _SOLVERS.get(name)
 
 
 def algorithms() -> list[str]:
     """Every name :func:`coopik.solve_ik` accepts: ``hybrid`` (the default), ``lm``, then the population algorithms."""
-    return list(_SOLVERS)
+    return _SOLVERS.names()
 
 
 def make_solver_settings(algorithm: str, **values) -> Any:
-    """Settings of ``algorithm`` (any name of :func:`algorithms`) from keyword values, with a clear
-    error for unknown keys.
+    """Settings of ``algorithm`` (any name of :func:`algorithms`) from keyword values.
+
+    Raises:
+        SettingsError: an unknown algorithm or key (the message lists the valid ones), or a
+            value the settings class rejects.
     """
     from ..optimizers.base import settings_from
 
