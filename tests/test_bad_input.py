@@ -23,7 +23,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import EXAMPLES
 
 import coopik
 from coopik import cli, paths
@@ -31,6 +30,8 @@ from coopik.exceptions import InputError, SettingsError
 from coopik.optimizers import SDESettings, minimize
 from coopik.optimizers import base as optimizers_base
 from coopik.robot import youbots_xacro_path
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "tasks"
 
 BASE = """\
 robot:

@@ -10,10 +10,11 @@ from pathlib import Path
 
 import pinocchio as pin
 import pytest
-from conftest import EXAMPLES
 
 from coopik import cli
 from coopik.robot import youbots_xacro_path
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "tasks"
 
 YOUBOT_VARIABLES = [
     f"{p}{j}"

@@ -21,11 +21,10 @@ import math
 
 import numpy as np
 import pytest
-from conftest import PAPER_RELATIVE, PART1_X0
 
 import coopik
 import coopik.report as report
-from coopik import cli
+from coopik import cli, paper
 from coopik.exceptions import ResultsError
 from coopik.optimizers import SDESettings
 from coopik.tracking import METRICS, SUMMARY, TRAJECTORY
@@ -61,7 +60,7 @@ def snapshot(folder):
 
 
 def test_warm_start_puts_x_prev_into_the_population_so_a_target_at_x_prev_is_found_at_generation_0(youbot_pair):
-    robot, x_prev = youbot_pair, PART1_X0.copy()
+    robot, x_prev = youbot_pair, paper.x0(1)
     p = robot.positions(x_prev)[0]
     kwargs = dict(algorithm="sde", settings=SDESettings(max_generations=1))
     warm = coopik.solve_ik(robot, p[0], [p[1] - p[0]], x_prev, warm_start=True, rng=3, **kwargs)
@@ -76,13 +75,13 @@ def test_warm_start_puts_x_prev_into_the_population_so_a_target_at_x_prev_is_fou
 
 def test_track_path_with_warm_start_stays_at_x0_on_a_path_that_holds_still(youbot_pair):
     robot = youbot_pair
-    p = robot.positions(PART1_X0)[0]
+    p = robot.positions(paper.PART1_X0)[0]
     path = np.repeat(p[:1], 3, axis=0)
     result = coopik.track_path(
         robot,
         path,
         [p[1] - p[0]],
-        PART1_X0,
+        paper.PART1_X0,
         algorithm="sde",
         rng=0,
         progress=False,
@@ -92,7 +91,7 @@ def test_track_path_with_warm_start_stays_at_x0_on_a_path_that_holds_still(youbo
     assert result.warm_start
     assert result.found.all()
     np.testing.assert_array_equal(result.generations, 0)
-    np.testing.assert_array_equal(result.x, np.repeat(PART1_X0[None], 3, axis=0))
+    np.testing.assert_array_equal(result.x, np.repeat(paper.PART1_X0[None], 3, axis=0))
     np.testing.assert_array_equal(result.motion, 0.0)
 
 
@@ -106,7 +105,7 @@ def _at_bound_setup(robot):
     1.8e-4 rad below its bound and stops about 5 mm short (a miss outside the bounds), while
     MM2 (away from its bounds) reaches its target: the two errors differ.
     """
-    x0 = PART1_X0.copy()
+    x0 = paper.x0(1)
     x0[ARM2_MM1] = 0.0
     beyond = x0.copy()
     beyond[ARM2_MM1] = -0.03
@@ -257,7 +256,7 @@ def cli_run(tmp_path_factory):
     folder = tmp_path_factory.mktemp("cli")
     task = folder / "task.yaml"
     out = folder / "results"
-    task.write_text(TASK.format(x0=json.dumps(PART1_X0.tolist()), waypoints=json.dumps(WAYPOINTS), out=out))
+    task.write_text(TASK.format(x0=json.dumps(paper.PART1_X0.tolist()), waypoints=json.dumps(WAYPOINTS), out=out))
     code = cli.main(["track", str(task), "--warm-start", "--no-html", "--no-plots", "--no-progress"])
     return task, out, code
 
@@ -311,8 +310,8 @@ def test_a_second_run_into_a_folder_holding_a_run_raises_and_leaves_it_byte_iden
         coopik.track_path(
             youbot_pair,
             other,
-            PAPER_RELATIVE,
-            PART1_X0,
+            paper.RELATIVE,
+            paper.PART1_X0,
             algorithm="sde",
             rng=9,
             progress=False,

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import PAPER_RELATIVE, PART1_X0
 
 import coopik
+from coopik import paper
 from coopik.exceptions import InputError, SettingsError
 from coopik.optimizers import SDESettings
 
@@ -54,7 +54,7 @@ def test_sde_solves_fk_sampled_targets_from_the_middle_to_1e4_strictly_inside_th
 
 def test_sde_solves_the_first_circle_point_from_part1_x0_with_paper_settings(youbot_pair):
     target = coopik.paths.circular(200)[0]
-    sol = coopik.solve_ik(youbot_pair, target, PAPER_RELATIVE, PART1_X0, "sde", rng=1)
+    sol = coopik.solve_ik(youbot_pair, target, paper.RELATIVE, paper.PART1_X0, "sde", rng=1)
     assert sol.found and np.all(sol.errors < 1e-4)
     assert sol.generations < 1000
     assert sol.fun == pytest.approx(1.5 * sol.errors.sum() + 0.6 * sol.motion, rel=1e-9)
@@ -62,30 +62,30 @@ def test_sde_solves_the_first_circle_point_from_part1_x0_with_paper_settings(you
 
 def test_same_seed_gives_identical_x_and_another_seed_another_x(youbot_pair):
     target = np.array([0.6, 0.1, 0.35])
-    a = coopik.solve_ik(youbot_pair, target, PAPER_RELATIVE, PART1_X0, "sde", rng=7)
-    b = coopik.solve_ik(youbot_pair, target, PAPER_RELATIVE, PART1_X0, "sde", rng=7)
-    c = coopik.solve_ik(youbot_pair, target, PAPER_RELATIVE, PART1_X0, "sde", rng=8)
+    a = coopik.solve_ik(youbot_pair, target, paper.RELATIVE, paper.PART1_X0, "sde", rng=7)
+    b = coopik.solve_ik(youbot_pair, target, paper.RELATIVE, paper.PART1_X0, "sde", rng=7)
+    c = coopik.solve_ik(youbot_pair, target, paper.RELATIVE, paper.PART1_X0, "sde", rng=8)
     np.testing.assert_array_equal(a.x, b.x)
     assert a.generations == b.generations and a.fun == b.fun
     assert not np.array_equal(a.x, c.x)
-    d = coopik.solve_ik(youbot_pair, target, PAPER_RELATIVE, PART1_X0, "sde", rng=np.random.default_rng(7))
+    d = coopik.solve_ik(youbot_pair, target, paper.RELATIVE, paper.PART1_X0, "sde", rng=np.random.default_rng(7))
     np.testing.assert_array_equal(a.x, d.x)
 
 
 def test_nan_target_raises_input_error(youbot_pair):
     with pytest.raises(InputError, match="target"):
-        coopik.solve_ik(youbot_pair, [np.nan, 0.0, 0.35], PAPER_RELATIVE, PART1_X0)
+        coopik.solve_ik(youbot_pair, [np.nan, 0.0, 0.35], paper.RELATIVE, paper.PART1_X0)
 
 
 def test_target_20m_away_raises_input_error_mentioning_reach(youbot_pair):
     with pytest.raises(InputError, match="reach") as err:
-        coopik.solve_ik(youbot_pair, [20.0, 0.0, 0.35], PAPER_RELATIVE, PART1_X0)
+        coopik.solve_ik(youbot_pair, [20.0, 0.0, 0.35], paper.RELATIVE, paper.PART1_X0)
     assert "mm1_tool" in str(err.value)
 
 
 def test_slave_target_out_of_reach_names_the_slave_frame(youbot_pair):
     with pytest.raises(InputError, match="mm2_tool"):
-        coopik.solve_ik(youbot_pair, [0.6, 0.0, 0.35], [[0.0, -20.0, 0.0]], PART1_X0)
+        coopik.solve_ik(youbot_pair, [0.6, 0.0, 0.35], [[0.0, -20.0, 0.0]], paper.PART1_X0)
 
 
 def test_reach_bounds_every_sampled_end_effector_distance(youbot_pair):
@@ -97,7 +97,7 @@ def test_reach_bounds_every_sampled_end_effector_distance(youbot_pair):
 
 def test_unknown_algorithm_raises_settings_error_listing_the_names(youbot_pair):
     with pytest.raises(SettingsError) as err:
-        coopik.solve_ik(youbot_pair, [0.6, 0.0, 0.35], PAPER_RELATIVE, PART1_X0, algorithm="simplex")
+        coopik.solve_ik(youbot_pair, [0.6, 0.0, 0.35], paper.RELATIVE, paper.PART1_X0, algorithm="simplex")
     message = str(err.value)
     assert "simplex" in message
     for name in coopik.optimizers.names():
@@ -106,15 +106,21 @@ def test_unknown_algorithm_raises_settings_error_listing_the_names(youbot_pair):
 
 
 def test_x_prev_outside_the_bounds_raises_input_error(youbot_pair):
-    x_prev = PART1_X0.copy()
+    x_prev = paper.x0(1)
     x_prev[0] = 3.0
     with pytest.raises(InputError, match="mm1_base_x"):
-        coopik.solve_ik(youbot_pair, [0.6, 0.0, 0.35], PAPER_RELATIVE, x_prev)
+        coopik.solve_ik(youbot_pair, [0.6, 0.0, 0.35], paper.RELATIVE, x_prev)
 
 
 def test_generation_budget_of_one_reports_not_found_honestly(youbot_pair):
     sol = coopik.solve_ik(
-        youbot_pair, [0.9, 0.3, 0.2], PAPER_RELATIVE, PART1_X0, "sde", settings=SDESettings(max_generations=1), rng=0
+        youbot_pair,
+        [0.9, 0.3, 0.2],
+        paper.RELATIVE,
+        paper.PART1_X0,
+        "sde",
+        settings=SDESettings(max_generations=1),
+        rng=0,
     )
     assert sol.generations <= 1
     assert not sol.found

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -17,6 +18,12 @@ import coopik
 from coopik.exceptions import ModelError
 from coopik.kinematics import PinocchioFK
 from coopik.kinematics.tree import PRISMATIC, REVOLUTE, REVOLUTE_X, REVOLUTE_Y, REVOLUTE_Z
+
+DATA = Path(__file__).resolve().parent / "data"
+GENERAL = DATA / "general_joints.urdf"  # every 1-DOF kind: unaligned revolute and prismatic, x, y, -z axes; two frames
+PLANAR = DATA / "planar_base_arm.urdf"  # a planar base under a one-joint arm
+FLOATING = DATA / "floating_base_arm.urdf"  # the same arm on a floating base
+CONTINUOUS = DATA / "continuous_unaligned.urdf"  # GENERAL with r_unaligned continuous (no limits)
 
 TOL = 1e-12  # [m] and rotation entries
 
@@ -103,59 +110,10 @@ def test_compiled_fk_matches_pinocchio_on_ur5_robot():
 
 # ---- general joint kinds -----------------------------------------------------------------------
 
-GENERAL_URDF = """\
-<?xml version="1.0"?>
-<robot name="general">
-  <link name="base"/>
-  <link name="l1"/><link name="l2"/><link name="l3"/><link name="l4"/><link name="l5"/><link name="l6"/>
-  <link name="tip"/><link name="side"/>
-  <joint name="r_unaligned" type="revolute">
-    <parent link="base"/><child link="l1"/>
-    <origin xyz="0.05 -0.02 0.1" rpy="0.1 -0.2 0.3"/><axis xyz="0.6 0 0.8"/>
-    <limit lower="-2" upper="2" effort="1" velocity="1"/>
-  </joint>
-  <joint name="p_unaligned" type="prismatic">
-    <parent link="l1"/><child link="l2"/>
-    <origin xyz="0 0.1 0.2" rpy="0.4 0 -0.5"/><axis xyz="0 0.6 -0.8"/>
-    <limit lower="-0.3" upper="0.4" effort="1" velocity="1"/>
-  </joint>
-  <joint name="r_negative_z" type="revolute">
-    <parent link="l2"/><child link="l3"/>
-    <origin xyz="0.2 0 0" rpy="0 0.7 0"/><axis xyz="0 0 -1"/>
-    <limit lower="-2" upper="2" effort="1" velocity="1"/>
-  </joint>
-  <joint name="r_x" type="revolute">
-    <parent link="l3"/><child link="l4"/>
-    <origin xyz="0 0 0.15" rpy="0.3 0.2 0.1"/><axis xyz="1 0 0"/>
-    <limit lower="-2" upper="2" effort="1" velocity="1"/>
-  </joint>
-  <joint name="r_y" type="revolute">
-    <parent link="l4"/><child link="l5"/>
-    <origin xyz="0.1 0 0" rpy="0 0 0"/><axis xyz="0 1 0"/>
-    <limit lower="-2" upper="2" effort="1" velocity="1"/>
-  </joint>
-  <joint name="p_y" type="prismatic">
-    <parent link="l5"/><child link="l6"/>
-    <origin xyz="0 0 0.1" rpy="0 0 0"/><axis xyz="0 1 0"/>
-    <limit lower="-0.2" upper="0.2" effort="1" velocity="1"/>
-  </joint>
-  <joint name="tip_mount" type="fixed">
-    <parent link="l6"/><child link="tip"/>
-    <origin xyz="0.1 0.05 0.02" rpy="0.5 0.6 0.7"/>
-  </joint>
-  <joint name="side_mount" type="fixed">
-    <parent link="l3"/><child link="side"/>
-    <origin xyz="0 0.2 0" rpy="0 0 1.0"/>
-  </joint>
-</robot>
-"""
-
 
 @pytest.fixture
-def general(tmp_path):
-    path = tmp_path / "general.urdf"
-    path.write_text(GENERAL_URDF)
-    return coopik.CooperativeRobot.from_file(path, ["tip", "side"])
+def general():
+    return coopik.CooperativeRobot.from_file(GENERAL, ["tip", "side"])
 
 
 def test_general_urdf_exercises_every_branch_of_the_kernel(general):
@@ -188,50 +146,13 @@ def test_youbot_tree_uses_only_the_prismatic_and_cheap_z_revolute_kinds(youbot_p
     assert set(kinds.tolist()) == {PRISMATIC, REVOLUTE_Z}
 
 
-def test_compiled_fk_matches_pinocchio_on_a_continuous_unaligned_joint(tmp_path):
-    text = GENERAL_URDF.replace(
-        '<joint name="r_unaligned" type="revolute">', '<joint name="r_unaligned" type="continuous">'
-    ).replace(
-        '<axis xyz="0.6 0 0.8"/>\n    <limit lower="-2" upper="2" effort="1" velocity="1"/>', '<axis xyz="0.6 0 0.8"/>'
-    )
-    path = tmp_path / "continuous_unaligned.urdf"
-    path.write_text(text)
-    robot = coopik.CooperativeRobot.from_file(path, ["tip", "side"], bounds={"r_unaligned": (-3.0, 3.0)})
+def test_compiled_fk_matches_pinocchio_on_a_continuous_unaligned_joint():
+    robot = coopik.CooperativeRobot.from_file(CONTINUOUS, ["tip", "side"], bounds={"r_unaligned": (-3.0, 3.0)})
     assert robot.model.joints[1].shortname() == "JointModelRevoluteUnboundedUnaligned"
     _assert_matches_pinocchio(robot)
 
 
 # ---- unsupported joints: fallback --------------------------------------------------------------
-
-PLANAR_URDF = """\
-<?xml version="1.0"?>
-<robot name="planar_arm">
-  <link name="world"/>
-  <link name="base"/>
-  <link name="l1"/>
-  <link name="tip"/>
-  <joint name="base_planar" type="planar">
-    <parent link="world"/><child link="base"/>
-    <origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="0 0 1"/>
-  </joint>
-  <joint name="shoulder" type="revolute">
-    <parent link="base"/><child link="l1"/>
-    <origin xyz="0.1 0 0.2" rpy="0 0 0"/><axis xyz="0 1 0"/>
-    <limit lower="-1" upper="1" effort="1" velocity="1"/>
-  </joint>
-  <joint name="tip_mount" type="fixed">
-    <parent link="l1"/><child link="tip"/>
-    <origin xyz="0.3 0 0" rpy="0 0 0"/>
-  </joint>
-</robot>
-"""
-
-
-@pytest.fixture
-def planar_file(tmp_path):
-    path = tmp_path / "planar.urdf"
-    path.write_text(PLANAR_URDF)
-    return path
 
 
 def _assert_full_model_agrees(robot, X):
@@ -243,8 +164,8 @@ def _assert_full_model_agrees(robot, X):
         np.testing.assert_allclose(P[n, 0], data.oMf[fid].translation, atol=1e-12)
 
 
-def test_planar_joint_is_compiled_with_the_child_frames_x_y_theta_as_unbounded_variables(planar_file):
-    robot = coopik.CooperativeRobot.from_file(planar_file, ["tip"])
+def test_planar_joint_is_compiled_with_the_child_frames_x_y_theta_as_unbounded_variables():
+    robot = coopik.CooperativeRobot.from_file(PLANAR, ["tip"])
     assert robot.backend == "compiled"
     assert robot.joint_names == ["base_planar:x", "base_planar:y", "base_planar:theta", "shoulder"]
     assert robot.unbounded() == ["base_planar:x", "base_planar:y", "base_planar:theta"]
@@ -261,10 +182,8 @@ def test_planar_joint_is_compiled_with_the_child_frames_x_y_theta_as_unbounded_v
     _assert_full_model_agrees(robot, X)
 
 
-def test_planar_and_floating_joints_give_the_same_jacobians_on_both_backends(planar_file, tmp_path):
-    floating = tmp_path / "floating.urdf"
-    floating.write_text(PLANAR_URDF.replace('type="planar"', 'type="floating"'))
-    for path in (planar_file, floating):
+def test_planar_and_floating_joints_give_the_same_jacobians_on_both_backends():
+    for path in (PLANAR, FLOATING):
         compiled = coopik.CooperativeRobot.from_file(path, ["tip"])
         reference = coopik.CooperativeRobot.from_file(path, ["tip"], backend="pinocchio")
         X = np.random.default_rng(3).uniform(-1.2, 1.2, (30, compiled.dof))  # roll-pitch-yaw away from pitch = +-pi/2
@@ -272,10 +191,8 @@ def test_planar_and_floating_joints_give_the_same_jacobians_on_both_backends(pla
             np.testing.assert_allclose(a, b, atol=1e-12)
 
 
-def test_floating_joint_is_compiled_with_position_and_roll_pitch_yaw(tmp_path):
-    path = tmp_path / "floating.urdf"
-    path.write_text(PLANAR_URDF.replace('type="planar"', 'type="floating"'))
-    robot = coopik.CooperativeRobot.from_file(path, ["tip"], bounds={"base_planar:z": (0.0, 0.0)})
+def test_floating_joint_is_compiled_with_position_and_roll_pitch_yaw():
+    robot = coopik.CooperativeRobot.from_file(FLOATING, ["tip"], bounds={"base_planar:z": (0.0, 0.0)})
     assert robot.backend == "compiled" and robot.dof == 7
     assert robot.joint_names[:6] == [f"base_planar:{k}" for k in ("x", "y", "z", "roll", "pitch", "yaw")]
     assert robot.bounds[0][2] == robot.bounds[1][2] == 0.0  # equal bounds hold a variable
@@ -301,13 +218,11 @@ def test_a_joint_type_the_kernel_does_not_cover_falls_back_to_pinocchio_with_a_w
         coopik.CooperativeRobot(model, ["tip"], backend="compiled")
 
 
-def test_backend_pinocchio_on_request_and_unknown_backend_is_a_settings_error(tmp_path):
-    path = tmp_path / "general.urdf"
-    path.write_text(GENERAL_URDF)
-    robot = coopik.CooperativeRobot.from_file(path, ["tip"], backend="pinocchio")
+def test_backend_pinocchio_on_request_and_unknown_backend_is_a_settings_error():
+    robot = coopik.CooperativeRobot.from_file(GENERAL, ["tip"], backend="pinocchio")
     assert robot.backend == "pinocchio"
     with pytest.raises(coopik.exceptions.SettingsError, match="compiled"):
-        coopik.CooperativeRobot.from_file(path, ["tip"], backend="gpu")
+        coopik.CooperativeRobot.from_file(GENERAL, ["tip"], backend="gpu")
 
 
 def test_compiled_fk_of_an_empty_population_has_shape_0(youbot_pair):

@@ -11,9 +11,9 @@ import math
 
 import numpy as np
 import pytest
-from conftest import PAPER_RELATIVE, PART1_X0
 
 import coopik
+from coopik import paper
 from coopik.exceptions import CoopikError, InputError, SettingsError
 from coopik.kinematics import PinocchioFK
 from coopik.optimizers import make_settings, minimize
@@ -81,21 +81,21 @@ def test_resolved_fills_in_only_a_missing_tolerance():
 
 
 def test_the_problem_resolves_a_missing_tolerance_to_the_papers(youbot_pair):
-    problem = CooperativeIKProblem(youbot_pair, TARGET, PAPER_RELATIVE, PART1_X0)
+    problem = CooperativeIKProblem(youbot_pair, TARGET, paper.RELATIVE, paper.PART1_X0)
     assert problem.settings == ProblemSettings(tolerance=PAPER_TOLERANCE)
     assert problem.kernel.tolerance == PAPER_TOLERANCE
-    tight = CooperativeIKProblem(youbot_pair, TARGET, PAPER_RELATIVE, PART1_X0, ProblemSettings(tolerance=1e-9))
+    tight = CooperativeIKProblem(youbot_pair, TARGET, paper.RELATIVE, paper.PART1_X0, ProblemSettings(tolerance=1e-9))
     assert tight.kernel.tolerance == 1e-9
 
 
 def test_the_kernel_names_its_data_and_shares_the_robots_tree(youbot_pair):
     settings = ProblemSettings(alpha=2.0, beta=0.25, delta=10.0, tolerance=1e-5, stop_rule="sum", strict_bounds=False)
-    problem = CooperativeIKProblem(youbot_pair, TARGET, PAPER_RELATIVE, PART1_X0, settings)
+    problem = CooperativeIKProblem(youbot_pair, TARGET, paper.RELATIVE, paper.PART1_X0, settings)
     k = problem.kernel
     assert isinstance(k, CooperativeKernel)
     assert k.tree is youbot_pair.tree_arrays  # packed once per robot, not per problem
     np.testing.assert_array_equal(k.targets, problem.targets)
-    np.testing.assert_array_equal(k.x_prev, PART1_X0)
+    np.testing.assert_array_equal(k.x_prev, paper.PART1_X0)
     np.testing.assert_array_equal(k.lower, youbot_pair.bounds[0])
     np.testing.assert_array_equal(k.upper, youbot_pair.bounds[1])
     assert (k.alpha, k.beta, k.delta, k.squared, k.tolerance, k.rule, k.strict) == (
@@ -111,10 +111,10 @@ def test_the_kernel_names_its_data_and_shares_the_robots_tree(youbot_pair):
 
 def test_fprime_matches_numpy_eqs_12_to_18_on_populations_with_out_of_bounds_rows(youbot_pair):
     X = population(youbot_pair)
-    x_prev = PART1_X0
-    problem = CooperativeIKProblem(youbot_pair, TARGET, PAPER_RELATIVE, x_prev)
+    x_prev = paper.PART1_X0
+    problem = CooperativeIKProblem(youbot_pair, TARGET, paper.RELATIVE, x_prev)
     f, e = problem.evaluate(X)
-    f_ref, e_ref = numpy_fprime(youbot_pair, X, TARGET, PAPER_RELATIVE, x_prev)
+    f_ref, e_ref = numpy_fprime(youbot_pair, X, TARGET, paper.RELATIVE, x_prev)
     np.testing.assert_allclose(e, e_ref, rtol=0, atol=1e-12)
     np.testing.assert_allclose(f, f_ref, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(problem(X), f_ref, rtol=1e-12, atol=1e-12)
@@ -123,52 +123,52 @@ def test_fprime_matches_numpy_eqs_12_to_18_on_populations_with_out_of_bounds_row
 
 def test_penalty_is_zero_inside_and_on_the_bounds_and_quadratic_outside(youbot_pair):
     lower, upper = youbot_pair.bounds
-    problem = CooperativeIKProblem(youbot_pair, TARGET, PAPER_RELATIVE, PART1_X0)
-    base, _ = numpy_fprime(youbot_pair, PART1_X0, TARGET, PAPER_RELATIVE, PART1_X0, delta=0.0)
+    problem = CooperativeIKProblem(youbot_pair, TARGET, paper.RELATIVE, paper.PART1_X0)
+    base, _ = numpy_fprime(youbot_pair, paper.PART1_X0, TARGET, paper.RELATIVE, paper.PART1_X0, delta=0.0)
     for j, value, excess in [
         (4, lower[4], 0.0),
         (4, lower[4] - 0.01, 0.01),
         (6, upper[6] + 0.03, 0.03),
         (0, upper[0] + 0.5, 0.5),
     ]:
-        x = PART1_X0.copy()
+        x = paper.x0(1)
         x[j] = value
-        f_no_penalty, _ = numpy_fprime(youbot_pair, x, TARGET, PAPER_RELATIVE, PART1_X0, delta=0.0)
+        f_no_penalty, _ = numpy_fprime(youbot_pair, x, TARGET, paper.RELATIVE, paper.PART1_X0, delta=0.0)
         np.testing.assert_allclose(problem(x)[0] - f_no_penalty[0], 1000.0 * excess**2, rtol=1e-9, atol=1e-12)
-    assert problem(PART1_X0)[0] == pytest.approx(base[0], abs=1e-12)
+    assert problem(paper.PART1_X0)[0] == pytest.approx(base[0], abs=1e-12)
 
 
 def test_weights_of_the_settings_enter_the_objective(youbot_pair):
     X = population(youbot_pair, n=50, seed=1)
     settings = ProblemSettings(alpha=2.0, beta=0.25, delta=10.0)
-    problem = CooperativeIKProblem(youbot_pair, TARGET, PAPER_RELATIVE, PART1_X0, settings)
-    f_ref, _ = numpy_fprime(youbot_pair, X, TARGET, PAPER_RELATIVE, PART1_X0, alpha=2.0, beta=0.25, delta=10.0)
+    problem = CooperativeIKProblem(youbot_pair, TARGET, paper.RELATIVE, paper.PART1_X0, settings)
+    f_ref, _ = numpy_fprime(youbot_pair, X, TARGET, paper.RELATIVE, paper.PART1_X0, alpha=2.0, beta=0.25, delta=10.0)
     np.testing.assert_allclose(problem(X), f_ref, rtol=1e-12, atol=1e-12)
 
 
 def test_targets_of_the_other_end_effectors_are_p1_plus_relative(youbot_pair):
     relative = np.array([[0.1, -0.45, 0.05]])
-    problem = CooperativeIKProblem(youbot_pair, TARGET, relative, PART1_X0)
+    problem = CooperativeIKProblem(youbot_pair, TARGET, relative, paper.PART1_X0)
     np.testing.assert_allclose(problem.targets, [TARGET, TARGET + relative[0]], atol=0)
     # e2 = 0 exactly where mm2 sits at p1* + relative
-    p = youbot_pair.positions(PART1_X0)[0]
-    problem = CooperativeIKProblem(youbot_pair, p[0], p[1] - p[0], PART1_X0)
-    np.testing.assert_allclose(problem.errors(PART1_X0)[0], [0.0, 0.0], atol=1e-12)
-    assert problem(PART1_X0)[0] == pytest.approx(0.0, abs=1e-11)
+    p = youbot_pair.positions(paper.PART1_X0)[0]
+    problem = CooperativeIKProblem(youbot_pair, p[0], p[1] - p[0], paper.PART1_X0)
+    np.testing.assert_allclose(problem.errors(paper.PART1_X0)[0], [0.0, 0.0], atol=1e-12)
+    assert problem(paper.PART1_X0)[0] == pytest.approx(0.0, abs=1e-11)
 
 
 def test_relative_given_as_a_flat_3_vector_is_accepted_for_two_end_effectors(youbot_pair):
-    problem = CooperativeIKProblem(youbot_pair, TARGET, [0.0, -0.5, 0.0], PART1_X0)
+    problem = CooperativeIKProblem(youbot_pair, TARGET, [0.0, -0.5, 0.0], paper.PART1_X0)
     np.testing.assert_allclose(problem.targets[1], TARGET + [0.0, -0.5, 0.0])
 
 
 def test_squared_variant_is_the_sum_of_squares_and_differs_from_the_paper_norms(youbot_pair):
     X = population(youbot_pair, n=50, seed=2)
-    norm = CooperativeIKProblem(youbot_pair, TARGET, PAPER_RELATIVE, PART1_X0)
+    norm = CooperativeIKProblem(youbot_pair, TARGET, paper.RELATIVE, paper.PART1_X0)
     squared = CooperativeIKProblem(
-        youbot_pair, TARGET, PAPER_RELATIVE, PART1_X0, ProblemSettings(objective_norm="squared")
+        youbot_pair, TARGET, paper.RELATIVE, paper.PART1_X0, ProblemSettings(objective_norm="squared")
     )
-    f_sq_ref, _ = numpy_fprime(youbot_pair, X, TARGET, PAPER_RELATIVE, PART1_X0, squared=True)
+    f_sq_ref, _ = numpy_fprime(youbot_pair, X, TARGET, paper.RELATIVE, paper.PART1_X0, squared=True)
     np.testing.assert_allclose(squared(X), f_sq_ref, rtol=1e-12, atol=1e-12)
     assert np.all(np.abs(squared(X) - norm(X)) > 1e-6)
     # the errors themselves are still Euclidean norms
@@ -176,15 +176,15 @@ def test_squared_variant_is_the_sum_of_squares_and_differs_from_the_paper_norms(
 
 
 def test_evaluate_rejects_a_population_of_the_wrong_width(youbot_pair):
-    problem = CooperativeIKProblem(youbot_pair, TARGET, PAPER_RELATIVE, PART1_X0)
+    problem = CooperativeIKProblem(youbot_pair, TARGET, paper.RELATIVE, paper.PART1_X0)
     with pytest.raises(InputError, match="16"):
         problem(np.zeros((4, 8)))
 
 
 def test_motion_is_the_distance_from_x_prev(youbot_pair):
     X = population(youbot_pair, n=10, seed=3)
-    problem = CooperativeIKProblem(youbot_pair, TARGET, PAPER_RELATIVE, PART1_X0)
-    np.testing.assert_allclose(problem.motion(X), np.linalg.norm(X - PART1_X0, axis=1))
+    problem = CooperativeIKProblem(youbot_pair, TARGET, paper.RELATIVE, paper.PART1_X0)
+    np.testing.assert_allclose(problem.motion(X), np.linalg.norm(X - paper.PART1_X0, axis=1))
 
 
 # ---- settings ------------------------------------------------------------------------------------
@@ -279,21 +279,21 @@ def _solution_problem(robot, x_sol, x_prev, **settings):
 def test_is_solution_applies_the_rule_of_the_settings(youbot_pair):
     x_sol = youbot_pair.sample(1, 11)[0]
     # x_sol is an exact IK solution, far from x_prev: f' = beta * ||x_sol - x_prev|| >> tolerance
-    assert _solution_problem(youbot_pair, x_sol, PART1_X0).is_solution(x_sol)
-    assert _solution_problem(youbot_pair, x_sol, PART1_X0, stop_rule="sum").is_solution(x_sol)
-    assert not _solution_problem(youbot_pair, x_sol, PART1_X0, stop_rule="fprime").is_solution(x_sol)
+    assert _solution_problem(youbot_pair, x_sol, paper.PART1_X0).is_solution(x_sol)
+    assert _solution_problem(youbot_pair, x_sol, paper.PART1_X0, stop_rule="sum").is_solution(x_sol)
+    assert not _solution_problem(youbot_pair, x_sol, paper.PART1_X0, stop_rule="fprime").is_solution(x_sol)
     assert _solution_problem(youbot_pair, x_sol, x_sol, stop_rule="fprime").is_solution(x_sol)
     # 2 mm off: not a solution
     off = x_sol.copy()
     off[0] += 2e-3
-    assert not _solution_problem(youbot_pair, x_sol, PART1_X0).is_solution(off)
+    assert not _solution_problem(youbot_pair, x_sol, paper.PART1_X0).is_solution(off)
 
 
 def test_is_solution_with_strict_bounds_refuses_an_exact_solution_outside_the_bounds(youbot_pair):
-    x_out = PART1_X0.copy()
+    x_out = paper.x0(1)
     x_out[4] = -0.05  # mm1_arm_joint_2 below its lower bound 0
-    assert not _solution_problem(youbot_pair, x_out, PART1_X0).is_solution(x_out)
-    assert _solution_problem(youbot_pair, x_out, PART1_X0, strict_bounds=False).is_solution(x_out)
+    assert not _solution_problem(youbot_pair, x_out, paper.PART1_X0).is_solution(x_out)
+    assert _solution_problem(youbot_pair, x_out, paper.PART1_X0, strict_bounds=False).is_solution(x_out)
 
 
 # ---- input checks --------------------------------------------------------------------------------
@@ -302,14 +302,14 @@ def test_is_solution_with_strict_bounds_refuses_an_exact_solution_outside_the_bo
 @pytest.mark.parametrize(
     "target, relative, x_prev, fragment",
     [
-        ([np.nan, 0.0, 0.35], PAPER_RELATIVE, PART1_X0, "target"),
-        ([0.5, np.inf, 0.35], PAPER_RELATIVE, PART1_X0, "target"),
-        ([0.5, 0.35], PAPER_RELATIVE, PART1_X0, "target"),
-        ([[0.5, 0.0, 0.35]], PAPER_RELATIVE, PART1_X0, "target"),
-        (TARGET, [[0.0, -0.5, 0.0], [0.0, 0.5, 0.0]], PART1_X0, "relative"),
-        (TARGET, [[0.0, np.nan, 0.0]], PART1_X0, "relative"),
-        (TARGET, PAPER_RELATIVE, PART1_X0[:15], "x_prev"),
-        (TARGET, PAPER_RELATIVE, np.full(16, np.nan), "x_prev"),
+        ([np.nan, 0.0, 0.35], paper.RELATIVE, paper.PART1_X0, "target"),
+        ([0.5, np.inf, 0.35], paper.RELATIVE, paper.PART1_X0, "target"),
+        ([0.5, 0.35], paper.RELATIVE, paper.PART1_X0, "target"),
+        ([[0.5, 0.0, 0.35]], paper.RELATIVE, paper.PART1_X0, "target"),
+        (TARGET, [[0.0, -0.5, 0.0], [0.0, 0.5, 0.0]], paper.PART1_X0, "relative"),
+        (TARGET, [[0.0, np.nan, 0.0]], paper.PART1_X0, "relative"),
+        (TARGET, paper.RELATIVE, paper.PART1_X0[:15], "x_prev"),
+        (TARGET, paper.RELATIVE, np.full(16, np.nan), "x_prev"),
     ],
 )
 def test_bad_inputs_raise_input_error_naming_the_argument(youbot_pair, target, relative, x_prev, fragment):
@@ -318,10 +318,10 @@ def test_bad_inputs_raise_input_error_naming_the_argument(youbot_pair, target, r
 
 
 def test_x_prev_outside_the_bounds_raises_input_error_naming_the_joint(youbot_pair):
-    x_prev = PART1_X0.copy()
+    x_prev = paper.x0(1)
     x_prev[12] = -0.3  # mm2_arm_joint_2, lower bound 0
     with pytest.raises(InputError) as err:
-        CooperativeIKProblem(youbot_pair, TARGET, PAPER_RELATIVE, x_prev)
+        CooperativeIKProblem(youbot_pair, TARGET, paper.RELATIVE, x_prev)
     assert "mm2_arm_joint_2" in str(err.value)
     assert "mm1_arm_joint_2" not in str(err.value)
 
@@ -337,16 +337,18 @@ def test_input_error_is_a_coopik_error_and_a_value_error():
 def test_settings_given_as_a_dict_raise_settings_error_pointing_to_from_dict(youbot_pair):
     values = ProblemSettings().to_dict()
     with pytest.raises(SettingsError, match="ProblemSettings") as err:
-        CooperativeIKProblem(youbot_pair, TARGET, PAPER_RELATIVE, PART1_X0, settings=values)
+        CooperativeIKProblem(youbot_pair, TARGET, paper.RELATIVE, paper.PART1_X0, settings=values)
     assert "from_dict" in str(err.value)
     # the same values through from_dict are fine
-    CooperativeIKProblem(youbot_pair, TARGET, PAPER_RELATIVE, PART1_X0, settings=ProblemSettings.from_dict(values))
+    CooperativeIKProblem(
+        youbot_pair, TARGET, paper.RELATIVE, paper.PART1_X0, settings=ProblemSettings.from_dict(values)
+    )
 
 
 @pytest.mark.parametrize("target", ["abc", ["a", "b", "c"], [0.5, "x", 0.35], {"x": 0.5}, [None, 0.0, 0.35], object()])
 def test_non_numeric_target_raises_input_error_naming_target(youbot_pair, target):
     with pytest.raises(InputError, match="target"):
-        CooperativeIKProblem(youbot_pair, target, PAPER_RELATIVE, PART1_X0)
+        CooperativeIKProblem(youbot_pair, target, paper.RELATIVE, paper.PART1_X0)
 
 
 # ---- one formula, two kinematics backends ---------------------------------------------------------
@@ -355,7 +357,7 @@ def test_non_numeric_target_raises_input_error_naming_target(youbot_pair, target
 def test_the_positions_path_and_the_compiled_kernel_share_the_formula(youbot_pair):
     X = population(youbot_pair, n=60, seed=5)
     for settings in (ProblemSettings(), ProblemSettings(objective_norm="squared", alpha=2.0, delta=3.0)):
-        kernel = CooperativeIKProblem(youbot_pair, TARGET, PAPER_RELATIVE, PART1_X0, settings).kernel
+        kernel = CooperativeIKProblem(youbot_pair, TARGET, paper.RELATIVE, paper.PART1_X0, settings).kernel
         f, e = np.empty(len(X)), np.empty((len(X), 2))
         f_pos, e_pos = np.empty(len(X)), np.empty((len(X), 2))
         evaluate_population(X, kernel, f, e)
@@ -371,24 +373,24 @@ def pinocchio_pair() -> coopik.CooperativeRobot:
 
 def test_a_pinocchio_backend_problem_has_no_kernel_and_matches_numpy(pinocchio_pair):
     assert pinocchio_pair.tree is None
-    problem = CooperativeIKProblem(pinocchio_pair, TARGET, PAPER_RELATIVE, PART1_X0)
+    problem = CooperativeIKProblem(pinocchio_pair, TARGET, paper.RELATIVE, paper.PART1_X0)
     assert problem.kernel is None  # so minimize runs it on the Python driver
     X = population(pinocchio_pair, n=40, seed=6)
     f, e = problem.evaluate(X)
-    f_ref, e_ref = numpy_fprime(pinocchio_pair, X, TARGET, PAPER_RELATIVE, PART1_X0)
+    f_ref, e_ref = numpy_fprime(pinocchio_pair, X, TARGET, paper.RELATIVE, paper.PART1_X0)
     np.testing.assert_allclose(e, e_ref, rtol=0, atol=1e-12)
     np.testing.assert_allclose(f, f_ref, rtol=1e-12, atol=1e-12)
-    x_out = PART1_X0.copy()
+    x_out = paper.x0(1)
     x_out[4] = -0.05
-    assert not _solution_problem(pinocchio_pair, x_out, PART1_X0).is_solution(x_out)
-    assert _solution_problem(pinocchio_pair, x_out, PART1_X0, strict_bounds=False).is_solution(x_out)
+    assert not _solution_problem(pinocchio_pair, x_out, paper.PART1_X0).is_solution(x_out)
+    assert _solution_problem(pinocchio_pair, x_out, paper.PART1_X0, strict_bounds=False).is_solution(x_out)
 
 
 @pytest.mark.parametrize("seed", [0, 3])
 def test_sde_gives_the_same_solution_on_the_pinocchio_backend_as_on_the_compiled_one(youbot_pair, pinocchio_pair, seed):
     target = [0.55, 0.0, 0.40]
-    compiled = coopik.solve_ik(youbot_pair, target, PAPER_RELATIVE, PART1_X0, algorithm="sde", rng=seed)
-    slow = coopik.solve_ik(pinocchio_pair, target, PAPER_RELATIVE, PART1_X0, algorithm="sde", rng=seed)
+    compiled = coopik.solve_ik(youbot_pair, target, paper.RELATIVE, paper.PART1_X0, algorithm="sde", rng=seed)
+    slow = coopik.solve_ik(pinocchio_pair, target, paper.RELATIVE, paper.PART1_X0, algorithm="sde", rng=seed)
     assert slow.found and compiled.found
     # The compiled FK reproduces Pinocchio's positions (to the bit on this model), so the runs
     # follow the same trajectory.
@@ -397,7 +399,7 @@ def test_sde_gives_the_same_solution_on_the_pinocchio_backend_as_on_the_compiled
     np.testing.assert_allclose(slow.errors, compiled.errors, rtol=0, atol=1e-12)
     # and the errors are the true ones at x, by Pinocchio's FK
     p = PinocchioFK(pinocchio_pair.model, pinocchio_pair.frame_ids, pinocchio_pair.to_q).positions(slow.x[None])[0]
-    targets = np.vstack([target, np.asarray(target) + PAPER_RELATIVE[0]])
+    targets = np.vstack([target, np.asarray(target) + paper.RELATIVE[0]])
     np.testing.assert_allclose(slow.errors, np.linalg.norm(targets - p, axis=1), rtol=0, atol=1e-15)
     assert np.all(slow.errors < PAPER_TOLERANCE)
 
@@ -406,7 +408,7 @@ def test_the_python_driver_uses_the_same_stop_test_on_both_backends(youbot_pair,
     settings = make_settings("cfpso", max_generations=1000)
     runs = []
     for robot, callback in ((youbot_pair, None), (youbot_pair, lambda x, f, g: None), (pinocchio_pair, None)):
-        problem = CooperativeIKProblem(robot, [0.55, 0.0, 0.40], PAPER_RELATIVE, PART1_X0)
+        problem = CooperativeIKProblem(robot, [0.55, 0.0, 0.40], paper.RELATIVE, paper.PART1_X0)
         runs.append(minimize(problem, robot.bounds, algorithm="cfpso", settings=settings, rng=1, callback=callback))
     compiled, python, slow = runs
     assert compiled.found and compiled.generations < 1000

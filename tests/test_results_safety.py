@@ -13,10 +13,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import PAPER_RELATIVE, PART1_X0
 
 import coopik
 import coopik.tracking
+from coopik import paper
 from coopik.exceptions import InputError, ResultsError, SettingsError
 from coopik.optimizers import SDESettings, minimize
 from coopik.problem import ProblemSettings
@@ -60,7 +60,7 @@ import sys, time
 from pathlib import Path
 sys.path.insert(0, sys.argv[4])
 import coopik
-from conftest import PAPER_RELATIVE, PART1_X0
+from coopik import paper
 
 out, ready, release = (Path(a) for a in sys.argv[1:4])
 
@@ -70,7 +70,7 @@ def on_point(k, sol):
         while not release.exists():
             time.sleep(0.01)
 
-coopik.track_path(coopik.CooperativeRobot.youbots(), coopik.paths.circular(200)[:3], PAPER_RELATIVE, PART1_X0,
+coopik.track_path(coopik.CooperativeRobot.youbots(), coopik.paths.circular(200)[:3], paper.RELATIVE, paper.PART1_X0,
                   algorithm="sde", rng=5, progress=False, out=out, on_point=on_point)
 """
 
@@ -93,16 +93,16 @@ def test_a_second_run_into_a_folder_being_written_is_refused_naming_the_pid_and_
             time.sleep(0.02)
         for flags in ({"overwrite": True}, {"resume": True}):
             with pytest.raises(ResultsError, match=rf"being written by another run \(pid {holder.pid}\)"):
-                track(youbot_pair, circle3, PAPER_RELATIVE, PART1_X0, rng=SEED, out=out, **flags)
+                track(youbot_pair, circle3, paper.RELATIVE, paper.PART1_X0, rng=SEED, out=out, **flags)
         assert _k_column(out / TRAJECTORY) == ["0"]  # the refused runs wrote nothing
     finally:
         holder.kill()  # no clean-up runs: the operating system releases the lock
         holder.wait(timeout=30)
-    resumed = track(youbot_pair, circle3, PAPER_RELATIVE, PART1_X0, rng=SEED, out=out, resume=True)
+    resumed = track(youbot_pair, circle3, paper.RELATIVE, paper.PART1_X0, rng=SEED, out=out, resume=True)
     assert resumed.completed == 3 and resumed.dropped == 0
     for name in (TRAJECTORY, METRICS):
         assert _k_column(out / name) == ["0", "1", "2"], name
-    reference = track(youbot_pair, circle3, PAPER_RELATIVE, PART1_X0, rng=SEED)
+    reference = track(youbot_pair, circle3, paper.RELATIVE, paper.PART1_X0, rng=SEED)
     np.testing.assert_array_equal(coopik.TrackingResult.load(out).x, reference.x)
 
 
@@ -111,12 +111,12 @@ def test_a_run_in_this_process_refuses_a_folder_it_is_writing_itself(youbot_pair
 
     def nested(k, sol):
         if k == 0:
-            track(youbot_pair, circle3, PAPER_RELATIVE, PART1_X0, rng=SEED, out=out, overwrite=True)
+            track(youbot_pair, circle3, paper.RELATIVE, paper.PART1_X0, rng=SEED, out=out, overwrite=True)
 
     with pytest.raises(ResultsError, match=rf"being written by another run \(pid {os.getpid()}\)"):
-        track(youbot_pair, circle3, PAPER_RELATIVE, PART1_X0, rng=SEED, out=out, on_point=nested)
+        track(youbot_pair, circle3, paper.RELATIVE, paper.PART1_X0, rng=SEED, out=out, on_point=nested)
     # the failed run released the folder: it can be resumed at once
-    assert track(youbot_pair, circle3, PAPER_RELATIVE, PART1_X0, rng=SEED, out=out, resume=True).completed == 3
+    assert track(youbot_pair, circle3, paper.RELATIVE, paper.PART1_X0, rng=SEED, out=out, resume=True).completed == 3
 
 
 # ---- summaries are made durable once per checkpoint, not per point --------------------------------
@@ -134,7 +134,7 @@ def test_both_csv_files_and_the_summary_are_fsynced_at_checkpoints_only(youbot_p
     monkeypatch.setattr(coopik.tracking, "CHECKPOINT_INTERVAL", 1e9)  # checkpoints: at the start and the end
     out = tmp_path / "run"
     path = coopik.paths.circular(200)[:8]
-    track(youbot_pair, path, PAPER_RELATIVE, PART1_X0, rng=SEED, out=out)
+    track(youbot_pair, path, paper.RELATIVE, paper.PART1_X0, rng=SEED, out=out)
     for name in (TRAJECTORY, METRICS, SUMMARY):
         assert (out / name).stat().st_ino in synced, name
     assert len(synced) <= 8  # two checkpoints (3 files and the folder each), whatever the number of points
@@ -151,7 +151,7 @@ def test_resume_with_a_changed_urdf_at_the_same_path_is_refused_and_the_summary_
     robot = coopik.CooperativeRobot.from_file(urdf, youbot_pair.end_effectors)
     out = tmp_path / "run"
     with pytest.raises(KeyboardInterrupt):
-        track(robot, circle3, PAPER_RELATIVE, PART1_X0, rng=SEED, out=out, on_point=_interrupt_at(0))
+        track(robot, circle3, paper.RELATIVE, paper.PART1_X0, rng=SEED, out=out, on_point=_interrupt_at(0))
     saved_hash = json.loads((out / SUMMARY).read_text())["model_hash"]
     assert saved_hash and all(isinstance(v, str) and v for v in saved_hash.values())
 
@@ -161,7 +161,7 @@ def test_resume_with_a_changed_urdf_at_the_same_path_is_refused_and_the_summary_
     changed = coopik.CooperativeRobot.from_file(urdf, youbot_pair.end_effectors)
     assert changed.spec == robot.spec  # the same file name: only the model's text tells them apart
     with pytest.raises(ResultsError, match="the robot model changed since the run was saved") as err:
-        track(changed, circle3, PAPER_RELATIVE, PART1_X0, rng=SEED, out=out, resume=True)
+        track(changed, circle3, paper.RELATIVE, paper.PART1_X0, rng=SEED, out=out, resume=True)
     assert "URDF" in str(err.value)
     assert coopik.TrackingResult.load(out).completed == 1  # the folder is left as it was
 
@@ -169,7 +169,7 @@ def test_resume_with_a_changed_urdf_at_the_same_path_is_refused_and_the_summary_
     declaration, rest = youbot_pair.source.xml.split("\n", 1)
     urdf.write_text(declaration + "\n<!-- moved to another checkout -->\n" + rest.replace("\n  ", "\n    "))
     same = coopik.CooperativeRobot.from_file(urdf, youbot_pair.end_effectors)
-    assert track(same, circle3, PAPER_RELATIVE, PART1_X0, rng=SEED, out=out, resume=True).completed == 3
+    assert track(same, circle3, paper.RELATIVE, paper.PART1_X0, rng=SEED, out=out, resume=True).completed == 3
 
 
 # ---- nothing overwritten without asking ------------------------------------------------------------
@@ -185,19 +185,19 @@ def test_a_folder_with_run_files_but_no_summary_is_not_overwritten_without_overw
     for name in present:
         (out / name).write_text("k,some,earlier,run\n0,1.0,2.0,3.0\n")
     with pytest.raises(ResultsError, match=present[0]) as err:
-        track(youbot_pair, circle3, PAPER_RELATIVE, PART1_X0, rng=SEED, out=out, **flags)
+        track(youbot_pair, circle3, paper.RELATIVE, paper.PART1_X0, rng=SEED, out=out, **flags)
     assert "overwrite" in str(err.value)
     for name in present:
         assert (out / name).read_text() == "k,some,earlier,run\n0,1.0,2.0,3.0\n", name
     assert not (out / SUMMARY).exists()
-    track(youbot_pair, circle3[:1], PAPER_RELATIVE, PART1_X0, rng=SEED, out=out, overwrite=True)
+    track(youbot_pair, circle3[:1], paper.RELATIVE, paper.PART1_X0, rng=SEED, out=out, overwrite=True)
     assert _k_column(out / TRAJECTORY) == ["0"]
 
 
 def test_resume_and_overwrite_together_raise_input_error_before_touching_the_folder(youbot_pair, circle3, tmp_path):
     out = tmp_path / "run"
     with pytest.raises(InputError, match="resume") as err:
-        track(youbot_pair, circle3, PAPER_RELATIVE, PART1_X0, rng=SEED, out=out, resume=True, overwrite=True)
+        track(youbot_pair, circle3, paper.RELATIVE, paper.PART1_X0, rng=SEED, out=out, resume=True, overwrite=True)
     assert "overwrite" in str(err.value)
     assert not out.exists()
 

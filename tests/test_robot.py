@@ -13,9 +13,9 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import PART1_X0
 
 import coopik
+from coopik import paper
 from coopik.exceptions import BoundsError, CoopikError, FrameNotFound, JointNotFound, ModelError
 
 # ---- an independent implementation of the paper's kinematics ------------------------------
@@ -105,13 +105,13 @@ def test_candle_pose_at_base_origin_puts_mm1_tool_at_01992_0_07534(youbot_pair):
 
 
 def test_part1_x0_gives_p1_05517_0_04009_and_p2_half_a_metre_to_minus_y(youbot_pair):
-    p = youbot_pair.positions(PART1_X0)[0]
+    p = youbot_pair.positions(paper.PART1_X0)[0]
     np.testing.assert_allclose(p[0], [0.5517, 0.0, 0.4009], atol=1e-4)
     np.testing.assert_allclose(p[1], [0.5517, -0.5, 0.4009], atol=1e-4)
 
 
 def test_positions_accepts_one_vector_and_rejects_a_wrong_width(youbot_pair):
-    assert youbot_pair.positions(PART1_X0).shape == (1, 2, 3)
+    assert youbot_pair.positions(paper.PART1_X0).shape == (1, 2, 3)
     with pytest.raises(coopik.exceptions.InputError, match="16"):
         youbot_pair.positions(np.zeros((3, 15)))
     with pytest.raises(coopik.exceptions.InputError, match="NaN"):
@@ -178,7 +178,7 @@ def test_bounds_returns_copies_that_cannot_change_the_robot(youbot_pair):
 def test_middle_is_the_centre_of_the_bounds_and_part1_x0_lies_inside(youbot_pair):
     lower, upper = youbot_pair.bounds
     np.testing.assert_allclose(youbot_pair.middle, (lower + upper) / 2)
-    assert youbot_pair.in_bounds(PART1_X0)[0]
+    assert youbot_pair.in_bounds(paper.PART1_X0)[0]
 
 
 def test_to_q_from_q_round_trip_on_the_youbots(youbot_pair):
@@ -363,7 +363,7 @@ def test_load_with_one_end_effector_given_as_a_string_gives_one_end_effector_and
     assert robot.n_ee == 1 and robot.end_effectors == ["mm1_tool"]
     assert robot.dof == 8 and all(name.startswith("mm1_") for name in robot.joint_names)
     assert robot.spec["end_effectors"] == ["mm1_tool"]
-    x = PART1_X0[:8]
+    x = paper.PART1_X0[:8]
     assert robot.positions(x).shape == (1, 1, 3)
     np.testing.assert_allclose(robot.positions(x)[0, 0], [0.5517, 0.0, 0.4009], atol=1e-4)
     assert coopik.CooperativeRobot.from_spec(robot.spec).n_ee == 1

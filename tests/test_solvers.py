@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import PAPER_RELATIVE, PART1_X0
 
 import coopik
+from coopik import paper
 from coopik.exceptions import SettingsError
 from coopik.solvers import PHASES, HybridSettings, IKSolution, LMSettings, LocalSolver, get_solver
 
@@ -66,12 +66,12 @@ def _margin_inside(robot, x) -> float:
 
 @pytest.mark.parametrize("algorithm", coopik.algorithms())
 def test_every_algorithm_reports_errors_motion_and_found_consistent_with_its_x(youbot_pair, algorithm):
-    sol = coopik.solve_ik(youbot_pair, FIRST_CIRCLE_POINT, PAPER_RELATIVE, PART1_X0, algorithm=algorithm, rng=0)
+    sol = coopik.solve_ik(youbot_pair, FIRST_CIRCLE_POINT, paper.RELATIVE, paper.PART1_X0, algorithm=algorithm, rng=0)
     assert isinstance(sol, IKSolution)
     assert sol.x.shape == (youbot_pair.dof,) and sol.phase in PHASES
-    errors = np.linalg.norm(youbot_pair.positions(sol.x)[0] - _targets(FIRST_CIRCLE_POINT, PAPER_RELATIVE), axis=1)
+    errors = np.linalg.norm(youbot_pair.positions(sol.x)[0] - _targets(FIRST_CIRCLE_POINT, paper.RELATIVE), axis=1)
     np.testing.assert_allclose(sol.errors, errors, rtol=0, atol=1e-12)
-    step = sol.x - PART1_X0
+    step = sol.x - paper.PART1_X0
     assert sol.motion == pytest.approx(np.linalg.norm(step), abs=1e-12)
     assert sol.max_step == pytest.approx(np.abs(step).max(), abs=1e-12)
     assert sol.in_bounds == bool(youbot_pair.in_bounds(sol.x)[0])
@@ -81,7 +81,7 @@ def test_every_algorithm_reports_errors_motion_and_found_consistent_with_its_x(y
 
 @pytest.mark.parametrize("algorithm", LOCAL_ALGORITHMS)
 def test_local_solvers_reach_the_first_circle_point_to_1e_9_from_x_prev(youbot_pair, algorithm):
-    sol = coopik.solve_ik(youbot_pair, FIRST_CIRCLE_POINT, PAPER_RELATIVE, PART1_X0, algorithm=algorithm, rng=0)
+    sol = coopik.solve_ik(youbot_pair, FIRST_CIRCLE_POINT, paper.RELATIVE, paper.PART1_X0, algorithm=algorithm, rng=0)
     assert sol.found and sol.errors.max() < 1e-9
     assert sol.phase == "local"
 
@@ -133,7 +133,7 @@ def test_unreachable_target_is_reported_not_found_with_x_stalled_on_a_limit_insi
     # reaches it. The base must stall on its x limit, inside by the margin.
     lower, upper = youbot_pair.bounds
     target = np.array([upper[0] + 0.92, 0.0, 0.35])
-    sol = coopik.solve_ik(youbot_pair, target, PAPER_RELATIVE, PART1_X0, algorithm=algorithm, rng=0)
+    sol = coopik.solve_ik(youbot_pair, target, paper.RELATIVE, paper.PART1_X0, algorithm=algorithm, rng=0)
     assert not sol.found
     assert sol.errors.min() > 0.1
     margin = LMSettings().margin
@@ -174,32 +174,32 @@ def _minimum_motion(robot, targets, x_prev) -> np.ndarray:
 
 
 def _nearby_target(robot, distance: float) -> tuple[np.ndarray, np.ndarray]:
-    p0 = robot.positions(PART1_X0)[0, 0]
+    p0 = robot.positions(paper.PART1_X0)[0, 0]
     direction = np.array([0.6, -0.5, 0.6]) / np.linalg.norm([0.6, -0.5, 0.6])
     target = p0 + distance * direction
-    return target, _targets(target, PAPER_RELATIVE)
+    return target, _targets(target, paper.RELATIVE)
 
 
 def test_lm_reaches_a_target_1cm_away_to_1e_9(youbot_pair):
     target, targets = _nearby_target(youbot_pair, 0.01)
-    sol = coopik.solve_ik(youbot_pair, target, PAPER_RELATIVE, PART1_X0, algorithm="lm")
+    sol = coopik.solve_ik(youbot_pair, target, paper.RELATIVE, paper.PART1_X0, algorithm="lm")
     assert sol.found and sol.errors.max() < 1e-9
     np.testing.assert_allclose(youbot_pair.positions(sol.x)[0], targets, rtol=0, atol=1e-9)
 
 
 def test_lm_moves_no_more_than_the_numpy_minimum_motion_solution_for_a_1cm_move(youbot_pair):
     target, targets = _nearby_target(youbot_pair, 0.01)
-    sol = coopik.solve_ik(youbot_pair, target, PAPER_RELATIVE, PART1_X0, algorithm="lm")
-    reference = np.linalg.norm(_minimum_motion(youbot_pair, targets, PART1_X0) - PART1_X0)
+    sol = coopik.solve_ik(youbot_pair, target, paper.RELATIVE, paper.PART1_X0, algorithm="lm")
+    reference = np.linalg.norm(_minimum_motion(youbot_pair, targets, paper.PART1_X0) - paper.PART1_X0)
     assert sol.motion <= reference * (1 + MOTION_RTOL) + MOTION_RTOL
 
 
 @pytest.mark.parametrize("distance", [0.01, 0.1])
 def test_lm_refine_phase_moves_no_more_than_reaching_alone(youbot_pair, distance):
     target, _ = _nearby_target(youbot_pair, distance)
-    default = coopik.solve_ik(youbot_pair, target, PAPER_RELATIVE, PART1_X0, algorithm="lm")
+    default = coopik.solve_ik(youbot_pair, target, paper.RELATIVE, paper.PART1_X0, algorithm="lm")
     reach_only = coopik.solve_ik(
-        youbot_pair, target, PAPER_RELATIVE, PART1_X0, algorithm="lm", settings=LMSettings(refine_iterations=0)
+        youbot_pair, target, paper.RELATIVE, paper.PART1_X0, algorithm="lm", settings=LMSettings(refine_iterations=0)
     )
     assert default.found and reach_only.found
     assert default.motion <= reach_only.motion + 1e-12
@@ -209,9 +209,9 @@ def test_lm_moves_no_more_than_the_numpy_minimum_motion_solution_for_a_10cm_move
     # "reach first, then least motion": past a tiny move the reach phase alone leaves motion in
     # J's null space, which the refine phase is there to remove
     target, targets = _nearby_target(youbot_pair, 0.1)
-    sol = coopik.solve_ik(youbot_pair, target, PAPER_RELATIVE, PART1_X0, algorithm="lm")
+    sol = coopik.solve_ik(youbot_pair, target, paper.RELATIVE, paper.PART1_X0, algorithm="lm")
     assert sol.found
-    reference = np.linalg.norm(_minimum_motion(youbot_pair, targets, PART1_X0) - PART1_X0)
+    reference = np.linalg.norm(_minimum_motion(youbot_pair, targets, paper.PART1_X0) - paper.PART1_X0)
     assert sol.motion <= reference * (1 + MOTION_RTOL) + MOTION_RTOL
 
 
@@ -349,7 +349,7 @@ def test_hybrid_global_phase_gives_identical_x_for_the_same_seed(planar_arm):
 def test_hybrid_track_path_of_20_circle_points_is_identical_twice(youbot_pair):
     path = coopik.paths.circular(200)[:20]
     a, b = (
-        coopik.track_path(youbot_pair, path, PAPER_RELATIVE, PART1_X0, algorithm="hybrid", rng=9, progress=False)
+        coopik.track_path(youbot_pair, path, paper.RELATIVE, paper.PART1_X0, algorithm="hybrid", rng=9, progress=False)
         for _ in range(2)
     )
     for name in ("x", "errors", "found", "phase", "evaluations", "generations"):
@@ -370,9 +370,9 @@ def youbot_pair_pinocchio() -> coopik.CooperativeRobot:
 def test_pinocchio_backend_solves_the_first_circle_point_like_the_compiled_backend(
     youbot_pair, youbot_pair_pinocchio, algorithm
 ):
-    ref = coopik.solve_ik(youbot_pair, FIRST_CIRCLE_POINT, PAPER_RELATIVE, PART1_X0, algorithm=algorithm, rng=0)
+    ref = coopik.solve_ik(youbot_pair, FIRST_CIRCLE_POINT, paper.RELATIVE, paper.PART1_X0, algorithm=algorithm, rng=0)
     sol = coopik.solve_ik(
-        youbot_pair_pinocchio, FIRST_CIRCLE_POINT, PAPER_RELATIVE, PART1_X0, algorithm=algorithm, rng=0
+        youbot_pair_pinocchio, FIRST_CIRCLE_POINT, paper.RELATIVE, paper.PART1_X0, algorithm=algorithm, rng=0
     )
     assert sol.found and sol.errors.max() < 1e-9
     np.testing.assert_allclose(sol.x, ref.x, rtol=0, atol=1e-9)
@@ -383,9 +383,11 @@ def test_pinocchio_backend_tracks_3_circle_points_like_the_compiled_backend(
     youbot_pair, youbot_pair_pinocchio, algorithm
 ):
     path = coopik.paths.circular(200)[:3]
-    ref = coopik.track_path(youbot_pair, path, PAPER_RELATIVE, PART1_X0, algorithm=algorithm, rng=0, progress=False)
+    ref = coopik.track_path(
+        youbot_pair, path, paper.RELATIVE, paper.PART1_X0, algorithm=algorithm, rng=0, progress=False
+    )
     res = coopik.track_path(
-        youbot_pair_pinocchio, path, PAPER_RELATIVE, PART1_X0, algorithm=algorithm, rng=0, progress=False
+        youbot_pair_pinocchio, path, paper.RELATIVE, paper.PART1_X0, algorithm=algorithm, rng=0, progress=False
     )
     assert res.found.all() and res.errors.max() < 1e-9
     assert res.phase.tolist() == ref.phase.tolist()
@@ -401,8 +403,8 @@ def test_hybrid_tracks_50_points_of_each_paper_path_to_1e_9_with_small_steps(you
     res = coopik.track_path(
         youbot_pair,
         path,
-        PAPER_RELATIVE,
-        PART1_X0,
+        paper.RELATIVE,
+        paper.PART1_X0,
         algorithm="hybrid",
         rng=0,
         progress=False,
@@ -423,7 +425,7 @@ def test_resumed_hybrid_run_equals_an_uninterrupted_run(youbot_pair, tmp_path, m
 
     def track(**kwargs):
         return coopik.track_path(
-            youbot_pair, path, PAPER_RELATIVE, PART1_X0, algorithm="hybrid", rng=5, progress=False, **kwargs
+            youbot_pair, path, paper.RELATIVE, paper.PART1_X0, algorithm="hybrid", rng=5, progress=False, **kwargs
         )
 
     reference = track()
@@ -450,13 +452,18 @@ def test_resumed_hybrid_run_equals_an_uninterrupted_run(youbot_pair, tmp_path, m
 
 def test_unknown_algorithm_raises_settings_error_listing_every_valid_name(youbot_pair):
     with pytest.raises(SettingsError) as err:
-        coopik.solve_ik(youbot_pair, FIRST_CIRCLE_POINT, PAPER_RELATIVE, PART1_X0, algorithm="nope")
+        coopik.solve_ik(youbot_pair, FIRST_CIRCLE_POINT, paper.RELATIVE, paper.PART1_X0, algorithm="nope")
     assert "nope" in str(err.value)
     for name in coopik.algorithms():
         assert name in str(err.value)
     with pytest.raises(SettingsError, match="unknown algorithm 'nope'"):
         coopik.track_path(
-            youbot_pair, coopik.paths.circular(200)[:2], PAPER_RELATIVE, PART1_X0, algorithm="nope", progress=False
+            youbot_pair,
+            coopik.paths.circular(200)[:2],
+            paper.RELATIVE,
+            paper.PART1_X0,
+            algorithm="nope",
+            progress=False,
         )
 
 
@@ -485,7 +492,7 @@ def test_settings_of_an_unrelated_class_raise_settings_error(youbot_pair, algori
     for cls in sorted((c for c in others if not issubclass(c, own)), key=lambda c: c.__name__):
         with pytest.raises(SettingsError, match=own.__name__):
             coopik.solve_ik(
-                youbot_pair, FIRST_CIRCLE_POINT, PAPER_RELATIVE, PART1_X0, algorithm=algorithm, settings=cls()
+                youbot_pair, FIRST_CIRCLE_POINT, paper.RELATIVE, paper.PART1_X0, algorithm=algorithm, settings=cls()
             )
 
 
@@ -494,8 +501,8 @@ def test_lm_rejects_hybrid_settings_whose_global_rescue_it_would_ignore(youbot_p
         coopik.solve_ik(
             youbot_pair,
             FIRST_CIRCLE_POINT,
-            PAPER_RELATIVE,
-            PART1_X0,
+            paper.RELATIVE,
+            paper.PART1_X0,
             algorithm="lm",
             settings=HybridSettings(global_algorithm="de"),
         )

@@ -8,9 +8,9 @@ import shutil
 
 import numpy as np
 import pytest
-from conftest import PAPER_RELATIVE, PART1_X0
 
 import coopik
+from coopik import paper
 from coopik.exceptions import InputError, ResultsError
 from coopik.tracking import METRICS, SUMMARY, TRAJECTORY
 
@@ -35,7 +35,7 @@ def circle10():
 def tracked(youbot_pair, circle10, tmp_path_factory):
     """An uninterrupted run of the first 10 circle points, written to disk as it goes."""
     out = tmp_path_factory.mktemp("uninterrupted")
-    result = track(youbot_pair, circle10, PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False, out=out)
+    result = track(youbot_pair, circle10, paper.RELATIVE, paper.PART1_X0, rng=SEED, progress=False, out=out)
     return result, out
 
 
@@ -53,7 +53,7 @@ def test_first_10_circle_points_are_all_found_with_rms_below_1e4(tracked, youbot
     # the errors are the real distances to p1*(k) and p1*(k) + relative
     P = youbot_pair.positions(result.x)
     np.testing.assert_allclose(result.positions, P, atol=1e-12)
-    targets = np.stack([circle10, circle10 + PAPER_RELATIVE[0]], axis=1)
+    targets = np.stack([circle10, circle10 + paper.RELATIVE[0]], axis=1)
     np.testing.assert_allclose(result.errors, np.linalg.norm(P - targets, axis=2), atol=1e-12)
     np.testing.assert_allclose(result.targets, targets, atol=0)
     assert result.failed.size == 0
@@ -62,7 +62,7 @@ def test_first_10_circle_points_are_all_found_with_rms_below_1e4(tracked, youbot
 def test_motion_and_max_step_are_consistent_with_x(tracked, youbot_pair):
     result, _ = tracked
     lower, upper = youbot_pair.bounds
-    previous = np.vstack([PART1_X0, np.clip(result.x[:-1], lower, upper)])
+    previous = np.vstack([paper.PART1_X0, np.clip(result.x[:-1], lower, upper)])
     step = result.x - previous
     np.testing.assert_allclose(result.motion, np.linalg.norm(step, axis=1), rtol=1e-12)
     np.testing.assert_allclose(result.max_step, np.abs(step).max(axis=1), rtol=1e-12)
@@ -110,7 +110,7 @@ def test_loaded_result_rebuilds_its_robot_from_the_saved_model(tracked):
 
 def test_same_seed_without_output_folder_gives_identical_results(tracked, youbot_pair, circle10):
     result, _ = tracked
-    again = track(youbot_pair, circle10, PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False)
+    again = track(youbot_pair, circle10, paper.RELATIVE, paper.PART1_X0, rng=SEED, progress=False)
     assert_same_run(result, again)
 
 
@@ -131,8 +131,8 @@ def test_interrupted_run_keeps_points_0_to_4_and_resume_matches_the_uninterrupte
         track(
             youbot_pair,
             circle10,
-            PAPER_RELATIVE,
-            PART1_X0,
+            paper.RELATIVE,
+            paper.PART1_X0,
             rng=SEED,
             progress=False,
             out=out,
@@ -147,8 +147,8 @@ def test_interrupted_run_keeps_points_0_to_4_and_resume_matches_the_uninterrupte
     resumed = track(
         youbot_pair,
         circle10,
-        PAPER_RELATIVE,
-        PART1_X0,
+        paper.RELATIVE,
+        paper.PART1_X0,
         rng=SEED,
         progress=False,
         out=out,
@@ -168,15 +168,15 @@ def test_resume_with_a_different_seed_raises_results_error(youbot_pair, circle10
         track(
             youbot_pair,
             circle10,
-            PAPER_RELATIVE,
-            PART1_X0,
+            paper.RELATIVE,
+            paper.PART1_X0,
             rng=SEED,
             progress=False,
             out=out,
             on_point=_interrupt_at(1),
         )
     with pytest.raises(ResultsError, match="seed"):
-        track(youbot_pair, circle10, PAPER_RELATIVE, PART1_X0, rng=SEED + 1, progress=False, out=out, resume=True)
+        track(youbot_pair, circle10, paper.RELATIVE, paper.PART1_X0, rng=SEED + 1, progress=False, out=out, resume=True)
     # the folder is left as it was
     assert coopik.TrackingResult.load(out).completed == 2
 
@@ -187,8 +187,8 @@ def test_resume_with_a_different_path_raises_results_error(youbot_pair, circle10
         track(
             youbot_pair,
             circle10,
-            PAPER_RELATIVE,
-            PART1_X0,
+            paper.RELATIVE,
+            paper.PART1_X0,
             rng=SEED,
             progress=False,
             out=out,
@@ -198,8 +198,8 @@ def test_resume_with_a_different_path_raises_results_error(youbot_pair, circle10
         track(
             youbot_pair,
             circle10 + [0.01, 0.0, 0.0],
-            PAPER_RELATIVE,
-            PART1_X0,
+            paper.RELATIVE,
+            paper.PART1_X0,
             rng=SEED,
             progress=False,
             out=out,
@@ -217,16 +217,16 @@ def test_load_of_a_folder_without_summary_raises_results_error(tmp_path):
 
 def test_bad_path_and_unreachable_points_fail_before_any_solve(youbot_pair, circle10, tmp_path):
     with pytest.raises(InputError, match="shape"):
-        track(youbot_pair, circle10[:, :2], PAPER_RELATIVE, PART1_X0, progress=False)
+        track(youbot_pair, circle10[:, :2], paper.RELATIVE, paper.PART1_X0, progress=False)
     bad = circle10.copy()
     bad[3, 1] = np.nan
     with pytest.raises(InputError, match="3"):
-        track(youbot_pair, bad, PAPER_RELATIVE, PART1_X0, progress=False)
+        track(youbot_pair, bad, paper.RELATIVE, paper.PART1_X0, progress=False)
     far = circle10.copy()
     far[7] = [30.0, 0.0, 0.35]
     out = tmp_path / "never"
     with pytest.raises(InputError, match="reach"):
-        track(youbot_pair, far, PAPER_RELATIVE, PART1_X0, progress=False, out=out)
+        track(youbot_pair, far, paper.RELATIVE, paper.PART1_X0, progress=False, out=out)
     assert not (out / SUMMARY).exists()
 
 
@@ -239,7 +239,7 @@ SIX = 6
 def tracked6(youbot_pair, circle10, tmp_path_factory):
     """An uninterrupted 6-point run, written to disk."""
     out = tmp_path_factory.mktemp("six")
-    result = track(youbot_pair, circle10[:SIX], PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False, out=out)
+    result = track(youbot_pair, circle10[:SIX], paper.RELATIVE, paper.PART1_X0, rng=SEED, progress=False, out=out)
     return result, out
 
 
@@ -275,8 +275,8 @@ def test_resume_after_a_torn_last_row_completes_identical_to_an_uninterrupted_ru
     resumed = track(
         youbot_pair,
         circle10[:SIX],
-        PAPER_RELATIVE,
-        PART1_X0,
+        paper.RELATIVE,
+        paper.PART1_X0,
         rng=SEED,
         progress=False,
         out=out,
@@ -303,7 +303,7 @@ def test_resume_with_a_robot_of_different_bounds_raises_results_error_naming_the
     _set_completed(out, 3)
     narrower = coopik.CooperativeRobot.load("youbots", ["mm1_tool", "mm2_tool"], bounds={"mm1_base_x": (-1.5, 1.5)})
     with pytest.raises(ResultsError, match="robot model"):
-        track(narrower, circle10[:SIX], PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False, out=out, resume=True)
+        track(narrower, circle10[:SIX], paper.RELATIVE, paper.PART1_X0, rng=SEED, progress=False, out=out, resume=True)
     assert coopik.TrackingResult.load(out).completed == 3  # the folder is left as it was
 
 
@@ -325,11 +325,11 @@ def test_load_of_a_summary_without_end_effectors_raises_results_error(tracked6, 
 def test_x0_outside_the_bounds_raises_input_error_naming_x0_and_the_joint_and_writes_nothing(
     youbot_pair, circle10, tmp_path
 ):
-    x0 = PART1_X0.copy()
+    x0 = paper.x0(1)
     x0[12] = -0.3  # mm2_arm_joint_2, lower bound 0
     out = tmp_path / "never"
     with pytest.raises(InputError, match="x0") as err:
-        track(youbot_pair, circle10[:2], PAPER_RELATIVE, x0, progress=False, out=out)
+        track(youbot_pair, circle10[:2], paper.RELATIVE, x0, progress=False, out=out)
     assert "mm2_arm_joint_2" in str(err.value) and "mm1_arm_joint_2" not in str(err.value)
     assert not out.exists()
 
@@ -338,13 +338,13 @@ def test_x0_outside_the_bounds_raises_input_error_naming_x0_and_the_joint_and_wr
 def test_negative_or_fractional_seed_raises_input_error(youbot_pair, circle10, tmp_path, rng):
     out = tmp_path / "never"
     with pytest.raises(InputError, match="rng"):
-        track(youbot_pair, circle10[:2], PAPER_RELATIVE, PART1_X0, rng=rng, progress=False, out=out)
+        track(youbot_pair, circle10[:2], paper.RELATIVE, paper.PART1_X0, rng=rng, progress=False, out=out)
     assert not out.exists()
 
 
 def test_flat_relative_vector_tracks_like_the_one_row_array(youbot_pair, circle10):
-    nested = track(youbot_pair, circle10[:2], [[0.0, -0.5, 0.0]], PART1_X0, rng=SEED, progress=False)
-    flat = track(youbot_pair, circle10[:2], [0.0, -0.5, 0.0], PART1_X0, rng=SEED, progress=False)
+    nested = track(youbot_pair, circle10[:2], [[0.0, -0.5, 0.0]], paper.PART1_X0, rng=SEED, progress=False)
+    flat = track(youbot_pair, circle10[:2], [0.0, -0.5, 0.0], paper.PART1_X0, rng=SEED, progress=False)
     assert flat.relative.shape == (1, 3)
     np.testing.assert_array_equal(flat.relative, nested.relative)
     assert_same_run(nested, flat)
@@ -352,7 +352,7 @@ def test_flat_relative_vector_tracks_like_the_one_row_array(youbot_pair, circle1
 
 def test_relative_of_two_numbers_raises_input_error(youbot_pair, circle10):
     with pytest.raises(InputError, match="relative"):
-        track(youbot_pair, circle10[:2], [0.0, 0.5], PART1_X0, progress=False)
+        track(youbot_pair, circle10[:2], [0.0, 0.5], paper.PART1_X0, progress=False)
 
 
 # ---- corrupted rows: the consistent prefix is kept, and said so ---------------------------------
@@ -374,8 +374,8 @@ def _resume6(youbot_pair, circle10, out):
     resumed = track(
         youbot_pair,
         circle10[:SIX],
-        PAPER_RELATIVE,
-        PART1_X0,
+        paper.RELATIVE,
+        paper.PART1_X0,
         rng=SEED,
         progress=False,
         out=out,
@@ -495,4 +495,6 @@ def test_a_folder_written_before_checksums_and_model_hashes_loads_but_is_not_res
     assert_same_run(reference, loaded, time_too=True)
     assert not [w for w in recwarn if issubclass(w.category, UserWarning)]
     with pytest.raises(ResultsError, match="records no model hash"):
-        track(youbot_pair, circle10[:SIX], PAPER_RELATIVE, PART1_X0, rng=SEED, progress=False, out=out, resume=True)
+        track(
+            youbot_pair, circle10[:SIX], paper.RELATIVE, paper.PART1_X0, rng=SEED, progress=False, out=out, resume=True
+        )
