@@ -1,4 +1,4 @@
-"""Tests of coopik.solve_ik: SDE on the youBot pair (the paper's Algorithm 1)."""
+"""Tests of coopik.solve_ik: SDE on the youBot pair (the paper's Algorithm 1), seeds with every algorithm."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import pytest
 
 import coopik
 from coopik import paper
-from coopik.exceptions import InputError, SettingsError
+from coopik.exceptions import InputError
 from coopik.optimizers import SDESettings
 
 N_TARGETS = 10
@@ -60,16 +60,21 @@ def test_sde_solves_the_first_circle_point_from_part1_x0_with_paper_settings(you
     assert sol.fun == pytest.approx(1.5 * sol.errors.sum() + 0.6 * sol.motion, rel=1e-9)
 
 
-def test_same_seed_gives_identical_x_and_another_seed_another_x(youbot_pair):
+@pytest.mark.parametrize("algorithm", coopik.algorithms())
+def test_same_seed_gives_identical_x_whether_given_as_an_int_or_a_generator(youbot_pair, algorithm):
     target = np.array([0.6, 0.1, 0.35])
-    a = coopik.solve_ik(youbot_pair, target, paper.RELATIVE, paper.PART1_X0, "sde", rng=7)
-    b = coopik.solve_ik(youbot_pair, target, paper.RELATIVE, paper.PART1_X0, "sde", rng=7)
-    c = coopik.solve_ik(youbot_pair, target, paper.RELATIVE, paper.PART1_X0, "sde", rng=8)
+    a, b = (coopik.solve_ik(youbot_pair, target, paper.RELATIVE, paper.PART1_X0, algorithm, rng=7) for _ in range(2))
     np.testing.assert_array_equal(a.x, b.x)
     assert a.generations == b.generations and a.fun == b.fun
-    assert not np.array_equal(a.x, c.x)
-    d = coopik.solve_ik(youbot_pair, target, paper.RELATIVE, paper.PART1_X0, "sde", rng=np.random.default_rng(7))
+    d = coopik.solve_ik(youbot_pair, target, paper.RELATIVE, paper.PART1_X0, algorithm, rng=np.random.default_rng(7))
     np.testing.assert_array_equal(a.x, d.x)
+
+
+@pytest.mark.parametrize("algorithm", coopik.optimizers.names())
+def test_another_seed_gives_a_population_algorithm_another_x(youbot_pair, algorithm):
+    target = np.array([0.6, 0.1, 0.35])
+    a, c = (coopik.solve_ik(youbot_pair, target, paper.RELATIVE, paper.PART1_X0, algorithm, rng=s) for s in (7, 8))
+    assert not np.array_equal(a.x, c.x)
 
 
 def test_nan_target_raises_input_error(youbot_pair):
@@ -93,16 +98,6 @@ def test_reach_bounds_every_sampled_end_effector_distance(youbot_pair):
     P = youbot_pair.positions(youbot_pair.sample(2000, 3))
     assert np.all(np.linalg.norm(P, axis=2) <= reach)
     assert np.all(reach < 5.0)  # and it is not vacuous: a ±2 m box plus a 0.75 m arm
-
-
-def test_unknown_algorithm_raises_settings_error_listing_the_names(youbot_pair):
-    with pytest.raises(SettingsError) as err:
-        coopik.solve_ik(youbot_pair, [0.6, 0.0, 0.35], paper.RELATIVE, paper.PART1_X0, algorithm="simplex")
-    message = str(err.value)
-    assert "simplex" in message
-    for name in coopik.optimizers.names():
-        assert name in message
-    assert "sde" in coopik.optimizers.names()
 
 
 def test_x_prev_outside_the_bounds_raises_input_error(youbot_pair):

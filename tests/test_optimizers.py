@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 
 import coopik
+from coopik import paper
 from coopik.exceptions import InputError, SettingsError
 from coopik.optimizers import (
     CFPSOSettings,
@@ -40,6 +41,8 @@ from coopik.optimizers.base import greedy_init
 from coopik.problem import CooperativeIKProblem, CooperativeKernel
 
 SEEDS = (0, 1, 2)
+# the registered algorithms built on SDE's operators (sde, de), from the registry
+DE_FAMILY = [n for n in names() if issubclass(get(n).settings_class, sde.SDESettings)]
 
 
 def sphere(X: np.ndarray) -> np.ndarray:
@@ -113,17 +116,12 @@ def cooperative():
 # ---- registry ----------------------------------------------------------------------------
 
 
-def test_names_lists_the_paper_method_then_the_baselines():
-    assert names() == ["sde", "de", "cfpso", "fpa", "kabc"]
+# (the unknown-name error of every registry is tested in tests/test_registry.py)
 
 
-def test_get_unknown_algorithm_raises_settings_error_listing_valid_names():
-    with pytest.raises(SettingsError) as info:
-        get("nope")
-    message = str(info.value)
-    assert "nope" in message
-    for name in names():
-        assert name in message
+def test_names_lists_the_paper_method_and_classic_de_then_the_papers_baselines():
+    assert names()[:2] == ["sde", "de"]
+    assert sorted(names()[2:]) == sorted(set(paper.ALGORITHMS) - {"sde"})
 
 
 def test_every_algorithm_has_its_own_settings_class_and_a_summary():
@@ -225,6 +223,10 @@ def test_a_stopping_objective_stops_by_its_own_test_and_reports_its_aux_values(a
 
 
 # ---- benchmarks --------------------------------------------------------------------------
+
+
+def test_the_benchmark_cases_are_every_registered_algorithm_on_every_benchmark():
+    assert set(CASES) == {(b, a) for b in BENCHMARKS for a in names()}
 
 
 @pytest.mark.parametrize("benchmark", list(BENCHMARKS))
@@ -388,7 +390,7 @@ def test_bad_max_generations_raises_naming_it(algorithm, value):
         make_settings(algorithm, max_generations=value)
 
 
-@pytest.mark.parametrize("algorithm", ["sde", "de"])
+@pytest.mark.parametrize("algorithm", DE_FAMILY)
 @pytest.mark.parametrize(("name", "value"), [("F", -0.1), ("F", 2.01), ("F", math.nan), ("CR", -0.01), ("CR", 1.5)])
 def test_de_weight_or_crossover_out_of_range_raises_naming_it(algorithm, name, value):
     with pytest.raises(SettingsError, match=f"'{name}'"):

@@ -64,6 +64,11 @@ def _margin_inside(robot, x) -> float:
 # ---- every algorithm through solve_ik ------------------------------------------------------------
 
 
+def test_the_algorithms_are_hybrid_lm_then_every_population_algorithm_in_the_optimizers_order():
+    assert coopik.algorithms() == ["hybrid", "lm", *coopik.optimizers.names()]
+    assert coopik.solvers.DEFAULT_ALGORITHM == coopik.algorithms()[0]
+
+
 @pytest.mark.parametrize("algorithm", coopik.algorithms())
 def test_every_algorithm_reports_errors_motion_and_found_consistent_with_its_x(youbot_pair, algorithm):
     sol = coopik.solve_ik(youbot_pair, FIRST_CIRCLE_POINT, paper.RELATIVE, paper.PART1_X0, algorithm=algorithm, rng=0)
@@ -456,6 +461,7 @@ def test_unknown_algorithm_raises_settings_error_listing_every_valid_name(youbot
     assert "nope" in str(err.value)
     for name in coopik.algorithms():
         assert name in str(err.value)
+    assert err.value.field == "algorithm" and err.value.choices == tuple(coopik.algorithms())
     with pytest.raises(SettingsError, match="unknown algorithm 'nope'"):
         coopik.track_path(
             youbot_pair,
