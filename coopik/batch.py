@@ -22,7 +22,7 @@ from .problem import relative_array
 from .robot import CooperativeRobot
 from .solvers import DEFAULT_ALGORITHM, get_solver
 from .solvers.lm import LocalSolver, local_kernel
-from .solvers.lm_kernels import local_batch
+from .solvers.lm_loops import local_batch
 
 __all__ = ["BatchResult", "solve_many"]
 

@@ -63,6 +63,14 @@ def resolve_objective(objective: ProblemSettings | None, solver) -> ProblemSetti
 _RESOLVED_DEFAULTS: dict[float, ProblemSettings] = {}
 
 
+def _plain(robot: CooperativeRobot, target, relative, x_prev) -> bool:
+    """Whether the arrays are what a compiled solve takes as they are: C-contiguous float64 of the right shapes."""
+    for arr, shape in ((target, (3,)), (relative, (robot.n_ee - 1, 3)), (x_prev, (robot.dof,))):
+        if type(arr) is not np.ndarray or arr.shape != shape or arr.dtype != np.float64 or not arr.flags.c_contiguous:
+            return False
+    return True
+
+
 def warm_up(robot: CooperativeRobot, algorithm: str = DEFAULT_ALGORITHM) -> None:
     """Compile (or load from numba's cache) the kernels ``algorithm`` needs.
 
@@ -111,6 +119,13 @@ def solve_ik(
     solver.check_robot(robot)
     settings = solver.check_settings(settings)
     objective = resolve_objective(objective, solver)
+    solve_checked = getattr(solver, "solve_checked", None)
+    if solve_checked is not None and _plain(robot, target, relative, x_prev):
+        # the values are checked in the solver's compiled call; a wrong one falls through to
+        # the checks below, which say what is wrong
+        solution = solve_checked(robot, target, relative, x_prev, objective, settings, rng)
+        if solution is not None:
+            return solution
     target = check_target(target)
     relative = relative_array(relative, robot.n_ee)
     x_prev = robot.check_configuration(x_prev, "x_prev")

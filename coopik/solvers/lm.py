@@ -16,18 +16,10 @@ import numpy as np
 
 from ..exceptions import SettingsError
 from ..kinematics.compiled import fk_positions
+from ..problem import ProblemSettings
 from .base import IKSolution, SolvedPoints, Solver
-from .lm_kernels import (
-    DONE,
-    LocalKernel,
-    local_ask,
-    local_point,
-    local_result,
-    local_run,
-    local_state,
-    local_tell,
-    local_track,
-)
+from .lm_kernels import DONE, LocalKernel, local_ask, local_result, local_state, local_tell
+from .lm_loops import CHECKED, local_checked, local_run, local_track
 
 __all__ = ["LMSettings", "LocalSolver", "LOCAL_TOLERANCE", "local_kernel", "run_local", "point_solution"]
 
@@ -230,32 +222,67 @@ class LocalSolver(Solver):
         return np.random.SeedSequence(seed).generate_state(points).astype(np.int64)
 
     def solve(self, robot, target, relative, x_prev, objective, settings, rng, *, warm_start=False) -> IKSolution:
-        """Solve one point by the compiled local starts, then :meth:`rescue` (see :meth:`Solver.solve`)."""
+        """Solve one point from ``x_prev``: lm with its restarts, then :meth:`rescue` where none reached."""
+        solution = self.solve_checked(robot, target, relative, x_prev, objective, settings, rng)
+        if solution is not None:
+            return solution
         start = time.perf_counter()
         targets = _targets(target, relative)
         kernel = local_kernel(robot, objective.tolerance, settings)
         seed = _seed(rng)
+        x, found, evaluations, starts = run_local(robot, x_prev, x_prev, targets, kernel, seed)
+        return self._finish(
+            robot, x, x_prev, targets, found, evaluations, starts, seed, kernel, settings, objective, start
+        )
+
+    def solve_checked(self, robot, target, relative, x_prev, objective, settings, rng) -> IKSolution | None:
+        """:meth:`solve` with the inputs' values checked in the same compiled call as the solve.
+
+        ``target`` (3,), ``relative`` (n_ee - 1, 3) and ``x_prev`` (D,) must be C-contiguous float64
+        arrays of those shapes; their values (finite, x_prev inside the bounds, targets within
+        reach) are checked here.
+
+        Returns:
+            The solution, or None where a value is wrong (the caller's checks then say what) or the
+            robot has no compiled kinematics.
+        """
+        start = time.perf_counter()
         tree = robot.tree_arrays
-        if tree is not None:
-            x, found, evaluations, starts, errors, motion, max_step, fun = local_point(
-                x_prev, x_prev, targets, tree, kernel, seed, robot.lower, robot.upper
+        if tree is None:
+            return None
+        kernel = local_kernel(robot, objective.tolerance, settings)
+        reach = robot.__dict__.get("_local_reach")
+        if reach is None:  # robot.reach() copies its array for the caller: this one is only read
+            reach = robot.__dict__["_local_reach"] = robot.reach()
+        seed = _seed(rng)
+        status, out, found, evaluations, starts, motion, max_step, fun = local_checked(
+            target, relative, x_prev, *tree, *kernel, seed, robot.lower, robot.upper, reach
+        )
+        if status != CHECKED:
+            return None
+        D = x_prev.shape[0]
+        if found:  # the common case, measured in the kernel: no more Python than the answer
+            return IKSolution(
+                x=out[:D],
+                errors=out[D:],
+                motion=motion,
+                max_step=max_step,
+                found=True,
+                in_bounds=True,
+                fun=fun,
+                generations=0,
+                evaluations=evaluations,
+                time=time.perf_counter() - start,
+                phase="local" if starts <= 1 else "restart",
             )
-            if found:  # the common case, measured in the kernel: no more Python than the answer
-                return IKSolution(
-                    x=x,
-                    errors=errors,
-                    motion=motion,
-                    max_step=max_step,
-                    found=True,
-                    in_bounds=True,
-                    fun=fun,
-                    generations=0,
-                    evaluations=evaluations,
-                    time=time.perf_counter() - start,
-                    phase="local" if starts <= 1 else "restart",
-                )
-        else:
-            x, found, evaluations, starts = run_local(robot, x_prev, x_prev, targets, kernel, seed)
+        targets = _targets(target, relative)
+        x = out[:D].copy()
+        return self._finish(
+            robot, x, x_prev, targets, found, evaluations, starts, seed, kernel, settings, objective, start
+        )
+
+    def _finish(self, robot, x, x_prev, targets, found, evaluations, starts, seed, kernel, settings, objective, start):
+        """The solution of a point after its local starts: rescued where none reached."""
         phase, generations = ("local" if starts <= 1 else "restart"), 0
         if not found:
             rescued = self.rescue(robot, x_prev, targets, seed, kernel, settings)
@@ -296,9 +323,11 @@ class LocalSolver(Solver):
 
     def _warm_up(self, robot) -> None:
         x = robot.middle
-        kernel = local_kernel(robot, 1e-3, LMSettings())
-        run_local(robot, x, x, robot.positions(x)[0], kernel, 0)
+        settings = LMSettings()
+        kernel = local_kernel(robot, 1e-3, settings)
         p = robot.positions(x)[0]
+        run_local(robot, x, x, p, kernel, 0)
+        self.solve_checked(robot, p[0].copy(), p[1:] - p[0], x, ProblemSettings(tolerance=1e-3), settings, 0)
         track_local(robot, p[:1], p[1:] - p[0], x, kernel, self.point_seeds(0, 1), 1e-3, lambda *args: None)
 
 

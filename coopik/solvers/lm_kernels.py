@@ -22,8 +22,9 @@ previous configuration, the rest are uniform in the bounds.
 
 The solver is an ask/tell state machine, like the population algorithms: ``ask`` gives the
 next configuration to evaluate and ``tell`` takes its residual and Jacobian. The compiled
-driver evaluates them with the compiled kinematics, the Python driver with Pinocchio (for
-models the compiled kinematics does not cover): one algorithm, two backends.
+driver (:mod:`coopik.solvers.lm_loops`) evaluates them with the compiled kinematics, the Python
+driver with Pinocchio (for models the compiled kinematics does not cover): one algorithm, two
+backends.
 """
 
 from __future__ import annotations
@@ -34,9 +35,6 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from ..kinematics.compiled import block_buffers, frame_position, placements
-from ..kinematics.jacobian import frame_jacobian
-
 __all__ = [
     "LocalKernel",
     "INIT",
@@ -45,14 +43,11 @@ __all__ = [
     "DONE",
     "local_state",
     "reset_state",
+    "local_start",
+    "local_done",
     "local_ask",
     "local_tell",
     "local_result",
-    "local_residual",
-    "local_run",
-    "local_point",
-    "local_track",
-    "local_batch",
 ]
 
 # phases of one solve (state ints[0])
@@ -120,6 +115,19 @@ def reset_state(state, x_start):
     reals[_BEST_MAXE] = np.inf
     xt[:] = x_start
     best[:] = x_start
+
+
+@njit(cache=True, nogil=True)
+def local_start(state, x_start, kernel):
+    """Start ``state`` over at ``x_start``, clipped into the kernel's box."""
+    reset_state(state, x_start)
+    _clip_into(state[3], kernel.lower, kernel.upper)
+
+
+@njit(cache=True, nogil=True)
+def local_done(state):
+    """Whether the solve of ``state`` has ended (reached, or every start used)."""
+    return state[0][_PHASE] == DONE
 
 
 @njit(cache=True, nogil=True)
@@ -382,130 +390,3 @@ def local_result(state):
     found = ints[_FOUND] == 1
     out = x if found else best
     return out, found, ints[_EVALS], ints[_STARTS]
-
-
-@njit(cache=True, nogil=True)
-def local_residual(xt, targets, tree, buffers, rt, Jt):
-    """The residual ``targets - p(xt)`` (3 n_ee,) and its Jacobian ``dp/dx`` (3 n_ee, D), compiled."""
-    ji, jf, fi, ff = tree
-    R, P, c, s, J6 = buffers
-    placements(xt.reshape(1, xt.shape[0]), ji, jf, True, R, P, c, s)
-    for e in range(fi.shape[0]):
-        px, py, pz = frame_position(e, 0, fi, ff, R, P)
-        rt[3 * e] = targets[e, 0] - px
-        rt[3 * e + 1] = targets[e, 1] - py
-        rt[3 * e + 2] = targets[e, 2] - pz
-        frame_jacobian(e, 0, ji, jf, fi, ff, R, P, J6)
-        for a in range(3):
-            for j in range(xt.shape[0]):
-                Jt[3 * e + a, j] = J6[a, j]
-
-
-@njit(cache=True, nogil=True)
-def _workspace(tree, D, n_ee, x_start):
-    """A solver state and the kinematics scratch for one point after another (no allocation per point)."""
-    m = 3 * n_ee
-    R, P, c, s = block_buffers(tree[0].shape[0], 1)
-    return local_state(D, m, x_start), (R, P, c, s, np.empty((6, D))), np.empty(m), np.empty((m, D))
-
-
-@njit(cache=True, nogil=True)
-def _run(workspace, x_start, x_prev, targets, tree, kernel, seed):
-    state, buffers, rt, Jt = workspace
-    reset_state(state, x_start)
-    _clip_into(state[3], kernel.lower, kernel.upper)
-    while state[0][_PHASE] != DONE:
-        xt = local_ask(state, kernel, x_prev)
-        if state[0][_PHASE] == DONE:
-            break
-        local_residual(xt, targets, tree, buffers, rt, Jt)
-        local_tell(state, kernel, x_prev, seed, rt, Jt)
-    return local_result(state)
-
-
-@njit(cache=True, nogil=True)
-def local_run(x_start, x_prev, targets, tree, kernel, seed):
-    """Solve one point from ``x_start`` with least motion from ``x_prev``, with the compiled kinematics.
-
-    Returns:
-        ``(x (D,), found, evaluations, starts)``.
-    """
-    workspace = _workspace(tree, x_prev.shape[0], targets.shape[0], x_start)
-    return _run(workspace, x_start, x_prev, targets, tree, kernel, seed)
-
-
-@njit(cache=True, nogil=True)
-def local_point(x_start, x_prev, targets, tree, kernel, seed, lower, upper):
-    """:func:`local_run` and the answer's measures, in one compiled call.
-
-    A warm solve from Python then costs little more than the solve itself.
-
-    Returns:
-        ``(x (D,), found, evaluations, starts, errors (n_ee,) [m], motion, max_step, fun)``: the
-        errors measured by the FK of ``x``; found only if every error is below the tolerance
-        and x within ``[lower, upper]`` (the robot's bounds); motion ``|x - x_prev|``, the largest
-        joint step and ``|r|^2 / 2`` [m^2].
-    """
-    workspace = _workspace(tree, x_prev.shape[0], targets.shape[0], x_start)
-    x, found, evaluations, starts = _run(workspace, x_start, x_prev, targets, tree, kernel, seed)
-    x = x.copy()
-    R, P, c, s, _ = workspace[1]
-    ji, jf, fi, ff = tree
-    placements(x.reshape(1, x.shape[0]), ji, jf, True, R, P, c, s)
-    errors = np.empty(targets.shape[0])
-    for e in range(targets.shape[0]):
-        px, py, pz = frame_position(e, 0, fi, ff, R, P)
-        errors[e] = math.sqrt((targets[e, 0] - px) ** 2 + (targets[e, 1] - py) ** 2 + (targets[e, 2] - pz) ** 2)
-    motion = 0.0
-    max_step = 0.0
-    for j in range(x.shape[0]):
-        d = abs(x[j] - x_prev[j])
-        motion += d * d
-        max_step = max(max_step, d)
-        if not lower[j] <= x[j] <= upper[j]:
-            found = False
-    fun = 0.0
-    for e in range(errors.shape[0]):
-        fun += 0.5 * errors[e] ** 2
-        if not errors[e] < kernel.tolerance:
-            found = False
-    return x, found, evaluations, starts, errors, math.sqrt(motion), max_step, fun
-
-
-@njit(cache=True, nogil=True)
-def local_track(targets, x_prev, tree, kernel, seeds, X, evaluations, starts):
-    """Solve the points ``targets`` (M, n_ee, 3) in order, each from the previous solution.
-
-    Writes the solutions into ``X`` (M, D), the kinematics evaluations and the starts used per
-    point; stops at the first point no start reaches (its closest attempt is in ``X``).
-
-    Returns:
-        The number of points solved before the first miss (M when all were reached).
-    """
-    workspace = _workspace(tree, x_prev.shape[0], targets.shape[1], x_prev)
-    prev = x_prev.copy()
-    for k in range(targets.shape[0]):
-        x, found, evals, used = _run(workspace, prev, prev, targets[k], tree, kernel, seeds[k])
-        X[k] = x
-        evaluations[k] = evals
-        starts[k] = used
-        if not found:
-            return k
-        prev[:] = x
-    return targets.shape[0]
-
-
-@njit(cache=True, nogil=True)
-def local_batch(targets, x_prev, tree, kernel, seeds, X, found, evaluations, starts):
-    """Solve independent points: ``targets`` (N, n_ee, 3), each from its own ``x_prev`` (N, D).
-
-    Writes the answers into ``X`` (N, D) and each point's success, kinematics evaluations and
-    starts. Releases the GIL, so threads can solve slices of one batch side by side.
-    """
-    workspace = _workspace(tree, x_prev.shape[1], targets.shape[1], x_prev[0])
-    for i in range(targets.shape[0]):
-        x, ok, evals, used = _run(workspace, x_prev[i], x_prev[i], targets[i], tree, kernel, seeds[i])
-        X[i] = x
-        found[i] = ok
-        evaluations[i] = evals
-        starts[i] = used

@@ -1,0 +1,281 @@
+"""The compiled drivers of the local solver: one point, a path, or a batch, without Python per point.
+
+Each driver feeds the ask/tell state machine of :mod:`coopik.solvers.lm_kernels` with the
+residual and Jacobian of the compiled kinematics, reusing one workspace for every point.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..kinematics.compiled import block_buffers, frame_position, placements
+from ..kinematics.jacobian import frame_jacobian
+from ..kinematics.tree import TreeArrays
+from .lm_kernels import LocalKernel, local_ask, local_done, local_result, local_start, local_state, local_tell
+
+__all__ = [
+    "local_residual",
+    "local_run",
+    "local_point",
+    "local_checked",
+    "local_track",
+    "local_batch",
+    "CHECKED",
+    "BAD_TARGET",
+    "BAD_RELATIVE",
+    "BAD_X_PREV",
+    "OUT_OF_BOUNDS",
+    "OUT_OF_REACH",
+]
+
+# statuses of local_checked: the inputs a solve needs, checked in the same compiled call
+CHECKED, BAD_TARGET, BAD_RELATIVE, BAD_X_PREV, OUT_OF_BOUNDS, OUT_OF_REACH = range(6)
+
+
+@njit(cache=True, nogil=True)
+def local_residual(xt, targets, tree, buffers, rt, Jt):
+    """The residual ``targets - p(xt)`` (3 n_ee,) and its Jacobian ``dp/dx`` (3 n_ee, D), compiled."""
+    ji, jf, fi, ff = tree
+    R, P, c, s, J6 = buffers
+    placements(xt.reshape(1, xt.shape[0]), ji, jf, True, R, P, c, s)
+    for e in range(fi.shape[0]):
+        px, py, pz = frame_position(e, 0, fi, ff, R, P)
+        rt[3 * e] = targets[e, 0] - px
+        rt[3 * e + 1] = targets[e, 1] - py
+        rt[3 * e + 2] = targets[e, 2] - pz
+        frame_jacobian(e, 0, ji, jf, fi, ff, R, P, J6)
+        for a in range(3):
+            for j in range(xt.shape[0]):
+                Jt[3 * e + a, j] = J6[a, j]
+
+
+@njit(cache=True, nogil=True)
+def _workspace(tree, D, n_ee, x_start):
+    """A solver state and the kinematics scratch for one point after another (no allocation per point)."""
+    m = 3 * n_ee
+    R, P, c, s = block_buffers(tree[0].shape[0], 1)
+    return local_state(D, m, x_start), (R, P, c, s, np.empty((6, D))), np.empty(m), np.empty((m, D))
+
+
+@njit(cache=True, nogil=True)
+def _run(workspace, x_start, x_prev, targets, tree, kernel, seed):
+    state, buffers, rt, Jt = workspace
+    local_start(state, x_start, kernel)
+    while not local_done(state):
+        xt = local_ask(state, kernel, x_prev)
+        if local_done(state):
+            break
+        local_residual(xt, targets, tree, buffers, rt, Jt)
+        local_tell(state, kernel, x_prev, seed, rt, Jt)
+    return local_result(state)
+
+
+@njit(cache=True, nogil=True)
+def local_run(x_start, x_prev, targets, tree, kernel, seed):
+    """Solve one point from ``x_start`` with least motion from ``x_prev``, with the compiled kinematics.
+
+    Returns:
+        ``(x (D,), found, evaluations, starts)``.
+    """
+    workspace = _workspace(tree, x_prev.shape[0], targets.shape[0], x_start)
+    return _run(workspace, x_start, x_prev, targets, tree, kernel, seed)
+
+
+@njit(cache=True, nogil=True)
+def _measured(workspace, x, found, x_prev, targets, tree, kernel, lower, upper):
+    """``(errors (n_ee,) [m], motion, max_step, fun, found)`` of an answer ``x``, by its FK."""
+    R, P, c, s, _ = workspace[1]
+    ji, jf, fi, ff = tree
+    placements(x.reshape(1, x.shape[0]), ji, jf, True, R, P, c, s)
+    errors = np.empty(targets.shape[0])
+    for e in range(targets.shape[0]):
+        px, py, pz = frame_position(e, 0, fi, ff, R, P)
+        errors[e] = math.sqrt((targets[e, 0] - px) ** 2 + (targets[e, 1] - py) ** 2 + (targets[e, 2] - pz) ** 2)
+    motion = 0.0
+    max_step = 0.0
+    for j in range(x.shape[0]):
+        d = abs(x[j] - x_prev[j])
+        motion += d * d
+        max_step = max(max_step, d)
+        if not lower[j] <= x[j] <= upper[j]:
+            found = False
+    fun = 0.0
+    for e in range(errors.shape[0]):
+        fun += 0.5 * errors[e] ** 2
+        if not errors[e] < kernel.tolerance:
+            found = False
+    return errors, math.sqrt(motion), max_step, fun, found
+
+
+@njit(cache=True, nogil=True)
+def local_point(x_start, x_prev, targets, tree, kernel, seed, lower, upper):
+    """:func:`local_run` and the answer's measures, in one compiled call.
+
+    Returns:
+        ``(x (D,), found, evaluations, starts, errors (n_ee,) [m], motion, max_step, fun)``: the
+        errors measured by the FK of ``x``; found only if every error is below the tolerance
+        and x within ``[lower, upper]`` (the robot's bounds); motion ``|x - x_prev|``, the largest
+        joint step and ``|r|^2 / 2`` [m^2].
+    """
+    workspace = _workspace(tree, x_prev.shape[0], targets.shape[0], x_start)
+    x, found, evaluations, starts = _run(workspace, x_start, x_prev, targets, tree, kernel, seed)
+    x = x.copy()
+    errors, motion, max_step, fun, found = _measured(workspace, x, found, x_prev, targets, tree, kernel, lower, upper)
+    return x, found, evaluations, starts, errors, motion, max_step, fun
+
+
+@njit(cache=True, nogil=True)
+def _check_inputs(target, relative, x_prev, lower, upper, reach, targets):
+    """The status of a solve's inputs, in the order the Python checks raise; fills ``targets``."""
+    for a in range(3):
+        if not math.isfinite(target[a]):
+            return BAD_TARGET
+    for i in range(relative.shape[0]):
+        for a in range(3):
+            if not math.isfinite(relative[i, a]):
+                return BAD_RELATIVE
+    for j in range(x_prev.shape[0]):
+        if not math.isfinite(x_prev[j]):
+            return BAD_X_PREV
+    for j in range(x_prev.shape[0]):
+        if not lower[j] <= x_prev[j] <= upper[j]:
+            return OUT_OF_BOUNDS
+    for a in range(3):
+        targets[0, a] = target[a]
+        for i in range(relative.shape[0]):
+            targets[i + 1, a] = target[a] + relative[i, a]
+    for e in range(targets.shape[0]):
+        if targets[e, 0] ** 2 + targets[e, 1] ** 2 + targets[e, 2] ** 2 > reach[e] ** 2:
+            return OUT_OF_REACH
+    return CHECKED
+
+
+@njit(cache=True, nogil=True)
+def local_checked(
+    target,
+    relative,
+    x_prev,
+    joint_ints,
+    joint_reals,
+    frame_ints,
+    frame_reals,
+    lower_margin,
+    upper_margin,
+    span,
+    tolerance,
+    max_iterations,
+    refine_iterations,
+    restarts,
+    near_restarts,
+    near_scale,
+    damping,
+    seed,
+    lower,
+    upper,
+    reach,
+):
+    """Check a warm solve's inputs and solve it from ``x_prev``, in one compiled call.
+
+    A warm ``solve_ik`` from Python then costs little more than the solve itself: the arguments
+    are arrays and numbers (call them as ``local_checked(target, relative, x_prev, *tree,
+    *kernel, seed, lower, upper, reach)``), because numba types a named tuple from Python far
+    more slowly than an array.
+
+    Args:
+        target: (3,) master target [m].
+        relative: (n_ee - 1, 3) p_k* - p_1* [m].
+        x_prev: (D,) previous configuration, the start.
+        joint_ints: the :class:`~coopik.kinematics.TreeArrays` fields, in order (also the next three).
+        joint_reals: see ``joint_ints``.
+        frame_ints: see ``joint_ints``.
+        frame_reals: see ``joint_ints``.
+        lower_margin: the :class:`~coopik.solvers.lm_kernels.LocalKernel` fields, in order (also
+            the next nine).
+        upper_margin: see ``lower_margin``.
+        span: see ``lower_margin``.
+        tolerance: see ``lower_margin``.
+        max_iterations: see ``lower_margin``.
+        refine_iterations: see ``lower_margin``.
+        restarts: see ``lower_margin``.
+        near_restarts: see ``lower_margin``.
+        near_scale: see ``lower_margin``.
+        damping: see ``lower_margin``.
+        seed: the restarts' seed.
+        lower: (D,) the robot's lower bounds (the answer must lie within them).
+        upper: (D,) the robot's upper bounds.
+        reach: (n_ee,) each end-effector's largest distance from the world origin [m].
+
+    Returns:
+        ``(status, out, found, evaluations, starts, motion, max_step, fun)`` with ``out`` the
+        answer x (D,) then its errors (n_ee,) [m]; when ``status`` is not :data:`CHECKED`
+        nothing was solved, and the Python checks say what is wrong.
+    """
+    D, n_ee = x_prev.shape[0], reach.shape[0]
+    targets = np.empty((n_ee, 3))
+    status = _check_inputs(target, relative, x_prev, lower, upper, reach, targets)
+    out = np.empty(D + n_ee)
+    if status != CHECKED:
+        return status, out, False, 0, 0, 0.0, 0.0, 0.0
+    tree = TreeArrays(joint_ints, joint_reals, frame_ints, frame_reals)
+    kernel = LocalKernel(
+        lower_margin,
+        upper_margin,
+        span,
+        tolerance,
+        max_iterations,
+        refine_iterations,
+        restarts,
+        near_restarts,
+        near_scale,
+        damping,
+    )
+    workspace = _workspace(tree, D, n_ee, x_prev)
+    x, found, evaluations, starts = _run(workspace, x_prev, x_prev, targets, tree, kernel, seed)
+    out[:D] = x
+    errors, motion, max_step, fun, found = _measured(
+        workspace, out[:D], found, x_prev, targets, tree, kernel, lower, upper
+    )
+    out[D:] = errors
+    return status, out, found, evaluations, starts, motion, max_step, fun
+
+
+@njit(cache=True, nogil=True)
+def local_track(targets, x_prev, tree, kernel, seeds, X, evaluations, starts):
+    """Solve the points ``targets`` (M, n_ee, 3) in order, each from the previous solution.
+
+    Writes the solutions into ``X`` (M, D), the kinematics evaluations and the starts used per
+    point; stops at the first point no start reaches (its closest attempt is in ``X``).
+
+    Returns:
+        The number of points solved before the first miss (M when all were reached).
+    """
+    workspace = _workspace(tree, x_prev.shape[0], targets.shape[1], x_prev)
+    prev = x_prev.copy()
+    for k in range(targets.shape[0]):
+        x, found, evals, used = _run(workspace, prev, prev, targets[k], tree, kernel, seeds[k])
+        X[k] = x
+        evaluations[k] = evals
+        starts[k] = used
+        if not found:
+            return k
+        prev[:] = x
+    return targets.shape[0]
+
+
+@njit(cache=True, nogil=True)
+def local_batch(targets, x_prev, tree, kernel, seeds, X, found, evaluations, starts):
+    """Solve independent points: ``targets`` (N, n_ee, 3), each from its own ``x_prev`` (N, D).
+
+    Writes the answers into ``X`` (N, D) and each point's success, kinematics evaluations and
+    starts. Releases the GIL, so threads can solve slices of one batch side by side.
+    """
+    workspace = _workspace(tree, x_prev.shape[1], targets.shape[1], x_prev[0])
+    for i in range(targets.shape[0]):
+        x, ok, evals, used = _run(workspace, x_prev[i], x_prev[i], targets[i], tree, kernel, seeds[i])
+        X[i] = x
+        found[i] = ok
+        evaluations[i] = evals
+        starts[i] = used
