@@ -1,0 +1,70 @@
+"""Drawing helpers shared by the figures: Agg figures saved to files, panel grids, log-safe values, boxes.
+
+Everything is drawn on :class:`matplotlib.figure.Figure` objects with the Agg canvas, never
+through ``pyplot``: no global backend is switched, no window can open, and a study can write
+its figures from any process or thread.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.figure import Figure
+
+__all__ = ["LOG_FLOOR", "save_figure", "grid", "positive", "boxes", "legend_patch", "solved_targets"]
+
+# Log axes cannot show zero; an exact zero (e.g. an error of a point solved to machine
+# precision) is drawn at this floor instead of being dropped.
+LOG_FLOOR = 1e-12
+
+
+def save_figure(fig: Figure, file: str | Path, dpi: float) -> Path:
+    """Write ``fig`` as ``file`` (its folder created if needed) at ``dpi``; returns ``file``."""
+    file = Path(file)
+    file.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(file, dpi=dpi)
+    return file
+
+
+def grid(n: int, max_cols: int = 2) -> tuple[int, int]:
+    """``(rows, cols)`` of a grid of ``n`` panels at most ``max_cols`` wide."""
+    cols = min(max(n, 1), max_cols)
+    return math.ceil(max(n, 1) / cols), cols
+
+
+def positive(values: Any) -> np.ndarray:
+    """``values`` flattened, with everything below :data:`LOG_FLOOR` raised to it (for log axes)."""
+    return np.maximum(np.asarray(values, dtype=float).ravel(), LOG_FLOOR)
+
+
+def boxes(ax: Any, data: list[np.ndarray], positions: list[float], colors: list[str], width: float = 0.6) -> None:
+    """Box plots of ``data`` at ``positions``, filled with ``colors`` (an empty sample draws nothing)."""
+    data = [d if d.size else np.array([np.nan]) for d in data]
+    box = ax.boxplot(
+        data,
+        positions=positions,
+        widths=width,
+        patch_artist=True,
+        showfliers=True,
+        flierprops={"markersize": 2, "alpha": 0.5},
+        medianprops={"color": "black"},
+    )
+    for patch, color in zip(box["boxes"], colors):
+        patch.set_facecolor(color)
+        patch.set_alpha(0.6)
+
+
+def legend_patch(color: str, label: str) -> Any:
+    """A legend entry of a box's colour."""
+    from matplotlib.patches import Patch
+
+    return Patch(facecolor=color, alpha=0.6, label=label)
+
+
+def solved_targets(result: Any) -> np.ndarray:
+    """(K, n_ee, 3) the desired positions of the K points solved so far [m]."""
+    targets = np.asarray(result.targets, dtype=float)
+    return targets[: np.asarray(result.positions).shape[0]]

@@ -1,0 +1,186 @@
+"""The plots of one tracking run: paths, errors with motion and time, and joint motion, per point k.
+
+:func:`tracking_figures` builds the figures of a run (complete or partial); :func:`plot_tracking`
+writes them into the run's folder. Fixed margins instead of a constrained layout halve the
+drawing time, and the CLI's ``track`` draws these after every run.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from ..exceptions import InputError
+from ..joint_groups import JointGroup, by_robot
+from .canvas import positive, save_figure
+from .joint_panels import draw_joints, groups_of
+from .style import algorithm_label, ee_color
+
+__all__ = ["TRACKING_FILES", "tracking_figures", "plot_tracking"]
+
+TRACKING_FILES = ("tracking_paths.png", "tracking_errors.png", "tracking_joints.png")
+
+# Markers of the points a solver's later phases solved (the local solver's own are unmarked).
+_PHASE_MARKERS = {"restart": ("o", "tab:orange", "restart"), "global": ("D", "tab:red", "global search")}
+_DESIRED = {"color": "black", "linewidth": 2.5, "alpha": 0.25}  # the desired path, drawn under the obtained
+_PER_POINT = ("x", "errors", "positions", "motion", "time")
+
+
+def _check(result: Any) -> None:
+    """The per-point arrays of ``result`` agree on the points solved and on the joints."""
+    lengths = {name: len(np.asarray(getattr(result, name))) for name in _PER_POINT}
+    if len(set(lengths.values())) > 1:
+        listed = ", ".join(f"{n} {k}" for n, k in lengths.items())
+        raise InputError(f"the result's per-point arrays disagree on the points solved: {listed}", name="result")
+    x = np.asarray(result.x)
+    if x.ndim != 2 or x.shape[1] != len(result.joint_names):
+        raise InputError(
+            f"the result's x has shape {x.shape}, not (K, {len(result.joint_names)}) for its joint names",
+            name="result",
+        )
+    if len(np.asarray(result.targets)) < lengths["x"]:
+        raise InputError("the result has solved more points than its path has", name="result")
+
+
+def tracking_figures(result: Any, *, groups: Sequence[JointGroup] | None = None) -> dict[str, Figure]:
+    """The figures of one tracking run, by the file name they are written as.
+
+    ``tracking_paths.png``: desired vs obtained paths in x-y, and their height vs k;
+    ``tracking_errors.png``: position error per end-effector with the tolerance (and the points
+    a restart or a global search solved), motion and solve time, each vs k;
+    ``tracking_joints.png``: every joint vs k, a column per robot and a row per joint group.
+    Works for a partial run (the points solved so far; the desired path is drawn whole).
+
+    Args:
+        result: a :class:`~coopik.tracking.TrackingResult` (or an object with its attributes).
+        groups: the joint groups (default: the result's robot's, see
+            :func:`coopik.report.joint_panels.groups_of`).
+
+    Returns:
+        ``{file name: Figure}`` in the order of :data:`TRACKING_FILES`.
+
+    Raises:
+        InputError: the result's per-point arrays disagree in length, or x with its joint names.
+    """
+    _check(result)
+    title = algorithm_label(str(getattr(result, "algorithm", "")))
+    figures = [_paths_figure(result, title), _errors_figure(result, title), _joints_figure(result, title, groups)]
+    return dict(zip(TRACKING_FILES, figures))
+
+
+def plot_tracking(
+    result: Any, folder: str | Path, *, dpi: float = 100, groups: Sequence[JointGroup] | None = None
+) -> list[Path]:
+    """The plots of one tracking run (:func:`tracking_figures`), written into its results folder.
+
+    Args:
+        result: a :class:`~coopik.tracking.TrackingResult`.
+        folder: the folder to write into (created if needed).
+        dpi: resolution.
+        groups: the joint groups (default: the result's robot's).
+
+    Returns:
+        The files written: ``tracking_paths.png``, ``tracking_errors.png``, ``tracking_joints.png``.
+
+    Raises:
+        InputError: the result's arrays disagree (see :func:`tracking_figures`).
+    """
+    figures = tracking_figures(result, groups=groups)
+    return [save_figure(fig, Path(folder) / name, dpi) for name, fig in figures.items()]
+
+
+def _paths_figure(result: Any, title: str) -> Figure:
+    obtained = np.asarray(result.positions, dtype=float)
+    full = np.asarray(result.targets, dtype=float)
+    k = np.arange(1, obtained.shape[0] + 1)
+    fig = Figure(figsize=(11, 4.2))
+    fig.subplots_adjust(left=0.07, right=0.98, bottom=0.12, top=0.86, wspace=0.22)
+    ax_xy, ax_z = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
+    for e, name in enumerate(result.end_effectors):
+        color = ee_color(e)
+        ax_xy.plot(full[:, e, 0], full[:, e, 1], "-", **_DESIRED)
+        ax_xy.plot(obtained[:, e, 0], obtained[:, e, 1], ".", color=color, markersize=3, label=f"{name} obtained")
+        ax_z.plot(np.arange(1, len(full) + 1), full[:, e, 2], "-", **_DESIRED)
+        ax_z.plot(k, obtained[:, e, 2], ".", color=color, markersize=3, label=name)
+    ax_xy.plot([], [], "-", **_DESIRED, label="desired")
+    ax_xy.set_aspect("equal", adjustable="datalim")
+    ax_xy.set(xlabel="x [m]", ylabel="y [m]", title="end-effector paths (x–y)")
+    ax_z.set(xlabel="k", ylabel="z [m]", title="height")
+    ax_xy.legend(fontsize="small")
+    for ax in (ax_xy, ax_z):
+        ax.grid(True, alpha=0.3)
+    fig.suptitle(f"{title}: desired and obtained paths")
+    return fig
+
+
+def _errors_figure(result: Any, title: str) -> Figure:
+    errors = np.asarray(result.errors, dtype=float)
+    k = np.arange(1, errors.shape[0] + 1)
+    fig = Figure(figsize=(9, 7))
+    fig.subplots_adjust(left=0.1, right=0.97, bottom=0.08, top=0.92, hspace=0.25)
+    axes = [fig.add_subplot(3, 1, i + 1) for i in range(3)]
+    for e, name in enumerate(result.end_effectors):
+        axes[0].semilogy(
+            k, positive(errors[:, e]), ".-", color=ee_color(e), markersize=3, linewidth=0.6, label=f"e{e + 1} ({name})"
+        )
+    tol = getattr(result, "tolerance", None)
+    if tol:
+        axes[0].axhline(float(tol), color="gray", linestyle=":", label="tolerance")
+    _mark_phases(axes[0], k, errors.max(axis=1), getattr(result, "phase", None))
+    axes[0].set_ylabel("position error [m]")
+    axes[0].legend(fontsize="small", loc="best")
+    axes[1].semilogy(k, positive(result.motion), ".-", color="tab:gray", markersize=3, linewidth=0.6)
+    axes[1].set_ylabel("||x(k) − x(k−1)||")
+    axes[2].plot(k, np.asarray(result.time, dtype=float) * 1e3, ".-", color="tab:green", markersize=3, linewidth=0.6)
+    axes[2].set_ylabel("solve time [ms]")
+    axes[2].set_xlabel("k")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+    fig.suptitle(f"{title}: error, motion and time per point")
+    return fig
+
+
+def _mark_phases(ax: Any, k: np.ndarray, worst: np.ndarray, phase: Any) -> None:
+    """Ring the points solved by a restart or a global search, when the run has local phases at all."""
+    if phase is None:
+        return
+    phase = np.asarray(phase)
+    if not (phase == "local").any() and not (phase == "restart").any():
+        return  # a population algorithm's run: every point is a global search, nothing to point out
+    for name, (marker, color, label) in _PHASE_MARKERS.items():
+        at = phase[: k.size] == name
+        if at.any():
+            ax.scatter(
+                k[at],
+                positive(worst[at]),
+                s=40,
+                marker=marker,
+                facecolors="none",
+                edgecolors=color,
+                linewidths=1.2,
+                label=f"{label} ({int(at.sum())})",
+                zorder=3,
+            )
+
+
+def _joints_figure(result: Any, title: str, groups: Sequence[JointGroup] | None) -> Figure:
+    robots = by_robot(groups_of(result, groups))
+    x = np.asarray(result.x, dtype=float)
+    rows, cols = max(len(parts) for parts in robots), len(robots)
+    fig = Figure(figsize=(5.6 * cols, 2.8 * rows + 0.5))
+    fig.subplots_adjust(left=0.09 / cols, right=0.98, bottom=0.1, top=0.88, wspace=0.18, hspace=0.2)
+    for c, parts in enumerate(robots):
+        axes = [fig.add_subplot(rows, cols, p * cols + c + 1) for p in range(len(parts))]
+        for ax, group in zip(axes, parts):
+            draw_joints(ax, x, group)
+            ax.set_ylabel(group.title)
+            ax.grid(True, alpha=0.3)
+            ax.legend(fontsize="x-small", loc="upper right", ncols=5)
+        axes[0].set_title(parts[0].robot)
+        axes[-1].set_xlabel("k")
+    fig.suptitle(f"{title}: joint motion")
+    return fig
