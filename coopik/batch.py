@@ -26,6 +26,8 @@ from .solvers.lm_loops import local_batch
 
 __all__ = ["BatchResult", "solve_many"]
 
+_SLICE = 64  # targets per compiled call of the local solvers: small enough to balance the threads
+
 
 @dataclass
 class BatchResult:
@@ -140,19 +142,25 @@ def _local(robot, solver: LocalSolver, full, X0, objective, settings, seeds, wor
     starts = np.zeros(N, dtype=np.int64)
     tree = robot.tree_arrays
     seeds = np.ascontiguousarray(seeds, dtype=np.int64)
-    bounds = np.linspace(0, N, workers + 1).astype(int)
+    # many small slices handed out as threads free up: cold targets differ in cost (restarts),
+    # and one thread left with the expensive slice would keep the others waiting
+    size = max(1, min(_SLICE, -(-N // workers)))
 
-    def run(a: int, b: int) -> None:
+    def run(a: int) -> None:
+        b = min(a + size, N)
         local_batch(full[a:b], X0[a:b], tree, kernel, seeds[a:b], X[a:b], found[a:b], evaluations[a:b], starts[a:b])
 
+    def rescue(i: int):  # hybrid's global search of a target no local start reached (compiled, GIL released)
+        return solver.rescue(robot, X0[i], full[i], int(seeds[i]), kernel, settings)
+
     with ThreadPoolExecutor(max_workers=workers) as pool:
-        for f in [pool.submit(run, a, b) for a, b in zip(bounds[:-1], bounds[1:])]:
-            f.result()
+        list(pool.map(run, range(0, N, size)))
+        missed = np.flatnonzero(~found)
+        rescued = list(pool.map(rescue, missed))
     phase = np.where(starts > 1, "restart", "local").astype("<U7")
-    for i in np.flatnonzero(~found):  # the few no local start reached: hybrid's global search
-        rescued = solver.rescue(robot, X0[i], full[i], int(seeds[i]), kernel, settings)
-        if rescued is not None:
-            x, ok, more, _ = rescued
+    for i, answer in zip(missed, rescued):
+        if answer is not None:
+            x, ok, more, _ = answer
             evaluations[i] += more
             if ok:
                 X[i], found[i], phase[i] = x, True, "global"

@@ -39,6 +39,18 @@ def test_the_answers_do_not_depend_on_the_number_of_threads(youbot_pair, cold):
     assert two.workers == 2
 
 
+def test_the_global_rescues_run_in_the_threads_with_the_same_answers(youbot_pair, cold):
+    # one local start of few steps: many targets fall to hybrid's global search
+    settings = coopik.make_settings("hybrid", restarts=0, max_iterations=3, global_rounds=1)
+    targets, relative = cold[0][:40], cold[1][:40]
+    one = coopik.solve_many(youbot_pair, targets, relative, youbot_pair.middle, "hybrid", settings, workers=1)
+    two = coopik.solve_many(youbot_pair, targets, relative, youbot_pair.middle, "hybrid", settings, workers=2)
+    assert (one.phase == "global").sum() >= 5
+    np.testing.assert_array_equal(one.x, two.x)
+    np.testing.assert_array_equal(one.phase, two.phase)
+    np.testing.assert_array_equal(one.found, two.found)
+
+
 def test_each_target_may_have_its_own_relative_vector_and_start(youbot_pair, cold):
     targets, relative = cold
     starts = youbot_pair.sample(len(targets), 4)
