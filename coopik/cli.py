@@ -495,7 +495,7 @@ def _urdf(args) -> int:
 
 
 def _study(args) -> int:
-    from .study import run_study, run_study_file
+    from .study import plan_study, plan_study_file, run_plan
 
     if args.study is not None:
         given = [
@@ -510,7 +510,7 @@ def _study(args) -> int:
         ]
         if given:
             raise InputError(f"{', '.join(given)}: not with a study file ({args.study}); set them in the file")
-        return run_study_file(
+        plan = plan_study_file(
             args.study,
             out=None if args.out is None else Path(args.out),
             points=args.points,
@@ -518,17 +518,44 @@ def _study(args) -> int:
             scheduler=args.scheduler,
             progress=not args.no_progress,
         )
-    return run_study(
-        paths=args.paths,
-        algorithms=args.algorithms,
-        runs=25 if args.runs is None else args.runs,
-        points=200 if args.points is None else args.points,
-        seed=1 if args.seed is None else args.seed,
-        workers=args.workers,
-        out=Path("results/study" if args.out is None else args.out),
-        progress=not args.no_progress,
-        scheduler=args.scheduler,
+        settings = plan.config["settings"]
+        header = f"{len(plan.config['tasks'])} task(s)" + (f", settings {', '.join(settings)}" if settings else "")
+        missed = "jobs with points"
+    else:
+        plan = plan_study(
+            paths=args.paths,
+            algorithms=args.algorithms,
+            runs=25 if args.runs is None else args.runs,
+            points=200 if args.points is None else args.points,
+            seed=1 if args.seed is None else args.seed,
+            workers=args.workers,
+            out=Path("results/study" if args.out is None else args.out),
+            progress=not args.no_progress,
+            scheduler=args.scheduler,
+        )
+        header = "M = {points}, runs = {runs}, seed = {seed}".format(**plan.config)
+        missed = "SDE points"
+    engine = plan.scheduler or f"a LocalCluster of {plan.workers} worker process(es)"
+    print(f"coopik study: {len(plan.jobs)} jobs ({plan.todo} to run) -> {plan.out} on {engine}; {header}")
+    return _study_summary(run_plan(plan), missed)
+
+
+def _study_summary(result, missed: str) -> int:
+    """Print a :class:`~coopik.study.StudyResult`: its tables and counts; 1 when points missed (listed on stderr)."""
+    if result.table:
+        print()
+        print(result.table)
+    print(
+        f"jobs: {result.ran} ran, {result.resumed} resumed, {result.skipped} already complete; "
+        f"wall time {result.wall_time:.1f} s ({result.workers} worker(s))"
     )
+    print(f"tables and figures in {result.out}: " + ", ".join(p.name for p in result.files))
+    result.raise_for_failures()  # after the summary: the jobs that did finish are saved and reported
+    if result.missed:
+        listed = "; ".join(result.missed[:20]) + (" ..." if len(result.missed) > 20 else "")
+        print(f"{missed} that missed the tolerance: {listed}", file=sys.stderr)
+        return EXIT_MISSED
+    return EXIT_OK
 
 
 if __name__ == "__main__":

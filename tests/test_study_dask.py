@@ -4,7 +4,6 @@ run on one LocalCluster, and the killed worker's job is run again on the other w
 
 from __future__ import annotations
 
-import csv
 import json
 import os
 import shutil
@@ -17,6 +16,8 @@ from pathlib import Path
 import pytest
 
 distributed = pytest.importorskip("distributed")
+
+from study_support import same_study  # noqa: E402
 
 from coopik import study  # noqa: E402
 
@@ -60,24 +61,6 @@ def _complete(out: Path) -> int:
         except ValueError:
             pass  # being replaced right now
     return count
-
-
-def _table(file: Path, skip: tuple[str, ...]) -> list[list[str]]:
-    with open(file) as f:
-        rows = list(csv.reader(f))
-    keep = [i for i, h in enumerate(rows[0]) if h not in skip]
-    return [[r[i] for i in keep] for r in rows]
-
-
-def _same_numbers(a: Path, b: Path) -> None:
-    folders = sorted(p.parent.relative_to(a) for p in a.rglob("summary.json"))
-    assert folders == sorted(p.parent.relative_to(b) for p in b.rglob("summary.json"))
-    assert len(folders) == JOBS
-    for rel in folders:
-        assert _table(a / rel / "trajectory.csv", ()) == _table(b / rel / "trajectory.csv", ()), rel
-        # every metrics column but the solve time (and the row checksum, which covers the time)
-        skip = ("time", "crc32")
-        assert _table(a / rel / "metrics.csv", skip) == _table(b / rel / "metrics.csv", skip), rel
 
 
 def test_a_worker_killed_mid_study_loses_nothing(tmp_path: Path) -> None:
@@ -188,21 +171,13 @@ def test_a_worker_killed_mid_study_loses_nothing(tmp_path: Path) -> None:
         assert all(o["worker"] != victim_address for o in retried)  # done by the surviving worker
         assert record["scheduler"] == address
 
-        # the same numbers as one LocalCluster
+        # the same numbers as one LocalCluster, and the exit status the command chose for them
         local = tmp_path / "local"
-        assert (
-            study.run_study(
-                paths=["circular"],
-                algorithms=["sde", "hybrid"],
-                runs=2,
-                points=40,
-                workers=2,
-                out=local,
-                progress=False,
-            )
-            == status
+        result = study.run_study(
+            paths=["circular"], algorithms=["sde", "hybrid"], runs=2, points=40, workers=2, out=local, progress=False
         )
-        _same_numbers(out, local)
+        assert (1 if result.missed else 0) == status and result.failures == [] and result.ran == JOBS
+        assert len(same_study(out, local)) == JOBS
     finally:
         if monitor is not None:
             monitor.close()

@@ -1,0 +1,218 @@
+"""The Dask engine of a study: a LocalCluster or a given scheduler, the jobs submitted, retried and collected.
+
+Jobs run on Dask's ``distributed`` scheduler: a :class:`distributed.LocalCluster` of one
+single-threaded worker process per CPU by default, or any cluster given by its scheduler's
+address. A worker that dies mid-job loses only that job's unsaved work: the scheduler runs
+the job again on another worker, and a job that raises is retried (``RETRIES``) as well. Each
+result is written into its job's folder as it arrives, so an interrupt (Ctrl+C) keeps every
+job finished so far; the cluster is closed on the way out.
+"""
+
+from __future__ import annotations
+
+import uuid
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..exceptions import CoopikError, InputError
+from .jobs import Job
+from .results import store_files
+from .worker import run_work
+
+__all__ = ["RETRIES", "CONNECT_TIMEOUT", "WORKER_WAIT", "check_engine", "execute"]
+
+RETRIES = 2  # a job that raises (other than a CoopikError, which would only raise again) is run again this often
+CONNECT_TIMEOUT = 30.0  # [s] to reach a scheduler given by --scheduler
+WORKER_WAIT = 120.0  # [s] for a first worker to join that scheduler
+
+
+def check_engine(workers, scheduler) -> None:
+    """Refuse a bad ``workers`` or ``scheduler``, or both at once.
+
+    Raises:
+        InputError: naming the argument at fault.
+    """
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise InputError(f"workers must be an integer >= 1, got {workers!r}", name="workers")
+    if scheduler is not None and (not isinstance(scheduler, str) or not scheduler.strip()):
+        raise InputError(
+            f"scheduler must be a Dask scheduler address such as tcp://host:8786, got {scheduler!r}", name="scheduler"
+        )
+    if scheduler is not None and workers is not None:
+        raise InputError(
+            "workers sizes the LocalCluster, and a scheduler brings its own workers: give one of them",
+            name="scheduler",
+        )
+
+
+class _Engine:
+    """A Dask client on a new LocalCluster (``workers`` processes) or on the scheduler at ``scheduler``."""
+
+    def __init__(self, workers: int, scheduler: str | None):
+        import logging
+
+        from distributed import Client, LocalCluster
+
+        self.cluster = self.client = self._config = None
+        if scheduler:
+            try:
+                self.client = Client(scheduler, timeout=CONNECT_TIMEOUT)
+            except (OSError, TimeoutError) as err:
+                raise InputError(f"cannot reach the Dask scheduler at {scheduler}: {err}", name="scheduler") from None
+            try:
+                self.client.wait_for_workers(1, timeout=WORKER_WAIT)
+            except TimeoutError:
+                self.client.close()
+                raise CoopikError(
+                    f"no worker joined the Dask scheduler at {scheduler} within {WORKER_WAIT:.0f} s"
+                ) from None
+            self.where = scheduler
+        else:
+            import dask
+
+            # while the cluster lives (its nannies pass the config on to every worker they start):
+            # no statistical profiler waking each worker every 10 ms to walk the job's stack
+            self._config = dask.config.set({"distributed.worker.profile.enabled": False})
+            self._config.__enter__()
+            try:
+                # one single-threaded process per worker: a job is one long compiled computation; no
+                # dashboard, and the scheduler's HTTP endpoints (health, metrics) on a free local port
+                self.cluster = LocalCluster(
+                    n_workers=workers,
+                    threads_per_worker=1,
+                    processes=True,
+                    dashboard_address=None,
+                    scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+                    silence_logs=logging.ERROR,
+                )
+                self.client = Client(self.cluster)
+            except BaseException:
+                self.close()
+                raise
+            self.where = "LocalCluster"
+        self.workers = len(self.client.nthreads())
+
+    def close(self) -> None:
+        try:
+            if getattr(self, "client", None) is not None:
+                self.client.close()
+        finally:
+            try:
+                if self.cluster is not None:
+                    self.cluster.close()
+            finally:
+                if getattr(self, "_config", None) is not None:
+                    self._config.__exit__(None, None, None)
+                    self._config = None
+
+
+def _bar(total: int, initial: int, enabled: bool):
+    if not enabled:
+        return None
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, initial=initial, desc="study", unit="job", dynamic_ncols=True)
+
+
+def _prefix(job: Job) -> dict[str, bytes] | None:
+    from ..tracking import RUN_FILES
+
+    folder = Path(job.folder)
+    return {name: (folder / name).read_bytes() for name in RUN_FILES if (folder / name).is_file()}
+
+
+def execute(
+    jobs: list[Job], status: dict[int, str], workers: int, scheduler: str | None, progress: bool
+) -> tuple[list[dict], list[tuple[Job, str]], dict, dict]:
+    """Run the jobs that are not complete (``status[id(job)]``) on Dask and write each one's folder as it arrives.
+
+    Args:
+        jobs: the study's jobs.
+        status: :func:`~coopik.study.job_status` of each job, by ``id(job)``.
+        workers: worker processes of the LocalCluster (ignored with ``scheduler``).
+        scheduler: the address of a running Dask scheduler, or None for a LocalCluster.
+        progress: show one progress bar over the jobs (on stderr).
+
+    Returns:
+        ``(outcomes, failures, engine, stored)``: what happened per job (for study.json), the
+        jobs that failed with their errors, where they ran, and the results written, by ``id(job)``.
+    """
+    outcomes: list[dict] = []
+    failures: list[tuple[Job, str]] = []
+    stored: dict[int, Any] = {}
+    todo = [j for j in jobs if status[id(j)] != "complete"]
+    outcomes += [{"job": j.name, "status": "skipped", "wall_time": 0.0} for j in jobs if status[id(j)] == "complete"]
+    engine_info = {"scheduler": scheduler or "LocalCluster", "workers": 0}
+    if not todo:
+        return outcomes, failures, engine_info, stored
+
+    from distributed import as_completed
+    from distributed.scheduler import KilledWorker
+
+    bar = engine = None
+    try:
+        engine = _Engine(workers, scheduler)
+        engine_info = {"scheduler": engine.where, "workers": engine.workers}
+        bar = _bar(len(jobs), len(jobs) - len(todo), progress)
+        token = uuid.uuid4().hex[:8]  # keys unique on a shared scheduler, where another study may run
+        futures = {}
+        for i, job in enumerate(todo):
+            resumed = status[id(job)] == "partial"
+            work = job.inputs() | {
+                "algorithm": job.algorithm,
+                "seed": job.seed,
+                "prefix": _prefix(job) if resumed else None,
+            }
+            key = f"coopik-job-{token}-{i:04d}"
+            # earlier jobs first (the slow ones lead); a job that raises is run again, and one whose
+            # worker dies is run again by the scheduler (up to distributed.scheduler.allowed-failures)
+            future = engine.client.submit(run_work, work, key=key, retries=RETRIES, priority=len(todo) - i, pure=False)
+            futures[future] = (job, key, resumed)
+        for future in as_completed(futures):
+            job, key, resumed = futures[future]
+            if future.status == "error":
+                error = future.exception()
+                if isinstance(error, KilledWorker):
+                    failures.append((job, f"its workers died {error.allowed_failures + 1} times running it"))
+                elif isinstance(error, CoopikError):
+                    failures.append((job, f"{type(error).__name__}: {error}"))
+                else:
+                    raise error  # a bug, not bad input: say so at once
+            elif future.status == "cancelled":
+                failures.append((job, "cancelled by the Dask scheduler"))
+            else:
+                done = future.result()
+                if "error" in done:
+                    failures.append((job, done["error"]))
+                else:
+                    try:
+                        result = store_files(Path(job.folder), done["files"])
+                    except CoopikError as err:
+                        failures.append((job, f"{type(err).__name__}: {err}"))
+                    else:
+                        stored[id(job)] = result
+                        outcomes.append(
+                            {
+                                "job": job.name,
+                                "status": "resumed" if resumed else "ran",
+                                "wall_time": done["wall_time"],
+                                "solve_time": float(np.sum(result.time)),
+                                "missed": int((~result.found).sum()),
+                                "worker": done["worker"],
+                                "host": done["host"],
+                                "pid": done["pid"],
+                                "key": key,
+                            }
+                        )
+            future.release()
+            if bar is not None:
+                bar.set_postfix_str(job.name, refresh=False)
+                bar.update(1)
+    finally:
+        if bar is not None:
+            bar.close()
+        if engine is not None:
+            engine.close()
+    return outcomes, failures, engine_info, stored
