@@ -172,14 +172,14 @@ class OptimizeResult:
 class Optimizer:
     """One registered algorithm: its settings class and its three numba functions."""
 
-    name: str
-    settings_class: type[OptimizerSettings]
-    init: Callable
-    ask: Callable
-    tell: Callable
+    name: str  # the registry's key, e.g. "sde"
+    settings_class: type[OptimizerSettings]  # the algorithm's settings dataclass
+    init: Callable  # @njit init(X0, f0, params, rng) -> state
+    ask: Callable  # @njit ask(state, lower, upper, params, g, gmax, rng) -> U (N, D)
+    tell: Callable  # @njit tell(state, U, fU, params, g, rng)
     drive: Callable  # the compiled loop with a registered objective kernel: ``return run_loop("<name>", ...)``
-    summary: str
-    initial_size: Callable[[OptimizerSettings], int] = lambda s: s.population
+    summary: str  # one line for listings
+    initial_size: Callable[[OptimizerSettings], int] = lambda s: s.population  # individuals of the initial population
 
 
 def check_memory(opt: Optimizer, settings: OptimizerSettings, dof: int) -> None:
