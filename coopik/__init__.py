@@ -22,7 +22,7 @@ _LAZY = {
     "solve_ik": "ik",
     "solve_many": "batch",
     "BatchResult": "batch",
-    "TrackingResult": "tracking",
+    "TrackingResult": "results",
     "track_path": "tracking",
     "LMSettings": "solvers",
     "HybridSettings": "solvers",
@@ -38,9 +38,13 @@ _SUBMODULES = (
     "kinematics",
     "problem",
     "robot",
+    "description",
+    "shipped",
+    "variables",
     "ik",
     "batch",
     "tracking",
+    "results",
     "task",
     "team",
     "report",
@@ -55,10 +59,11 @@ if TYPE_CHECKING:  # for type checkers and IDEs: the same names, imported eagerl
     from .exceptions import CoopikError
     from .ik import IKSolution, solve_ik
     from .problem import CooperativeIKProblem, ProblemSettings
+    from .results import TrackingResult
     from .robot import CooperativeRobot
     from .solvers import HybridSettings, LMSettings, algorithms
     from .solvers import make_solver_settings as make_settings
-    from .tracking import TrackingResult, track_path
+    from .tracking import track_path
 
 
 def __getattr__(name: str):

@@ -7,14 +7,14 @@ Exit status: 0 done; 1 solved, but some points missed the tolerance (they are li
 from __future__ import annotations
 
 import argparse
-import signal
 import sys
-import threading
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
 from .exceptions import CoopikError, InputError, SettingsError
+from .interrupts import DeferredInterrupt
+from .shipped import DEFAULT_MODEL, SHIPPED
 
 __all__ = ["main", "build_parser"]
 
@@ -91,8 +91,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "model",
         nargs="?",
-        default="youbots",
-        help="a .urdf/.xacro path, an example-robot-data name, 'youbots' (default), or a task .yaml (its robot or team)",
+        default=DEFAULT_MODEL,
+        help=f"a .urdf/.xacro path, an example-robot-data name, a model shipped with coopik ({', '.join(SHIPPED)}; "
+        f"default {DEFAULT_MODEL}), or a task .yaml (its robot or team)",
     )
     p.add_argument("--end-effectors", nargs="+", metavar="FRAME", help="end-effector frames, master first")
     p.add_argument(
@@ -154,38 +155,6 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-class _DeferredInterrupt:
-    """While active, Ctrl+C (SIGINT) only sets :attr:`caught`; leaving restores the previous handler.
-
-    A KeyboardInterrupt raised inside an import can be swallowed by the module being imported
-    (trimesh wraps its optional imports in ``except BaseException``) or leave a half-imported
-    module behind, so during start-up the signal is noted and acted on once the imports are done.
-    Only the main thread can set signal handlers, and a SIGINT ignored by the parent (a
-    background job) stays ignored; otherwise this does nothing.
-    """
-
-    def __init__(self):
-        self.caught = False
-        self._previous = None
-        try:
-            if (
-                threading.current_thread() is threading.main_thread()
-                and signal.getsignal(signal.SIGINT) is not signal.SIG_IGN
-            ):
-                self._previous = signal.signal(signal.SIGINT, self._note)
-        except (ValueError, OSError):  # no signals here: nothing to defer
-            self._previous = None
-
-    def _note(self, signum, frame) -> None:
-        self.caught = True
-
-    def restore(self) -> None:
-        """Put the previous handler back (idempotent); from then on Ctrl+C raises KeyboardInterrupt."""
-        if self._previous is not None:
-            signal.signal(signal.SIGINT, self._previous)
-            self._previous = None
-
-
 def _preload(args) -> None:
     """Import what ``args.command`` will use, so that no import runs while Ctrl+C raises.
 
@@ -194,14 +163,15 @@ def _preload(args) -> None:
     import importlib
 
     names = {
-        "track": ["coopik.task", "coopik.tracking", "xacro", "yourdfpy"]
+        # no mesh reader for track: only a model with mesh files needs one (coopik.cli_track.build)
+        "track": ["coopik.task", "coopik.tracking", "coopik.cli_track", "xacro"]
         + ([] if getattr(args, "no_progress", True) else ["tqdm.auto"])
         + ([] if getattr(args, "no_plots", True) else ["coopik.report"])
-        + ([] if getattr(args, "no_html", True) and not getattr(args, "view", False) else ["coopik.viz", "trimesh"]),
-        "view": ["coopik.tracking", "coopik.viz", "xacro", "yourdfpy", "trimesh"],
-        "info": ["coopik.robot", "coopik.task", "coopik.solvers", "xacro", "yourdfpy"],
-        "urdf": ["coopik.robot", "xacro", "yourdfpy"],
-        "study": ["coopik.study", "coopik.tracking", "xacro", "yourdfpy"],
+        + ([] if getattr(args, "no_html", True) and not getattr(args, "view", False) else ["coopik.viz"]),
+        "view": ["coopik.tracking", "coopik.viz", "xacro", "trimesh"],
+        "info": ["coopik.robot", "coopik.task", "coopik.solvers", "xacro"],
+        "urdf": ["coopik.description", "xacro"],
+        "study": ["coopik.study", "coopik.tracking", "xacro"],
     }.get(args.command, [])
     for name in names:
         try:
@@ -214,7 +184,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run ``coopik`` with ``argv``; returns the exit status."""
     # First of all: a Ctrl+C from here on ends the command with status 130 and one line, never
     # a traceback, however early it comes (during start-up it is acted on after the imports).
-    startup = _DeferredInterrupt()
+    startup = DeferredInterrupt()
     command, started = "", False
     try:
         try:
@@ -255,147 +225,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_INTERRUPTED
 
 
-def _settings_for(task, written_for: str):
-    """The task's solver settings for ``task.solver.algorithm``; they were written for ``written_for``."""
-    from .solvers import get_solver, make_solver_settings
-
-    algorithm = task.solver.algorithm
-    values = dict(task.solver.settings)
-    if algorithm != written_for:
-        # the task's settings were written for another algorithm: keep the ones this one has
-        known = {f for f in get_solver(algorithm).settings_class.__dataclass_fields__}
-        dropped = sorted(k for k in values if k not in known)
-        if dropped:
-            print(f"note: settings {', '.join(dropped)} do not apply to '{algorithm}' and are ignored", file=sys.stderr)
-        values = {k: v for k, v in values.items() if k in known}
-    return make_solver_settings(algorithm, **values)
-
-
 def _track(args) -> int:
-    import numpy as np
+    """``coopik track``: check the task, build the run, run it, report it (see :mod:`coopik.cli_track`)."""
+    from . import cli_track as step
 
-    from .exceptions import TaskError
-    from .problem import ProblemSettings
-    from .solvers import get_solver as get
-    from .task import load_task
-    from .tracking import ResultsWarning, track_path
-
-    if args.resume and args.overwrite:  # before the task is loaded: nothing to solve can make them agree
-        raise InputError(
-            "--resume and --overwrite contradict each other: --resume continues the run saved in the "
-            "results folder, --overwrite replaces it; give one of them"
-        )
-    written = load_task(args.task)
-    task = written.with_overrides(algorithm=args.algorithm, seed=args.seed, points=args.points, out=args.out)
-    robot = task.build_robot()
-    path = task.path_points()
-    relative = task.relative_array(robot)
-    x0 = task.initial_x(robot)
-    algorithm = task.solver.algorithm
-    try:
-        get(algorithm)
-    except SettingsError as err:
-        raise TaskError(f"{task.source}: solver.algorithm: {err}") from None
-    try:
-        settings = _settings_for(task, written.solver.algorithm)
-    except SettingsError as err:
-        raise TaskError(f"{task.source}: solver.settings: {err}") from None
-    try:
-        objective = ProblemSettings.from_dict(task.solver.objective)
-    except SettingsError as err:
-        raise TaskError(f"{task.source}: solver.objective: {err}") from None
-    out = task.output_dir().resolve()
-    print(f"coopik track: {task.source} -> {out} ({path.shape[0]} points, {algorithm}, seed {task.solver.seed})")
-
-    on_point = None
-    if args.view:
-        from .viz import Viewer
-
-        viewer = Viewer(robot)
-        print(f"meshcat: {viewer.url}")
-        targets = np.concatenate([path[:, None], path[:, None] + relative[None]], axis=1)
-        viewer.show_paths(targets)
-        viewer.show(x0)
-        on_point = lambda k, sol: viewer.add_point(sol.x, targets[k])  # noqa: E731
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", ResultsWarning)  # said below, on one line
-            result = track_path(
-                robot,
-                path,
-                relative,
-                x0,
-                algorithm,
-                settings,
-                task.solver.seed,
-                progress=not args.no_progress,
-                objective=objective,
-                warm_start=args.warm_start,
-                out=out,
-                resume=args.resume,
-                overwrite=args.overwrite,
-                on_point=on_point,
-            )
-    except InputError as err:  # what track_path rejects up front comes from the task file
-        raise TaskError(f"{task.source}: task: {err}") from None
-    if result.dropped:
-        print(f"note: resumed {out}: {result.dropped_note}; they were solved again", file=sys.stderr)
-    print(_summary_table(result))
-    if not args.no_plots:
-        from .report import plot_tracking
-
-        written = plot_tracking(result, out)
-        print("plots: " + ", ".join(p.name for p in written))
-    if not args.no_html:
-        from .viz import export_html
-
-        html = export_html(result, out / "animation.html")
-        print(f"animation: {html}")
-    if args.view:
-        viewer.animate(result.x, result.targets, result.positions)
-        print(f"meshcat: {viewer.url} plays the whole motion; press Enter to quit")
-        try:
-            input()
-        except EOFError:
-            pass
-    missed = result.failed
-    if missed.size:
-        above = [int(k) for k in missed if result.errors[k].max() >= result.tolerance]
-        outside = [int(k) for k in missed if result.errors[k].max() < result.tolerance]
-        if above:
-            print(f"{len(above)} point(s) missed the tolerance {result.tolerance:g} m: {_listed(above)}")
-        if outside:
-            print(
-                f"{len(outside)} point(s) met the tolerance but lie outside the joint bounds (strict_bounds): {_listed(outside)}"
-            )
-        return EXIT_MISSED
-    return EXIT_OK
-
-
-def _listed(points: list[int]) -> str:
-    return ", ".join(str(k) for k in points[:20]) + (" ..." if len(points) > 20 else "")
-
-
-def _summary_table(result) -> str:
-    import numpy as np
-
-    rows = [f"{'end-effector':<20} {'RMS error [m]':>14} {'max error [m]':>14}"]
-    for name, rms, worst in zip(result.end_effectors, result.rms, result.errors.max(axis=0)):
-        rows.append(f"{name:<20} {rms:>14.3e} {worst:>14.3e}")
-    k = result.completed
-    rows.append(f"points within tolerance: {int(result.found.sum())}/{k} (tolerance {result.tolerance:g} m)")
-    phases = ", ".join(f"{p} {n}" for p, n in result.summary()["phases"].items() if n)
-    rows.append(f"solved by phase: {phases}")
-    rows.append(
-        f"motion ||x(k) - x(k-1)||: mean {result.motion.mean():.4f}, max {result.motion.max():.4f}; "
-        f"largest joint step {result.max_step.max():.4f}"
-    )
-    rows.append(
-        f"time per point: median {np.median(result.time) * 1e3:.2f} ms, mean {result.time.mean() * 1e3:.2f} ms; "
-        f"total {result.time.sum():.2f} s; mean generations {result.generations.mean():.0f}, "
-        f"evaluations {result.evaluations.mean():.1f}"
-    )
-    return "\n".join(rows)
+    job = step.check(args)
+    live = step.build(args, job)
+    result = step.run(args, job, live)
+    return EXIT_OK if step.report(args, job, result, live) else EXIT_MISSED
 
 
 def _view(args) -> int:
@@ -424,7 +261,9 @@ def _view(args) -> int:
 
 
 def _info(args) -> int:
-    from .robot import YOUBOT_END_EFFECTORS, CooperativeRobot, load_model_source
+    from .description import load_model_source
+    from .robot import CooperativeRobot
+    from .shipped import shipped_model
 
     if args.algorithms:
         from .solvers import algorithms, get_solver
@@ -445,14 +284,15 @@ def _info(args) -> int:
     xacro_args = _pairs(args.xacro_arg, "--xacro-arg")
     end_effectors = args.end_effectors
     if end_effectors is None:
-        if args.model != "youbots":
+        shipped = shipped_model(args.model)
+        if shipped is None:
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always", UserWarning)
                 source = load_model_source(args.model, xacro_args, args.package_dir)
             for warning in caught:  # e.g. joints without limits: one line each, not a Python warning
                 print(f"coopik info: note: {warning.message}", file=sys.stderr)
             return _describe_model(source)
-        end_effectors = list(YOUBOT_END_EFFECTORS)
+        end_effectors = list(shipped.end_effectors)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)
         robot = CooperativeRobot.load(args.model, end_effectors, xacro_args, args.package_dir)
@@ -463,9 +303,9 @@ def _info(args) -> int:
 
 
 def _describe_model(source) -> int:
-    from .robot import _build_model
+    from .description import build_model
 
-    model = _build_model(source)
+    model = build_model(source)
     print(f"model: {source.origin}")
     print(f"joints ({model.njoints - 1}; give --end-effectors to see the decision variables of their chains):")
     for j in range(1, model.njoints):
@@ -477,7 +317,7 @@ def _describe_model(source) -> int:
 
 
 def _urdf(args) -> int:
-    from .robot import load_model_source
+    from .description import load_model_source
 
     path = Path(args.xacro)
     with warnings.catch_warnings(record=True) as caught:

@@ -11,7 +11,6 @@ kinematics, the viewer and saved runs treat a team like any robot.
 
 from __future__ import annotations
 
-import importlib.resources
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field
@@ -20,18 +19,19 @@ from pathlib import Path
 import numpy as np
 
 from .exceptions import ModelError
+from .shipped import youbot_xacro_path
 
 __all__ = ["TeamMember", "BASES", "YOUBOT", "compose_team", "youbot_xacro_path"]
 
 BASES = ("fixed", "planar", "floating")
-YOUBOT = "youbot"  # the model name of the project's single youBot
+YOUBOT = "youbot"  # the model name of the project's single youBot (see coopik.shipped)
 
 
 @dataclass(frozen=True)
 class TeamMember:
     """One robot of a team."""
 
-    model: str  # a .urdf/.xacro path, an example-robot-data name, or "youbot"
+    model: str  # a .urdf/.xacro path, an example-robot-data name, or a shipped model such as "youbot"
     prefix: str = ""  # put before every link, joint and material name of the member
     pose: tuple[float, float, float] = (0.0, 0.0, 0.0)  # x [m], y [m], theta [rad] of its root in the world
     base: str = "fixed"  # "fixed" keeps the model's root; "planar" or "floating" adds a mobile root joint
@@ -59,14 +59,6 @@ class TeamMember:
             list(self.package_dirs),
         )
         return data
-
-
-def youbot_xacro_path() -> Path:
-    """The project's single youBot (``urdf/youbot_single.urdf.xacro``)."""
-    try:
-        return Path(str(importlib.resources.files("coopik.urdf") / "youbot_single.urdf.xacro"))
-    except ModuleNotFoundError:  # a source checkout imported without installing
-        return Path(__file__).resolve().parent.parent / "urdf" / "youbot_single.urdf.xacro"
 
 
 # elements that only name links and joints of their own model, or that IK and display never read
@@ -112,7 +104,7 @@ def compose_team(members: Sequence[TeamMember]):
         ModelError: a member's model cannot be loaded, two members' names collide (give them
             distinct prefixes), or a member has no single root link.
     """
-    from .robot import ModelSource, load_model_source
+    from .description import ModelSource, load_model_source
 
     if not members:
         raise ModelError("a team needs at least one member")
@@ -121,9 +113,8 @@ def compose_team(members: Sequence[TeamMember]):
     names: dict[str, str] = {}
     package_dirs: list[str] = []
     origins = []
-    for i, member in enumerate(members):
-        model = _youbot_or(member.model)
-        source = load_model_source(model, member.xacro_args, member.package_dirs)
+    for member in members:
+        source = load_model_source(member.model, member.xacro_args, member.package_dirs)
         origins.append(source.origin)
         package_dirs += [d for d in source.package_dirs if d not in package_dirs]
         try:
@@ -157,7 +148,3 @@ def compose_team(members: Sequence[TeamMember]):
     return ModelSource(
         xml, "team(" + ", ".join(f"{m.prefix}{Path(o).name}" for m, o in zip(members, origins)) + ")", package_dirs
     )
-
-
-def _youbot_or(model: str) -> str | Path:
-    return youbot_xacro_path() if model == YOUBOT else model

@@ -52,11 +52,32 @@ def _material(geometry_object: Any, color: Sequence[float] | None = None) -> Any
     return material
 
 
+def _meshcat_visualizer() -> type:
+    """Pinocchio's MeshcatVisualizer, imported without trimesh.
+
+    ``pinocchio.visualize`` imports its viser viewer, which imports trimesh (about a second)
+    when it can; coopik draws with meshcat and needs trimesh only for mesh files
+    (:mod:`coopik.viz.meshes` imports it then), so trimesh is kept out of this import.
+    """
+    import sys
+
+    blocked = "trimesh" not in sys.modules
+    if blocked:
+        sys.modules["trimesh"] = None  # `import trimesh` raises ImportError, which viser's import expects
+    try:
+        from pinocchio.visualize import MeshcatVisualizer
+    finally:
+        if blocked and sys.modules.get("trimesh", 0) is None:
+            del sys.modules["trimesh"]
+    return MeshcatVisualizer
+
+
 @lru_cache(maxsize=1)
 def visualizer_class() -> type:
     """Pinocchio's MeshcatVisualizer, drawing triangle-mesh files from their display copy."""
     import pinocchio as pin
-    from pinocchio.visualize import MeshcatVisualizer
+
+    MeshcatVisualizer = _meshcat_visualizer()  # noqa: N806 (a class)
 
     class DisplayMeshVisualizer(MeshcatVisualizer):
         def loadViewerGeometryObject(self, geometry_object, geometry_type, color=None):  # noqa: N802

@@ -1,0 +1,69 @@
+"""The robot models shipped with coopik: name -> xacro file under ``urdf/`` and default end-effectors.
+
+A shipped name is accepted wherever a model is (``CooperativeRobot.load("youbots", ...)``,
+``model: youbots`` in a task file, a team member's ``model: youbot``, ``coopik info``) and
+wins over a file or an example-robot-data robot of the same name.
+"""
+
+from __future__ import annotations
+
+import importlib.resources
+from dataclasses import dataclass
+from pathlib import Path
+
+__all__ = [
+    "ShippedModel",
+    "SHIPPED",
+    "DEFAULT_MODEL",
+    "shipped_model",
+    "shipped_path",
+    "YOUBOT_END_EFFECTORS",
+    "youbots_xacro_path",
+    "youbot_xacro_path",
+]
+
+
+@dataclass(frozen=True)
+class ShippedModel:
+    """One description shipped in ``urdf/`` (installed as the package ``coopik.urdf``)."""
+
+    file: str  # the xacro file's name under urdf/
+    end_effectors: tuple[str, ...]  # the frames used when none are given, master first
+    summary: str  # one line for listings
+
+
+SHIPPED: dict[str, ShippedModel] = {
+    "youbots": ShippedModel(
+        "coop_youbots.urdf.xacro", ("mm1_tool", "mm2_tool"), "the paper's two KUKA youBots, mm1_ the master"
+    ),
+    "youbot": ShippedModel("youbot_single.urdf.xacro", ("tool",), "one KUKA youBot, the team member of task files"),
+}
+DEFAULT_MODEL = "youbots"  # what `coopik info` describes without a model
+
+
+def shipped_model(name: object) -> ShippedModel | None:
+    """The shipped model called ``name``, or None for any other name or path."""
+    return SHIPPED.get(name) if isinstance(name, str) else None
+
+
+def shipped_path(name: str) -> Path:
+    """Path of the xacro file of the shipped model ``name`` (a key of :data:`SHIPPED`)."""
+    file = SHIPPED[name].file
+    try:
+        return Path(str(importlib.resources.files("coopik.urdf") / file))
+    except ModuleNotFoundError:
+        # a source checkout imported without installing: urdf/ sits beside the package
+        return Path(__file__).resolve().parent.parent / "urdf" / file
+
+
+YOUBOT_END_EFFECTORS = SHIPPED["youbots"].end_effectors
+
+
+def youbots_xacro_path() -> Path:
+    """Path of the paper's two-youBot description shipped with coopik."""
+    return shipped_path("youbots")
+
+
+def youbot_xacro_path() -> Path:
+    """The project's single youBot (``urdf/youbot_single.urdf.xacro``)."""
+    return shipped_path("youbot")
