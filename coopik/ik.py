@@ -119,11 +119,10 @@ def solve_ik(
     solver.check_robot(robot)
     settings = solver.check_settings(settings)
     objective = resolve_objective(objective, solver)
-    solve_checked = getattr(solver, "solve_checked", None)
-    if solve_checked is not None and _plain(robot, target, relative, x_prev):
-        # the values are checked in the solver's compiled call; a wrong one falls through to
-        # the checks below, which say what is wrong
-        solution = solve_checked(robot, target, relative, x_prev, objective, settings, rng)
+    if _plain(robot, target, relative, x_prev):
+        # a compiled solver checks the values in its own call; a wrong one falls through to the
+        # checks below, which say what is wrong
+        solution = solver.solve_checked(robot, target, relative, x_prev, objective, settings, rng)
         if solution is not None:
             return solution
     target = check_target(target)

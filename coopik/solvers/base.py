@@ -152,6 +152,17 @@ class Solver(ABC):
             warm_start: put ``x_prev`` into a population's first generation (population solvers).
         """
 
+    def solve_checked(self, robot, target, relative, x_prev, objective, settings, rng) -> IKSolution | None:
+        """:meth:`solve` on inputs whose types and shapes are checked but whose values are not.
+
+        An optional fast path of :func:`coopik.solve_ik`: ``target`` (3,), ``relative``
+        (n_ee - 1, 3) and ``x_prev`` (D,) are C-contiguous float64 arrays; a solver that can check
+        their values (finite, ``x_prev`` inside the bounds, targets within reach) as part of its
+        solve returns the solution, and None where a value is wrong, so that the caller's checks
+        say what. The default returns None: the caller checks, then calls :meth:`solve`.
+        """
+        return None
+
     def track(
         self, robot, path, relative, x_prev, objective, settings, seeds, *, warm_start: bool = False
     ) -> SolvedPoints:
