@@ -6,7 +6,7 @@
   standard Denavit-Hartenberg form: joint i+1 sits at xyz (a_i, 0, d_i), rpy (alpha_i, 0, 0)
   of link i, so that the URDF chain is exactly Rz(theta) Tz(d) Tx(a) Rx(alpha) per row.
   Arm limits: the KUKA ranges converted to the paper's DH zero (reconstruction 5.1,
-  Proposal B); platform box +-2 m (reconstruction 5.2). Visuals are primitives.
+  Proposal B); platform box +-2 m (reconstruction 5.2). Visuals are primitives; so is the collision geometry, which covers them.
 -->
 <robot xmlns:xacro="http://www.ros.org/wiki/xacro">
 
@@ -42,6 +42,22 @@
       <geometry><box size="${size}"/></geometry>
       <material name="${material}"/>
     </visual>
+  </xacro:macro>
+
+  <!-- Collision geometry: a few primitives that cover the visuals (coopik.collision fits each
+       with a capsule, or keeps a box), for base-base, arm-arm, arm-base and self-collision. -->
+  <xacro:macro name="cyl_collision" params="length radius xyz rpy">
+    <collision>
+      <origin xyz="${xyz}" rpy="${rpy}"/>
+      <geometry><cylinder length="${length}" radius="${radius}"/></geometry>
+    </collision>
+  </xacro:macro>
+
+  <xacro:macro name="box_collision" params="size xyz">
+    <collision>
+      <origin xyz="${xyz}" rpy="0 0 0"/>
+      <geometry><box size="${size}"/></geometry>
+    </collision>
   </xacro:macro>
 
   <!-- a light inertial keeps every link valid for tools that want one -->
@@ -106,6 +122,8 @@
     <link name="${prefix}base_link">
       <xacro:box_visual size="0.58 0.38 0.10" xyz="0 0 0.0963" material="youbot_dark"/>
       <xacro:box_visual size="0.50 0.30 0.012" xyz="0 0 0.1523" material="youbot_grey"/>
+      <!-- the footprint from the floor to the top of the plate; the wheels lie inside it -->
+      <xacro:box_collision size="0.58 0.38 0.1583" xyz="0 0 0.07915"/>
       <xacro:light_inertial/>
     </link>
     <xacro:wheel prefix="${prefix}" name="fl" x="0.228" y="0.158"/>
@@ -116,6 +134,7 @@
     <!-- bTm: a pure translation to DH frame 0 (on the joint-1 axis) -->
     <link name="${prefix}arm_base">
       <xacro:cyl_visual length="0.06" radius="0.075" xyz="0 0 0.088" rpy="0 0 0" material="youbot_orange"/>
+      <xacro:cyl_collision length="0.06" radius="0.075" xyz="0 0 0.088" rpy="0 0 0"/>
       <xacro:light_inertial/>
     </link>
     <joint name="${prefix}arm_mount" type="fixed">
@@ -127,20 +146,26 @@
     <!-- the arm, standard DH rows of Table 1 -->
     <link name="${prefix}arm_link_1">
       <xacro:cyl_visual length="0.05" radius="0.06" xyz="0 0 0.14" rpy="0 0 0" material="youbot_orange"/>
+      <xacro:cyl_collision length="0.05" radius="0.06" xyz="0 0 0.14" rpy="0 0 0"/>
       <xacro:light_inertial/>
     </link>
     <link name="${prefix}arm_link_2">
       <xacro:cyl_visual length="${a2}" radius="0.035" xyz="${a2/2} 0 0" rpy="0 ${pi/2} 0" material="youbot_orange"/>
       <xacro:cyl_visual length="0.09" radius="0.045" xyz="0 0 0" rpy="0 0 0" material="youbot_grey"/>
+      <xacro:cyl_collision length="${a2}" radius="0.035" xyz="${a2/2} 0 0" rpy="0 ${pi/2} 0"/>
+      <xacro:cyl_collision length="0.09" radius="0.045" xyz="0 0 0" rpy="0 0 0"/>
       <xacro:light_inertial/>
     </link>
     <link name="${prefix}arm_link_3">
       <xacro:cyl_visual length="${a3}" radius="0.03" xyz="${a3/2} 0 0" rpy="0 ${pi/2} 0" material="youbot_orange"/>
       <xacro:cyl_visual length="0.08" radius="0.04" xyz="0 0 0" rpy="0 0 0" material="youbot_grey"/>
+      <xacro:cyl_collision length="${a3}" radius="0.03" xyz="${a3/2} 0 0" rpy="0 ${pi/2} 0"/>
+      <xacro:cyl_collision length="0.08" radius="0.04" xyz="0 0 0" rpy="0 0 0"/>
       <xacro:light_inertial/>
     </link>
     <link name="${prefix}arm_link_4">
       <xacro:cyl_visual length="0.07" radius="0.035" xyz="0 0 0" rpy="0 0 0" material="youbot_grey"/>
+      <xacro:cyl_collision length="0.07" radius="0.035" xyz="0 0 0" rpy="0 0 0"/>
       <xacro:light_inertial/>
     </link>
     <link name="${prefix}arm_link_5">
@@ -148,6 +173,9 @@
       <xacro:box_visual size="0.02 0.09 0.02" xyz="0 0 0.13" material="youbot_dark"/>
       <xacro:box_visual size="0.012 0.012 0.08" xyz="0 0.035 0.175" material="youbot_dark"/>
       <xacro:box_visual size="0.012 0.012 0.08" xyz="0 -0.035 0.175" material="youbot_dark"/>
+      <xacro:cyl_collision length="0.12" radius="0.03" xyz="0 0 0.06" rpy="0 0 0"/>
+      <!-- the gripper: one box around the palm and both fingers, z 0.12 .. 0.215 -->
+      <xacro:box_collision size="0.02 0.09 0.095" xyz="0 0 0.1675"/>
       <xacro:light_inertial/>
     </link>
     <link name="${prefix}tool"/>
