@@ -274,7 +274,7 @@ def test_the_cap_itself_is_accepted_and_one_more_is_not():
 
 
 def test_a_csv_path_longer_than_the_cap_is_refused_naming_the_file_and_line(tmp_path, monkeypatch):
-    monkeypatch.setattr(paths, "MAX_POINTS", 5)
+    monkeypatch.setattr(paths.sampling, "MAX_POINTS", 5)  # the cap every path type reads
     file = tmp_path / "long.csv"
     file.write_text("x,y,z\n" + "".join(f"0.5,{i / 100},0.3\n" for i in range(8)))
     with pytest.raises(InputError, match=r"long\.csv, line 7: .*more than 5 points"):

@@ -1,23 +1,23 @@
-"""Tests of coopik.task: the example task files and the error for each bad field."""
+"""Tests of coopik.task.taskfile: the example task files, and what a Task resolves to and refuses.
+
+The helpers here (BASE, write, task_error) serve the other test_task_*.py files too.
+"""
 
 from __future__ import annotations
 
-import math
 import textwrap
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from coopik import paths
+from coopik import paper, paths
 from coopik.exceptions import TaskError
-from coopik.task import PATH_TYPES, Task, load_task
+from coopik.shipped import SHIPPED
+from coopik.task import Task, load_task
 
 REPO = Path(__file__).resolve().parents[1]
 EXAMPLES = REPO / "examples" / "tasks"
-PAPER = ["sinusoidal", "circular", "trapezoidal", "rose"]
-HALF_PI = math.pi / 2
-X0_PART1 = [0, 0, 0, 0, HALF_PI, -HALF_PI, HALF_PI, 0, 0, -0.5, 0, 0, HALF_PI, -HALF_PI, HALF_PI, 0]
 
 BASE = """\
 robot:
@@ -52,7 +52,7 @@ def task_error(file: Path) -> str:
 # ---- the shipped examples ----------------------------------------------------------------
 
 
-@pytest.mark.parametrize("name", PAPER)
+@pytest.mark.parametrize("name", paths.names())
 def test_paper_example_task_loads_with_the_paper_setup(name, robot):
     task = load_task(EXAMPLES / f"{name}.yaml")
     assert task.source == EXAMPLES / f"{name}.yaml"
@@ -61,21 +61,21 @@ def test_paper_example_task_loads_with_the_paper_setup(name, robot):
     assert task.solver.seed == 1
     assert isinstance(task.solver.settings, dict) and isinstance(task.solver.objective, dict)
     assert task.output_dir().resolve() == REPO / "results" / name
-    np.testing.assert_array_equal(task.relative_array(robot), [[0.0, -0.5, 0.0]])
+    np.testing.assert_array_equal(task.relative_array(robot), paper.RELATIVE)
 
 
-@pytest.mark.parametrize("name", PAPER)
+@pytest.mark.parametrize("name", paths.names())
 def test_paper_example_task_path_is_the_200_point_paper_path(name):
     points = load_task(EXAMPLES / f"{name}.yaml").path_points()
     assert points.shape == (200, 3)
     np.testing.assert_array_equal(points, paths.get(name)(200))
 
 
-@pytest.mark.parametrize("name", PAPER)
+@pytest.mark.parametrize("name", paths.names())
 def test_paper_example_task_initial_is_the_part1_x0_inside_the_bounds(name, robot):
     x = load_task(EXAMPLES / f"{name}.yaml").initial_x(robot)
     assert x.shape == (16,)
-    np.testing.assert_array_equal(x, X0_PART1)
+    np.testing.assert_array_equal(x, paper.PART1_X0)
     assert robot.in_bounds(x).all()
 
 
@@ -86,7 +86,7 @@ def test_waypoints_example_is_40_points_at_equal_arc_length_inside_the_paper_box
     assert p.shape == (40, 3)
     assert np.all((p[:, 0] >= 0.4) & (p[:, 0] <= 0.8) & (p[:, 1] >= -0.2) & (p[:, 1] <= 0.2))
     assert np.all(p[:, 2] == 0.35)
-    np.testing.assert_array_equal(task.initial_x(robot), X0_PART1)
+    np.testing.assert_array_equal(task.initial_x(robot), paper.PART1_X0)
 
 
 # ---- defaults and resolution -------------------------------------------------------------
@@ -115,8 +115,8 @@ def test_initial_mapping_sets_named_joints_and_leaves_the_others_neutral(tmp_pat
 
 
 def test_initial_vector_is_used_as_given(tmp_path, robot):
-    file = write(tmp_path, BASE.replace("initial: neutral", f"initial: {X0_PART1!r}"))
-    np.testing.assert_array_equal(load_task(file).initial_x(robot), X0_PART1)
+    file = write(tmp_path, BASE.replace("initial: neutral", f"initial: {paper.PART1_X0.tolist()!r}"))
+    np.testing.assert_array_equal(load_task(file).initial_x(robot), paper.PART1_X0)
 
 
 def test_paper_path_options_z_center_radius_are_passed_through(tmp_path):
@@ -140,13 +140,6 @@ def test_csv_path_is_read_relative_to_the_task_file(tmp_path):
     np.testing.assert_array_equal(
         load_task(file).path_points(), paths.from_csv(tmp_path / "data" / "p.csv", 12, "arclength")
     )
-
-
-def test_xacro_args_scalars_become_text(tmp_path):
-    file = write(
-        tmp_path, BASE.replace("model: youbots", "model: youbots\n  xacro_args: {gui: false, scale: 2, name: a}")
-    )
-    assert load_task(file).robot.xacro_args == {"gui": "false", "scale": "2", "name": "a"}
 
 
 def test_from_dict_validates_a_mapping_like_a_file(tmp_path):
@@ -182,106 +175,6 @@ def test_with_overrides_bad_points_names_the_field(tmp_path):
 
 
 # ---- one TaskError per bad field ---------------------------------------------------------
-
-
-def test_missing_task_file_is_a_task_error_naming_it(tmp_path):
-    with pytest.raises(TaskError, match=r"nope\.yaml: task file not found"):
-        load_task(tmp_path / "nope.yaml")
-
-
-def test_empty_task_file_is_a_task_error(tmp_path):
-    assert "the task file is empty" in task_error(write(tmp_path, "# only a comment\n"))
-
-
-def test_non_mapping_top_level_is_a_task_error(tmp_path):
-    assert "top level must be a mapping" in task_error(write(tmp_path, "- robot\n- task\n"))
-
-
-def test_yaml_syntax_error_gives_the_line(tmp_path):
-    message = task_error(write(tmp_path, BASE.replace("initial: neutral", "initial: [0, 1")))
-    assert "task.yaml, line 6" in message and "YAML syntax error" in message
-
-
-def test_unknown_top_level_key_is_named_with_its_line_and_the_allowed_keys(tmp_path):
-    message = task_error(write(tmp_path, BASE + "solvr: {seed: 1}\n"))
-    assert "task.yaml, line 9: solvr: unknown key 'solvr'" in message
-    assert "robot, task, solver, output" in message
-
-
-def test_unknown_nested_key_is_named_by_its_dotted_path(tmp_path):
-    message = task_error(write(tmp_path, BASE.replace("  initial: neutral\n", "  initial: neutral\n  relativ: []\n")))
-    assert "line 6: task.relativ: unknown key 'relativ'" in message
-    assert "relative, initial, path" in message
-
-
-def test_unknown_key_in_a_path_lists_that_path_types_keys(tmp_path):
-    message = task_error(write(tmp_path, BASE.replace("points: 200", "points: 200\n    radious: 0.1")))
-    assert "line 9: task.path.radious: unknown key" in message
-    assert "type, points, z, center, radius" in message
-
-
-def test_unknown_key_in_solver_is_rejected(tmp_path):
-    assert "solver.algoritm: unknown key" in task_error(write(tmp_path, BASE + "solver:\n  algoritm: de\n"))
-
-
-def test_wrong_type_for_points_names_the_field_and_line(tmp_path):
-    message = task_error(write(tmp_path, BASE.replace("points: 200", "points: many")))
-    assert "line 8: task.path.points: Input should be a valid integer, got 'many'" in message
-
-
-def test_points_below_2_is_rejected(tmp_path):
-    assert "task.path.points: Input should be greater than or equal to 2" in task_error(
-        write(tmp_path, BASE.replace("points: 200", "points: 1"))
-    )
-
-
-def test_quoted_number_is_not_accepted_as_a_number(tmp_path):
-    assert "task.path.z: Input should be a valid number, got '0.3'" in task_error(
-        write(tmp_path, BASE.replace("points: 200", "points: 200\n    z: '0.3'"))
-    )
-
-
-def test_unknown_path_type_lists_the_valid_ones(tmp_path):
-    message = task_error(write(tmp_path, BASE.replace("type: circular", "type: spiral")))
-    assert "line 7: task.path.type: unknown path type 'spiral'" in message
-    assert ", ".join(PATH_TYPES) in message
-
-
-def test_missing_path_type_is_named(tmp_path):
-    message = task_error(write(tmp_path, BASE.replace("    type: circular\n", "")))
-    assert "task.path.type: required key 'type' is missing" in message
-
-
-def test_missing_path_is_named(tmp_path):
-    message = task_error(write(tmp_path, BASE.replace("  path:\n    type: circular\n    points: 200\n", "")))
-    assert "task.path: required key 'path' is missing" in message
-
-
-def test_waypoint_with_two_coordinates_is_named_by_index(tmp_path):
-    file = write(
-        tmp_path,
-        BASE.replace(
-            "type: circular\n    points: 200",
-            "type: waypoints\n    waypoints:\n      - [0.4, 0.0, 0.35]\n      - [0.5, 0.1]",
-        ),
-    )
-    assert "line 10: task.path.waypoints[1]: expected at least 3 items, got 2" in task_error(file)
-
-
-def test_several_problems_are_all_reported(tmp_path):
-    message = task_error(write(tmp_path, BASE.replace("points: 200", "points: x\n    z: y")))
-    assert "2 problems" in message and "task.path.points" in message and "task.path.z" in message
-
-
-def test_duplicate_key_is_named_with_its_line(tmp_path):
-    assert "line 9: key 'robot' appears twice" in task_error(write(tmp_path, BASE + "robot:\n  model: youbots\n"))
-
-
-def test_task_error_keeps_field_and_line_as_data(tmp_path):
-    with pytest.raises(TaskError) as info:
-        load_task(write(tmp_path, BASE.replace("type: circular", "type: spiral")))
-    field, line, _ = info.value.problems[0]
-    assert (field, line) == ("task.path.type", 7)
 
 
 def test_bad_joint_name_in_initial_lists_the_joint_names(tmp_path, robot):
@@ -344,9 +237,24 @@ def test_unknown_model_name_names_robot_model_at_build_time(tmp_path):
         task.build_robot()
 
 
-def test_end_effectors_are_required_unless_model_is_youbots(tmp_path):
+def test_end_effectors_are_required_unless_the_model_is_a_shipped_one(tmp_path):
     message = task_error(write(tmp_path, BASE.replace("model: youbots", "model: ur5")))
-    assert "robot.end_effectors: required when robot.model is not 'youbots'" in message
+    assert "robot.end_effectors: required when robot.model is not a model shipped with coopik" in message
+    assert ", ".join(SHIPPED) in message
+
+
+@pytest.mark.parametrize("name", list(SHIPPED))
+def test_a_shipped_model_without_end_effectors_takes_its_default_frames(tmp_path, name):
+    task = load_task(write(tmp_path, BASE.replace("model: youbots", f"model: {name}")))
+    assert task.robot.end_effectors is None
+    robot = task.build_robot()
+    assert robot.end_effectors == list(SHIPPED[name].end_effectors)
+    assert robot.spec["model"] == name  # the name, for the robot loader to resolve
+
+
+def test_a_shipped_model_name_wins_over_a_file_of_that_name_beside_the_task(tmp_path):
+    (tmp_path / "youbots").write_text("not a robot")
+    assert load_task(write(tmp_path, BASE)).build_robot().dof == 16
 
 
 def test_unknown_end_effector_frame_names_robot_end_effectors(tmp_path):
@@ -365,14 +273,15 @@ def test_bounds_for_an_unknown_joint_name_robot_bounds(tmp_path):
         task.build_robot()
 
 
-def test_malformed_bounds_pair_is_named_by_joint(tmp_path):
-    message = task_error(
-        write(tmp_path, BASE.replace("model: youbots", "model: youbots\n  bounds: {mm1_base_x: [1.0]}"))
-    )
-    assert "robot.bounds.mm1_base_x: expected at least 2 items, got 1" in message
-
-
 def test_missing_csv_file_names_task_path_file(tmp_path):
     task = load_task(write(tmp_path, BASE.replace("type: circular\n    points: 200", "type: csv\n    file: nope.csv")))
     with pytest.raises(TaskError, match=r"line 8: task\.path\.file: .*nope\.csv: path file not found"):
         task.path_points()
+
+
+def test_waypoints_that_cannot_be_resampled_name_task_path_waypoints(tmp_path):
+    path = "type: waypoints\n    waypoints: [[0.5, 0.0, 0.3], [0.5, 0.0, 0.3]]\n    points: 5\n    mode: arclength"
+    task = load_task(write(tmp_path, BASE.replace("type: circular\n    points: 200", path)))
+    with pytest.raises(TaskError, match=r"line 8: task\.path\.waypoints: the waypoints all coincide") as info:
+        task.path_points()
+    assert info.value.problems[0].field == "task.path.waypoints"

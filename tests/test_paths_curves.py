@@ -1,8 +1,9 @@
-"""Tests of coopik.paths: the paper's four paths (reconstruction §5.5) and user paths."""
+"""Tests of coopik.paths.curves: the paper's four paths (reconstruction §5.5) and their specs."""
 
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -22,7 +23,7 @@ def s_at(k: int, m: int = M) -> float:
 # ---- shapes and ends ---------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("name", ["sinusoidal", "circular", "trapezoidal", "rose"])
+@pytest.mark.parametrize("name", paths.names())
 def test_paper_paths_default_to_200_points_of_3_finite_floats_at_z_035(name):
     p = paths.get(name)()
     assert p.shape == (M, 3)
@@ -31,7 +32,7 @@ def test_paper_paths_default_to_200_points_of_3_finite_floats_at_z_035(name):
     assert np.all(p[:, 2] == 0.35)
 
 
-@pytest.mark.parametrize("name", ["sinusoidal", "circular", "trapezoidal", "rose"])
+@pytest.mark.parametrize("name", paths.names())
 def test_points_argument_sets_the_number_of_points(name):
     assert paths.get(name)(17).shape == (17, 3)
     assert paths.get(name)(2).shape == (2, 3)
@@ -43,7 +44,7 @@ def test_sinusoidal_starts_at_03_0_and_ends_at_09_0():
     np.testing.assert_allclose(p[-1], [0.9, 0.0, 0.35], atol=1e-15)
 
 
-@pytest.mark.parametrize("name", ["circular", "trapezoidal", "rose"])
+@pytest.mark.parametrize("name", [n for n in paths.names() if n != "sinusoidal"])
 def test_closed_paper_paths_end_where_they_start(name):
     p = paths.get(name)()
     np.testing.assert_allclose(p[-1], p[0], atol=1e-15)
@@ -170,22 +171,11 @@ def test_trapezoid_samples_lie_on_the_polygon_and_hit_every_corner():
     np.testing.assert_allclose(square[::2, :2], [(0, 0), (1, 0), (1, 1), (0, 1), (0, 0)], atol=1e-15)
 
 
-# ---- registry and validation -------------------------------------------------------------
-
-
-def test_paper_paths_registry_holds_the_four_paths_in_the_paper_order():
-    assert list(paths.PAPER_PATHS) == ["sinusoidal", "circular", "trapezoidal", "rose"]
-    assert paths.names() == list(paths.PAPER_PATHS)
-    assert paths.get("rose") is paths.rose
-
-
-def test_get_unknown_name_lists_the_valid_names():
-    with pytest.raises(InputError, match="spiral.*sinusoidal, circular, trapezoidal, rose"):
-        paths.get("spiral")
+# ---- validation -------------------------------------------------------------------------
 
 
 @pytest.mark.parametrize("bad", [1, 0, -5, 2.0, True, "200", None])
-@pytest.mark.parametrize("name", ["sinusoidal", "circular", "trapezoidal", "rose"])
+@pytest.mark.parametrize("name", paths.names())
 def test_points_below_2_or_not_an_integer_is_an_input_error(name, bad):
     with pytest.raises(InputError, match="points"):
         paths.get(name)(bad)
@@ -211,116 +201,26 @@ def test_non_finite_or_malformed_parameters_are_input_errors(call):
         call()
 
 
-# ---- waypoints ---------------------------------------------------------------------------
-
-SQUARE = [[0.4, -0.2, 0.35], [0.8, -0.2, 0.35], [0.8, 0.2, 0.35], [0.4, 0.2, 0.35]]
-
-
-def test_waypoints_without_samples_returns_the_waypoints_themselves():
-    p = paths.waypoints(SQUARE)
-    np.testing.assert_array_equal(p, SQUARE)
-    assert p.shape == (4, 3)
+def test_a_bad_argument_is_an_input_error_naming_it():
+    with pytest.raises(InputError) as info:
+        paths.circular(radius=-1.0)
+    assert info.value.name == "radius"
+    with pytest.raises(InputError) as info:
+        paths.sinusoidal(1)
+    assert info.value.name == "points"
 
 
-def test_waypoints_linear_resamples_each_segment_uniformly_in_parameter():
-    # Two segments of lengths 1 and 3: linear puts the same number of samples on each.
-    pts = [[0, 0, 0], [1, 0, 0], [1, 3, 0]]
-    p = paths.waypoints(pts, 5, mode="linear")
-    np.testing.assert_allclose(p, [[0, 0, 0], [0.5, 0, 0], [1, 0, 0], [1, 1.5, 0], [1, 3, 0]], atol=1e-15)
+# ---- task.path specs ---------------------------------------------------------------------
 
 
-def test_waypoints_arclength_resamples_at_equal_spacing_along_the_polyline():
-    pts = [[0, 0, 0], [1, 0, 0], [1, 3, 0]]
-    p = paths.waypoints(pts, 9, mode="arclength")
-    np.testing.assert_allclose(p[:3], [[0, 0, 0], [0.5, 0, 0], [1, 0, 0]], atol=1e-15)
-    np.testing.assert_allclose(p[-1], [1, 3, 0], atol=1e-15)
-    # Total length 4 m in 8 steps: 0.5 m each (no corner is straddled here).
-    np.testing.assert_allclose(np.linalg.norm(np.diff(p, axis=0), axis=1), 0.5, atol=1e-14)
+@pytest.mark.parametrize("name", paths.names())
+def test_a_curve_spec_with_its_defaults_gives_the_curve_with_its_defaults(name):
+    spec = paths.path_type(name).spec(type=name)
+    np.testing.assert_array_equal(spec.generate(Path(".")), paths.get(name)())
+    assert spec.point_count() == M
 
 
-def test_waypoints_arclength_ignores_repeated_waypoints():
-    p = paths.waypoints([[0, 0, 0], [0, 0, 0], [2, 0, 0]], 5, mode="arclength")
-    np.testing.assert_allclose(p[:, 0], [0, 0.5, 1, 1.5, 2], atol=1e-15)
-
-
-def test_waypoints_validation_errors():
-    with pytest.raises(InputError, match="at least 2"):
-        paths.waypoints([[0, 0, 0]])
-    with pytest.raises(InputError, match=r"shape \(M, 3\)"):
-        paths.waypoints([[0, 0], [1, 1]])
-    with pytest.raises(InputError, match="NaN or infinite.*index 1"):
-        paths.waypoints([[0, 0, 0], [np.nan, 0, 0]])
-    with pytest.raises(InputError, match="mode"):
-        paths.waypoints(SQUARE, 10, mode="spline")
-    with pytest.raises(InputError, match="samples"):
-        paths.waypoints(SQUARE, 1)
-    with pytest.raises(InputError, match="zero length"):
-        paths.waypoints([[1, 1, 1], [1, 1, 1]], 5, mode="arclength")
-
-
-# ---- CSV ---------------------------------------------------------------------------------
-
-
-def test_csv_round_trip_is_exact(tmp_path):
-    p = paths.rose(37)
-    file = paths.to_csv(tmp_path / "rose.csv", p)
-    assert file.read_text().splitlines()[0] == "x,y,z"
-    np.testing.assert_array_equal(paths.from_csv(file), p)
-
-
-def test_csv_without_header_and_with_comments_and_blank_lines(tmp_path):
-    file = tmp_path / "p.csv"
-    file.write_text("# a comment\n0.4, -0.2, 0.35\n\n0.8,-0.2,0.35\n")
-    np.testing.assert_array_equal(paths.from_csv(file), [[0.4, -0.2, 0.35], [0.8, -0.2, 0.35]])
-
-
-def test_csv_header_may_reorder_columns_and_add_others(tmp_path):
-    file = tmp_path / "p.csv"
-    file.write_text("t, Z, X, Y\n0, 0.35, 0.4, -0.2\n1, 0.36, 0.8, 0.2\n")
-    np.testing.assert_array_equal(paths.from_csv(file), [[0.4, -0.2, 0.35], [0.8, 0.2, 0.36]])
-
-
-def test_csv_resampling_by_arclength(tmp_path):
-    file = paths.to_csv(tmp_path / "p.csv", [[0, 0, 0], [1, 0, 0], [1, 3, 0]])
-    p = paths.from_csv(file, 9, mode="arclength")
-    np.testing.assert_allclose(np.linalg.norm(np.diff(p, axis=0), axis=1), 0.5, atol=1e-14)
-
-
-def test_csv_malformed_row_error_names_the_file_and_the_line(tmp_path):
-    file = tmp_path / "bad.csv"
-    file.write_text("x,y,z\n0.4,-0.2,0.35\n0.5,oops,0.35\n0.6,0.0,0.35\n")
-    with pytest.raises(InputError, match=r"bad\.csv, line 3: .*numbers.*oops"):
-        paths.from_csv(file)
-
-
-def test_csv_row_with_wrong_column_count_names_the_line(tmp_path):
-    file = tmp_path / "bad.csv"
-    file.write_text("0.4,-0.2,0.35\n0.5,0.35\n")
-    with pytest.raises(InputError, match=r"bad\.csv, line 2: expected 3 values"):
-        paths.from_csv(file)
-
-
-def test_csv_non_finite_value_names_the_line(tmp_path):
-    file = tmp_path / "bad.csv"
-    file.write_text("x,y,z\n0.4,-0.2,0.35\n0.5,nan,0.35\n")
-    with pytest.raises(InputError, match=r"line 3: .*finite"):
-        paths.from_csv(file)
-
-
-def test_csv_header_without_xyz_is_an_error_naming_line_1(tmp_path):
-    file = tmp_path / "bad.csv"
-    file.write_text("a,b,c\n0,0,0\n1,1,1\n")
-    with pytest.raises(InputError, match=r"bad\.csv, line 1: expected a header"):
-        paths.from_csv(file)
-
-
-def test_csv_missing_file_is_an_input_error_naming_it(tmp_path):
-    with pytest.raises(InputError, match=r"nope\.csv: path file not found"):
-        paths.from_csv(tmp_path / "nope.csv")
-
-
-def test_csv_with_fewer_than_2_points_is_an_input_error(tmp_path):
-    file = tmp_path / "one.csv"
-    file.write_text("x,y,z\n0.4,-0.2,0.35\n")
-    with pytest.raises(InputError, match=r"one\.csv: a path needs at least 2 points, the file has 1"):
-        paths.from_csv(file)
+def test_a_curve_spec_passes_its_options_to_the_curve():
+    spec = paths.CircularPath(type="circular", points=20, z=0.3, center=[0.5, 0.1], radius=0.1)
+    np.testing.assert_array_equal(spec.generate(Path(".")), paths.circular(20, center=(0.5, 0.1), radius=0.1, z=0.3))
+    assert spec.point_count() == 20

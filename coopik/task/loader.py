@@ -1,0 +1,123 @@
+"""Reading YAML task (and study) files: one parse with line marks, syntax errors and repeated keys named.
+
+:func:`read_yaml` gives a file's data and its composed nodes (for the lines of later messages);
+:func:`load_task` reads a task file and validates it into a :class:`~coopik.task.Task`.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from ..exceptions import TaskError, TaskProblem
+from .errors import Loc, dotted
+from .taskfile import Task, validate
+
+__all__ = ["read_yaml", "load_task"]
+
+
+def _duplicate_key(node: yaml.Node | None, loc: Loc = (), seen: set[int] | None = None) -> tuple[Loc, int] | None:
+    """The location and line of the first key repeated in a mapping under ``node``, if any."""
+    # safe_load keeps the last of two equal keys silently; in a task file that hides a mistake.
+    seen = set() if seen is None else seen
+    if node is None or id(node) in seen:  # aliases can share nodes
+        return None
+    seen.add(id(node))
+    if isinstance(node, yaml.MappingNode):
+        keys: set[str] = set()
+        for k, v in node.value:
+            if isinstance(k, yaml.ScalarNode):
+                if k.value in keys:
+                    return loc + (k.value,), k.start_mark.line + 1
+                keys.add(k.value)
+            found = _duplicate_key(v, loc + ((k.value,) if isinstance(k, yaml.ScalarNode) else ()), seen)
+            if found:
+                return found
+    elif isinstance(node, yaml.SequenceNode):
+        for i, item in enumerate(node.value):
+            found = _duplicate_key(item, loc + (i,), seen)
+            if found:
+                return found
+    return None
+
+
+class _TaskLoader(yaml.SafeLoader):
+    """SafeLoader that also reads YAML 1.2 floats such as ``1e-4`` (YAML 1.1 wants ``1.0e-4``)."""
+
+
+_TaskLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
+)
+
+
+def read_yaml(path: Path, kind: str) -> tuple[Any, yaml.Node | None]:
+    """The data of a YAML file and its composed nodes (with line marks, for messages).
+
+    Args:
+        path: the file.
+        kind: what it is, for messages ("task", "study").
+
+    Raises:
+        TaskError: the file is missing or unreadable, not YAML (with the line and column), or
+            repeats a key in a mapping (with the key's field and line in ``problems``).
+    """
+    display = str(path)
+    if not path.is_file():
+        raise TaskError(
+            f"{display}: {kind} file not found" + (" (it is a folder)" if path.is_dir() else ""), file=display
+        )
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as err:
+        raise TaskError(f"{display}: cannot read the {kind} file: {err}", file=display) from None
+    # One parse gives both the nodes (with line marks, for messages) and the data.
+    loader = _TaskLoader(text)
+    try:
+        root = loader.get_single_node()
+        data = loader.construct_document(root) if root is not None else None
+    except yaml.MarkedYAMLError as err:
+        mark = err.problem_mark or err.context_mark
+        line = f", line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        problem = "; ".join(str(p) for p in (err.context, err.problem) if p)
+        raise TaskError(f"{display}{line}: YAML syntax error: {problem}", file=display) from None
+    except yaml.YAMLError as err:
+        raise TaskError(f"{display}: YAML syntax error: {err}", file=display) from None
+    finally:
+        loader.dispose()
+    duplicate = _duplicate_key(root)
+    if duplicate:
+        loc, line = duplicate
+        message = f"key {loc[-1]!r} appears twice in the same mapping"
+        # The message names the key, not its field: the line says where it is.
+        raise TaskError(
+            f"{display}, line {line}: {message}", file=display, problems=[TaskProblem(dotted(loc), line, message)]
+        )
+    return data, root
+
+
+def load_task(path: str | Path) -> Task:
+    """Read and validate a YAML task file.
+
+    Args:
+        path: the task file; relative paths inside it resolve against its folder.
+
+    Returns:
+        The validated :class:`Task`.
+
+    Raises:
+        TaskError: the file is missing, unreadable, empty, not YAML (with the line), not a
+            mapping, or does not match the schema (file, line and dotted field of each problem).
+    """
+    path = Path(path)
+    data, root = read_yaml(path, "task")
+    if data is None:
+        raise TaskError(
+            f"{path}: the task file is empty; expected a mapping with the keys {', '.join(Task.model_fields)}",
+            file=str(path),
+        )
+    return validate(data, path, root, display=str(path))

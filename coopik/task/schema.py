@@ -1,0 +1,87 @@
+"""The pydantic schema of a task file's sections: robot (one model or a team), task, solver, output.
+
+``task.path`` is the union of the path types registered in :mod:`coopik.paths`, told apart by
+its ``type`` key. Numbers are strict (a quoted ``"0.35"`` or a ``true`` is refused) and every
+section refuses unknown keys (see :class:`coopik.paths.schema.Spec`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Annotated, Any, Literal
+
+from pydantic import Field, StrictInt, StrictStr, field_validator
+
+from .. import paths
+from ..paths.schema import Pair, Spec, Vec3
+
+__all__ = ["RobotSpec", "TeamMemberSpec", "TaskSpec", "SolverSpec", "OutputSpec", "AnyPath", "PATH_TYPES"]
+
+AnyPath = paths.spec_union()  # the spec of any registered path type, told apart by `type`
+PATH_TYPES: tuple[str, ...] = paths.path_types()
+
+
+def _xacro_text(value: Any) -> Any:
+    # xacro arguments are text; YAML turns `gui: false` or `scale: 2` into bool/number.
+    if isinstance(value, Mapping):
+        return {
+            k: (str(v).lower() if isinstance(v, bool) else str(v) if isinstance(v, (int, float)) else v)
+            for k, v in value.items()
+        }
+    return value
+
+
+class _ModelFiles(Spec):
+    """What a model file needs besides its path: xacro arguments and package folders."""
+
+    xacro_args: dict[StrictStr, StrictStr] = {}  # xacro argument name -> value
+    package_dirs: list[StrictStr] = []  # folders for package:// URIs, relative to the task file
+
+    _text = field_validator("xacro_args", mode="before")(classmethod(lambda cls, v: _xacro_text(v)))
+
+
+class TeamMemberSpec(_ModelFiles):
+    """One entry of ``robot.team``: a robot from its own model, placed in the world."""
+
+    model: StrictStr  # file relative to the task file, example-robot-data name, or a shipped model ("youbot")
+    prefix: StrictStr = ""  # put before every link, joint and frame name of this member
+    pose: Vec3 = [0.0, 0.0, 0.0]  # x [m], y [m], theta [rad] of the member's root in the world
+    base: Literal["fixed", "planar", "floating"] = "fixed"  # planar / floating: a mobile root for a fixed-base model
+
+
+class RobotSpec(_ModelFiles):
+    """The ``robot`` section: one model, or several composed as a team.
+
+    ``model`` names one description (with ``xacro_args`` and ``package_dirs``); ``team`` lists
+    several robots, each with its own.
+    """
+
+    model: StrictStr | None = None  # file relative to the task file, example-robot-data name, or a shipped model
+    team: Annotated[list[TeamMemberSpec], Field(min_length=1)] | None = None  # instead of model: several robots
+    end_effectors: list[StrictStr] | None = None  # frame names, master first; default only for a shipped model
+    bounds: dict[StrictStr, Pair] = {}  # decision variable name -> [lower, upper] [m or rad]
+
+
+class TaskSpec(Spec):
+    """The ``task`` section."""
+
+    relative: list[Vec3] = []  # [m] p_k* - p_1* in the world frame, one per non-master end-effector
+    # "neutral", D numbers or {joint name: value} [m or rad]; checked after validation so that
+    # errors can point at the offending item's line (a pydantic union would report every branch).
+    initial: Any = "neutral"
+    path: AnyPath  # type: ignore[valid-type]
+
+
+class SolverSpec(Spec):
+    """The ``solver`` section (the algorithm and settings are checked by :mod:`coopik.solvers`)."""
+
+    algorithm: Annotated[StrictStr, Field(min_length=1)] = "hybrid"  # a name of coopik.algorithms()
+    seed: Annotated[StrictInt, Field(ge=0)] = 0  # seed of the run's random generator
+    settings: dict[StrictStr, Any] = {}  # the solver's settings (lm: restarts, ...; sde: population, F, CR, ...)
+    objective: dict[StrictStr, Any] = {}  # coopik.problem.ProblemSettings fields (alpha, beta, ...)
+
+
+class OutputSpec(Spec):
+    """The ``output`` section."""
+
+    dir: StrictStr | None = None  # results folder relative to the task file; None: results/<task name>

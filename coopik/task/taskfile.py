@@ -1,0 +1,446 @@
+"""The validated task file (:class:`Task`) and what its sections resolve to: robot, path points, x0.
+
+:func:`validate` turns parsed YAML into a :class:`Task` and checks the rules the schema cannot
+say (a model or a team, model files that exist, the shape of ``task.initial``). The methods
+that need the robot check the rest (``task.relative`` against its end-effectors, ``task.initial``
+against its joints and bounds, and the size of a run against the memory available). Every
+failure is a :class:`~coopik.exceptions.TaskError` naming the file, the line and the field.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from collections.abc import Mapping
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import yaml
+from pydantic import PrivateAttr, ValidationError
+
+from .. import paths
+from ..exceptions import BoundsError, CoopikError, FrameNotFound, InputError, JointNotFound, SettingsError, TaskError
+from ..paths.memory import bytes_text
+from ..paths.schema import Spec
+from ..shipped import SHIPPED, shipped_model
+from .errors import Loc, describe, line_of, task_error
+from .schema import OutputSpec, RobotSpec, SolverSpec, TaskSpec
+
+if TYPE_CHECKING:
+    from ..robot import CooperativeRobot
+
+__all__ = ["Task", "validate", "run_bytes_per_point"]
+
+
+class Task(Spec):
+    """A validated task file.
+
+    Build one with :func:`~coopik.task.load_task` (or :meth:`from_dict`). The sections are plain
+    attributes (``task.solver.algorithm``, ``task.solver.settings`` ...); the methods resolve what
+    depends on the file's folder or on the robot, and raise :class:`TaskError` naming the field at
+    fault.
+    """
+
+    robot: RobotSpec
+    task: TaskSpec
+    solver: SolverSpec = SolverSpec()
+    output: OutputSpec = OutputSpec()
+
+    _source: Path = PrivateAttr(default_factory=lambda: Path.cwd() / "<task>")  # absolute path of the file
+    _display: str = PrivateAttr(default="<task>")  # the file as the user named it, for messages
+    _nodes: yaml.Node | None = PrivateAttr(default=None)  # composed YAML, for line numbers
+
+    # ---- construction ---------------------------------------------------------------------
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any], *, source: str | Path | None = None) -> Task:
+        """Validate a task given as a mapping (the parsed YAML).
+
+        Args:
+            data: the task's content.
+            source: the file it stands for; relative paths in the task resolve against its folder
+                (default: a file in the current folder).
+
+        Raises:
+            TaskError: the content does not match the schema.
+        """
+        return validate(data, Path(source) if source is not None else Path("<task>"), None)
+
+    def with_overrides(
+        self,
+        algorithm: str | None = None,
+        seed: int | None = None,
+        points: int | None = None,
+        out: str | Path | None = None,
+    ) -> Task:
+        """A copy with command-line overrides applied (None keeps the file's value).
+
+        Args:
+            algorithm: ``solver.algorithm``.
+            seed: ``solver.seed``.
+            points: ``task.path.points`` (for waypoints and CSV paths, the resample count).
+            out: the output folder; relative to the current folder, as a command-line path is.
+
+        Raises:
+            TaskError: an override is invalid (the message names the field).
+        """
+        data = self.model_dump()
+        if algorithm is not None:
+            data["solver"]["algorithm"] = algorithm
+        if seed is not None:
+            data["solver"]["seed"] = seed
+        if points is not None:
+            data["task"]["path"]["points"] = points
+        if out is not None:
+            data["output"]["dir"] = str(Path(out).expanduser().absolute())
+        # No YAML nodes while validating: a bad override's error must not point at a file line.
+        new = validate(data, self._source, None, display=self._display, origin="command-line override")
+        new._nodes = self._nodes
+        return new
+
+    # ---- plain facts ----------------------------------------------------------------------
+
+    @property
+    def source(self) -> Path:
+        """The task file (absolute)."""
+        return self._source
+
+    @property
+    def folder(self) -> Path:
+        """The folder relative paths in the task resolve against."""
+        return self._source.parent
+
+    @property
+    def name(self) -> str:
+        """The task file's name without suffix, e.g. ``circular``."""
+        return self._source.stem
+
+    def output_dir(self) -> Path:
+        """The results folder: ``output.dir`` relative to the task file, else ``results/<name>`` beside it."""
+        if self.output.dir is None:
+            return self.folder / "results" / self.name
+        return self.folder / Path(self.output.dir).expanduser()
+
+    # ---- resolved values ------------------------------------------------------------------
+
+    def build_robot(self, *, backend: str = "auto") -> CooperativeRobot:
+        """Load the robot of ``robot.model`` with the section's end-effectors, xacro args and bounds.
+
+        Without ``robot.end_effectors`` a shipped model (:data:`coopik.shipped.SHIPPED`) takes its
+        default frames.
+
+        Args:
+            backend: forward kinematics backend (see :class:`~coopik.CooperativeRobot`).
+
+        Raises:
+            TaskError: the model is missing or invalid (``robot.model``), an end-effector frame is
+                unknown (``robot.end_effectors``) or the bounds are wrong (``robot.bounds``).
+        """
+        from ..robot import CooperativeRobot
+        from ..team import TeamMember
+
+        spec = self.robot
+        self._check_model_files()  # the files may have gone since the task was loaded
+        end_effectors = spec.end_effectors
+        if end_effectors is None:  # _post_check let it through: the model is a shipped one
+            end_effectors = list(shipped_model(spec.model).end_effectors)  # type: ignore[union-attr]
+        bounds = {k: tuple(v) for k, v in spec.bounds.items()}
+        try:
+            if spec.team is not None:
+                members = [
+                    TeamMember(
+                        self._model_file(m.model),
+                        m.prefix,
+                        tuple(m.pose),
+                        m.base,
+                        m.xacro_args,
+                        self._package_dirs(m.package_dirs, ("robot", "team", i, "package_dirs")),
+                    )
+                    for i, m in enumerate(spec.team)
+                ]
+                return CooperativeRobot.team(members, end_effectors, bounds=bounds, backend=backend)
+            package_dirs = self._package_dirs(spec.package_dirs, ("robot", "package_dirs"))
+            return CooperativeRobot.load(
+                self._model_file(spec.model),  # type: ignore[arg-type]
+                end_effectors,
+                spec.xacro_args,
+                package_dirs,
+                bounds=bounds,
+                backend=backend,
+            )
+        except FrameNotFound as err:
+            raise self._error(("robot", "end_effectors"), str(err)) from None
+        except (JointNotFound, BoundsError) as err:
+            raise self._error(("robot", "bounds"), str(err)) from None
+        except CoopikError as err:
+            raise self._error(("robot", "team" if spec.team is not None else "model"), str(err)) from None
+
+    def _package_dirs(self, folders: list[str], loc: Loc) -> list[Path]:
+        out = []
+        for i, folder in enumerate(folders):
+            resolved = self.folder / Path(folder).expanduser()
+            if not resolved.is_dir():
+                raise self._error(loc + (i,), f"folder not found: {resolved}")
+            out.append(resolved)
+        return out
+
+    def path_points(self) -> np.ndarray:
+        """The master end-effector's reference path, (M, 3) [m].
+
+        Raises:
+            TaskError: the path's points cannot be made, e.g. its CSV file is missing or malformed
+                (``task.path.file``) or its waypoints cannot be resampled (``task.path.waypoints``).
+        """
+        spec = self.task.path
+        try:
+            return spec.generate(self.folder)
+        except InputError as err:
+            field = spec.error_field
+            raise self._error(("task", "path") + ((field,) if field else ()), str(err)) from None
+
+    def relative_array(self, robot: CooperativeRobot | None = None) -> np.ndarray:
+        """``task.relative`` as an (n_ee - 1, 3) array [m].
+
+        Args:
+            robot: when given, the count must be ``robot.n_ee - 1``.
+
+        Raises:
+            TaskError: the count does not match the robot's end-effectors (``task.relative``).
+        """
+        rel = np.array(self.task.relative, dtype=np.float64).reshape(-1, 3)
+        if robot is not None and rel.shape[0] != robot.n_ee - 1:
+            others = ", ".join(robot.end_effectors[1:]) or "none"
+            raise self._error(
+                ("task", "relative"),
+                f"expected {robot.n_ee - 1} vector(s) p_k* - p_1* [m], one per non-master end-effector "
+                f"(the robot's are: {others}), got {rel.shape[0]}",
+            )
+        return rel
+
+    def initial_x(self, robot: CooperativeRobot) -> np.ndarray:
+        """The initial decision vector x0 (D,) for ``robot``.
+
+        ``neutral`` is the model's neutral configuration (clipped into the bounds); a mapping sets
+        the named joints and leaves the others neutral. Also checks ``task.relative`` against the
+        robot's end-effectors, and that a run of ``task.path.points`` points (and of the solver's
+        population) fits in the memory available.
+
+        Raises:
+            TaskError: a wrong relative count, an unknown joint name, a wrong vector length or a
+                value outside ``robot.bounds`` (each names its field), or a run too large for the
+                memory available (``task.path.points``, ``solver.settings``).
+        """
+        self.relative_array(robot)
+        self._check_run_size(robot)
+        init = self.task.initial
+        lower, upper = robot.bounds
+        x = robot.neutral
+        where: dict[int, Loc] = {}  # decision-variable index -> the field that set it
+        if isinstance(init, list):
+            if len(init) != robot.dof:
+                raise self._error(
+                    ("task", "initial"),
+                    f"expected {robot.dof} numbers, one per decision variable "
+                    f"({', '.join(robot.joint_names)}), got {len(init)}",
+                )
+            x = np.array(init, dtype=np.float64)
+            where = {i: ("task", "initial", i) for i in range(robot.dof)}
+        elif isinstance(init, dict):
+            unknown = [name for name in init if name not in robot.joint_names]
+            if unknown:
+                raise self._error(
+                    ("task", "initial", unknown[0]),
+                    f"unknown joint {unknown[0]!r}; robot.joint_names are: {', '.join(robot.joint_names)}",
+                )
+            for name, value in init.items():
+                i = robot.joint_names.index(name)
+                x[i] = value
+                where[i] = ("task", "initial", name)
+        outside = np.flatnonzero((x < lower) | (x > upper))
+        if outside.size:
+            i = int(outside[0])
+            raise self._error(
+                where.get(i, ("task", "initial")),
+                f"{float(x[i])!r} for joint {robot.joint_names[i]} is outside its bounds "
+                f"[{float(lower[i])!r}, {float(upper[i])!r}] (robot.bounds)",
+            )
+        return x
+
+    def check(self, robot: CooperativeRobot) -> None:
+        """Check everything that depends on the robot (relative count and initial configuration).
+
+        Raises:
+            TaskError: as :meth:`relative_array` and :meth:`initial_x`.
+        """
+        self.relative_array(robot)
+        self.initial_x(robot)
+
+    # ---- sizes ----------------------------------------------------------------------------
+
+    def _check_run_size(self, robot: CooperativeRobot) -> None:
+        """Refuse a run whose arrays cannot fit in the memory available, before any is allocated.
+
+        Per point a tracked run keeps about :func:`run_bytes_per_point` bytes. A path whose size
+        only its points tell (a CSV file without ``points``) is bounded by
+        :data:`coopik.paths.MAX_POINTS` as it is read.
+        """
+        count = self.task.path.point_count()
+        if count is not None:
+            need = count * run_bytes_per_point(robot.dof, robot.n_ee)
+            # through the package, so that a test can stand in for the system's answer
+            if need >= 2**26 and (available := paths.available_memory()) is not None and need > available:
+                raise self._error(
+                    ("task", "path", "points"),
+                    f"a run of {count} points for {robot.dof} variables and {robot.n_ee} end-effectors needs about "
+                    f"{bytes_text(need)} of memory, more than the {bytes_text(available)} available; "
+                    "track fewer points",
+                )
+        population = self._population_settings()
+        if population is not None:
+            from ..optimizers.base import check_memory
+
+            try:
+                check_memory(*population, robot.dof)
+            except SettingsError as err:
+                raise self._error(("solver", "settings"), str(err)) from None
+
+    def _population_settings(self) -> tuple[Any, Any] | None:
+        """``(optimizer, settings)`` of the population search the task's solver runs, or None.
+
+        Settings that do not validate are left for the solver to report (with their field).
+        """
+        from ..optimizers import get, make_settings, names
+
+        algorithm, values = self.solver.algorithm, dict(self.solver.settings)
+        if algorithm not in names():
+            if algorithm != "hybrid" or not isinstance(values.get("global_settings", {}), dict):
+                return None
+            algorithm, values = values.get("global_algorithm", "sde"), values.get("global_settings", {})
+        try:
+            return get(algorithm), make_settings(algorithm, **values)
+        except (CoopikError, TypeError, ValueError):
+            return None
+
+    # ---- checks at load -------------------------------------------------------------------
+
+    def _error(self, loc: Loc, message: str) -> TaskError:
+        return task_error(self._display, [(loc, line_of(self._nodes, loc), message)])
+
+    def _post_check(self) -> None:
+        # Rules pydantic cannot express well: file existence, the shipped models' default
+        # end-effectors and the shape of `initial`. Checked at load so that a typo fails before
+        # any robot is built.
+        if (self.robot.model is None) == (self.robot.team is None):
+            raise self._error(
+                ("robot",),
+                "give either robot.model (one description) or robot.team (several), not "
+                + ("both" if self.robot.model is not None else "neither"),
+            )
+        if self.robot.team is not None and (self.robot.xacro_args or self.robot.package_dirs):
+            raise self._error(
+                ("robot", "xacro_args" if self.robot.xacro_args else "package_dirs"),
+                "with robot.team, give xacro_args and package_dirs per member",
+            )
+        self._check_model_files()
+        if self.robot.end_effectors is None and shipped_model(self.robot.model) is None:
+            raise self._error(
+                ("robot", "end_effectors"),
+                "required when robot.model is not a model shipped with coopik "
+                f"({', '.join(SHIPPED)}): the end-effector frame names, master first",
+            )
+        if self.robot.end_effectors is not None and not self.robot.end_effectors:
+            raise self._error(("robot", "end_effectors"), "give at least one end-effector frame (the master first)")
+        self.task.initial = self._normalized_initial(self.task.initial)
+
+    def _model_file(self, model: str) -> Path | str:
+        # A shipped model's name wins; else a file beside the task; else the name as given (an
+        # example-robot-data robot), for the robot loader to resolve or refuse.
+        if shipped_model(model) is not None:
+            return model
+        candidate = self.folder / Path(model).expanduser()
+        return candidate if candidate.is_file() else model
+
+    def _check_model_files(self) -> None:
+        """Raise :class:`TaskError` at ``robot.model`` or ``robot.team[i].model`` for a file that is not there."""
+        if self.robot.team is None:
+            entries = [(self.robot.model, ("robot", "model"))]
+        else:
+            entries = [(m.model, ("robot", "team", i, "model")) for i, m in enumerate(self.robot.team)]
+        for model, loc in entries:
+            path = Path(model)  # type: ignore[arg-type]
+            looks_like_file = path.suffix in (".urdf", ".xacro") or len(path.parts) > 1
+            if looks_like_file and not isinstance(self._model_file(model), Path):  # type: ignore[arg-type]
+                raise self._error(loc, f"robot description file not found: {self.folder / path.expanduser()}")
+
+    def _normalized_initial(self, init: Any) -> Any:
+        expected = "'neutral', a list of numbers (one per decision variable) or a mapping joint name -> number"
+        if isinstance(init, str):
+            if init != "neutral":
+                raise self._error(("task", "initial"), f"expected {expected}, got {init!r}")
+            return init
+        if isinstance(init, list):
+            return [self._initial_number(v, ("task", "initial", i)) for i, v in enumerate(init)]
+        if isinstance(init, dict):
+            out = {}
+            for name, value in init.items():
+                if not isinstance(name, str):
+                    raise self._error(("task", "initial", name), f"joint names must be text, got {name!r}")
+                out[name] = self._initial_number(value, ("task", "initial", name))
+            return out
+        raise self._error(("task", "initial"), f"expected {expected}, got {init!r}")
+
+    def _initial_number(self, value: Any, loc: Loc) -> float:
+        if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
+            raise self._error(loc, f"expected a finite number [m or rad], got {value!r}")
+        return float(value)
+
+
+def run_bytes_per_point(dof: int, n_ee: int) -> int:
+    """Memory a tracked run keeps per path point [bytes] (an estimate; about 750 for the youBot pair).
+
+    x, errors, positions and seven per-point values (twice: a chunk's append copies them), the
+    path, the targets and the point's seed, and the point's share of summary.json's text.
+    """
+    return 16 * (dof + 4 * n_ee + 7) + 8 * (3 * n_ee + 4) + 256
+
+
+def validate(
+    data: Any, source: Path, nodes: yaml.Node | None, *, display: str | None = None, origin: str | None = None
+) -> Task:
+    """``data`` (a parsed task file) as a :class:`Task`, with every rule checked that needs no robot.
+
+    Args:
+        data: the file's content.
+        source: the file; relative paths in the task resolve against its folder.
+        nodes: the composed YAML, for the lines of messages (None: no lines).
+        display: the file as the user named it, for messages (default: ``source``).
+        origin: where the values came from when not the file (e.g. "command-line override"),
+            added to each message.
+
+    Raises:
+        TaskError: the content is not a mapping, does not match the schema (every problem, each
+            with its field and line), or breaks a rule checked at load.
+    """
+    display = display if display is not None else str(source)
+    if not isinstance(data, Mapping):
+        kind = "nothing" if data is None else type(data).__name__
+        raise TaskError(
+            f"{display}: the top level must be a mapping with the keys {', '.join(Task.model_fields)}, got {kind}",
+            file=display,
+        )
+    try:
+        task = Task.model_validate(data)
+    except ValidationError as exc:
+        problems = []
+        for error in exc.errors(include_url=False):
+            loc, message = describe(error, Task)
+            if origin:
+                message += f" (from the {origin})"
+            problems.append((loc, line_of(nodes, loc), message))
+        raise task_error(display, problems) from None
+    task._source = source.absolute()
+    task._display = display
+    task._nodes = nodes
+    task._post_check()
+    return task
