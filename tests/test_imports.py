@@ -100,7 +100,8 @@ def _python(code: str, stdin: object, env: dict | None) -> object:
 def failures(package: str, modules: list[str], errors, env: dict | None = None) -> dict[str, str]:
     """Module -> the end of its traceback, for each module of ``modules`` that fails to import first."""
     preload = _python(DEPENDENCIES, [package, modules], env)
-    job = {"package": package, "modules": modules, "preload": preload, "errors": str(errors), "jobs": os.cpu_count()}
+    jobs = os.cpu_count() or 2
+    job = {"package": package, "modules": modules, "preload": preload, "errors": str(errors), "jobs": jobs}
     failed = _python(FORKER, job, env)
     return {name: "\n".join((errors / name).read_text().strip().splitlines()[-3:]) for name in failed}
 
