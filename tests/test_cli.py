@@ -390,3 +390,13 @@ def test_view_of_a_folder_with_a_truncated_row_writes_the_consistent_points_and_
     assert len(lines) == 1 and "Traceback" not in err, err
     assert "trajectory.csv line 4" in lines[0] and "dropped" in lines[0]
     assert html.is_file()
+
+
+@pytest.mark.parametrize("command", ["info", "urdf"])
+def test_cli_help_of_info_and_urdf_says_model_files_are_trusted_like_code(capsys, command):
+    from coopik import cli
+
+    with pytest.raises(SystemExit):
+        cli.main([command, "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "trusted" in text and "Python" in text

@@ -335,15 +335,15 @@ def test_cli_second_track_into_the_same_folder_exits_2_and_leaves_it_byte_identi
 
 @pytest.fixture
 def drawn(monkeypatch):
-    """The Figures report._save is given, in order (they are still written)."""
+    """The Figures run_plots.save_figure is given, in order (they are still written)."""
     figures = []
-    save = report._save
+    save = report.run_plots.save_figure
 
     def record(fig, file, dpi):
         figures.append((fig, file))
         return save(fig, file, dpi)
 
-    monkeypatch.setattr(report, "_save", record)
+    monkeypatch.setattr(report.run_plots, "save_figure", record)
     return figures
 
 
@@ -356,7 +356,7 @@ def _lines(ax):
 
 def _by_label(ax, label):
     found = [(x, y) for lab, x, y, _ in _lines(ax) if lab == label]
-    assert len(found) == 1, f"expected one line labelled {label!r}, got {[l[0] for l in _lines(ax)]}"
+    assert len(found) == 1, f"expected one line labelled {label!r}, got {[line[0] for line in _lines(ax)]}"
     return found[0]
 
 
