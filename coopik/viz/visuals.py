@@ -53,15 +53,16 @@ def _material(geometry_object: Any, color: Sequence[float] | None = None) -> Any
 
 
 def _meshcat_visualizer() -> type:
-    """Pinocchio's MeshcatVisualizer, imported without trimesh.
+    """Pinocchio's MeshcatVisualizer, imported without trimesh when viser is not installed.
 
     ``pinocchio.visualize`` imports its viser viewer, which imports trimesh (about a second)
-    when it can; coopik draws with meshcat and needs trimesh only for mesh files
-    (:mod:`coopik.viz.meshes` imports it then), so trimesh is kept out of this import.
+    and then viser; without viser that viewer is unavailable either way, so trimesh is kept out
+    of the import (coopik needs it only for mesh files; :mod:`coopik.viz.meshes` imports it then).
     """
     import sys
+    from importlib.util import find_spec
 
-    blocked = "trimesh" not in sys.modules
+    blocked = "trimesh" not in sys.modules and find_spec("viser") is None
     if blocked:
         sys.modules["trimesh"] = None  # `import trimesh` raises ImportError, which viser's import expects
     try:
