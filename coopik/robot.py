@@ -45,8 +45,6 @@ __all__ = [
     "YOUBOT_END_EFFECTORS",
 ]
 
-_build_model = build_model  # the name cli.py and older callers import
-
 
 class CooperativeRobot:
     """Several manipulators (mobile or not) in one Pinocchio model, one end-effector each.
