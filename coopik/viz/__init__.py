@@ -30,7 +30,7 @@ from .export import animation_html, export_html
 from .meshes import DISPLAY_MESH_MAX_FACES, DISPLAY_MESH_TOLERANCE, display_mesh, simplify_mesh
 from .page import read_scene
 from .recording import offline_visualizer
-from .scene import COLORS
+from .scene import COLORS, MAX_FRAMES, sampled_frames
 from .viewer import Viewer, play_live
 from .visuals import PLACEHOLDER_RGBA, PLACEHOLDER_SIZE
 
@@ -43,6 +43,8 @@ __all__ = [
     "play_live",
     "read_scene",
     "COLORS",
+    "MAX_FRAMES",
+    "sampled_frames",
     "DISPLAY_MESH_MAX_FACES",
     "DISPLAY_MESH_TOLERANCE",
     "PLACEHOLDER_RGBA",

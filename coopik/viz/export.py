@@ -19,7 +19,7 @@ import numpy as np
 
 from ..exceptions import InputError, VizError
 from .recording import offline_visualizer
-from .scene import Scene, motion_inputs
+from .scene import MAX_FRAMES, Scene, motion_inputs, sampled_frames
 
 if TYPE_CHECKING:
     from ..robot import CooperativeRobot
@@ -46,6 +46,7 @@ def animation_html(
     start_frame: int | None = None,
     loop: bool = True,
     title: str = "coopik animation",
+    max_frames: int | None = MAX_FRAMES,
 ) -> str:
     """A self-contained HTML page animating a joint trajectory (no server needed).
 
@@ -60,6 +61,8 @@ def animation_html(
         start_frame: open paused at this frame; None plays from the start on load.
         loop: repeat the animation forever (otherwise it plays once).
         title: the page title.
+        max_frames: animate at most this many path points, spread evenly from the first to
+            the last (None: every point); the paths are drawn whole.
 
     Returns:
         The HTML text (meshcat's viewer script inlined).
@@ -71,11 +74,16 @@ def animation_html(
     start = _check_start(start_frame, len(X))
     vis = offline_visualizer()
     scene = Scene(robot, vis)
-    anim = scene.load_motion(X, targets, obtained, fps, start or 0)
+    anim = scene.load_motion(X, targets, obtained, fps, start or 0, max_frames)
     if anim is not None:
         # Infinity packs as a msgpack float and becomes JS Infinity: THREE.LoopRepeat forever.
         vis.set_animation(anim, play=start is None, repetitions=math.inf if loop else 1)
-    return vis.window.get_scene(start_time=None if start is None else start / fps, title=title)
+    if start is None:
+        return vis.window.get_scene(start_time=None, title=title)
+    # the animation frame nearest the start point (frames are path points when none are left out)
+    frames = sampled_frames(len(X), max_frames)
+    shown = int(np.abs(frames - start).argmin())
+    return vis.window.get_scene(start_time=shown / fps, title=title)
 
 
 def export_html(
@@ -86,6 +94,7 @@ def export_html(
     fps: float = 20,
     start_frame: int | None = None,
     loop: bool = True,
+    max_frames: int | None = MAX_FRAMES,
 ) -> Path:
     """Write a tracking result's animation to one self-contained HTML file.
 
@@ -98,6 +107,7 @@ def export_html(
         fps: path points per second.
         start_frame: open paused at this frame (None: play on load).
         loop: repeat the animation forever.
+        max_frames: animate at most this many path points (None: every point).
 
     Returns:
         The path written.
@@ -114,7 +124,14 @@ def export_html(
         raise InputError("the result has no joint trajectory x (M, D)", name="result")
     obtained = getattr(result, "positions", None)
     html = animation_html(
-        robot, result.x, getattr(result, "targets", None), obtained, fps, start_frame=start_frame, loop=loop
+        robot,
+        result.x,
+        getattr(result, "targets", None),
+        obtained,
+        fps,
+        start_frame=start_frame,
+        loop=loop,
+        max_frames=max_frames,
     )
     out = Path(path)
     if out.is_dir() or out.suffix.lower() not in (".html", ".htm"):

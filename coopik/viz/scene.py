@@ -26,7 +26,7 @@ if TYPE_CHECKING:
 
     from ..robot import CooperativeRobot
 
-__all__ = ["COLORS", "LEGEND", "Scene", "as_points", "motion_inputs"]
+__all__ = ["COLORS", "LEGEND", "MAX_FRAMES", "Scene", "as_points", "motion_inputs", "sampled_frames"]
 
 #: Colours of the scene's markers (hex RGB). The robots keep their URDF colours.
 COLORS = {
@@ -49,6 +49,8 @@ TARGET_RADIUS = 0.025  # [m] big enough to see at room scale, small next to a gr
 BAR_RADIUS = 0.012  # [m]
 CAMERA_FOV = 75.0  # [deg] vertical field of view of meshcat's default camera
 CAMERA_ELEVATION = 32.0  # [deg] above the horizon: the floor shows without flattening the arms
+
+MAX_FRAMES = 500  # animation frames at most: 25 s at 20 fps; a longer motion shows evenly spread points
 
 # Per-frame tracks below this change are dropped: the static transform already holds them.
 _STATIC_TOLERANCE = 1e-9
@@ -358,15 +360,19 @@ class Scene:
         obtained: np.ndarray | None,
         fps: float,
         start_frame: int = 0,
+        max_frames: int | None = MAX_FRAMES,
     ) -> meshcat.animation.Animation | None:
         """Draw paths, markers and the robots at ``start_frame``; return the animation (M > 1).
 
         ``targets`` may run past ``X`` (a run stopped part way): the whole desired path is
-        drawn, the target spheres follow the points solved.
+        drawn, the target spheres follow the points solved. A motion of more than
+        ``max_frames`` points animates the points :func:`sampled_frames` picks (the paths are
+        drawn whole).
         """
         ee = self.robot.positions(X)
         obtained = ee if obtained is None else obtained
-        placements = self.placements(X)
+        frames = sampled_frames(len(X), max_frames)
+        placements = self.placements(X[frames])
         self.draw_paths("desired", targets)
         self.draw_paths("obtained", obtained)
         if targets is None:
@@ -376,7 +382,20 @@ class Scene:
         self.frame_camera(placements, ee if targets is None else np.concatenate([ee, targets]), force=True)
         if len(X) < 2:
             return None
-        return self.animation(X, None if targets is None else targets[: len(X)], ee, fps, placements)
+        shown = None if targets is None else targets[: len(X)][frames]
+        return self.animation(X[frames], shown, ee[frames], fps, placements)
+
+
+def sampled_frames(m: int, max_frames: int | None = MAX_FRAMES) -> np.ndarray:
+    """The indices of the path points an animation of ``m`` points shows.
+
+    All of them, or ``max_frames`` spread evenly from the first to the last: a browser replays a
+    few hundred frames smoothly, while tens of thousands make a page of tens of megabytes that
+    takes minutes to build.
+    """
+    if max_frames is None or m <= max_frames:
+        return np.arange(m)
+    return np.unique(np.linspace(0, m - 1, max(int(max_frames), 2)).round().astype(int))
 
 
 def motion_inputs(
