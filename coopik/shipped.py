@@ -7,9 +7,8 @@ wins over a file or an example-robot-data robot of the same name.
 
 from __future__ import annotations
 
-import importlib.resources
-from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 __all__ = [
     "ShippedModel",
@@ -23,8 +22,7 @@ __all__ = [
 ]
 
 
-@dataclass(frozen=True)
-class ShippedModel:
+class ShippedModel(NamedTuple):
     """One description shipped in ``urdf/`` (installed as the package ``coopik.urdf``)."""
 
     file: str  # the xacro file's name under urdf/
@@ -48,6 +46,8 @@ def shipped_model(name: object) -> ShippedModel | None:
 
 def shipped_path(name: str) -> Path:
     """Path of the xacro file of the shipped model ``name`` (a key of :data:`SHIPPED`)."""
+    import importlib.resources  # here: `coopik --help` should not pay for it
+
     file = SHIPPED[name].file
     try:
         return Path(str(importlib.resources.files("coopik.urdf") / file))
