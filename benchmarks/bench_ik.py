@@ -220,7 +220,10 @@ def print_paths(runs, algorithms, points, title):
         results = [runs[alg, n] for n in coopik.paths.names()]
         for name, (res, wall) in zip(coopik.paths.names(), results):
             _path_row(alg, name, res.time, wall, res.generations, res.found, res.errors, res.motion)
-        cat = lambda attr: np.concatenate([getattr(r, attr) for r, _ in results])  # noqa: E731
+
+        def cat(attr, results=results):
+            return np.concatenate([getattr(r, attr) for r, _ in results])
+
         _path_row(
             alg,
             "all 4",

@@ -42,7 +42,16 @@ from .results import ResultsWarning, TrackingResult
 if TYPE_CHECKING:
     from .robot import CooperativeRobot
 
-__all__ = ["LOCK", "CHECKPOINT_INTERVAL", "ResultWriter", "lock_folder", "fsync_folder", "open_output", "model_hash"]
+__all__ = [
+    "LOCK",
+    "CHECKPOINT_INTERVAL",
+    "ResultWriter",
+    "lock_folder",
+    "fsync_folder",
+    "open_output",
+    "model_hash",
+    "summary_text",
+]
 
 LOCK = ".coopik.lock"  # flock'ed by the run writing the folder; holds its pid
 CHECKPOINT_INTERVAL = 0.5  # [s] at most this long between summary.json rewrites (what an interrupt can cost)
@@ -203,7 +212,7 @@ class ResultWriter:
                 f.flush()
                 os.fsync(f.fileno())
             with open(tmp, "w") as f:
-                f.write(json.dumps(result.summary(), indent=2))
+                f.write(summary_text(result.summary()))
                 f.flush()
                 os.fsync(f.fileno())
             os.replace(tmp, self.folder / SUMMARY)
@@ -220,6 +229,20 @@ class ResultWriter:
         if self._lock is not None:
             os.close(self._lock)
             self._lock = None
+
+
+# values of summary.json written on one line: indented, a 20,000-point path is 80,000 lines,
+# and json's indenting encoder is pure Python (about a second per checkpoint)
+_ONE_LINE = ("path", "x0", "relative", "points_missing_tolerance", "points_outside_bounds")
+
+
+def summary_text(summary: dict) -> str:
+    """``summary`` as JSON, indented, with its long arrays on one line each."""
+    marks = {key: f"@coopik-one-line:{key}@" for key in _ONE_LINE if key in summary}
+    text = json.dumps({k: marks.get(k, v) for k, v in summary.items()}, indent=2)
+    for key, mark in marks.items():
+        text = text.replace(json.dumps(mark), json.dumps(summary[key]), 1)
+    return text
 
 
 def fsync_folder(folder: Path) -> None:

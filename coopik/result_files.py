@@ -51,24 +51,6 @@ def metric_columns(end_effectors: list[str]) -> list[str]:
     return cols + ["motion", "max_step", "time", "generations", "evaluations", "found", "in_bounds", "phase"]
 
 
-def _trajectory_fields(result, k: int) -> list[str]:
-    return [str(k)] + [repr(float(v)) for v in result.x[k]]
-
-
-def _metrics_fields(result, k: int) -> list[str]:
-    row = [str(k)] + [repr(float(v)) for v in result.path[k]]
-    row += [repr(float(v)) for v in result.errors[k]]
-    row += [repr(float(v)) for v in result.positions[k].ravel()]
-    row += [repr(float(result.motion[k])), repr(float(result.max_step[k])), repr(float(result.time[k]))]
-    row += [
-        str(int(result.generations[k])),
-        str(int(result.evaluations[k])),
-        str(int(result.found[k])),
-        str(int(result.in_bounds[k])),
-    ]
-    return row + [str(result.phase[k])]
-
-
 def _checksum(fields: list[str]) -> str:
     # Over the fields as csv.reader gives them back, so line endings and a csv rewrite do not matter.
     return format(zlib.crc32(",".join(fields).encode()), "08x")
@@ -81,10 +63,30 @@ def rows_text(result, start: int, stop: int) -> tuple[str, str]:
     fields joined by commas. Each metrics row ends with the checksum of the point's trajectory
     row and then its own, which pairs the two rows and finds a torn or altered one.
     """
+    # one conversion of each array slice to Python numbers: repr of a Python float is the same
+    # shortest round-trip text as of a numpy float, at a fraction of the per-element cost
+    if stop <= start:
+        return "", ""
+    part = slice(start, stop)
+    x = result.x[part].tolist()
+    reals = np.concatenate(
+        [
+            result.path[part],
+            result.errors[part],
+            result.positions[part].reshape(stop - start, -1),
+            np.stack([result.motion[part], result.max_step[part], result.time[part]], axis=1),
+        ],
+        axis=1,
+    ).tolist()
+    counts = np.stack(
+        [result.generations[part], result.evaluations[part], result.found[part], result.in_bounds[part]], axis=1
+    ).astype(np.int64)
+    counts = counts.tolist()
+    phases = [str(p) for p in result.phase[part]]
     trajectory, metrics = [], []
-    for k in range(start, stop):
-        t = _trajectory_fields(result, k)
-        m = _metrics_fields(result, k)
+    for i, k in enumerate(range(start, stop)):
+        t = [str(k), *map(repr, x[i])]
+        m = [str(k), *map(repr, reals[i]), *map(str, counts[i]), phases[i]]
         m.append(_checksum(t))
         m.append(_checksum(m))
         trajectory.append(",".join(t) + "\n")

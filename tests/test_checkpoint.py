@@ -94,3 +94,22 @@ def test_the_model_hash_sees_the_urdf_the_end_effectors_and_the_bounds_but_not_c
     commented = coopik.robot.ModelSource(source.xml.replace("<robot", "<!-- a note -->\n<robot", 1), "x", [])
     assert coopik.checkpoint._urdf_digest(commented.xml) == digest["urdf"]
     assert np.isfinite(youbot_pair.bounds[0]).all()
+
+
+def test_summary_text_reads_back_the_same_summary_with_long_arrays_on_one_line() -> None:
+    import json
+
+    from coopik.checkpoint import summary_text
+
+    summary = {
+        "status": "complete",
+        "path": np.random.default_rng(0).normal(size=(20_000, 3)).tolist(),
+        "x0": [0.1, 0.2],
+        "relative": [[0.0, -0.5, 0.0]],
+        "points_missing_tolerance": [3, 4],
+        "settings": {"restarts": 8},
+    }
+    text = summary_text(summary)
+    assert json.loads(text) == summary
+    assert list(json.loads(text)) == list(summary)  # the keys keep their order
+    assert len(text.splitlines()) < 20

@@ -372,3 +372,14 @@ def test_plot_tracking_refuses_a_result_whose_arrays_disagree(tmp_path: Path) ->
     with pytest.raises(InputError, match="joint names"):
         report.plot_tracking(result, tmp_path)
     assert not any(tmp_path.iterdir())  # checked before anything was drawn or written
+
+
+def test_a_long_run_draws_its_per_point_series_as_lines_and_a_short_one_as_dots() -> None:
+    from tracking_support import hand_built
+
+    from coopik.report.run_plots import MARKED_POINTS
+
+    for points, marker in ((MARKED_POINTS, "."), (MARKED_POINTS + 1, "None")):
+        errors = report.tracking_figures(hand_built(points))["tracking_errors.png"]
+        lines = [line for ax in errors.axes for line in ax.get_lines() if len(line.get_xdata()) == points]
+        assert lines and {line.get_marker() for line in lines} == {marker}, points

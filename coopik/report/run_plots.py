@@ -22,6 +22,7 @@ from .style import algorithm_label, ee_color
 
 __all__ = ["TRACKING_FILES", "tracking_figures", "plot_tracking"]
 
+MARKED_POINTS = 1000  # runs up to this many points draw a dot per point; longer ones draw lines
 TRACKING_FILES = ("tracking_paths.png", "tracking_errors.png", "tracking_joints.png")
 
 # Markers of the points a solver's later phases solved (the local solver's own are unmarked).
@@ -93,6 +94,21 @@ def plot_tracking(
     return [save_figure(fig, Path(folder) / name, dpi) for name, fig in figures.items()]
 
 
+def _per_point(n: int, line: bool) -> dict:
+    """The style of a per-point series: a dot per point on short runs, a plain line on long ones.
+
+    On a long run the dots merge into a line anyway, and drawing them costs seconds.
+    """
+    if n > MARKED_POINTS:
+        return {"fmt": "-", "linewidth": 0.8}
+    return {"fmt": ".-" if line else ".", "markersize": 3} | ({"linewidth": 0.6} if line else {})
+
+
+def _series(ax: Any, plot: str, x: Any, y: Any, style: dict, **kwargs: Any) -> None:
+    style = dict(style)
+    getattr(ax, plot)(x, y, style.pop("fmt"), **style, **kwargs)
+
+
 def _paths_figure(result: Any, title: str) -> Figure:
     obtained = np.asarray(result.positions, dtype=float)
     full = np.asarray(result.targets, dtype=float)
@@ -103,9 +119,10 @@ def _paths_figure(result: Any, title: str) -> Figure:
     for e, name in enumerate(result.end_effectors):
         color = ee_color(e)
         ax_xy.plot(full[:, e, 0], full[:, e, 1], "-", **_DESIRED)
-        ax_xy.plot(obtained[:, e, 0], obtained[:, e, 1], ".", color=color, markersize=3, label=f"{name} obtained")
+        dots = _per_point(len(k), line=False)
+        _series(ax_xy, "plot", obtained[:, e, 0], obtained[:, e, 1], dots, color=color, label=f"{name} obtained")
         ax_z.plot(np.arange(1, len(full) + 1), full[:, e, 2], "-", **_DESIRED)
-        ax_z.plot(k, obtained[:, e, 2], ".", color=color, markersize=3, label=name)
+        _series(ax_z, "plot", k, obtained[:, e, 2], dots, color=color, label=name)
     ax_xy.plot([], [], "-", **_DESIRED, label="desired")
     ax_xy.set_aspect("equal", adjustable="datalim")
     ax_xy.set(xlabel="x [m]", ylabel="y [m]", title="end-effector paths (x–y)")
@@ -123,19 +140,18 @@ def _errors_figure(result: Any, title: str) -> Figure:
     fig = Figure(figsize=(9, 7))
     fig.subplots_adjust(left=0.1, right=0.97, bottom=0.08, top=0.92, hspace=0.25)
     axes = [fig.add_subplot(3, 1, i + 1) for i in range(3)]
+    style = _per_point(len(k), line=True)
     for e, name in enumerate(result.end_effectors):
-        axes[0].semilogy(
-            k, positive(errors[:, e]), ".-", color=ee_color(e), markersize=3, linewidth=0.6, label=f"e{e + 1} ({name})"
-        )
+        _series(axes[0], "semilogy", k, positive(errors[:, e]), style, color=ee_color(e), label=f"e{e + 1} ({name})")
     tol = getattr(result, "tolerance", None)
     if tol:
         axes[0].axhline(float(tol), color="gray", linestyle=":", label="tolerance")
     _mark_phases(axes[0], k, errors.max(axis=1), getattr(result, "phase", None))
     axes[0].set_ylabel("position error [m]")
     axes[0].legend(fontsize="small", loc="best")
-    axes[1].semilogy(k, positive(result.motion), ".-", color="tab:gray", markersize=3, linewidth=0.6)
+    _series(axes[1], "semilogy", k, positive(result.motion), style, color="tab:gray")
     axes[1].set_ylabel("||x(k) − x(k−1)||")
-    axes[2].plot(k, np.asarray(result.time, dtype=float) * 1e3, ".-", color="tab:green", markersize=3, linewidth=0.6)
+    _series(axes[2], "plot", k, np.asarray(result.time, dtype=float) * 1e3, style, color="tab:green")
     axes[2].set_ylabel("solve time [ms]")
     axes[2].set_xlabel("k")
     for ax in axes:
