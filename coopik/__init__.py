@@ -24,6 +24,7 @@ _LAZY = {
     "BatchResult": "batch",
     "TrackingResult": "results",
     "track_path": "tracking",
+    "track_object": "tracking",
     "LMSettings": "solvers",
     "HybridSettings": "solvers",
     "algorithms": "solvers",
@@ -34,6 +35,7 @@ _SUBMODULES = (
     "exceptions",
     "optimizers",
     "paths",
+    "poses",
     "solvers",
     "kinematics",
     "problem",
@@ -54,7 +56,7 @@ _SUBMODULES = (
 )
 
 if TYPE_CHECKING:  # for type checkers and IDEs: the same names, imported eagerly
-    from . import exceptions, optimizers, paths, solvers
+    from . import exceptions, optimizers, paths, poses, solvers
     from .batch import BatchResult, solve_many
     from .exceptions import CoopikError
     from .ik import IKSolution, solve_ik
@@ -63,7 +65,7 @@ if TYPE_CHECKING:  # for type checkers and IDEs: the same names, imported eagerl
     from .robot import CooperativeRobot
     from .solvers import HybridSettings, LMSettings, algorithms
     from .solvers import make_solver_settings as make_settings
-    from .tracking import track_path
+    from .tracking import track_object, track_path
 
 
 def __getattr__(name: str):
@@ -94,6 +96,7 @@ __all__ = [
     "BatchResult",
     "TrackingResult",
     "track_path",
+    "track_object",
     "LMSettings",
     "HybridSettings",
     "algorithms",
@@ -102,6 +105,7 @@ __all__ = [
     "exceptions",
     "optimizers",
     "paths",
+    "poses",
     "solvers",
     "__version__",
 ]

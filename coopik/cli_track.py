@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from .exceptions import InputError, SettingsError, TaskError
+from .targets import stacked_targets
 
 __all__ = ["TrackJob", "Live", "check", "build", "run", "report", "summary_table"]
 
@@ -44,7 +45,7 @@ class TrackJob:
     @property
     def targets(self) -> np.ndarray:
         """(M, n_ee, 3) every end-effector's targets [m]."""
-        return np.concatenate([self.path[:, None], self.path[:, None] + self.relative[None]], axis=1)
+        return stacked_targets(self.path, self.relative)
 
 
 @dataclass

@@ -51,6 +51,12 @@ def metric_columns(end_effectors: list[str]) -> list[str]:
     return cols + ["motion", "max_step", "time", "generations", "evaluations", "found", "in_bounds", "phase"]
 
 
+def _relative(saved: Any) -> np.ndarray:
+    # (n_ee - 1, 3) for every point (an empty list for one end-effector), or (M, n_ee - 1, 3) per point
+    arr = np.array(saved, dtype=float)
+    return arr if arr.ndim == 3 else arr.reshape(-1, 3)
+
+
 def _checksum(fields: list[str]) -> str:
     # Over the fields as csv.reader gives them back, so line endings and a csv rewrite do not matter.
     return format(zlib.crc32(",".join(fields).encode()), "08x")
@@ -224,7 +230,7 @@ def read_run(folder: Path) -> dict[str, Any]:
         c = 4 + n
         return dict(
             path=np.array(s["path"], dtype=float).reshape(-1, 3),
-            relative=np.array(s["relative"], dtype=float).reshape(-1, 3),
+            relative=_relative(s["relative"]),
             x0=np.array(s["x0"], dtype=float),
             x=x,
             errors=met[:, 4:c],

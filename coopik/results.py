@@ -21,6 +21,7 @@ import numpy as np
 from .exceptions import ResultsError
 from .result_files import read_run
 from .solvers import PHASES
+from .targets import stacked_targets
 
 if TYPE_CHECKING:
     from .robot import CooperativeRobot
@@ -53,7 +54,7 @@ class TrackingResult:
     """A tracked path: per-point configurations and metrics, and how the run was set up."""
 
     path: np.ndarray  # (M, 3) master end-effector targets p_1*(k) [m]
-    relative: np.ndarray  # (n_ee - 1, 3) p_k* - p_1* in the world frame [m]
+    relative: np.ndarray  # (n_ee - 1, 3) p_k* - p_1* in the world frame [m], or (M, n_ee - 1, 3) per point
     x0: np.ndarray  # (D,) initial configuration [m or rad per variable]
     x: np.ndarray  # (K, D) solved configurations [m or rad], K <= M points done
     errors: np.ndarray  # (K, n_ee) position error per end-effector [m]
@@ -92,7 +93,7 @@ class TrackingResult:
     @property
     def targets(self) -> np.ndarray:
         """(M, n_ee, 3) desired positions of every end-effector [m]."""
-        return np.concatenate([self.path[:, None, :], self.path[:, None, :] + self.relative[None]], axis=1)
+        return stacked_targets(self.path, self.relative)
 
     @property
     def rms(self) -> np.ndarray:

@@ -33,16 +33,19 @@ from .exceptions import InputError
 from .ik import IKSolution, check_reach, resolve_objective, warm_up
 from .optimizers import as_seed
 from .paths import MAX_POINTS
-from .problem import ProblemSettings, relative_array
+from .poses import ObjectPoses, as_grasps, master_and_relative
+from .problem import ProblemSettings
 from .result_files import CHECKSUMS, METRICS, RUN_FILES, SUMMARY, TRAJECTORY
 from .results import ResultsWarning, TrackingResult, load_result
 from .robot import CooperativeRobot
 from .solvers import DEFAULT_ALGORITHM, Solver, get_solver
+from .targets import relative_at, relative_for_path, stacked_targets
 
 __all__ = [
     "TrackingResult",
     "ResultsWarning",
     "track_path",
+    "track_object",
     "load_result",
     "model_hash",
     "CHECKPOINT_INTERVAL",
@@ -67,7 +70,7 @@ class _Inputs:
     settings: Any  # its settings (the solver's settings class), checked
     objective: ProblemSettings  # resolved for the solver
     path: np.ndarray  # (M, 3) [m]
-    relative: np.ndarray  # (n_ee - 1, 3) [m]
+    relative: np.ndarray  # (n_ee - 1, 3) or, per point, (M, n_ee - 1, 3) [m]
     x0: np.ndarray  # (D,) within the bounds
     seed: int  # the run's seed
 
@@ -98,7 +101,9 @@ def track_path(
     Args:
         robot: the cooperative robot.
         path: (M, 3) master end-effector targets [m].
-        relative: (n_ee - 1, 3) vectors p_k* - p_1* in the world frame [m].
+        relative: (n_ee - 1, 3) vectors p_k* - p_1* in the world frame [m], the same at every
+            point, or (M, n_ee - 1, 3) one set per point (a held object that turns, see
+            :func:`coopik.track_object`).
         x0: (D,) initial configuration, within the bounds.
         algorithm: a name from :func:`coopik.algorithms` (default ``hybrid``).
         settings: its settings (its defaults when None).
@@ -137,6 +142,59 @@ def track_path(
     return result
 
 
+def track_object(
+    robot: CooperativeRobot,
+    poses: ObjectPoses,
+    grasps: np.ndarray,
+    x0: np.ndarray,
+    algorithm: str = DEFAULT_ALGORITHM,
+    settings=None,
+    rng: np.random.Generator | int | None = 0,
+    progress: bool = True,
+    **options,
+) -> TrackingResult:
+    """Track the poses of an object the robots hold, with grasps fixed on it.
+
+    End-effector k's target at point m is ``p_obj(m) + R_obj(m) g_k``: the master follows its
+    grasp point, and the others' offsets turn with the object (a per-point ``relative`` for
+    :func:`track_path`, which does the rest).
+
+    Args:
+        robot: the cooperative robot.
+        poses: the object's M poses (:class:`coopik.poses.ObjectPoses`, e.g. from
+            :func:`coopik.poses.from_path`).
+        grasps: (n_ee, 3) each end-effector's grasp point in the object frame [m], the master's first.
+        x0: (D,) initial configuration (within the bounds).
+        algorithm: as :func:`track_path`.
+        settings: as :func:`track_path`.
+        rng: as :func:`track_path`.
+        progress: as :func:`track_path`.
+        **options: the keyword options of :func:`track_path` (``objective``, ``out``, ...).
+
+    Returns:
+        The :class:`TrackingResult`; its ``path`` is the master's grasp point and its
+        ``relative`` the (M, n_ee - 1, 3) offsets.
+
+    Raises:
+        InputError: ``poses`` is not an :class:`~coopik.poses.ObjectPoses`, the grasps are not
+            one point per end-effector, or any error of :func:`track_path`.
+    """
+    if not isinstance(poses, ObjectPoses):
+        raise InputError(
+            f"poses must be a coopik.poses.ObjectPoses (see coopik.poses.from_path), got {type(poses).__name__}",
+            name="poses",
+        )
+    grasps = as_grasps(grasps)
+    if grasps.shape[0] != robot.n_ee:
+        raise InputError(
+            f"grasps has {grasps.shape[0]} points but the robot has {robot.n_ee} end-effectors "
+            f"({', '.join(robot.end_effectors)}): give one grasp per end-effector, in that order",
+            name="grasps",
+        )
+    path, relative = master_and_relative(poses, grasps)
+    return track_path(robot, path, relative, x0, algorithm, settings, rng, progress, **options)
+
+
 def _check(robot, path, relative, x0, algorithm, settings, rng, objective, *, resume, overwrite) -> _Inputs:
     """The inputs of :func:`track_path`, checked before anything is written or solved."""
     if resume and overwrite:
@@ -149,14 +207,15 @@ def _check(robot, path, relative, x0, algorithm, settings, rng, objective, *, re
     settings = solver.check_settings(settings)
     objective = resolve_objective(objective, solver)
     path = _checked_path(path)
-    relative = relative_array(relative, robot.n_ee)
+    relative = relative_for_path(relative, robot.n_ee, path.shape[0])
     x0 = robot.check_configuration(x0, "x0")
     reach = robot.reach()
-    too_far = np.linalg.norm(np.concatenate([path[:, None], path[:, None] + relative[None]], axis=1), axis=2) > reach
+    targets = stacked_targets(path, relative)
+    too_far = np.linalg.norm(targets, axis=2) > reach
     if too_far.any():  # every target is checked before the first solve, so no run dies midway
         k = int(np.flatnonzero(too_far.any(axis=1))[0])
         try:
-            check_reach(robot, np.vstack([path[k], path[k] + relative]))
+            check_reach(robot, targets[k])
         except InputError as err:
             raise InputError(f"path point {k}: {err}", name="path") from None
     return _Inputs(algorithm, solver, settings, objective, path, relative, x0, as_seed(rng))
@@ -237,7 +296,7 @@ def _run(
             solved = solver.track(
                 robot,
                 path[k:stop],
-                inputs.relative,
+                relative_at(inputs.relative, k, stop),
                 x_prev,
                 inputs.objective,
                 inputs.settings,

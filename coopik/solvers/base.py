@@ -171,7 +171,8 @@ class Solver(ABC):
         Args:
             robot: the :class:`~coopik.CooperativeRobot`.
             path: (K, 3) master targets [m], checked.
-            relative: (n_ee - 1, 3) p_k* - p_1* [m], checked.
+            relative: (n_ee - 1, 3) p_k* - p_1* [m] for every point, or (K, n_ee - 1, 3) one per
+                point, checked.
             x_prev: (D,) configuration before the first point, inside the bounds, checked.
             objective: :class:`~coopik.ProblemSettings` with its tolerance resolved.
             settings: this solver's settings, checked.
@@ -187,7 +188,7 @@ class Solver(ABC):
             sol = self.solve(
                 robot,
                 path[k],
-                relative,
+                relative[k] if relative.ndim == 3 else relative,
                 x_prev,
                 objective,
                 settings,

@@ -17,6 +17,7 @@ import numpy as np
 from ..exceptions import SettingsError
 from ..kinematics.compiled import fk_positions
 from ..problem import ProblemSettings
+from ..targets import stacked_targets
 from .base import IKSolution, SolvedPoints, Solver
 from .lm_kernels import DONE, LocalKernel, local_ask, local_result, local_state, local_tell
 from .lm_loops import CHECKED, local_checked, local_run, local_track
@@ -341,7 +342,7 @@ def track_local(robot, path, relative, x_prev, kernel, seeds, tolerance, rescue)
     proportion to each point's kinematics evaluations (a rescued point has its own time).
     """
     K, D = path.shape[0], robot.dof
-    targets = np.ascontiguousarray(np.concatenate([path[:, None, :], path[:, None, :] + relative[None]], axis=1))
+    targets = np.ascontiguousarray(stacked_targets(path, relative))
     X = np.empty((K, D))
     evaluations = np.zeros(K, dtype=np.int64)
     starts = np.zeros(K, dtype=np.int64)

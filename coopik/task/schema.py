@@ -10,12 +10,12 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Annotated, Any, Literal
 
-from pydantic import Field, StrictInt, StrictStr, field_validator
+from pydantic import Field, StrictFloat, StrictInt, StrictStr, field_validator
 
 from .. import paths
 from ..paths.schema import Pair, Spec, Vec3
 
-__all__ = ["RobotSpec", "TeamMemberSpec", "TaskSpec", "SolverSpec", "OutputSpec", "AnyPath", "PATH_TYPES"]
+__all__ = ["RobotSpec", "TeamMemberSpec", "ObjectSpec", "TaskSpec", "SolverSpec", "OutputSpec", "AnyPath", "PATH_TYPES"]
 
 AnyPath = paths.spec_union()  # the spec of any registered path type, told apart by `type`
 PATH_TYPES: tuple[str, ...] = paths.path_types()
@@ -62,14 +62,24 @@ class RobotSpec(_ModelFiles):
     bounds: dict[StrictStr, Pair] = {}  # decision variable name -> [lower, upper] [m or rad]
 
 
+class ObjectSpec(Spec):
+    """The ``task.object`` section: the held object's path and heading, and the grasps on it."""
+
+    path: AnyPath  # type: ignore[valid-type]  # the object's origin [m], any path type
+    # "tangent" (its x axis along the path), one heading or one per point [rad], about the world z axis
+    yaw: Literal["tangent"] | StrictFloat | StrictInt | list[StrictFloat | StrictInt] = "tangent"
+    grasps: Annotated[list[Vec3], Field(min_length=1)]  # [m] in the object frame, one per end-effector, master first
+
+
 class TaskSpec(Spec):
-    """The ``task`` section."""
+    """The ``task`` section: the master's ``path`` and the ``relative`` vectors, or a held ``object``."""
 
     relative: list[Vec3] = []  # [m] p_k* - p_1* in the world frame, one per non-master end-effector
     # "neutral", D numbers or {joint name: value} [m or rad]; checked after validation so that
     # errors can point at the offending item's line (a pydantic union would report every branch).
     initial: Any = "neutral"
-    path: AnyPath  # type: ignore[valid-type]
+    path: AnyPath | None = None  # type: ignore[valid-type]
+    object: ObjectSpec | None = None  # instead of path and relative
 
 
 class SolverSpec(Spec):

@@ -91,7 +91,8 @@ class Task(Spec):
         if seed is not None:
             data["solver"]["seed"] = seed
         if points is not None:
-            data["task"]["path"]["points"] = points
+            section = data["task"]["object"] if self.task.object is not None else data["task"]
+            section["path"]["points"] = points
         if out is not None:
             data["output"]["dir"] = str(Path(out).expanduser().absolute())
         # No YAML nodes while validating: a bad override's error must not point at a file line.
@@ -192,22 +193,54 @@ class Task(Spec):
             TaskError: the path's points cannot be made, e.g. its CSV file is missing or malformed
                 (``task.path.file``) or its waypoints cannot be resampled (``task.path.waypoints``).
         """
-        spec = self.task.path
+        if self.task.object is not None:
+            return self._object_targets()[0]
+        return self._generate(self.task.path, ("task", "path"))
+
+    def _generate(self, spec, loc: Loc) -> np.ndarray:
         try:
             return spec.generate(self.folder)
         except InputError as err:
             field = spec.error_field
-            raise self._error(("task", "path") + ((field,) if field else ()), str(err)) from None
+            raise self._error(loc + ((field,) if field else ()), str(err)) from None
+
+    def _object_targets(self) -> tuple[np.ndarray, np.ndarray]:
+        """``task.object`` as the tracker takes it: the master's path and the per-point offsets."""
+        from .. import poses
+
+        spec = self.task.object
+        positions = self._generate(spec.path, ("task", "object", "path"))
+        try:
+            object_poses = poses.from_path(positions, yaw=spec.yaw)
+        except InputError as err:
+            raise self._error(("task", "object", "yaw"), str(err)) from None
+        return poses.master_and_relative(object_poses, np.array(spec.grasps, dtype=np.float64))
+
+    @property
+    def path_spec(self):
+        """The spec of the path in use: ``task.path``, or ``task.object.path``."""
+        return self.task.object.path if self.task.object is not None else self.task.path
 
     def relative_array(self, robot: CooperativeRobot | None = None) -> np.ndarray:
-        """``task.relative`` as an (n_ee - 1, 3) array [m].
+        """``task.relative`` as an (n_ee - 1, 3) array [m]; for a held object, (M, n_ee - 1, 3) per point.
 
         Args:
-            robot: when given, the count must be ``robot.n_ee - 1``.
+            robot: when given, the count must be ``robot.n_ee - 1`` (for ``task.object``, one
+                grasp per end-effector).
 
         Raises:
-            TaskError: the count does not match the robot's end-effectors (``task.relative``).
+            TaskError: the count does not match the robot's end-effectors (``task.relative``,
+                ``task.object.grasps``).
         """
+        if self.task.object is not None:
+            grasps = self.task.object.grasps
+            if robot is not None and len(grasps) != robot.n_ee:
+                raise self._error(
+                    ("task", "object", "grasps"),
+                    f"expected {robot.n_ee} grasp point(s) in the object frame [m], one per end-effector "
+                    f"({', '.join(robot.end_effectors)}), master first; got {len(grasps)}",
+                )
+            return self._object_targets()[1]
         rel = np.array(self.task.relative, dtype=np.float64).reshape(-1, 3)
         if robot is not None and rel.shape[0] != robot.n_ee - 1:
             others = ", ".join(robot.end_effectors[1:]) or "none"
@@ -285,7 +318,7 @@ class Task(Spec):
         only its points tell (a CSV file without ``points``) is bounded by
         :data:`coopik.paths.MAX_POINTS` as it is read.
         """
-        count = self.task.path.point_count()
+        count = self.path_spec.point_count()
         if count is not None:
             need = count * run_bytes_per_point(robot.dof, robot.n_ee)
             # through the package, so that a test can stand in for the system's answer
@@ -351,6 +384,18 @@ class Task(Spec):
             )
         if self.robot.end_effectors is not None and not self.robot.end_effectors:
             raise self._error(("robot", "end_effectors"), "give at least one end-effector frame (the master first)")
+        if (self.task.path is None) == (self.task.object is None):
+            if self.task.path is None:
+                raise self._error(
+                    ("task", "path"),
+                    "required key 'path' is missing (or give task.object: the held object's path and grasps)",
+                )
+            raise self._error(("task", "object"), "give either task.path (with task.relative) or task.object, not both")
+        if self.task.object is not None and self.task.relative:
+            raise self._error(
+                ("task", "relative"),
+                "with task.object the offsets come from its grasps: leave task.relative out",
+            )
         self.task.initial = self._normalized_initial(self.task.initial)
 
     def _model_file(self, model: str) -> Path | str:
