@@ -18,7 +18,6 @@ from typing import Literal
 
 import numpy as np
 
-from ..exceptions import InputError
 from . import sampling
 from .registry import PathSpec, path_type, register
 from .schema import Count, Pair, PositiveReal, Real
@@ -83,6 +82,17 @@ def sinusoidal(
     return sampling.stack(x_start + length * s, amplitude * np.sin(2.0 * np.pi * periods * s), z)
 
 
+def _around_centre(
+    points: object, center: object, radius: object, z: object
+) -> tuple[float, float, float, float, np.ndarray]:
+    """The checked ``(cx, cy, radius, z)`` of a curve around a centre, and its angle ``phi = 2 pi s`` (M,)."""
+    m = sampling.count(points, "points")
+    cx, cy = sampling.pair(center, "center")
+    radius = sampling.positive(radius, "radius")
+    z = sampling.finite(z, "z")
+    return cx, cy, radius, z, 2.0 * np.pi * sampling.parameter(m)
+
+
 def circular(
     points: int = 200,
     *,
@@ -104,11 +114,7 @@ def circular(
     Raises:
         InputError: ``points < 2``, a non-positive radius or a non-finite parameter.
     """
-    m = sampling.count(points, "points")
-    cx, cy = sampling.pair(center, "center")
-    radius = sampling.positive(radius, "radius")
-    z = sampling.finite(z, "z")
-    phi = 2.0 * np.pi * sampling.parameter(m)
+    cx, cy, radius, z, phi = _around_centre(points, center, radius, z)
     return sampling.stack(cx + radius * np.cos(phi), cy + radius * np.sin(phi), z)
 
 
@@ -138,14 +144,7 @@ def trapezoidal(
     """
     m = sampling.count(points, "points")
     z = sampling.finite(z, "z")
-    try:
-        xy = np.array(corners, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError("corners must be a sequence of (x, y) pairs [m]", name="corners") from None
-    if xy.ndim != 2 or xy.shape[1] != 2 or xy.shape[0] < 2:
-        raise InputError(f"corners must have shape (K >= 2, 2), got {xy.shape}", name="corners")
-    if not np.all(np.isfinite(xy)):
-        raise InputError("corners has NaN or infinite values", name="corners")
+    xy = sampling.finite_rows(corners, "corners", 2, 2, "K", "a sequence of (x, y) pairs [m]")
     return sampling.arclength_resample(np.column_stack([xy, np.full(xy.shape[0], z)]), m, "corners")
 
 
@@ -173,11 +172,7 @@ def rose(
     Raises:
         InputError: ``points < 2``, a non-positive radius or a non-finite parameter.
     """
-    m = sampling.count(points, "points")
-    cx, cy = sampling.pair(center, "center")
-    radius = sampling.positive(radius, "radius")
-    z = sampling.finite(z, "z")
-    phi = 2.0 * np.pi * sampling.parameter(m)
+    cx, cy, radius, z, phi = _around_centre(points, center, radius, z)
     r = radius * np.cos(2.0 * phi)
     return sampling.stack(cx + r * np.cos(phi), cy + r * np.sin(phi), z)
 

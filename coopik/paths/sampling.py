@@ -28,6 +28,7 @@ __all__ = [
     "parameter",
     "stack",
     "as_points",
+    "finite_rows",
     "arclength_resample",
     "linear_resample",
     "polyline_length",
@@ -144,6 +145,31 @@ def as_points(points_xyz: object, name: str) -> np.ndarray:
         raise InputError(
             f"{name} has NaN or infinite values at point index {int(bad[0])}: {arr[bad[0]].tolist()}", name=name
         )
+    return arr
+
+
+def finite_rows(value: object, name: str, columns: int, least: int, rows: str, what: str) -> np.ndarray:
+    """``value`` as a new float array of shape (K >= ``least``, ``columns``), every value finite.
+
+    Args:
+        value: the array-like.
+        name: the argument, for the messages.
+        columns: how many columns.
+        least: the fewest rows.
+        rows: what the messages call the number of rows, e.g. ``"K"``.
+        what: what ``value`` must be, for the message when it is not numbers.
+
+    Raises:
+        InputError: not numbers, another shape or a NaN or infinite value.
+    """
+    try:
+        arr = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be {what}", name=name) from None
+    if arr.ndim != 2 or arr.shape[1] != columns or arr.shape[0] < least:
+        raise InputError(f"{name} must have shape ({rows} >= {least}, {columns}), got {arr.shape}", name=name)
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"{name} has NaN or infinite values", name=name)
     return arr
 
 

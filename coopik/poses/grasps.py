@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..exceptions import InputError
+from ..paths.sampling import finite_rows
 from .object_poses import ObjectPoses
 from .rotations import as_rotations
 
@@ -30,15 +31,7 @@ def as_grasps(grasps: object) -> np.ndarray:
     Raises:
         InputError: not numbers, another shape, or NaN or infinite values.
     """
-    try:
-        arr = np.array(grasps, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError("grasps must be an (n_ee, 3) array of points in the object frame [m]", name="grasps") from None
-    if arr.ndim != 2 or arr.shape[1] != 3 or arr.shape[0] < 1:
-        raise InputError(f"grasps must have shape (n_ee >= 1, 3), got {arr.shape}", name="grasps")
-    if not np.all(np.isfinite(arr)):
-        raise InputError("grasps has NaN or infinite values", name="grasps")
-    return arr
+    return finite_rows(grasps, "grasps", 3, 1, "n_ee", "an (n_ee, 3) array of points in the object frame [m]")
 
 
 def grasp_targets(poses: ObjectPoses, grasps: np.ndarray) -> np.ndarray:
