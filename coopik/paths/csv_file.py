@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import csv
 import math
 from collections.abc import Sequence
 from pathlib import Path
@@ -13,20 +12,13 @@ from pydantic import StrictStr
 
 from ..exceptions import InputError
 from . import sampling
+from .csv_rows import data_rows, is_number, write_rows
 from .polyline import waypoints
 from .registry import PathSpec, register
 from .sampling import Mode
 from .schema import Count
 
 __all__ = ["from_csv", "to_csv", "CsvPath"]
-
-
-def _is_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
 
 
 def from_csv(path: str | Path, samples: int | None = None, mode: Mode = "linear") -> np.ndarray:
@@ -50,63 +42,49 @@ def from_csv(path: str | Path, samples: int | None = None, mode: Mode = "linear"
     """
     path = Path(path)
     mode = sampling.mode(mode)
-    if not path.is_file():
-        raise InputError(f"{path}: path file not found" + (" (it is a folder)" if path.is_dir() else ""), name="path")
-    try:
-        handle = path.open(newline="", encoding="utf-8-sig")  # utf-8-sig drops a spreadsheet's BOM
-    except OSError as err:
-        raise InputError(f"{path}: cannot read the path file: {err}", name="path") from None
     rows: list[list[float]] = []
     columns: list[int] | None = None  # indices of x, y, z once known
     width = 3  # cells per row
-    with handle:
-        reader = csv.reader(handle)
+    for line, cells in data_rows(
+        path,
+        "path",
+        lambda message: InputError(f"{path}: {message}", name="path"),
+        lambda line, message: InputError(f"{path}, line {line}: {message}", name="path"),
+    ):
+        if columns is None:
+            if not all(is_number(c) for c in cells):
+                header = [c.lower() for c in cells]
+                missing = [n for n in ("x", "y", "z") if n not in header]
+                if missing:
+                    raise InputError(
+                        f"{path}, line {line}: expected a header naming columns x, y, z or three numbers, "
+                        f"got {','.join(cells)!r}",
+                        name="path",
+                    )
+                columns = [header.index(n) for n in ("x", "y", "z")]
+                width = len(cells)
+                continue
+            columns = [0, 1, 2]
+        if len(rows) >= sampling.MAX_POINTS:  # a huge file fails here, not in a MemoryError
+            raise InputError(
+                f"{path}, line {line}: more than {sampling.MAX_POINTS} points (coopik.paths.MAX_POINTS); "
+                "resample the path to fewer",
+                name="path",
+            )
+        if len(cells) != width:
+            raise InputError(
+                f"{path}, line {line}: expected {width} values (x, y, z), got {len(cells)}: {','.join(cells)!r}",
+                name="path",
+            )
         try:
-            for cells in reader:
-                line = reader.line_num
-                cells = [c.strip() for c in cells]
-                if not any(cells) or cells[0].startswith("#"):
-                    continue
-                if columns is None:
-                    if not all(_is_number(c) for c in cells):
-                        header = [c.lower() for c in cells]
-                        missing = [n for n in ("x", "y", "z") if n not in header]
-                        if missing:
-                            raise InputError(
-                                f"{path}, line {line}: expected a header naming columns x, y, z or three numbers, "
-                                f"got {','.join(cells)!r}",
-                                name="path",
-                            )
-                        columns = [header.index(n) for n in ("x", "y", "z")]
-                        width = len(cells)
-                        continue
-                    columns = [0, 1, 2]
-                if len(rows) >= sampling.MAX_POINTS:  # a huge file fails here, not in a MemoryError
-                    raise InputError(
-                        f"{path}, line {line}: more than {sampling.MAX_POINTS} points (coopik.paths.MAX_POINTS); "
-                        "resample the path to fewer",
-                        name="path",
-                    )
-                if len(cells) != width:
-                    raise InputError(
-                        f"{path}, line {line}: expected {width} values (x, y, z), got {len(cells)}: {','.join(cells)!r}",
-                        name="path",
-                    )
-                try:
-                    values = [float(cells[i]) for i in columns]
-                except ValueError:
-                    raise InputError(
-                        f"{path}, line {line}: x, y, z must be numbers, got {','.join(cells)!r}", name="path"
-                    ) from None
-                if not all(math.isfinite(v) for v in values):
-                    raise InputError(
-                        f"{path}, line {line}: x, y, z must be finite, got {','.join(cells)!r}", name="path"
-                    )
-                rows.append(values)
-        except csv.Error as err:
-            raise InputError(f"{path}, line {reader.line_num}: not valid CSV: {err}", name="path") from None
-        except UnicodeDecodeError as err:
-            raise InputError(f"{path}: not a UTF-8 text file: {err}", name="path") from None
+            values = [float(cells[i]) for i in columns]
+        except ValueError:
+            raise InputError(
+                f"{path}, line {line}: x, y, z must be numbers, got {','.join(cells)!r}", name="path"
+            ) from None
+        if not all(math.isfinite(v) for v in values):
+            raise InputError(f"{path}, line {line}: x, y, z must be finite, got {','.join(cells)!r}", name="path")
+        rows.append(values)
     if len(rows) < 2:
         raise InputError(f"{path}: a path needs at least 2 points, the file has {len(rows)}", name="path")
     return waypoints(np.array(rows), samples, mode=mode)
@@ -127,14 +105,7 @@ def to_csv(path: str | Path, points_xyz: Sequence[Sequence[float]] | np.ndarray,
         InputError: ``points_xyz`` is not an (M >= 2, 3) array of finite numbers.
     """
     arr = sampling.as_points(points_xyz, "points_xyz")
-    path = Path(path)
-    with path.open("w", newline="", encoding="utf-8") as handle:
-        writer = csv.writer(handle)
-        if header:
-            writer.writerow(["x", "y", "z"])
-        # repr() of a float round-trips exactly, so a saved path reloads bit for bit.
-        writer.writerows([[repr(float(v)) for v in row] for row in arr])
-    return path
+    return write_rows(Path(path), ["x", "y", "z"] if header else None, arr)
 
 
 class CsvPath(PathSpec):

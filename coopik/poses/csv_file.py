@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import csv
 import math
 from pathlib import Path
 
 import numpy as np
 
 from ..exceptions import TaskError, TaskProblem
+from ..paths.csv_rows import data_rows, is_number, write_rows
 from ..paths.sampling import MAX_POINTS
 from .builders import from_waypoints
 from .object_poses import ObjectPoses
@@ -43,7 +43,7 @@ def _error(file: str, problems: list[TaskProblem]) -> TaskError:
 
 def _layout(header: list[str], line: int) -> tuple[str, list[TaskProblem]]:
     """The orientation format a header names, and what is wrong with the header."""
-    if all(_is_number(c) for c in header):
+    if all(is_number(c) for c in header):
         return "yaw", [TaskProblem("x", line, f"expected a header row ({_EXPECTED}), got numbers")]
     problems = [
         TaskProblem(name, line, "column given twice") for name in sorted(set(header)) if name and header.count(name) > 1
@@ -73,15 +73,6 @@ def _layout(header: list[str], line: int) -> tuple[str, list[TaskProblem]]:
         if name not in header
     ]
     return layout, problems
-
-
-def _is_number(text: str) -> bool:
-    """Whether a cell holds a number."""
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
 
 
 def _row(cells: list[str], header: list[str], columns: list[str], line: int) -> tuple[list[float], list[TaskProblem]]:
@@ -132,49 +123,35 @@ def from_csv(file: str | Path, points: int | None = None) -> ObjectPoses:
             norm, or no data row. ``problems`` holds each (column, line, what was expected).
         InputError: resampling refused (``points``, or waypoints that do not move).
     """
-    path = Path(file)
     display = str(file)
-    if not path.is_file():
-        raise TaskError(
-            f"{display}: pose file not found" + (" (it is a folder)" if path.is_dir() else ""), file=display
-        )
-    try:
-        handle = path.open(newline="", encoding="utf-8-sig")  # utf-8-sig drops a spreadsheet's BOM
-    except OSError as err:
-        raise TaskError(f"{display}: cannot read the pose file: {err}", file=display) from None
     header: list[str] | None = None
     layout = "yaw"
     columns: list[str] = []
     rows: list[list[float]] = []
     problems: list[TaskProblem] = []
-    with handle:
-        reader = csv.reader(handle)
-        try:
-            for cells in reader:
-                line = reader.line_num
-                cells = [c.strip() for c in cells]
-                if not any(cells) or cells[0].startswith("#"):
-                    continue
-                if header is None:
-                    header = [c.lower() for c in cells]
-                    layout, problems = _layout(header, line)
-                    if problems:
-                        raise _error(display, problems)
-                    columns = ["x", "y", "z", *ORIENTATION_COLUMNS[layout]]
-                    continue
-                if len(rows) >= MAX_POINTS:  # a huge file fails here, not in a MemoryError
-                    message = f"more than {MAX_POINTS} poses (coopik.paths.MAX_POINTS); sample the file to fewer"
-                    raise _error(display, [TaskProblem("row", line, message)])
-                row, found = _row(cells, header, columns, line)
-                problems += found
-                if not found:
-                    rows.append(row)
-                if len(problems) >= _MAX_PROBLEMS:
-                    break
-        except csv.Error as err:
-            problems.append(TaskProblem("row", reader.line_num, f"not valid CSV: {err}"))
-        except UnicodeDecodeError as err:
-            raise TaskError(f"{display}: not a UTF-8 text file: {err}", file=display) from None
+
+    def invalid(line: int, message: str) -> None:
+        problems.append(TaskProblem("row", line, message))  # the rows end there; those read are still checked
+
+    for line, cells in data_rows(
+        Path(file), "pose", lambda message: TaskError(f"{display}: {message}", file=display), invalid
+    ):
+        if header is None:
+            header = [c.lower() for c in cells]
+            layout, found = _layout(header, line)
+            if found:
+                raise _error(display, found)
+            columns = ["x", "y", "z", *ORIENTATION_COLUMNS[layout]]
+            continue
+        if len(rows) >= MAX_POINTS:  # a huge file fails here, not in a MemoryError
+            message = f"more than {MAX_POINTS} poses (coopik.paths.MAX_POINTS); sample the file to fewer"
+            raise _error(display, [TaskProblem("row", line, message)])
+        row, found = _row(cells, header, columns, line)
+        problems.extend(found)
+        if not found:
+            rows.append(row)
+        if len(problems) >= _MAX_PROBLEMS:
+            break
     if header is None:
         problems.append(TaskProblem("x", None, f"the file is empty ({_EXPECTED} in a header row)"))
     elif not rows and not problems:
@@ -208,11 +185,5 @@ def to_csv(file: str | Path, poses: ObjectPoses) -> Path:
     Returns:
         The path written.
     """
-    path = Path(file)
     table = np.hstack([poses.positions, poses.quaternions()])
-    with path.open("w", newline="", encoding="utf-8") as handle:
-        writer = csv.writer(handle)
-        writer.writerow(["x", "y", "z", "qx", "qy", "qz", "qw"])
-        # repr() of a float round-trips exactly: positions reload bit for bit.
-        writer.writerows([[repr(float(v)) for v in row] for row in table])
-    return path
+    return write_rows(Path(file), ["x", "y", "z", "qx", "qy", "qz", "qw"], table)
