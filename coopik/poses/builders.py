@@ -63,6 +63,19 @@ def tangent_yaw(positions: np.ndarray) -> np.ndarray:
     return np.unwrap(np.arctan2(d[:, 1], d[:, 0]))
 
 
+def _numbers(value: object, name: str, n: int, what: str, like: str) -> np.ndarray:
+    """``value`` as (n,) finite floats, one per point of ``like``; ``what`` says what it must be."""
+    try:
+        arr = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be {what}, got {value!r}", name=name) from None
+    if arr.shape != (n,):
+        raise InputError(f"{name} must have shape ({n},) like {like}, got {arr.shape}", name=name)
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"{name} has NaN or infinite values", name=name)
+    return arr
+
+
 def _yaws(yaw: object, positions: np.ndarray) -> np.ndarray:
     """``yaw`` of :func:`from_path` as (M,) angles [rad]."""
     m = positions.shape[0]
@@ -73,17 +86,8 @@ def _yaws(yaw: object, positions: np.ndarray) -> np.ndarray:
     if isinstance(yaw, bool):
         raise InputError(f"yaw must be a number [rad], got {yaw!r}", name="yaw")
     if isinstance(yaw, numbers.Real):
-        yaws = np.full(m, float(yaw))
-    else:
-        try:
-            yaws = np.array(yaw, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise InputError(f'yaw must be "tangent", a number or {m} numbers [rad], got {yaw!r}', name="yaw") from None
-        if yaws.shape != (m,):
-            raise InputError(f"yaw must have shape ({m},) like the path, got {yaws.shape}", name="yaw")
-    if not np.all(np.isfinite(yaws)):
-        raise InputError("yaw has NaN or infinite values", name="yaw")
-    return yaws
+        yaw = np.full(m, float(yaw))
+    return _numbers(yaw, "yaw", m, f'"tangent", a number or {m} numbers [rad]', "the path")
 
 
 def from_path(
@@ -130,14 +134,7 @@ def _parameter(p: np.ndarray, rotations: np.ndarray, times: object) -> np.ndarra
     """The waypoints' parameter: their times [s], or their arc length along the polyline [m]."""
     w = p.shape[0]
     if times is not None:
-        try:
-            s = np.array(times, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise InputError(f"times must be {w} numbers [s], got {times!r}", name="times") from None
-        if s.shape != (w,):
-            raise InputError(f"times must have shape ({w},) like the waypoints, got {s.shape}", name="times")
-        if not np.all(np.isfinite(s)):
-            raise InputError("times has NaN or infinite values", name="times")
+        s = _numbers(times, "times", w, f"{w} numbers [s]", "the waypoints")
         if np.any(np.diff(s) <= 0.0):
             i = int(np.flatnonzero(np.diff(s) <= 0.0)[0])
             raise InputError(f"times must increase strictly, but times[{i + 1}] <= times[{i}]", name="times")
