@@ -125,29 +125,14 @@ def load_study_file(path: str | Path) -> StudyFile:
         TaskError: the file is missing, not YAML, does not match the schema, or names a task
             file, algorithm or setting that is wrong (each with the file, line and dotted field).
     """
-    from pydantic import ValidationError
-
     from ..solvers import get_solver, make_solver_settings
-    from ..task import _line_of, _task_error, load_task, read_yaml
+    from ..task import load_task, read_yaml
+    from ..task.errors import validated
 
     path = Path(path)
     display = str(path)
     data, root = read_yaml(path, "study")
-    schema = _study_models()
-    if not isinstance(data, dict):
-        kind = "nothing" if data is None else type(data).__name__
-        raise TaskError(
-            f"{display}: the top level must be a mapping with the keys {', '.join(schema.model_fields)}, got {kind}",
-            file=display,
-        )
-    try:
-        spec = schema.model_validate(data)
-    except ValidationError as exc:
-        problems = [
-            (loc, _line_of(root, loc), message)
-            for loc, message in (_describe(e, schema) for e in exc.errors(include_url=False))
-        ]
-        raise _task_error(display, problems) from None
+    spec = validated(_study_models(), data, display, root, _describe)
 
     folder = path.absolute().parent
     output = folder / Path(spec.output.dir).expanduser() if spec.output.dir else folder / "results" / path.stem

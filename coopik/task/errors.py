@@ -3,23 +3,26 @@
 :func:`task_error` builds the :class:`~coopik.exceptions.TaskError` (its message and its
 ``problems``) from ``(location, line, message)`` triples; :func:`line_of` finds a location's
 line in the composed YAML; :func:`describe` turns a pydantic error into a location and a
-message that says what was expected, with the keys allowed where a key is unknown.
+message that says what was expected, with the keys allowed where a key is unknown;
+:func:`validated` checks a parsed file against its schema and raises the error of every problem
+(task files and study files alike).
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
-from typing import Any
+from collections.abc import Callable, Iterable, Mapping
+from typing import Any, TypeVar
 
 import yaml
-from pydantic import BaseModel
+from pydantic import BaseModel, ValidationError
 
 from .. import paths
 from ..exceptions import TaskError, TaskProblem
 
-__all__ = ["Loc", "dotted", "line_of", "task_error", "keys_at", "describe"]
+__all__ = ["Loc", "dotted", "line_of", "task_error", "keys_at", "describe", "validated"]
 
 Loc = tuple[str | int, ...]  # a location in the file: keys and list indices, outermost first
+Model = TypeVar("Model", bound=BaseModel)
 
 
 def dotted(loc: Loc) -> str:
@@ -138,3 +141,44 @@ def describe(error: Mapping[str, Any], root: type[BaseModel]) -> tuple[Loc, str]
     if kind in ("model_type", "model_attributes_type", "dict_type"):
         return loc, f"expected a mapping (key: value), got {_short(error.get('input'))}"
     return loc, f"{error['msg']}, got {_short(error.get('input'))}"
+
+
+def validated(
+    schema: type[Model],
+    data: Any,
+    display: str,
+    nodes: yaml.Node | None,
+    describe_error: Callable[[Mapping[str, Any], type[BaseModel]], tuple[Loc, str]] = describe,
+    origin: str | None = None,
+) -> Model:
+    """``data`` (a parsed file) validated by the pydantic ``schema`` of its top level.
+
+    Args:
+        schema: the model of the whole file.
+        data: the file's content.
+        display: the file as the user named it, for messages.
+        nodes: the composed YAML, for the lines of messages (None: no lines).
+        describe_error: a pydantic error as (location, message); default :func:`describe`.
+        origin: where the values came from when not the file (e.g. "command-line override"),
+            added to each message.
+
+    Raises:
+        TaskError: the content is not a mapping, or does not match the schema (every problem,
+            each with its field and line).
+    """
+    if not isinstance(data, Mapping):
+        kind = "nothing" if data is None else type(data).__name__
+        raise TaskError(
+            f"{display}: the top level must be a mapping with the keys {', '.join(schema.model_fields)}, got {kind}",
+            file=display,
+        )
+    try:
+        return schema.model_validate(data)
+    except ValidationError as exc:
+        problems = []
+        for error in exc.errors(include_url=False):
+            loc, message = describe_error(error, schema)
+            if origin:
+                message += f" (from the {origin})"
+            problems.append((loc, line_of(nodes, loc), message))
+        raise task_error(display, problems) from None

@@ -17,14 +17,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import yaml
-from pydantic import PrivateAttr, ValidationError
+from pydantic import PrivateAttr
 
 from .. import paths
 from ..exceptions import BoundsError, CoopikError, FrameNotFound, InputError, JointNotFound, SettingsError, TaskError
 from ..paths.memory import bytes_text
 from ..paths.schema import Spec
 from ..shipped import SHIPPED, shipped_model
-from .errors import Loc, describe, line_of, task_error
+from .errors import Loc, line_of, task_error, validated
 from .schema import OutputSpec, RobotSpec, SolverSpec, TaskSpec
 
 if TYPE_CHECKING:
@@ -468,22 +468,7 @@ def validate(
             with its field and line), or breaks a rule checked at load.
     """
     display = display if display is not None else str(source)
-    if not isinstance(data, Mapping):
-        kind = "nothing" if data is None else type(data).__name__
-        raise TaskError(
-            f"{display}: the top level must be a mapping with the keys {', '.join(Task.model_fields)}, got {kind}",
-            file=display,
-        )
-    try:
-        task = Task.model_validate(data)
-    except ValidationError as exc:
-        problems = []
-        for error in exc.errors(include_url=False):
-            loc, message = describe(error, Task)
-            if origin:
-                message += f" (from the {origin})"
-            problems.append((loc, line_of(nodes, loc), message))
-        raise task_error(display, problems) from None
+    task = validated(Task, data, display, nodes, origin=origin)
     task._source = source.absolute()
     task._display = display
     task._nodes = nodes
