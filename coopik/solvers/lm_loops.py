@@ -232,12 +232,10 @@ def local_checked(
         near_scale,
         damping,
     )
-    workspace = _workspace(tree, D, n_ee, x_prev)
-    x, found, evaluations, starts = _run(workspace, x_prev, x_prev, targets, tree, kernel, seed)
-    out[:D] = x
-    errors, motion, max_step, fun, found = _measured(
-        workspace, out[:D], found, x_prev, targets, tree, kernel, lower, upper
+    x, found, evaluations, starts, errors, motion, max_step, fun = local_point(
+        x_prev, x_prev, targets, tree, kernel, seed, lower, upper
     )
+    out[:D] = x
     out[D:] = errors
     return status, out, found, evaluations, starts, motion, max_step, fun
 
