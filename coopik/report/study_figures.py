@@ -57,11 +57,9 @@ def plot_position_error(results: Results, file: str | Path, *, dpi: float = 100)
         ``file``.
     """
     algorithms, paths = algorithms_of(results), paths_of(results)
-    rows, cols = grid(len(paths))
-    fig = Figure(figsize=(5.5 * cols, 3.6 * rows), layout="constrained")
+    fig, axes = _panels(paths, 5.5, 3.6)
     n_ee = max((np.asarray(r.errors).shape[1] for per in results.values() for r in per.values()), default=2)
-    for i, path in enumerate(paths):
-        ax = fig.add_subplot(rows, cols, i + 1)
+    for ax, path in zip(axes, paths):
         data, pos, colors, ticks = [], [], [], []
         for a_i, a in enumerate(algorithms):
             r = results[a].get(path)
@@ -71,11 +69,7 @@ def plot_position_error(results: Results, file: str | Path, *, dpi: float = 100)
                 colors.append(ee_color(e))
             ticks.append(a_i * (n_ee + 1) + (n_ee - 1) / 2)
         boxes(ax, data, pos, colors, width=0.8)
-        ax.set_yscale("log")
-        ax.set_xticks(ticks, [algorithm_label(a) for a in algorithms])
-        ax.set_title(f"path {path_label(path)}")
-        ax.set_ylabel("position error [m]")
-        ax.grid(True, axis="y", which="major", alpha=0.3)
+        _box_axes(ax, ticks, algorithms, "position error [m]")
         tol = _tolerance(results, path)
         if tol:
             ax.axhline(tol, color="gray", linestyle=":", linewidth=1)
@@ -83,6 +77,24 @@ def plot_position_error(results: Results, file: str | Path, *, dpi: float = 100)
     fig.legend(handles=handles, loc="outside upper right", ncols=n_ee)
     fig.suptitle("Position error per IK point (dotted: tolerance)")
     return save_figure(fig, file, dpi)
+
+
+def _panels(paths: Sequence[str], width: float, height: float, **subplot: Any) -> tuple[Figure, list[Any]]:
+    """A figure of one panel per path on a near-square grid, each ``width`` x ``height`` [in], titled by its path."""
+    rows, cols = grid(len(paths))
+    fig = Figure(figsize=(width * cols, height * rows), layout="constrained")
+    axes = [fig.add_subplot(rows, cols, i + 1, **subplot) for i in range(len(paths))]
+    for ax, path in zip(axes, paths):
+        ax.set_title(f"path {path_label(path)}")
+    return fig, axes
+
+
+def _box_axes(ax: Any, ticks: Sequence[float], algorithms: Sequence[str], ylabel: str) -> None:
+    """A panel of box plots: a log scale, the algorithms' names at ``ticks``, a grid across."""
+    ax.set_yscale("log")
+    ax.set_xticks(ticks, [algorithm_label(a) for a in algorithms])
+    ax.set_ylabel(ylabel)
+    ax.grid(True, axis="y", which="major", alpha=0.3)
 
 
 def _tolerance(results: Results, path: str) -> float | None:
@@ -96,17 +108,11 @@ def _tolerance(results: Results, path: str) -> float | None:
 
 def _per_algorithm_boxes(results: Results, field: str, file: str | Path, ylabel: str, title: str, dpi: float) -> Path:
     algorithms, paths = algorithms_of(results), paths_of(results)
-    rows, cols = grid(len(paths))
-    fig = Figure(figsize=(5.0 * cols, 3.4 * rows), layout="constrained")
-    for i, path in enumerate(paths):
-        ax = fig.add_subplot(rows, cols, i + 1)
+    fig, axes = _panels(paths, 5.0, 3.4)
+    for ax, path in zip(axes, paths):
         data = [positive(getattr(results[a][path], field)) if path in results[a] else np.empty(0) for a in algorithms]
         boxes(ax, data, list(range(len(algorithms))), [algorithm_color(a, j) for j, a in enumerate(algorithms)])
-        ax.set_yscale("log")
-        ax.set_xticks(range(len(algorithms)), [algorithm_label(a) for a in algorithms])
-        ax.set_title(f"path {path_label(path)}")
-        ax.set_ylabel(ylabel)
-        ax.grid(True, axis="y", which="major", alpha=0.3)
+        _box_axes(ax, range(len(algorithms)), algorithms, ylabel)
     fig.suptitle(title)
     return save_figure(fig, file, dpi)
 
@@ -152,11 +158,9 @@ def plot_paths_xy(results_by_path: Mapping[str, Any], file: str | Path, *, title
         ``file``.
     """
     paths = ordered(results_by_path, paper.PATHS)
-    rows, cols = grid(len(paths))
-    fig = Figure(figsize=(4.8 * cols, 4.2 * rows), layout="constrained")
-    for i, path in enumerate(paths):
+    fig, axes = _panels(paths, 4.8, 4.2)
+    for i, (ax, path) in enumerate(zip(axes, paths)):
         r = results_by_path[path]
-        ax = fig.add_subplot(rows, cols, i + 1)
         desired, obtained = solved_targets(r), np.asarray(r.positions, dtype=float)
         for e, name in enumerate(r.end_effectors):
             ax.plot(desired[:, e, 0], desired[:, e, 1], "-", **_DESIRED)
@@ -167,7 +171,6 @@ def plot_paths_xy(results_by_path: Mapping[str, Any], file: str | Path, *, title
         ax.set_aspect("equal", adjustable="datalim")
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
-        ax.set_title(f"path {path_label(path)}")
         ax.grid(True, alpha=0.3)
         if i == 0:
             ax.legend(fontsize="small", loc="best")
@@ -199,11 +202,9 @@ def plot_paths_3d(
     paths = ordered(results_by_path, paper.PATHS)
     groups = groups_of(results_by_path[paths[0]], groups) if paths else []
     platforms = [g for g in groups if g.floor is not None]
-    rows, cols = grid(len(paths))
-    fig = Figure(figsize=(5.0 * cols, 4.4 * rows), layout="constrained")
-    for i, path in enumerate(paths):
+    fig, axes = _panels(paths, 5.0, 4.4, projection="3d")
+    for i, (ax, path) in enumerate(zip(axes, paths)):
         r = results_by_path[path]
-        ax = fig.add_subplot(rows, cols, i + 1, projection="3d")
         desired, obtained = solved_targets(r), np.asarray(r.positions, dtype=float)
         for e, name in enumerate(r.end_effectors):
             color = ee_color(e)
@@ -223,7 +224,6 @@ def plot_paths_3d(
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
         ax.set_zlabel("z [m]")
-        ax.set_title(f"path {path_label(path)}")
         if i == 0:
             ax.legend(fontsize="x-small", loc="upper left")
     fig.suptitle(title or "Desired (grey) and obtained end-effector paths, platform paths on the floor")
