@@ -1,4 +1,4 @@
-"""Cooperative path tracking (the paper's Fig. 4): :func:`track_path`, and :func:`track_object` for a held object."""
+"""Cooperative path tracking (the paper's Fig. 4): :func:`track_path`, and :func:`track_object` for a held object.
 
 For every point k of the master's path, the IK is solved with x_prev = x(k-1) (x0 at the
 first point), so the trajectory moves least. The solver gets the points in chunks: one at a
