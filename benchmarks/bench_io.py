@@ -2,9 +2,10 @@
 
 1. **Long path against short path.** Two copies of ``examples/tasks/precise_circle.yaml`` (the
    youBot pair on the paper's circle, ``hybrid``) with ``points: 20000`` and ``points: 200``,
-   written to a temporary folder, each run twice as a user runs it: ``coopik track TASK``, a
-   subprocess with the default outputs (CSV, summary, plots, ``animation.html``). The first run
-   fills numba's cache and the operating system's file cache; the second is timed. The target:
+   written to a temporary folder, each run as a user runs it: ``coopik track TASK``, a
+   subprocess with the default outputs (CSV, summary, plots, ``animation.html``). A first run
+   of each fills numba's cache and the operating system's file cache; then ``--runs`` (3) runs
+   of each, short and long in turn, are timed and their medians compared. The target:
    20,000 points in at most 1.5 × the time of 200, i.e. solving and writing results cost little
    beside start-up.
 2. **``coopik --help``**: the median of 5 runs, against 0.3 s (the CLI must not load numba,
@@ -84,6 +85,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--long", type=int, default=20_000, help="points of the long path")
     parser.add_argument("--short", type=int, default=200, help="points of the short path")
+    parser.add_argument("--runs", type=int, default=3, help="timed runs of each task after a first one")
     parser.add_argument("--help-runs", type=int, default=5, help="runs of `coopik --help`")
     args = parser.parse_args()
 
@@ -93,14 +95,20 @@ def main() -> None:
     print(f"start:   {load()}")
     with tempfile.TemporaryDirectory(prefix="coopik-bench-io-") as tmp:
         folder = Path(tmp)
-        times = {}
-        for points in (args.short, args.long):
-            task = write_task(folder, points)
-            first = track(coopik, task, folder / f"out_{points}_first")
-            out = folder / f"out_{points}"
-            times[points] = track(coopik, task, out)
-            size = folder_size(out) / 1e6
-            print(f"track {points:>6} points: {times[points]:7.2f} s (first run {first:.2f} s), wrote {size:.1f} MB")
+        tasks = {points: write_task(folder, points) for points in (args.short, args.long)}
+        first = {points: track(coopik, task, folder / f"out_{points}_first") for points, task in tasks.items()}
+        runs: dict[int, list[float]] = {points: [] for points in tasks}
+        for r in range(args.runs):  # short and long in turn, so that a busier moment costs both
+            for points, task in tasks.items():
+                runs[points].append(track(coopik, task, folder / f"out_{points}_{r}"))
+        times = {points: statistics.median(seconds) for points, seconds in runs.items()}
+        for points in tasks:
+            size = folder_size(folder / f"out_{points}_0") / 1e6
+            spread = ", ".join(f"{t:.2f}" for t in runs[points])
+            print(
+                f"track {points:>6} points: median {times[points]:5.2f} s of {args.runs} ({spread}; "
+                f"first run {first[points]:.2f} s), wrote {size:.1f} MB"
+            )
         ratio = times[args.long] / times[args.short]
         print(
             f"{verdict(ratio <= RATIO_GOAL)}  {args.long} points take {ratio:.2f} x the time of {args.short} "

@@ -145,6 +145,7 @@ class ResultWriter:
         self.saved = 0  # the points whose rows are in both files
         self._files: dict[str, object] = {}
         self._last = time.perf_counter()  # when the summary was last written
+        self._fixed: dict[str, str] = {}  # the JSON of the run's inputs, the same at every checkpoint
         self._lock = lock_folder(folder)
 
     def __enter__(self) -> ResultWriter:
@@ -212,7 +213,7 @@ class ResultWriter:
                 f.flush()
                 os.fsync(f.fileno())
             with open(tmp, "w") as f:
-                f.write(summary_text(result.summary()))
+                f.write(summary_text(result.summary(inputs=not self._fixed), self._fixed))
                 f.flush()
                 os.fsync(f.fileno())
             os.replace(tmp, self.folder / SUMMARY)
@@ -234,14 +235,28 @@ class ResultWriter:
 # values of summary.json written on one line: indented, a 20,000-point path is 80,000 lines,
 # and json's indenting encoder is pure Python (about a second per checkpoint)
 _ONE_LINE = ("path", "x0", "relative", "points_missing_tolerance", "points_outside_bounds")
+_INPUTS = ("path", "x0", "relative")  # what a run is given: the same at every checkpoint
 
 
-def summary_text(summary: dict) -> str:
-    """``summary`` as JSON, indented, with its long arrays on one line each."""
+def summary_text(summary: dict, fixed: dict[str, str] | None = None) -> str:
+    """``summary`` as JSON, indented, with its long arrays on one line each.
+
+    Args:
+        summary: the run's summary (:meth:`~coopik.results.TrackingResult.summary`).
+        fixed: the JSON text of the run's inputs (path, x0, relative) from an earlier call for
+            the same run, reused (``summary`` may then hold None for them); filled in on the
+            first call.
+    """
     marks = {key: f"@coopik-one-line:{key}@" for key in _ONE_LINE if key in summary}
     text = json.dumps({k: marks.get(k, v) for k, v in summary.items()}, indent=2)
     for key, mark in marks.items():
-        text = text.replace(json.dumps(mark), json.dumps(summary[key]), 1)
+        if fixed is not None and key in _INPUTS:
+            value = fixed.get(key)
+            if value is None:
+                value = fixed[key] = json.dumps(summary[key])
+        else:
+            value = json.dumps(summary[key])
+        text = text.replace(json.dumps(mark), value, 1)
     return text
 
 

@@ -59,7 +59,11 @@ def _relative(saved: Any) -> np.ndarray:
 
 def _checksum(fields: list[str]) -> str:
     # Over the fields as csv.reader gives them back, so line endings and a csv rewrite do not matter.
-    return format(zlib.crc32(",".join(fields).encode()), "08x")
+    return _crc(",".join(fields))
+
+
+def _crc(line: str) -> str:
+    return format(zlib.crc32(line.encode()), "08x")
 
 
 def rows_text(result, start: int, stop: int) -> tuple[str, str]:
@@ -91,12 +95,11 @@ def rows_text(result, start: int, stop: int) -> tuple[str, str]:
     phases = [str(p) for p in result.phase[part]]
     trajectory, metrics = [], []
     for i, k in enumerate(range(start, stop)):
-        t = [str(k), *map(repr, x[i])]
-        m = [str(k), *map(repr, reals[i]), *map(str, counts[i]), phases[i]]
-        m.append(_checksum(t))
-        m.append(_checksum(m))
-        trajectory.append(",".join(t) + "\n")
-        metrics.append(",".join(m) + "\n")
+        t = ",".join([str(k), *map(repr, x[i])])
+        # the checksums of _checksum(fields), on the lines joined once
+        m = ",".join([str(k), *map(repr, reals[i]), *map(str, counts[i]), phases[i], _crc(t)])
+        trajectory.append(t + "\n")
+        metrics.append(m + "," + _crc(m) + "\n")
     return "".join(trajectory), "".join(metrics)
 
 

@@ -139,8 +139,13 @@ class TrackingResult:
             self._robot = CooperativeRobot.from_spec(self.model)
         return self._robot
 
-    def summary(self) -> dict:
-        """The figures of ``summary.json``."""
+    def summary(self, inputs: bool = True) -> dict:
+        """The figures of ``summary.json``.
+
+        Args:
+            inputs: include the run's inputs (``relative``, ``x0``, ``path``); False leaves None
+                in their places, for a writer that has their text from an earlier checkpoint.
+        """
         import numba
         import pinocchio
 
@@ -174,9 +179,9 @@ class TrackingResult:
             "model": self.model,
             "model_hash": self.model_hash,
             "joint_names": self.joint_names,
-            "relative": self.relative.tolist(),
-            "x0": self.x0.tolist(),
-            "path": self.path.tolist(),
+            "relative": self.relative.tolist() if inputs else None,
+            "x0": self.x0.tolist() if inputs else None,
+            "path": self.path.tolist() if inputs else None,
             "versions": {
                 "coopik": __version__,
                 "pinocchio": pinocchio.__version__,

@@ -50,7 +50,7 @@ BAR_RADIUS = 0.012  # [m]
 CAMERA_FOV = 75.0  # [deg] vertical field of view of meshcat's default camera
 CAMERA_ELEVATION = 32.0  # [deg] above the horizon: the floor shows without flattening the arms
 
-MAX_FRAMES = 500  # animation frames at most: 25 s at 20 fps; a longer motion shows evenly spread points
+MAX_FRAMES = 300  # animation frames at most: 15 s at 20 fps; a longer motion shows evenly spread points
 
 # Per-frame tracks below this change are dropped: the static transform already holds them.
 _STATIC_TOLERANCE = 1e-9
