@@ -60,11 +60,12 @@ def cold(robot, algorithm: str, n: int, tolerance: float, seed: int) -> dict:
     P = robot.positions(X)
     lower, upper = robot.bounds
     objective = coopik.ProblemSettings(tolerance=tolerance)
-    coopik.solve_ik(robot, P[0, 0], P[0, 1:] - P[0, 0], robot.middle, algorithm, objective=objective)  # warm-up
+    middle = robot.middle  # computed once: the timed calls measure the solve, not this property
+    coopik.solve_ik(robot, P[0, 0], P[0, 1:] - P[0, 0], middle, algorithm, objective=objective)  # warm-up
     times, ok, phases = np.empty(n), np.zeros(n, dtype=bool), {}
     for i in range(n):
         start = time.perf_counter()
-        sol = coopik.solve_ik(robot, P[i, 0], P[i, 1:] - P[i, 0], robot.middle, algorithm, rng=i, objective=objective)
+        sol = coopik.solve_ik(robot, P[i, 0], P[i, 1:] - P[i, 0], middle, algorithm, rng=i, objective=objective)
         times[i] = time.perf_counter() - start
         errors = np.linalg.norm(robot.positions(sol.x)[0] - P[i], axis=1)
         ok[i] = errors.max() <= tolerance and bool(np.all((sol.x > lower) & (sol.x < upper)))
