@@ -20,7 +20,7 @@ import os
 import time
 import warnings
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 from xml.etree import ElementTree
 
 import numpy as np
@@ -38,6 +38,7 @@ from .result_files import (
     rows_text,
 )
 from .results import ResultsWarning, TrackingResult
+from .shipped import shipped_name
 
 if TYPE_CHECKING:
     from .robot import CooperativeRobot
@@ -345,7 +346,7 @@ def _resumable(previous: TrackingResult, fresh: TrackingResult, folder: Path) ->
         "objective": (previous.objective, fresh.objective),
         "joint names": (previous.joint_names, fresh.joint_names),
         "warm_start": (previous.warm_start, fresh.warm_start),
-        "robot model": (previous.model, fresh.model),
+        "robot model": (_named(previous.model), _named(fresh.model)),
     }
     for name, (old, new) in checks.items():
         if old != new:
@@ -356,6 +357,13 @@ def _resumable(previous: TrackingResult, fresh: TrackingResult, folder: Path) ->
         old, new = getattr(previous, name), getattr(fresh, name)
         if old.shape != new.shape or not np.allclose(old, new, rtol=0, atol=1e-12):
             raise ResultsError(f"cannot resume {folder}: its {name} differs from this run's", folder=folder)
+
+
+def _named(spec: Any) -> Any:
+    """A robot spec with a shipped model's file path given as its name (older runs saved the path)."""
+    if isinstance(spec, dict) and isinstance(spec.get("model"), str):
+        return {**spec, "model": shipped_name(spec["model"])}
+    return spec
 
 
 def _same_model(previous: TrackingResult, fresh: TrackingResult, folder: Path) -> None:

@@ -16,6 +16,7 @@ __all__ = [
     "DEFAULT_MODEL",
     "shipped_model",
     "shipped_path",
+    "shipped_name",
     "YOUBOT_END_EFFECTORS",
     "youbots_xacro_path",
     "youbot_xacro_path",
@@ -42,6 +43,24 @@ DEFAULT_MODEL = "youbots"  # what `coopik info` describes without a model
 def shipped_model(name: object) -> ShippedModel | None:
     """The shipped model called ``name``, or None for any other name or path."""
     return SHIPPED.get(name) if isinstance(name, str) else None
+
+
+def shipped_name(model: str) -> str:
+    """``model`` as a shipped model's name when it is one or the path of one's file, else unchanged.
+
+    A run saved with the path of a shipped description and one naming it hold the same robot
+    (runs of coopik before the shipped names were recorded saved the path).
+    """
+    if model in SHIPPED:
+        return model
+    try:
+        path = Path(model).resolve()
+    except (OSError, RuntimeError, ValueError):
+        return model
+    for name in SHIPPED:
+        if path == shipped_path(name).resolve():
+            return name
+    return model
 
 
 def shipped_path(name: str) -> Path:

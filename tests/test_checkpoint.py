@@ -113,3 +113,25 @@ def test_summary_text_reads_back_the_same_summary_with_long_arrays_on_one_line()
     assert json.loads(text) == summary
     assert list(json.loads(text)) == list(summary)  # the keys keep their order
     assert len(text.splitlines()) < 20
+
+
+def test_a_run_saved_with_a_shipped_models_file_path_resumes_under_its_name(tmp_path) -> None:
+    import coopik
+    from coopik import paper
+    from coopik.shipped import youbots_xacro_path
+
+    by_path = coopik.CooperativeRobot.load(str(youbots_xacro_path()), ["mm1_tool", "mm2_tool"])
+    by_name = coopik.CooperativeRobot.youbots()
+    assert by_path.spec["model"] != by_name.spec["model"]  # how runs of either kind record it
+    path = coopik.paths.circular(6)
+    out = tmp_path / "run"
+    full = coopik.track_path(by_path, path, paper.RELATIVE, paper.x0(1), "lm", progress=False, out=out)
+    again = coopik.track_path(by_name, path, paper.RELATIVE, paper.x0(1), "lm", progress=False, out=out, resume=True)
+    np.testing.assert_array_equal(again.x, full.x)
+
+
+def test_a_run_of_another_model_is_still_refused() -> None:
+    from coopik.checkpoint import _named
+
+    assert _named({"model": "tiago_dual"}) == {"model": "tiago_dual"}
+    assert _named({"model": "youbots"}) == {"model": "youbots"}
