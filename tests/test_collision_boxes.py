@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from test_collision_distance import _cases
+from collision_support import random_pairs
 
 from coopik.collision.boxes import segment_box
 from coopik.collision.distance import BOX, CAPSULE, pair_distance
@@ -26,7 +26,7 @@ def test_segment_box_is_the_least_distance_along_the_segment():
 
 @pytest.mark.parametrize("second", ["capsule", "box"])
 def test_a_cutoff_gives_a_bound_no_smaller_than_itself(second):
-    for reference, _, _, a, b in _cases("box", second, 300, seed=6):
+    for reference, _, _, a, b in random_pairs("box", second, 300, seed=6):
         world = np.array([a.row(), b.row()])
         kinds = np.array([BOX, CAPSULE if second == "capsule" else BOX])
         for cutoff in (0.0, 0.05, 0.2):

@@ -1,15 +1,15 @@
 """Tests of coopik.task.taskfile: the example task files, and what a Task resolves to and refuses.
 
-The helpers here (BASE, write, task_error) serve the other test_task_*.py files too.
+The shared helpers (BASE, write, task_error) are in task_support.py.
 """
 
 from __future__ import annotations
 
-import textwrap
 from pathlib import Path
 
 import numpy as np
 import pytest
+from task_support import BASE, task_error, write
 
 from coopik import paper, paths
 from coopik.exceptions import TaskError
@@ -19,34 +19,11 @@ from coopik.task import Task, load_task
 REPO = Path(__file__).resolve().parents[1]
 EXAMPLES = REPO / "examples" / "tasks"
 
-BASE = """\
-robot:
-  model: youbots
-task:
-  relative: [[0.0, -0.5, 0.0]]
-  initial: neutral
-  path:
-    type: circular
-    points: 200
-"""
-
 
 @pytest.fixture(scope="module")
 def robot():
     # Loading the youBot pair costs ~0.5 s: once for the module.
     return load_task(EXAMPLES / "circular.yaml").build_robot()
-
-
-def write(tmp_path: Path, text: str, name: str = "task.yaml") -> Path:
-    file = tmp_path / name
-    file.write_text(textwrap.dedent(text))
-    return file
-
-
-def task_error(file: Path) -> str:
-    with pytest.raises(TaskError) as info:
-        load_task(file)
-    return str(info.value)
 
 
 # ---- the shipped examples ----------------------------------------------------------------

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 import yaml
-from test_task import BASE, task_error, write
+from task_support import BASE, task_error, write
 
 from coopik import paths
 from coopik.exceptions import TaskError, TaskProblem

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from test_task import BASE, task_error, write
+from task_support import BASE, task_error, write
 
 from coopik.exceptions import TaskError, TaskProblem
 from coopik.task import load_task, read_yaml
