@@ -84,3 +84,28 @@ def test_local_checked_reports_each_bad_input_without_solving(youbot_pair) -> No
     D = robot.dof
     np.testing.assert_allclose(robot.positions(out[:D])[0][0], TARGET, atol=1e-9)
     assert out[D:].max() < 1e-9
+
+
+def test_axis_goals_hold_both_approach_axes_horizontal_and_facing_each_other_along_the_circle(youbot_pair) -> None:
+    from coopik.solvers.lm import LMSettings, local_kernel
+    from coopik.solvers.lm_loops import local_track
+
+    robot = youbot_pair
+    z = np.array([0.0, 0.0, 1.0])  # the youBot's approach axis is its tool frame's z
+    kernel = local_kernel(robot, 1e-9, LMSettings())._replace(
+        goal_frames=np.array([0, 1], dtype=np.int64), goal_axes=np.array([z, z])
+    )
+    path = coopik.paths.circular(200)
+    facing = paper.RELATIVE[0] / np.linalg.norm(paper.RELATIVE[0])  # from gripper 1 towards gripper 2
+    goals = np.broadcast_to(np.array([facing, -facing]), (200, 2, 3))
+    targets = np.ascontiguousarray(np.concatenate([path[:, None], path[:, None] + paper.RELATIVE, goals], axis=1))
+    X = np.empty((200, robot.dof))
+    evaluations, starts = np.zeros(200, dtype=np.int64), np.zeros(200, dtype=np.int64)
+    solved = local_track(targets, paper.x0(1), robot.tree_arrays, kernel, np.arange(200), X, evaluations, starts)
+    assert solved == 200
+    pos, rot, _ = robot.jacobians(X)
+    assert np.linalg.norm(pos - targets[:, :2], axis=2).max() < 1e-9
+    axes = rot[:, :, :, 2]
+    angle = np.arctan2(np.linalg.norm(np.cross(axes, goals), axis=2), (axes * goals).sum(axis=2))
+    assert angle.max() < 1e-9  # [rad]
+    assert robot.in_bounds(X).all()

@@ -115,11 +115,19 @@ def _local_kernel(robot, tolerance: float, settings: LMSettings, restarts: int |
         near_restarts=int(settings.near_restarts),
         near_scale=float(settings.near_scale),
         damping=float(settings.damping),
+        goal_frames=_NO_GOALS[0],
+        goal_axes=_NO_GOALS[1],
     )
+
+
+# no axis goals: position targets only (the goals of a task replace them with kernel._replace)
+_NO_GOALS = (np.zeros(0, dtype=np.int64), np.zeros((0, 3)))
 
 
 def _python_run(robot, x_start, x_prev, targets, kernel, seed):
     # The same ask/tell kernels, with Pinocchio's kinematics: models the compiled FK does not cover
+    if kernel.goal_frames.shape[0]:
+        raise SettingsError("axis goals need the compiled kinematics; this robot runs on the Pinocchio backend")
     D, m = robot.dof, 3 * targets.shape[0]
     state = local_state(D, m, np.clip(x_start, kernel.lower, kernel.upper))
     while state[0][0] != DONE:

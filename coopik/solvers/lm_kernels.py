@@ -79,6 +79,8 @@ class LocalKernel(NamedTuple):
     near_restarts: int  # how many of them perturb x_prev (the rest are uniform in the bounds)
     near_scale: float  # first perturbation, as a share of each variable's range (doubled per restart)
     damping: float  # c in lam = mu c |r|^2 + floor
+    goal_frames: np.ndarray  # (G,) int64: the end-effector of each axis goal (rows n_ee.. of the targets)
+    goal_axes: np.ndarray  # (G, 3) the tool axis of each goal in its end-effector frame (unit)
 
 
 @njit(cache=True, nogil=True)

@@ -36,20 +36,51 @@ CHECKED, BAD_TARGET, BAD_RELATIVE, BAD_X_PREV, OUT_OF_BOUNDS, OUT_OF_REACH = ran
 
 
 @njit(cache=True, nogil=True)
-def local_residual(xt, targets, tree, buffers, rt, Jt):
-    """The residual ``targets - p(xt)`` (3 n_ee,) and its Jacobian ``dp/dx`` (3 n_ee, D), compiled."""
+def local_residual(xt, targets, tree, buffers, rt, Jt, kernel):
+    """The residual and its Jacobian at ``xt``, compiled.
+
+    Rows ``3e..3e+2`` are end-effector e's position error ``p_e* - p_e(xt)`` with ``dp_e/dx``;
+    then each axis goal g (``kernel.goal_frames[g]``, ``kernel.goal_axes[g]``) adds
+    ``d_g - a_g(xt)``, the world direction asked for (row ``n_ee + g`` of ``targets``) minus the
+    tool axis, whose Jacobian column j is ``w_j x a_g`` (w_j: the frame's angular Jacobian).
+    """
     ji, jf, fi, ff = tree
     R, P, c, s, J6 = buffers
-    placements(xt.reshape(1, xt.shape[0]), ji, jf, True, R, P, c, s)
-    for e in range(fi.shape[0]):
+    D, n_ee = xt.shape[0], fi.shape[0]
+    placements(xt.reshape(1, D), ji, jf, True, R, P, c, s)
+    for e in range(n_ee):
         px, py, pz = frame_position(e, 0, fi, ff, R, P)
         rt[3 * e] = targets[e, 0] - px
         rt[3 * e + 1] = targets[e, 1] - py
         rt[3 * e + 2] = targets[e, 2] - pz
         frame_jacobian(e, 0, ji, jf, fi, ff, R, P, J6)
         for a in range(3):
-            for j in range(xt.shape[0]):
+            for j in range(D):
                 Jt[3 * e + a, j] = J6[a, j]
+    for g in range(kernel.goal_frames.shape[0]):
+        e = kernel.goal_frames[g]
+        axis = kernel.goal_axes[g]
+        # the tool axis in the world: R_frame axis, with R_frame = R_joint R_offset (or R_offset)
+        v0 = ff[e, 0] * axis[0] + ff[e, 1] * axis[1] + ff[e, 2] * axis[2]
+        v1 = ff[e, 3] * axis[0] + ff[e, 4] * axis[1] + ff[e, 5] * axis[2]
+        v2 = ff[e, 6] * axis[0] + ff[e, 7] * axis[1] + ff[e, 8] * axis[2]
+        j0 = fi[e]
+        if j0 < 0:
+            a0, a1, a2 = v0, v1, v2
+        else:
+            a0 = R[j0, 0, 0, 0] * v0 + R[j0, 0, 1, 0] * v1 + R[j0, 0, 2, 0] * v2
+            a1 = R[j0, 1, 0, 0] * v0 + R[j0, 1, 1, 0] * v1 + R[j0, 1, 2, 0] * v2
+            a2 = R[j0, 2, 0, 0] * v0 + R[j0, 2, 1, 0] * v1 + R[j0, 2, 2, 0] * v2
+        row = 3 * (n_ee + g)
+        rt[row] = targets[n_ee + g, 0] - a0
+        rt[row + 1] = targets[n_ee + g, 1] - a1
+        rt[row + 2] = targets[n_ee + g, 2] - a2
+        frame_jacobian(e, 0, ji, jf, fi, ff, R, P, J6)
+        for j in range(D):
+            w0, w1, w2 = J6[3, j], J6[4, j], J6[5, j]
+            Jt[row, j] = w1 * a2 - w2 * a1
+            Jt[row + 1, j] = w2 * a0 - w0 * a2
+            Jt[row + 2, j] = w0 * a1 - w1 * a0
 
 
 @njit(cache=True, nogil=True)
@@ -68,7 +99,7 @@ def _run(workspace, x_start, x_prev, targets, tree, kernel, seed):
         xt = local_ask(state, kernel, x_prev)
         if local_done(state):
             break
-        local_residual(xt, targets, tree, buffers, rt, Jt)
+        local_residual(xt, targets, tree, buffers, rt, Jt, kernel)
         local_tell(state, kernel, x_prev, seed, rt, Jt)
     return local_result(state)
 
@@ -90,8 +121,8 @@ def _measured(workspace, x, found, x_prev, targets, tree, kernel, lower, upper):
     R, P, c, s, _ = workspace[1]
     ji, jf, fi, ff = tree
     placements(x.reshape(1, x.shape[0]), ji, jf, True, R, P, c, s)
-    errors = np.empty(targets.shape[0])
-    for e in range(targets.shape[0]):
+    errors = np.empty(fi.shape[0])  # positions only: axis goals are measured by the caller
+    for e in range(fi.shape[0]):
         px, py, pz = frame_position(e, 0, fi, ff, R, P)
         errors[e] = math.sqrt((targets[e, 0] - px) ** 2 + (targets[e, 1] - py) ** 2 + (targets[e, 2] - pz) ** 2)
     motion = 0.0
@@ -172,6 +203,8 @@ def local_checked(
     near_restarts,
     near_scale,
     damping,
+    goal_frames,
+    goal_axes,
     seed,
     lower,
     upper,
@@ -203,6 +236,8 @@ def local_checked(
         near_restarts: see ``lower_margin``.
         near_scale: see ``lower_margin``.
         damping: see ``lower_margin``.
+        goal_frames: see ``lower_margin``.
+        goal_axes: see ``lower_margin``.
         seed: the restarts' seed.
         lower: (D,) the robot's lower bounds (the answer must lie within them).
         upper: (D,) the robot's upper bounds.
@@ -231,6 +266,8 @@ def local_checked(
         near_restarts,
         near_scale,
         damping,
+        goal_frames,
+        goal_axes,
     )
     x, found, evaluations, starts, errors, motion, max_step, fun = local_point(
         x_prev, x_prev, targets, tree, kernel, seed, lower, upper
