@@ -26,15 +26,12 @@ This is a script, not a test.
 from __future__ import annotations
 
 import argparse
-import os
-import platform
-import sys
-import time
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 from numba import njit
+from timing import machine_lines, median_us
 
 import coopik
 from coopik.collision import CollisionModel
@@ -57,43 +54,6 @@ def _kernel_repeat(X, repeats, ji, jf, oi, orr, pairs, buffers, g):
     return acc
 
 
-def _median_us(fn, per_call: int, repeats: int, seconds: float) -> tuple[float, float, float]:
-    """(median, min, max) microseconds per configuration of ``fn``, which handles ``per_call`` of them."""
-    fn()  # warm-up: compilation or cache load
-    calls, elapsed = 1, 0.0
-    while True:
-        t0 = time.perf_counter()
-        for _ in range(calls):
-            fn()
-        elapsed = time.perf_counter() - t0
-        if elapsed >= seconds / 4 or calls >= 1 << 22:
-            break
-        calls *= 4
-    calls = max(1, int(calls * seconds / max(elapsed, 1e-9)))
-    samples = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        for _ in range(calls):
-            fn()
-        samples.append((time.perf_counter() - t0) / (calls * per_call) * 1e6)
-    s = np.array(samples)
-    return float(np.median(s)), float(s.min()), float(s.max())
-
-
-def _machine() -> list[str]:
-    import coal
-    import numba
-
-    load = ", ".join(f"{v:.2f}" for v in os.getloadavg())
-    return [
-        f"command    : {' '.join([os.path.basename(sys.executable)] + sys.argv)}",
-        f"machine    : {platform.machine()}, {os.cpu_count()} logical cores",
-        f"python     : {platform.python_version()}   numpy {np.__version__}   numba {numba.__version__}   "
-        f"pinocchio {pin.__version__}   coal {coal.__version__}",
-        f"load avg   : {load} (1, 5, 15 min) at start",
-    ]
-
-
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(
         description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter
@@ -104,7 +64,11 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
 
     print("bench_collision: clearance of the cooperative youBot pair (D = 16) with its gradient")
-    for line in _machine():
+    import coal
+    import numba
+
+    versions = f"numba {numba.__version__}   pinocchio {pin.__version__}   coal {coal.__version__}"
+    for line in machine_lines(versions):
         print(line)
     robot = coopik.CooperativeRobot.youbots()
     collision = CollisionModel(robot, srdf=SRDF)
@@ -165,22 +129,22 @@ def main(argv: list[str] | None = None) -> int:
             for q in Q:
                 pin.computeDistances(model, data, geometry, gdata, q)
 
-        kernel = _median_us(
+        kernel = median_us(
             lambda X=X: _kernel_repeat(X, inner, tree.joint_ints, tree.joint_reals, oi, orr, pairs, buffers, g),
             len(X) * inner,
             args.repeats,
             args.seconds,
         )
         kernel_all.append(kernel[0])
-        python = _median_us(from_python, len(X), args.repeats, args.seconds)
-        one = _median_us(api_one, len(X), args.repeats, args.seconds)
-        batch = _median_us(
+        python = median_us(from_python, len(X), args.repeats, args.seconds)
+        one = median_us(api_one, len(X), args.repeats, args.seconds)
+        batch = median_us(
             lambda X=X: collision.clearance_gradients(np.repeat(X, 30 // len(X), axis=0)),
             30,
             args.repeats,
             args.seconds,
         )
-        coal_us = _median_us(reference, len(X), args.repeats, args.seconds)
+        coal_us = median_us(reference, len(X), args.repeats, args.seconds)
         distance, pair = collision.clearances(X[:1])
         print(
             f"{label:<16}{distance[0]:>{w}.4f}  {kernel[0]:>{w}.2f}  {python[0]:>{w}.2f}  {one[0]:>{w}.2f}  "

@@ -24,13 +24,13 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import sys
 import time
 
 import numpy as np
 import pinocchio as pin
 from numba import njit
+from timing import machine_lines, median_us
 
 import coopik
 from coopik.kinematics import PinocchioFK
@@ -60,54 +60,6 @@ def _objective_repeat(X, repeats, prob, f, e):
     return acc
 
 
-def _calibrate(fn, seconds: float) -> int:
-    """How many calls of ``fn`` take about ``seconds``."""
-    n, elapsed = 1, 0.0
-    while True:
-        t0 = time.perf_counter()
-        for _ in range(n):
-            fn()
-        elapsed = time.perf_counter() - t0
-        if elapsed >= seconds / 4 or n >= 1 << 24:
-            return max(1, int(n * seconds / max(elapsed, 1e-9)))
-        n *= 4
-
-
-def _median_us(fn, per_call: int, repeats: int, seconds: float) -> tuple[float, float, float]:
-    """(median, min, max) microseconds per configuration of ``fn`` (which handles ``per_call`` rows)."""
-    fn()  # warm-up (compilation / first-call costs)
-    calls = _calibrate(fn, seconds)
-    samples = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        for _ in range(calls):
-            fn()
-        samples.append((time.perf_counter() - t0) / (calls * per_call) * 1e6)
-    s = np.array(samples)
-    return float(np.median(s)), float(s.min()), float(s.max())
-
-
-def _machine() -> list[str]:
-    import numba
-
-    cpu = platform.processor() or "?"
-    try:
-        with open("/proc/cpuinfo") as f:
-            names = [ln.split(":", 1)[1].strip() for ln in f if ln.startswith("model name")]
-        if names:
-            cpu = names[0]
-    except OSError:
-        pass
-    load = ", ".join(f"{v:.2f}" for v in os.getloadavg())
-    return [
-        f"command    : {' '.join([os.path.basename(sys.executable)] + sys.argv)}",
-        f"cpu        : {cpu} ({os.cpu_count()} logical cores, {len(os.sched_getaffinity(0))} usable)",
-        f"python     : {platform.python_version()}   numpy {np.__version__}   numba {numba.__version__}   "
-        f"pinocchio {pin.__version__}   coopik {coopik.__version__}",
-        f"load avg   : {load} (1, 5, 15 min) at start",
-    ]
-
-
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(
         description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter
@@ -120,7 +72,9 @@ def main(argv: list[str] | None = None) -> int:
 
     wall0 = time.perf_counter()
     print("bench_fk: forward kinematics of the cooperative youBot pair (D = 16, 2 end-effectors)")
-    for line in _machine():
+    import numba
+
+    for line in machine_lines(f"numba {numba.__version__}   pinocchio {pin.__version__}   coopik {coopik.__version__}"):
         print(line)
 
     robot = coopik.CooperativeRobot.youbots()
@@ -148,9 +102,9 @@ def main(argv: list[str] | None = None) -> int:
             for q in Q:
                 pin.framesForwardKinematics(model, data, q)
 
-        compiled = _median_us(lambda X=X: robot.positions(X), n, args.repeats, args.seconds)
-        pin_backend = _median_us(lambda X=X: ref.positions(X), n, args.repeats, args.seconds)
-        pin_bare = _median_us(bare_pinocchio, n, args.repeats, args.seconds)
+        compiled = median_us(lambda X=X: robot.positions(X), n, args.repeats, args.seconds)
+        pin_backend = median_us(lambda X=X: ref.positions(X), n, args.repeats, args.seconds)
+        pin_bare = median_us(bare_pinocchio, n, args.repeats, args.seconds)
         rows.append((n, compiled, pin_backend, pin_bare))
 
     w = 12
@@ -172,10 +126,10 @@ def main(argv: list[str] | None = None) -> int:
     # In-kernel cost: one compiled call evaluates a batch of 30 many times.
     X30 = robot.sample(30, rng)
     inner = 2000
-    fk_kernel = _median_us(lambda: _fk_repeat(X30, inner, arrays), 30 * inner, args.repeats, args.seconds)
+    fk_kernel = median_us(lambda: _fk_repeat(X30, inner, arrays), 30 * inner, args.repeats, args.seconds)
     problem = CooperativeIKProblem(robot, [0.6, 0.0, 0.35], [[0.0, -0.5, 0.0]], robot.middle)
     f, e = np.empty(30), np.empty((30, robot.n_ee))
-    obj_kernel = _median_us(
+    obj_kernel = median_us(
         lambda: _objective_repeat(X30, inner, problem.kernel, f, e), 30 * inner, args.repeats, args.seconds
     )
     c30 = next((c for n, c, _, _ in rows if n == 30), None)
