@@ -7,6 +7,7 @@ module-scoped fixture (one load per module).
 from __future__ import annotations
 
 import pytest
+from tracking_support import SIX, M, solved_run
 
 import coopik
 
@@ -15,3 +16,15 @@ import coopik
 def youbot_pair() -> coopik.CooperativeRobot:
     """The paper's two youBots, loaded once per test module."""
     return coopik.CooperativeRobot.youbots()
+
+
+@pytest.fixture(scope="module")
+def tracked(youbot_pair, tmp_path_factory):
+    """An uninterrupted run of the first M = 10 circle points, written to disk as it goes."""
+    return solved_run(youbot_pair, tmp_path_factory, M)
+
+
+@pytest.fixture(scope="module")
+def tracked6(youbot_pair, tmp_path_factory):
+    """An uninterrupted 6-point run, written to disk."""
+    return solved_run(youbot_pair, tmp_path_factory, SIX)

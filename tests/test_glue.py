@@ -374,20 +374,7 @@ def test_plot_tracking_draws_the_results_errors_motion_time_positions_targets_an
     result, _ = mixed_run
     if partial:  # a partial run: K < M points solved, the desired path drawn whole
         result = coopik.TrackingResult.load(_copy_of(result, tmp_path / "run"))
-        for name in (
-            "x",
-            "errors",
-            "positions",
-            "motion",
-            "max_step",
-            "time",
-            "generations",
-            "evaluations",
-            "found",
-            "in_bounds",
-            "phase",
-        ):
-            setattr(result, name, getattr(result, name)[:2])
+        result.keep_first(2)
     written = report.plot_tracking(result, tmp_path / "plots")
     assert [p.name for p in written] == ["tracking_paths.png", "tracking_errors.png", "tracking_joints.png"]
     assert all(p.is_file() for p in written)

@@ -7,24 +7,12 @@ import shutil
 
 import numpy as np
 import pytest
-from tracking_support import SEED, SIX, M, assert_same_run, hand_built, solved_run
+from tracking_support import SEED, SIX, M, assert_same_run, hand_built
 
 import coopik
 from coopik.exceptions import ResultsError
 from coopik.result_files import METRICS, SUMMARY, TRAJECTORY
 from coopik.solvers import SolvedPoints
-
-
-@pytest.fixture(scope="module")
-def tracked(youbot_pair, tmp_path_factory):
-    """An uninterrupted run of the first 10 circle points, written to disk as it goes."""
-    return solved_run(youbot_pair, tmp_path_factory, M)
-
-
-@pytest.fixture(scope="module")
-def tracked6(youbot_pair, tmp_path_factory):
-    """An uninterrupted 6-point run, written to disk."""
-    return solved_run(youbot_pair, tmp_path_factory, SIX)
 
 
 def test_results_folder_holds_csvs_and_a_summary_as_the_run_goes(tracked):

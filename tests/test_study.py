@@ -241,24 +241,10 @@ def test_a_partial_job_is_resumed_to_the_uninterrupted_numbers(tiny, tmp_path: P
     folder = copy / "part2" / "rose" / "run_02"
     full = coopik.TrackingResult.load(folder)
     keep = 2
-    cut = {
-        f: getattr(full, f)[:keep]
-        for f in (
-            "x",
-            "errors",
-            "positions",
-            "motion",
-            "max_step",
-            "time",
-            "generations",
-            "evaluations",
-            "found",
-            "in_bounds",
-            "phase",
-        )
-    }
     shutil.rmtree(folder)
-    dataclasses.replace(full, **cut).save(folder)
+    partial = dataclasses.replace(full)  # a copy: `full` stays whole for the check below
+    partial.keep_first(keep)
+    partial.save(folder)
     job = next(j for j in study.study_jobs(PATHS, ALGORITHMS, RUNS, M, 3, copy) if j.folder == str(folder))
     assert study.job_status(job) == "partial"
     resumed = study.run_study(

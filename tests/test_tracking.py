@@ -17,7 +17,6 @@ from tracking_support import (
     copy_run,
     keep_rows,
     set_completed,
-    solved_run,
     track,
     truncate_last_line,
 )
@@ -31,18 +30,6 @@ from coopik.tracking import METRICS, SUMMARY, TRAJECTORY
 @pytest.fixture(scope="module")
 def circle10():
     return circle(M)
-
-
-@pytest.fixture(scope="module")
-def tracked(youbot_pair, tmp_path_factory):
-    """An uninterrupted run of the first 10 circle points, written to disk as it goes."""
-    return solved_run(youbot_pair, tmp_path_factory, M)
-
-
-@pytest.fixture(scope="module")
-def tracked6(youbot_pair, tmp_path_factory):
-    """An uninterrupted 6-point run, written to disk."""
-    return solved_run(youbot_pair, tmp_path_factory, SIX)
 
 
 def test_first_10_circle_points_are_all_found_with_rms_below_1e4(tracked, youbot_pair, circle10):
