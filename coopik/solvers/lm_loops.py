@@ -11,7 +11,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ..kinematics.compiled import block_buffers, frame_position, placements
+from ..kinematics.compiled import block_buffers, frame_position, frame_rotation, placements
 from ..kinematics.jacobian import frame_jacobian
 from ..kinematics.tree import TreeArrays
 from .lm_kernels import LocalKernel, local_ask, local_done, local_result, local_start, local_state, local_tell
@@ -45,7 +45,7 @@ def local_residual(xt, targets, tree, buffers, rt, Jt, kernel):
     tool axis, whose Jacobian column j is ``w_j x a_g`` (w_j: the frame's angular Jacobian).
     """
     ji, jf, fi, ff = tree
-    R, P, c, s, J6 = buffers
+    R, P, c, s, J6, Rf = buffers
     D, n_ee = xt.shape[0], fi.shape[0]
     placements(xt.reshape(1, D), ji, jf, True, R, P, c, s)
     for e in range(n_ee):
@@ -57,30 +57,27 @@ def local_residual(xt, targets, tree, buffers, rt, Jt, kernel):
         for a in range(3):
             for j in range(D):
                 Jt[3 * e + a, j] = J6[a, j]
-    for g in range(kernel.goal_frames.shape[0]):
-        e = kernel.goal_frames[g]
-        axis = kernel.goal_axes[g]
-        # the tool axis in the world: R_frame axis, with R_frame = R_joint R_offset (or R_offset)
-        v0 = ff[e, 0] * axis[0] + ff[e, 1] * axis[1] + ff[e, 2] * axis[2]
-        v1 = ff[e, 3] * axis[0] + ff[e, 4] * axis[1] + ff[e, 5] * axis[2]
-        v2 = ff[e, 6] * axis[0] + ff[e, 7] * axis[1] + ff[e, 8] * axis[2]
-        j0 = fi[e]
-        if j0 < 0:
-            a0, a1, a2 = v0, v1, v2
-        else:
-            a0 = R[j0, 0, 0, 0] * v0 + R[j0, 0, 1, 0] * v1 + R[j0, 0, 2, 0] * v2
-            a1 = R[j0, 1, 0, 0] * v0 + R[j0, 1, 1, 0] * v1 + R[j0, 1, 2, 0] * v2
-            a2 = R[j0, 2, 0, 0] * v0 + R[j0, 2, 1, 0] * v1 + R[j0, 2, 2, 0] * v2
-        row = 3 * (n_ee + g)
-        rt[row] = targets[n_ee + g, 0] - a0
-        rt[row + 1] = targets[n_ee + g, 1] - a1
-        rt[row + 2] = targets[n_ee + g, 2] - a2
-        frame_jacobian(e, 0, ji, jf, fi, ff, R, P, J6)
-        for j in range(D):
-            w0, w1, w2 = J6[3, j], J6[4, j], J6[5, j]
-            Jt[row, j] = w1 * a2 - w2 * a1
-            Jt[row + 1, j] = w2 * a0 - w0 * a2
-            Jt[row + 2, j] = w0 * a1 - w1 * a0
+        for g in range(kernel.goal_frames.shape[0]):
+            if kernel.goal_frames[g] == e:  # the frame's Jacobian is in J6 already
+                _axis_rows(g, n_ee, e, kernel.goal_axes[g], targets, fi, ff, R, J6, Rf, rt, Jt)
+
+
+@njit(cache=True, nogil=True)
+def _axis_rows(g, n_ee, e, axis, targets, fi, ff, R, J6, Rf, rt, Jt):
+    """Rows of axis goal g on frame e: ``d_g - a_g`` and ``w_j x a_g``, with ``J6`` frame e's Jacobian."""
+    frame_rotation(e, 0, fi, ff, R, Rf)
+    a0 = Rf[0, 0] * axis[0] + Rf[0, 1] * axis[1] + Rf[0, 2] * axis[2]
+    a1 = Rf[1, 0] * axis[0] + Rf[1, 1] * axis[1] + Rf[1, 2] * axis[2]
+    a2 = Rf[2, 0] * axis[0] + Rf[2, 1] * axis[1] + Rf[2, 2] * axis[2]
+    row = 3 * (n_ee + g)
+    rt[row] = targets[n_ee + g, 0] - a0
+    rt[row + 1] = targets[n_ee + g, 1] - a1
+    rt[row + 2] = targets[n_ee + g, 2] - a2
+    for j in range(J6.shape[1]):
+        w0, w1, w2 = J6[3, j], J6[4, j], J6[5, j]
+        Jt[row, j] = w1 * a2 - w2 * a1
+        Jt[row + 1, j] = w2 * a0 - w0 * a2
+        Jt[row + 2, j] = w0 * a1 - w1 * a0
 
 
 @njit(cache=True, nogil=True)
@@ -88,7 +85,7 @@ def _workspace(tree, D, n_ee, x_start):
     """A solver state and the kinematics scratch for one point after another (no allocation per point)."""
     m = 3 * n_ee
     R, P, c, s = block_buffers(tree[0].shape[0], 1)
-    return local_state(D, m, x_start), (R, P, c, s, np.empty((6, D))), np.empty(m), np.empty((m, D))
+    return local_state(D, m, x_start), (R, P, c, s, np.empty((6, D)), np.empty((3, 3))), np.empty(m), np.empty((m, D))
 
 
 @njit(cache=True, nogil=True)
@@ -118,7 +115,7 @@ def local_run(x_start, x_prev, targets, tree, kernel, seed):
 @njit(cache=True, nogil=True)
 def _measured(workspace, x, found, x_prev, targets, tree, kernel, lower, upper):
     """``(errors (n_ee,) [m], motion, max_step, fun, found)`` of an answer ``x``, by its FK."""
-    R, P, c, s, _ = workspace[1]
+    R, P, c, s = workspace[1][:4]
     ji, jf, fi, ff = tree
     placements(x.reshape(1, x.shape[0]), ji, jf, True, R, P, c, s)
     errors = np.empty(fi.shape[0])  # positions only: axis goals are measured by the caller
