@@ -2,7 +2,7 @@
 
 The collision model: the pair's URDF collision geometry (20 objects: a box per base, capsules
 fitted to the arm links, a box per gripper) and its 146 checked pairs (adjacent links and the
-links of ``tests/data/coop_youbots.srdf``, which overlap in every configuration, left out).
+links of ``urdf/coop_youbots.srdf``, which overlap in every configuration, left out).
 Printed, in microseconds per configuration (medians over repeats, after a warm-up so numba's
 compilation or cache load is excluded), at the paper's x0 of parts 1 and 2 and at configurations
 near them (the path-tracking regime):
@@ -39,7 +39,7 @@ from coopik.collision.clearance import clearance_at, clearance_buffers
 from coopik.collision.reference import coal_distances, with_pairs
 from coopik.paper import PART1_X0, PART2_X0
 
-SRDF = Path(__file__).resolve().parent.parent / "tests" / "data" / "coop_youbots.srdf"
+SRDF = Path(__file__).resolve().parent.parent / "urdf" / "coop_youbots.srdf"
 BUDGET_US = 100.0  # [µs] per path point with avoidance on (the later issue's budget)
 
 

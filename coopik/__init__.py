@@ -25,6 +25,8 @@ _LAZY = {
     "TrackingResult": "results",
     "track_path": "tracking",
     "track_object": "tracking",
+    "Orientation": "goals",
+    "CollisionSettings": "goals",
     "LMSettings": "solvers",
     "HybridSettings": "solvers",
     "algorithms": "solvers",
@@ -36,6 +38,8 @@ _SUBMODULES = (
     "optimizers",
     "paths",
     "poses",
+    "goals",
+    "collision",
     "solvers",
     "kinematics",
     "problem",
@@ -59,6 +63,7 @@ if TYPE_CHECKING:  # for type checkers and IDEs: the same names, imported eagerl
     from . import exceptions, optimizers, paths, poses, solvers
     from .batch import BatchResult, solve_many
     from .exceptions import CoopikError
+    from .goals import CollisionSettings, Orientation
     from .ik import IKSolution, solve_ik
     from .problem import CooperativeIKProblem, ProblemSettings
     from .results import TrackingResult
@@ -97,6 +102,8 @@ __all__ = [
     "TrackingResult",
     "track_path",
     "track_object",
+    "Orientation",
+    "CollisionSettings",
     "LMSettings",
     "HybridSettings",
     "algorithms",

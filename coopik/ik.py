@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .exceptions import InputError, SettingsError
+from .goals import resolve_goals
 from .kinematics.compiled import all_finite, within_reach
 from .problem import ProblemSettings, relative_array
 from .robot import CooperativeRobot
@@ -90,6 +91,8 @@ def solve_ik(
     *,
     objective: ProblemSettings | None = None,
     warm_start: bool = False,
+    orientation=None,
+    collision=None,
 ) -> IKSolution:
     """Solve the cooperative IK of one point.
 
@@ -106,6 +109,10 @@ def solve_ik(
             population algorithms) and the paper objective's weights and stop rule.
         warm_start: put ``x_prev`` into a population's first generation (an extension of the
             paper, which draws the population anew at every point; population algorithms only).
+        orientation: one :class:`~coopik.goals.Orientation` (or None: free) per end-effector, or
+            None; the answer's ``orientation_errors`` [rad] say how well they hold.
+        collision: collision avoidance (:class:`~coopik.goals.CollisionSettings`, a mapping, True
+            for the defaults, or None: off); the answer's ``clearance`` [m] is its least distance.
 
     Returns:
         The best configuration found; ``found`` is False, honestly, when the tolerance was not met.
@@ -119,7 +126,8 @@ def solve_ik(
     solver.check_robot(robot)
     settings = solver.check_settings(settings)
     objective = resolve_objective(objective, solver)
-    if _plain(robot, target, relative, x_prev):
+    goals = None if orientation is None and collision is None else resolve_goals(robot, orientation, collision)
+    if goals is None and _plain(robot, target, relative, x_prev):
         # a compiled solver checks the values in its own call; a wrong one falls through to the
         # checks below, which say what is wrong
         solution = solver.solve_checked(robot, target, relative, x_prev, objective, settings, rng)
@@ -132,4 +140,15 @@ def solve_ik(
     targets[0] = target
     targets[1:] = target + relative
     check_reach(robot, targets)
-    return solver.solve(robot, target, relative, x_prev, objective, settings, rng, warm_start=warm_start)
+    if goals is None:
+        return solver.solve(robot, target, relative, x_prev, objective, settings, rng, warm_start=warm_start)
+    solution = solver.solve(
+        robot, target, relative, x_prev, objective, settings, rng, warm_start=warm_start, goals=goals
+    )
+    errors, clearance = goals.measure(robot, solution.x[None])
+    solution.orientation_errors = None if errors is None else errors[0]
+    solution.clearance = None if clearance is None else float(clearance[0])
+    solution.found = bool(
+        solution.found and goals.met(solution.orientation_errors, solution.clearance, objective.angle_tolerance)
+    )
+    return solution

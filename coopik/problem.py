@@ -64,14 +64,17 @@ class ProblemSettings:
     tolerance: float | None = (
         None  # position tolerance of every end-effector [m]; None: the solver's default (PAPER_TOLERANCE for the population algorithms)
     )
+    orientation_tolerance: float | None = (
+        None  # [rad] tolerance of every orientation target; None: the position tolerance's number
+    )
     stop_rule: str = "max"  # "max": every e_k < tol (paper); "sum": sum e_k < tol; "fprime": f' < tol
     objective_norm: str = "norm"  # "norm" (paper) or "squared" (a known-wrong variant, kept for the test that shows it)
     strict_bounds: bool = True  # a solution counts as found only inside the bounds (off: the paper's rule)
 
     def __post_init__(self):
-        for name in ("alpha", "beta", "delta", "tolerance"):
+        for name in ("alpha", "beta", "delta", "tolerance", "orientation_tolerance"):
             value = getattr(self, name)
-            if name == "tolerance" and value is None:
+            if name in ("tolerance", "orientation_tolerance") and value is None:
                 continue
             if isinstance(value, bool):  # a bool is an int to Python: `alpha: true` would become 1
                 raise SettingsError(
@@ -83,6 +86,11 @@ class ProblemSettings:
         if self.tolerance is not None and self.tolerance <= 0:
             raise SettingsError(
                 f"objective setting 'tolerance' must be > 0 [m] (or None: the solver's default), got {self.tolerance!r}"
+            )
+        if self.orientation_tolerance is not None and self.orientation_tolerance <= 0:
+            raise SettingsError(
+                "objective setting 'orientation_tolerance' must be > 0 [rad] (or None: the position tolerance's "
+                f"number), got {self.orientation_tolerance!r}"
             )
         if self.stop_rule not in STOP_RULES:
             raise SettingsError(
@@ -102,6 +110,13 @@ class ProblemSettings:
             SettingsError: ``default`` is not a finite number > 0.
         """
         return replace(self, tolerance=default if self.tolerance is None else self.tolerance)
+
+    @property
+    def angle_tolerance(self) -> float:
+        """[rad] the orientation targets' tolerance: ``orientation_tolerance``, else the position tolerance's number."""
+        if self.orientation_tolerance is not None:
+            return float(self.orientation_tolerance)
+        return float(self.tolerance if self.tolerance is not None else PAPER_TOLERANCE)
 
     def to_dict(self) -> dict:
         """The settings as a plain dict (for summaries)."""

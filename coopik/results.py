@@ -76,6 +76,9 @@ class TrackingResult:
     model: dict | None = None  # CooperativeRobot.spec, to rebuild the robot
     warm_start: bool = False  # each point's population was seeded with the previous solution
     model_hash: dict | None = None  # model_hash(robot): what a resumed run must be solved with
+    goals: dict | None = None  # coopik.goals.Goals.summary(): orientation targets and collision avoidance (None: none)
+    orientation_errors: np.ndarray | None = None  # (K, n_ee) [rad] angle off each orientation target (NaN: free)
+    clearance: np.ndarray | None = None  # (K,) [m] least distance between the checked collision objects
     dropped: int = field(default=0, compare=False)  # points the summary counted but the files did not hold intact
     dropped_note: str = field(default="", compare=False)  # which row was bad and why (when dropped > 0)
     _robot: CooperativeRobot | None = field(default=None, repr=False, compare=False)
@@ -123,11 +126,20 @@ class TrackingResult:
         self.in_bounds = np.append(self.in_bounds, np.all((solved.x >= lower) & (solved.x <= upper), axis=1))
         for name in ("motion", "max_step", "time", "generations", "evaluations", "found", "phase"):
             setattr(self, name, np.append(getattr(self, name), getattr(solved, name)))
+        if solved.orientation_errors is not None:
+            before = (
+                self.orientation_errors if self.orientation_errors is not None else np.empty((0, self.errors.shape[1]))
+            )
+            self.orientation_errors = np.vstack([before, solved.orientation_errors])
+        if solved.clearance is not None:
+            before = self.clearance if self.clearance is not None else np.empty(0)
+            self.clearance = np.append(before, solved.clearance)
 
     def keep_first(self, count: int) -> None:
         """Drop every point after the first ``count`` (what the files hold when a write was cut short)."""
-        for name in _PER_POINT:
-            setattr(self, name, getattr(self, name)[:count])
+        for name in _PER_POINT + ("orientation_errors", "clearance"):
+            if getattr(self, name) is not None:
+                setattr(self, name, getattr(self, name)[:count])
 
     def robot(self) -> CooperativeRobot:
         """The robot the path was tracked with (rebuilt from :attr:`model` when loaded)."""

@@ -17,6 +17,7 @@ __all__ = [
     "shipped_model",
     "shipped_path",
     "shipped_name",
+    "shipped_srdf",
     "YOUBOT_END_EFFECTORS",
     "youbots_xacro_path",
     "youbot_xacro_path",
@@ -29,11 +30,15 @@ class ShippedModel(NamedTuple):
     file: str  # the xacro file's name under urdf/
     end_effectors: tuple[str, ...]  # the frames used when none are given, master first
     summary: str  # one line for listings
+    srdf: str | None = None  # an SRDF file under urdf/ whose <disable_collisions> pairs are never checked
 
 
 SHIPPED: dict[str, ShippedModel] = {
     "youbots": ShippedModel(
-        "coop_youbots.urdf.xacro", ("mm1_tool", "mm2_tool"), "the paper's two KUKA youBots, mm1_ the master"
+        "coop_youbots.urdf.xacro",
+        ("mm1_tool", "mm2_tool"),
+        "the paper's two KUKA youBots, mm1_ the master",
+        "coop_youbots.srdf",
     ),
     "youbot": ShippedModel("youbot_single.urdf.xacro", ("tool",), "one KUKA youBot, the team member of task files"),
 }
@@ -63,16 +68,25 @@ def shipped_name(model: str) -> str:
     return model
 
 
-def shipped_path(name: str) -> Path:
-    """Path of the xacro file of the shipped model ``name`` (a key of :data:`SHIPPED`)."""
+def shipped_path(name: str, file: str | None = None) -> Path:
+    """Path of the xacro file of the shipped model ``name`` (a key of :data:`SHIPPED`), or of its ``file``."""
     import importlib.resources  # here: `coopik --help` should not pay for it
 
-    file = SHIPPED[name].file
+    file = SHIPPED[name].file if file is None else file
     try:
         return Path(str(importlib.resources.files("coopik.urdf") / file))
     except ModuleNotFoundError:
         # a source checkout imported without installing: urdf/ sits beside the package
         return Path(__file__).resolve().parent.parent / "urdf" / file
+
+
+def shipped_srdf(robot) -> Path | None:
+    """The SRDF shipped with ``robot``'s model (its disabled collision pairs), or None."""
+    spec = getattr(robot, "spec", None) or {}
+    model = shipped_model(shipped_name(spec["model"])) if isinstance(spec.get("model"), str) else None
+    if model is None or model.srdf is None:
+        return None
+    return shipped_path(shipped_name(spec["model"]), model.srdf)
 
 
 YOUBOT_END_EFFECTORS = SHIPPED["youbots"].end_effectors

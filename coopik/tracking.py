@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -30,6 +30,7 @@ from .checkpoint import ResultWriter as _ResultWriter  # noqa: F401  (the names 
 from .checkpoint import fsync_folder as _fsync_folder  # noqa: F401
 from .checkpoint import lock_folder as _lock_folder  # noqa: F401
 from .exceptions import InputError
+from .goals import Goals, resolve_goals
 from .ik import IKSolution, check_reach, resolve_objective, warm_up
 from .optimizers import as_seed
 from .paths import MAX_POINTS
@@ -73,6 +74,7 @@ class _Inputs:
     relative: np.ndarray  # (n_ee - 1, 3) or, per point, (M, n_ee - 1, 3) [m]
     x0: np.ndarray  # (D,) within the bounds
     seed: int  # the run's seed
+    goals: Goals | None = None  # orientation targets and collision avoidance (None: positions only)
 
 
 def track_path(
@@ -91,6 +93,8 @@ def track_path(
     resume: bool = False,
     overwrite: bool = False,
     on_point: Callable[[int, IKSolution], None] | None = None,
+    orientation=None,
+    collision=None,
 ) -> TrackingResult:
     """Track a master path with the cooperative IK, point by point (paper Fig. 4).
 
@@ -118,6 +122,10 @@ def track_path(
             holds a run is an error: nothing is lost by accident).
         on_point: ``on_point(k, solution)`` after each solved point (e.g. a live viewer); the
             compiled solvers call it for every point of a chunk once the chunk is solved.
+        orientation: one :class:`~coopik.goals.Orientation` (or None: free) per end-effector,
+            in the world frame, or None; see :mod:`coopik.goals`.
+        collision: collision avoidance: a :class:`~coopik.goals.CollisionSettings`, a mapping
+            of its fields, True (clearance 0.02 m) or None (off).
 
     Returns:
         The tracked path. A point that misses the tolerance is kept and reported in
@@ -131,7 +139,51 @@ def track_path(
         ResultsError: ``out`` is being written by another run, holds a run and neither
             ``resume`` nor ``overwrite`` is given, or holds a run that this one cannot resume.
     """
+    return _track(
+        robot,
+        path,
+        relative,
+        x0,
+        algorithm,
+        settings,
+        rng,
+        progress,
+        objective=objective,
+        warm_start=warm_start,
+        out=out,
+        resume=resume,
+        overwrite=overwrite,
+        on_point=on_point,
+        orientation=orientation,
+        collision=collision,
+    )
+
+
+def _track(
+    robot,
+    path,
+    relative,
+    x0,
+    algorithm,
+    settings,
+    rng,
+    progress,
+    *,
+    objective=None,
+    warm_start=False,
+    out=None,
+    resume=False,
+    overwrite=False,
+    on_point=None,
+    orientation=None,
+    collision=None,
+    object_rotations=None,
+) -> TrackingResult:
+    """:func:`track_path`, with the held object's rotations for orientation targets in its frame."""
     inputs = _check(robot, path, relative, x0, algorithm, settings, rng, objective, resume=resume, overwrite=overwrite)
+    goals = resolve_goals(robot, orientation, collision, inputs.path.shape[0], object_rotations)
+    if goals is not None:
+        inputs = replace(inputs, goals=goals)
     result = _empty_result(robot, inputs, warm_start)
     writer = None
     if out is not None:
@@ -169,7 +221,9 @@ def track_object(
         settings: as :func:`track_path`.
         rng: as :func:`track_path`.
         progress: as :func:`track_path`.
-        **options: the keyword options of :func:`track_path` (``objective``, ``out``, ...).
+        **options: the keyword options of :func:`track_path` (``objective``, ``out``,
+            ``orientation``, ``collision``, ...); an orientation target's ``frame: object``
+            turns with the object.
 
     Returns:
         The :class:`TrackingResult`; its ``path`` is the master's grasp point and its
@@ -192,7 +246,9 @@ def track_object(
             name="grasps",
         )
     path, relative = master_and_relative(poses, grasps)
-    return track_path(robot, path, relative, x0, algorithm, settings, rng, progress, **options)
+    return _track(
+        robot, path, relative, x0, algorithm, settings, rng, progress, object_rotations=poses.rotations, **options
+    )
 
 
 def _check(robot, path, relative, x0, algorithm, settings, rng, objective, *, resume, overwrite) -> _Inputs:
@@ -263,6 +319,7 @@ def _empty_result(robot: CooperativeRobot, inputs: _Inputs, warm_start: bool) ->
         objective=inputs.objective.to_dict(),
         model=robot.spec,
         warm_start=warm_start,
+        goals=None if inputs.goals is None else inputs.goals.summary(),
         _robot=robot,
     )
 
@@ -278,7 +335,7 @@ def _run(
     on_point: Callable[[int, IKSolution], None] | None,
 ) -> None:
     """Solve the points ``result`` lacks, chunk by chunk, adding them to it (and to the folder)."""
-    solver, path = inputs.solver, inputs.path
+    solver, path, goals = inputs.solver, inputs.path, inputs.goals
     M = path.shape[0]
     seeds = solver.point_seeds(inputs.seed, M)
     lower, upper = robot.bounds
@@ -302,9 +359,14 @@ def _run(
                 inputs.settings,
                 seeds[k:stop],
                 warm_start=warm_start,
+                goals=None if goals is None else goals.part(k, stop),
             )
             if solver.batched and time.perf_counter() - begin < 0.25 * CHECKPOINT_INTERVAL:
                 chunk *= 2  # compiled solvers: fewer, longer calls, so per-call costs stay small
+            if goals is not None:  # measured here, whatever solved the points: a point off its goals is not found
+                part = goals.part(k, stop)
+                solved.orientation_errors, solved.clearance = part.measure(robot, solved.x)
+                solved.found &= part.met(solved.orientation_errors, solved.clearance, inputs.objective.angle_tolerance)
             positions = solved.positions if solved.positions is not None else robot.positions(solved.x)
             result.add_points(solved, positions, lower, upper)
             if writer is not None:

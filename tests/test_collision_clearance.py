@@ -10,7 +10,7 @@ import pytest
 from coopik.collision import CollisionModel
 from coopik.collision.clearance import clearance_at, clearance_buffers, clearances, world_clearances
 
-SRDF = Path(__file__).parent / "data" / "coop_youbots.srdf"
+SRDF = Path(__file__).resolve().parent.parent / "urdf" / "coop_youbots.srdf"
 
 
 @pytest.fixture(scope="module")

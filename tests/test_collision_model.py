@@ -13,7 +13,7 @@ from coopik.collision import BOX, CollisionModel
 from coopik.collision.reference import coal_distances, with_pairs
 from coopik.paper import PART1_X0, PART2_X0
 
-SRDF = Path(__file__).parent / "data" / "coop_youbots.srdf"
+SRDF = Path(__file__).resolve().parent.parent / "urdf" / "coop_youbots.srdf"
 
 
 @pytest.fixture(scope="module")

@@ -12,7 +12,7 @@ from coopik.collision import BETWEEN, WITHIN, WORLD, CollisionModel, parse_srdf,
 from coopik.exceptions import FrameNotFound, InputError
 
 DATA = Path(__file__).parent / "data"
-SRDF = DATA / "coop_youbots.srdf"
+SRDF = Path(__file__).resolve().parent.parent / "urdf" / "coop_youbots.srdf"
 PAIR = Path(coopik.__file__).parent.parent / "urdf" / "coop_youbots.urdf.xacro"
 
 

@@ -50,6 +50,10 @@ class IKSolution:
     evaluations: int  # objective or kinematics evaluations
     time: float  # wall time of the solve [s]
     phase: str = "global"  # which phase gave x: one of PHASES
+    orientation_errors: np.ndarray | None = (
+        None  # (n_ee,) [rad] angle off each orientation target (NaN: free); None: no targets
+    )
+    clearance: float | None = None  # [m] least distance between the checked collision objects; None: not checked
 
 
 @dataclass
@@ -67,6 +71,8 @@ class SolvedPoints:
     time: np.ndarray  # (K,) [s] solve time per point (see Solver.track)
     phase: np.ndarray  # (K,) str, one of PHASES
     positions: np.ndarray | None = None  # (K, n_ee, 3) [m] end-effector positions, when the solver measured them
+    orientation_errors: np.ndarray | None = None  # (K, n_ee) [rad] angle off each orientation target (NaN: free)
+    clearance: np.ndarray | None = None  # (K,) [m] least distance between the checked collision objects
 
     @classmethod
     def from_solutions(cls, solutions: Sequence[IKSolution]) -> SolvedPoints:
@@ -82,6 +88,10 @@ class SolvedPoints:
             evaluations=np.array([s.evaluations for s in solutions], dtype=int),
             time=np.array([s.time for s in solutions], dtype=float),
             phase=np.array([s.phase for s in solutions], dtype="<U7"),
+            orientation_errors=None
+            if solutions[0].orientation_errors is None
+            else np.array([s.orientation_errors for s in solutions]),
+            clearance=None if solutions[0].clearance is None else np.array([s.clearance for s in solutions]),
         )
 
     def __len__(self) -> int:
@@ -137,7 +147,7 @@ class Solver(ABC):
 
     @abstractmethod
     def solve(
-        self, robot, target, relative, x_prev, objective, settings, rng, *, warm_start: bool = False
+        self, robot, target, relative, x_prev, objective, settings, rng, *, warm_start: bool = False, goals=None
     ) -> IKSolution:
         """Solve one point.
 
@@ -150,6 +160,9 @@ class Solver(ABC):
             settings: this solver's settings, checked.
             rng: a seed or a ``numpy.random.Generator`` (or a ``SeedSequence`` from :meth:`point_seeds`).
             warm_start: put ``x_prev`` into a population's first generation (population solvers).
+            goals: the point's orientation targets and collision avoidance
+                (:class:`~coopik.goals.Goals` of one point), or None. The caller measures
+                how well they hold (:meth:`~coopik.goals.Goals.measure`).
         """
 
     def solve_checked(self, robot, target, relative, x_prev, objective, settings, rng) -> IKSolution | None:
@@ -164,7 +177,7 @@ class Solver(ABC):
         return None
 
     def track(
-        self, robot, path, relative, x_prev, objective, settings, seeds, *, warm_start: bool = False
+        self, robot, path, relative, x_prev, objective, settings, seeds, *, warm_start: bool = False, goals=None
     ) -> SolvedPoints:
         """Solve the points ``path`` (K, 3) in order, each from the previous solution.
 
@@ -178,6 +191,7 @@ class Solver(ABC):
             settings: this solver's settings, checked.
             seeds: K entries of :meth:`point_seeds`.
             warm_start: as :meth:`solve`, for every point.
+            goals: the K points' :class:`~coopik.goals.Goals`, or None.
 
         Returns:
             The K solutions; a point that misses is kept, and the next starts from it.
@@ -194,6 +208,7 @@ class Solver(ABC):
                 settings,
                 np.random.default_rng(seeds[k]),
                 warm_start=warm_start,
+                goals=None if goals is None else goals.part(k, k + 1),
             )
             solutions.append(sol)
             # a slightly infeasible answer (strict_bounds off) must not make the next x_prev invalid
