@@ -230,7 +230,9 @@ class LocalSolver(Solver):
         # one word per point, drawn at once: spawning a SeedSequence per point costs more than solving it
         return np.random.SeedSequence(seed).generate_state(points).astype(np.int64)
 
-    def solve(self, robot, target, relative, x_prev, objective, settings, rng, *, warm_start=False) -> IKSolution:
+    def solve(
+        self, robot, target, relative, x_prev, objective, settings, rng, *, warm_start=False, goals=None
+    ) -> IKSolution:
         """Solve one point from ``x_prev``: lm with its restarts, then :meth:`rescue` where none reached."""
         solution = self.solve_checked(robot, target, relative, x_prev, objective, settings, rng)
         if solution is not None:
@@ -313,7 +315,9 @@ class LocalSolver(Solver):
             generations,
         )
 
-    def track(self, robot, path, relative, x_prev, objective, settings, seeds, *, warm_start=False) -> SolvedPoints:
+    def track(
+        self, robot, path, relative, x_prev, objective, settings, seeds, *, warm_start=False, goals=None
+    ) -> SolvedPoints:
         """Track ``path`` in the compiled local loop, rescuing what it misses (see :meth:`Solver.track`)."""
         kernel = local_kernel(robot, objective.tolerance, settings)
 

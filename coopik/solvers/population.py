@@ -37,7 +37,9 @@ class PopulationSolver(Solver):
                 "give them bounds (robot bounds, or the task's robot.bounds), or use 'hybrid' or 'lm', which need none"
             )
 
-    def solve(self, robot, target, relative, x_prev, objective, settings, rng, *, warm_start=False) -> IKSolution:
+    def solve(
+        self, robot, target, relative, x_prev, objective, settings, rng, *, warm_start=False, goals=None
+    ) -> IKSolution:
         """Solve one point by the population algorithm on the paper's objective (see :meth:`Solver.solve`)."""
         problem = CooperativeIKProblem(robot, target, relative, x_prev, objective)
         res = minimize(
