@@ -38,6 +38,7 @@ __all__ = [
     "bounding_spheres",
     "closest_pair",
     "add_point_gradient",
+    "lane_clearance",
     "clearances",
     "object_rows",
     "pair_distances",
@@ -175,7 +176,7 @@ def add_point_gradient(g, sign, w, o, node, lane, ji, jf, R, P):
 
 
 @njit(cache=True, nogil=True)
-def _lane_clearance(lane, ji, jf, obj_ints, obj_reals, pairs, R, P, world, spheres, lower, witness, scratch, g, hint):
+def lane_clearance(lane, ji, jf, obj_ints, obj_reals, pairs, R, P, world, spheres, lower, witness, scratch, g, hint):
     """Clearance and closest pair of one placed lane; the gradient into ``g`` if it is not empty."""
     place_objects(lane, obj_ints, obj_reals, R, P, world)
     d, i = closest_pair(obj_ints[:, 0], world, spheres, pairs, lower, witness, scratch, hint)
@@ -209,7 +210,7 @@ def clearances(X, ji, jf, obj_ints, obj_reals, pairs, gradients):
         block_placements(X, n0, count, ji, jf, False, R, P, c, s)
         for lane in range(count):
             g = grad[n0 + lane] if gradients else none
-            dist[n0 + lane], hint = _lane_clearance(
+            dist[n0 + lane], hint = lane_clearance(
                 lane, ji, jf, obj_ints, obj_reals, pairs, R, P, world, spheres, lower, witness, scratch, g, hint
             )
             index[n0 + lane] = hint
@@ -273,7 +274,7 @@ def clearance_at(x, ji, jf, obj_ints, obj_reals, pairs, buffers, g):
     """
     R, P, c, s, world, spheres, lower, witness, scratch, last = buffers
     placements(x, ji, jf, False, R, P, c, s)
-    d, i = _lane_clearance(
+    d, i = lane_clearance(
         0, ji, jf, obj_ints, obj_reals, pairs, R, P, world, spheres, lower, witness, scratch, g, last[0]
     )
     last[0] = i

@@ -22,7 +22,16 @@ from .base import IKSolution, SolvedPoints, Solver
 from .lm_kernels import DONE, LocalKernel, local_ask, local_result, local_state, local_tell
 from .lm_loops import CHECKED, local_checked, local_run, local_track
 
-__all__ = ["LMSettings", "LocalSolver", "LOCAL_TOLERANCE", "local_kernel", "run_local", "point_solution"]
+__all__ = [
+    "LMSettings",
+    "LocalSolver",
+    "LOCAL_TOLERANCE",
+    "local_kernel",
+    "goal_kernel",
+    "goal_targets",
+    "run_local",
+    "point_solution",
+]
 
 LOCAL_TOLERANCE = 1e-9  # [m] lm's and hybrid's default tolerance: machine-level precision unless asked for less
 
@@ -117,17 +126,56 @@ def _local_kernel(robot, tolerance: float, settings: LMSettings, restarts: int |
         damping=float(settings.damping),
         goal_frames=_NO_GOALS[0],
         goal_axes=_NO_GOALS[1],
+        obj_ints=_NO_OBJECTS[0],
+        obj_reals=_NO_OBJECTS[1],
+        pairs=_NO_OBJECTS[2],
+        clearance=-np.inf,
     )
 
 
-# no axis goals: position targets only (the goals of a task replace them with kernel._replace)
+# no axis goals, no collision objects: position targets only (goal_kernel replaces them)
 _NO_GOALS = (np.zeros(0, dtype=np.int64), np.zeros((0, 3)))
+_NO_OBJECTS = (np.zeros((0, 2), dtype=np.int64), np.zeros((0, 15)), np.zeros((0, 2), dtype=np.int64))
+
+
+def goal_kernel(kernel: LocalKernel, goals) -> LocalKernel:
+    """``kernel`` with the axis goals and the clearance row of ``goals`` (a :class:`~coopik.goals.Goals`).
+
+    The axis rows are weighted (tool axis and direction both times the weight). The clearance
+    row's target sits two tolerances above the clearance, so that a reached point keeps it with
+    round-off to spare.
+    """
+    if goals is None:
+        return kernel
+    kernel = kernel._replace(
+        goal_frames=np.ascontiguousarray(goals.frames, dtype=np.int64),
+        goal_axes=np.ascontiguousarray(goals.axes * goals.weights[:, None]),
+    )
+    if goals.collision is not None:
+        arrays = goals.collision.arrays
+        kernel = kernel._replace(
+            obj_ints=arrays.obj_ints,
+            obj_reals=arrays.obj_reals,
+            pairs=arrays.pairs,
+            clearance=float(goals.clearance + 2.0 * kernel.tolerance),
+        )
+    return kernel
+
+
+def goal_targets(targets: np.ndarray, goals, k: int | slice = 0) -> np.ndarray:
+    """The position targets (n_ee, 3) or (K, n_ee, 3) with the goals' weighted directions appended."""
+    if goals is None or goals.count == 0:
+        return targets
+    return np.ascontiguousarray(np.concatenate([targets, goals.goal_rows(k)], axis=-2))
 
 
 def _python_run(robot, x_start, x_prev, targets, kernel, seed):
     # The same ask/tell kernels, with Pinocchio's kinematics: models the compiled FK does not cover
-    if kernel.goal_frames.shape[0]:
-        raise SettingsError("axis goals need the compiled kinematics; this robot runs on the Pinocchio backend")
+    if kernel.goal_frames.shape[0] or kernel.pairs.shape[0]:
+        raise SettingsError(
+            "orientation targets and collision avoidance need the compiled kinematics; "
+            "this robot runs on the Pinocchio backend"
+        )
     D, m = robot.dof, 3 * targets.shape[0]
     state = local_state(D, m, np.clip(x_start, kernel.lower, kernel.upper))
     while state[0][0] != DONE:
@@ -174,6 +222,7 @@ def point_solution(
 ) -> IKSolution:
     """The :class:`IKSolution` of a local answer, its errors measured by the robot's FK."""
     tree = robot.tree_arrays  # x comes from the solver: the compiled FK needs no input checks
+    targets = targets[: robot.n_ee]  # the rows after them are axis goals, measured by the caller
     d = (fk_positions(x.reshape(1, -1), *tree) if tree is not None else robot.positions(x))[0] - targets
     errors = np.sqrt((d * d).sum(axis=1))
     step = np.abs(x - x_prev)
@@ -234,12 +283,13 @@ class LocalSolver(Solver):
         self, robot, target, relative, x_prev, objective, settings, rng, *, warm_start=False, goals=None
     ) -> IKSolution:
         """Solve one point from ``x_prev``: lm with its restarts, then :meth:`rescue` where none reached."""
-        solution = self.solve_checked(robot, target, relative, x_prev, objective, settings, rng)
-        if solution is not None:
-            return solution
+        if goals is None:
+            solution = self.solve_checked(robot, target, relative, x_prev, objective, settings, rng)
+            if solution is not None:
+                return solution
         start = time.perf_counter()
-        targets = _targets(target, relative)
-        kernel = local_kernel(robot, objective.tolerance, settings)
+        targets = goal_targets(_targets(target, relative), goals)
+        kernel = goal_kernel(local_kernel(robot, objective.tolerance, settings), goals)
         seed = _seed(rng)
         x, found, evaluations, starts = run_local(robot, x_prev, x_prev, targets, kernel, seed)
         return self._finish(
@@ -319,12 +369,12 @@ class LocalSolver(Solver):
         self, robot, path, relative, x_prev, objective, settings, seeds, *, warm_start=False, goals=None
     ) -> SolvedPoints:
         """Track ``path`` in the compiled local loop, rescuing what it misses (see :meth:`Solver.track`)."""
-        kernel = local_kernel(robot, objective.tolerance, settings)
+        kernel = goal_kernel(local_kernel(robot, objective.tolerance, settings), goals)
 
         def rescue(prev, targets, seed):
             return self.rescue(robot, prev, targets, seed, kernel, settings)
 
-        return track_local(robot, path, relative, x_prev, kernel, seeds, objective.tolerance, rescue)
+        return track_local(robot, path, relative, x_prev, kernel, seeds, objective.tolerance, rescue, goals)
 
     def rescue(self, robot, x_prev, targets, seed, kernel, settings):
         """What runs where no local start reaches a point.
@@ -344,17 +394,18 @@ class LocalSolver(Solver):
         track_local(robot, p[:1], p[1:] - p[0], x, kernel, self.point_seeds(0, 1), 1e-3, lambda *args: None)
 
 
-def track_local(robot, path, relative, x_prev, kernel, seeds, tolerance, rescue) -> SolvedPoints:
+def track_local(robot, path, relative, x_prev, kernel, seeds, tolerance, rescue, goals=None) -> SolvedPoints:
     """Track ``path`` with the compiled local loop, handing what it misses to ``rescue``.
 
     ``rescue(x_prev, targets, seed)`` solves a point no local start reached and returns
-    ``(x, found, evaluations, generations)`` or None.
+    ``(x, found, evaluations, generations)`` or None. ``goals``: the points'
+    :class:`~coopik.goals.Goals` (``kernel`` carries their rows, see :func:`goal_kernel`).
 
     The time of the points solved inside one compiled call is that call's time shared out in
     proportion to each point's kinematics evaluations (a rescued point has its own time).
     """
     K, D = path.shape[0], robot.dof
-    targets = np.ascontiguousarray(stacked_targets(path, relative))
+    targets = goal_targets(np.ascontiguousarray(stacked_targets(path, relative)), goals, slice(None))
     X = np.empty((K, D))
     evaluations = np.zeros(K, dtype=np.int64)
     starts = np.zeros(K, dtype=np.int64)
@@ -385,7 +436,7 @@ def track_local(robot, path, relative, x_prev, kernel, seeds, tolerance, rescue)
         prev = X[k - 1]
     phase[(starts > 1) & (phase == "local")] = "restart"
     positions = robot.positions(X)
-    errors = np.linalg.norm(positions - targets, axis=2)
+    errors = np.linalg.norm(positions - targets[:, : robot.n_ee], axis=2)
     # x_prev of point k is x(k - 1) clipped into the bounds, as track_path passes it on
     steps = np.abs(X - np.vstack([x_prev[None], np.clip(X[:-1], robot.lower, robot.upper)]))
     found &= errors.max(axis=1) < tolerance

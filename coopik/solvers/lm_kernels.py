@@ -1,7 +1,9 @@
 """The compiled kernels of the local solver: a bounded, lexicographic Levenberg-Marquardt.
 
 The residual stacks every end-effector's position error, ``r = p* - p(x)`` (3 n_ee,), with
-the Jacobian ``J = dp/dx`` (3 n_ee, D). One start runs two phases:
+the Jacobian ``J = dp/dx`` (3 n_ee, D), then a row triple per axis goal and, with collision
+avoidance, one clearance row (:mod:`coopik.solvers.lm_loops`); "every error below the
+tolerance" is over the triples and that row. One start runs two phases:
 
 1. **reach**: damped minimum-norm steps ``dx = J^T (J J^T + lam I)^-1 r`` with
    ``lam = mu * c * |r|^2 + lam_floor`` (``mu`` x10 after a rejected step, /10 down to 1 after
@@ -80,7 +82,11 @@ class LocalKernel(NamedTuple):
     near_scale: float  # first perturbation, as a share of each variable's range (doubled per restart)
     damping: float  # c in lam = mu c |r|^2 + floor
     goal_frames: np.ndarray  # (G,) int64: the end-effector of each axis goal (rows n_ee.. of the targets)
-    goal_axes: np.ndarray  # (G, 3) the tool axis of each goal in its end-effector frame (unit)
+    goal_axes: np.ndarray  # (G, 3) the tool axis of each goal in its end-effector frame, times its weight
+    obj_ints: np.ndarray  # (n_obj, 2) int64 collision objects: kind, node (coopik.collision.CollisionArrays)
+    obj_reals: np.ndarray  # (n_obj, 15) each object's primitive in its node's frame [m]
+    pairs: np.ndarray  # (n_pairs, 2) int64 the checked pairs (none: no clearance row)
+    clearance: float  # [m] the clearance row's target: max(0, clearance - d_min) is driven to 0
 
 
 @njit(cache=True, nogil=True)
@@ -222,14 +228,18 @@ def _bounded_step(J, r, x, z, lam, lower, upper, work):
 
 
 @njit(cache=True, nogil=True)
-def _measure(r, xt, x_prev, n_ee):
-    """(|r|^2, max_k |r_k|, |xt - x_prev|) of a trial."""
+def _measure(r, xt, x_prev):
+    """(|r|^2, max_k |r_k|, |xt - x_prev|) of a trial: r_k a row triple, or a single row after the triples."""
     rr = 0.0
     maxe = 0.0
-    for k in range(n_ee):
+    triples = r.shape[0] // 3
+    for k in range(triples):
         e2 = r[3 * k] ** 2 + r[3 * k + 1] ** 2 + r[3 * k + 2] ** 2
         rr += e2
         maxe = max(maxe, math.sqrt(e2))
+    for i in range(3 * triples, r.shape[0]):  # the clearance row
+        rr += r[i] * r[i]
+        maxe = max(maxe, abs(r[i]))
     motion = 0.0
     for j in range(xt.shape[0]):
         motion += (xt[j] - x_prev[j]) ** 2
@@ -333,8 +343,7 @@ def local_tell(state, kernel, x_prev, seed, rt, Jt):
     """Take the residual ``rt`` (m,) and Jacobian ``Jt`` (m, D) of the last asked configuration."""
     ints, reals, x, xt, r, J, best, work = state
     ints[_EVALS] += 1
-    n_ee = rt.shape[0] // 3
-    rr, maxe, motion = _measure(rt, xt, x_prev, n_ee)
+    rr, maxe, motion = _measure(rt, xt, x_prev)
     phase = ints[_PHASE]
     tol = kernel.tolerance
     if phase == INIT:

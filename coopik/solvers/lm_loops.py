@@ -11,6 +11,7 @@ import math
 import numpy as np
 from numba import njit
 
+from ..collision.clearance import lane_clearance
 from ..kinematics.compiled import block_buffers, frame_position, frame_rotation, placements
 from ..kinematics.jacobian import frame_jacobian
 from ..kinematics.tree import TreeArrays
@@ -42,12 +43,15 @@ def local_residual(xt, targets, tree, buffers, rt, Jt, kernel):
     Rows ``3e..3e+2`` are end-effector e's position error ``p_e* - p_e(xt)`` with ``dp_e/dx``;
     then each axis goal g (``kernel.goal_frames[g]``, ``kernel.goal_axes[g]``) adds
     ``d_g - a_g(xt)``, the world direction asked for (row ``n_ee + g`` of ``targets``) minus the
-    tool axis, whose Jacobian column j is ``w_j x a_g`` (w_j: the frame's angular Jacobian).
+    tool axis, whose Jacobian column j is ``w_j x a_g`` (w_j: the frame's angular Jacobian); with
+    collision pairs the last row is the clearance's shortfall (:func:`_clearance_row`).
     """
     ji, jf, fi, ff = tree
-    R, P, c, s, J6, Rf = buffers
+    R, P, c, s, J6, Rf, near = buffers
     D, n_ee = xt.shape[0], fi.shape[0]
-    placements(xt.reshape(1, D), ji, jf, True, R, P, c, s)
+    # a spin joint turns the tool's other axes and the objects on its link, not the tool's position
+    positions_only = kernel.goal_frames.shape[0] == 0 and kernel.pairs.shape[0] == 0
+    placements(xt.reshape(1, D), ji, jf, positions_only, R, P, c, s)
     for e in range(n_ee):
         px, py, pz = frame_position(e, 0, fi, ff, R, P)
         rt[3 * e] = targets[e, 0] - px
@@ -60,6 +64,48 @@ def local_residual(xt, targets, tree, buffers, rt, Jt, kernel):
         for g in range(kernel.goal_frames.shape[0]):
             if kernel.goal_frames[g] == e:  # the frame's Jacobian is in J6 already
                 _axis_rows(g, n_ee, e, kernel.goal_axes[g], targets, fi, ff, R, J6, Rf, rt, Jt)
+    if kernel.pairs.shape[0]:
+        _clearance_row(ji, jf, R, P, near, kernel, rt, Jt)
+
+
+@njit(cache=True, nogil=True)
+def _clearance_row(ji, jf, R, P, near, kernel, rt, Jt):
+    """The last row: ``max(0, c - d_min)`` with ``d d_min / dx`` where it is positive, else zeros.
+
+    A one-sided (hinge) residual: it is zero, and takes no part in the step, wherever the closest
+    pair keeps the clearance, so reaching every row means keeping it. ``d_min`` and its gradient
+    are the closest pair's (:func:`~coopik.collision.clearance.lane_clearance`, from the same
+    placements as the end-effectors).
+    """
+    world, spheres, lower, witness, scratch, g, last = near
+    d, i = lane_clearance(
+        0,
+        ji,
+        jf,
+        kernel.obj_ints,
+        kernel.obj_reals,
+        kernel.pairs,
+        R,
+        P,
+        world,
+        spheres,
+        lower,
+        witness,
+        scratch,
+        g,
+        last[0],
+    )
+    last[0] = i  # the next evaluation looks at this pair first: its steps are small
+    row = rt.shape[0] - 1
+    shortfall = kernel.clearance - d
+    if shortfall > 0.0:
+        rt[row] = shortfall
+        for j in range(Jt.shape[1]):
+            Jt[row, j] = g[j]
+    else:
+        rt[row] = 0.0
+        for j in range(Jt.shape[1]):
+            Jt[row, j] = 0.0
 
 
 @njit(cache=True, nogil=True)
@@ -81,11 +127,25 @@ def _axis_rows(g, n_ee, e, axis, targets, fi, ff, R, J6, Rf, rt, Jt):
 
 
 @njit(cache=True, nogil=True)
-def _workspace(tree, D, n_ee, x_start):
-    """A solver state and the kinematics scratch for one point after another (no allocation per point)."""
-    m = 3 * n_ee
+def _workspace(tree, D, rows, x_start, kernel):
+    """A solver state and the kinematics scratch for one point after another (no allocation per point).
+
+    ``rows``: the targets' rows (positions, then axis goals); with collision pairs one row more.
+    """
+    n_pairs, n_obj = kernel.pairs.shape[0], kernel.obj_ints.shape[0]
+    m = 3 * rows + (1 if n_pairs else 0)
     R, P, c, s = block_buffers(tree[0].shape[0], 1)
-    return local_state(D, m, x_start), (R, P, c, s, np.empty((6, D)), np.empty((3, 3))), np.empty(m), np.empty((m, D))
+    near = (
+        np.empty((n_obj, 15)),
+        np.empty((n_obj, 5)),
+        np.empty(n_pairs),
+        np.empty(9),
+        np.empty(9),
+        np.empty(D),
+        np.full(1, -1, dtype=np.int64),
+    )
+    buffers = (R, P, c, s, np.empty((6, D)), np.empty((3, 3)), near)
+    return local_state(D, m, x_start), buffers, np.empty(m), np.empty((m, D))
 
 
 @njit(cache=True, nogil=True)
@@ -108,7 +168,7 @@ def local_run(x_start, x_prev, targets, tree, kernel, seed):
     Returns:
         ``(x (D,), found, evaluations, starts)``.
     """
-    workspace = _workspace(tree, x_prev.shape[0], targets.shape[0], x_start)
+    workspace = _workspace(tree, x_prev.shape[0], targets.shape[0], x_start, kernel)
     return _run(workspace, x_start, x_prev, targets, tree, kernel, seed)
 
 
@@ -148,7 +208,7 @@ def local_point(x_start, x_prev, targets, tree, kernel, seed, lower, upper):
         and x within ``[lower, upper]`` (the robot's bounds); motion ``|x - x_prev|``, the largest
         joint step and ``|r|^2 / 2`` [m^2].
     """
-    workspace = _workspace(tree, x_prev.shape[0], targets.shape[0], x_start)
+    workspace = _workspace(tree, x_prev.shape[0], targets.shape[0], x_start, kernel)
     x, found, evaluations, starts = _run(workspace, x_start, x_prev, targets, tree, kernel, seed)
     x = x.copy()
     errors, motion, max_step, fun, found = _measured(workspace, x, found, x_prev, targets, tree, kernel, lower, upper)
@@ -202,6 +262,10 @@ def local_checked(
     damping,
     goal_frames,
     goal_axes,
+    obj_ints,
+    obj_reals,
+    pairs,
+    clearance,
     seed,
     lower,
     upper,
@@ -223,7 +287,7 @@ def local_checked(
         frame_ints: see ``joint_ints``.
         frame_reals: see ``joint_ints``.
         lower_margin: the :class:`~coopik.solvers.lm_kernels.LocalKernel` fields, in order (also
-            the next nine).
+            the next fifteen).
         upper_margin: see ``lower_margin``.
         span: see ``lower_margin``.
         tolerance: see ``lower_margin``.
@@ -235,6 +299,10 @@ def local_checked(
         damping: see ``lower_margin``.
         goal_frames: see ``lower_margin``.
         goal_axes: see ``lower_margin``.
+        obj_ints: see ``lower_margin``.
+        obj_reals: see ``lower_margin``.
+        pairs: see ``lower_margin``.
+        clearance: see ``lower_margin``.
         seed: the restarts' seed.
         lower: (D,) the robot's lower bounds (the answer must lie within them).
         upper: (D,) the robot's upper bounds.
@@ -265,6 +333,10 @@ def local_checked(
         damping,
         goal_frames,
         goal_axes,
+        obj_ints,
+        obj_reals,
+        pairs,
+        clearance,
     )
     x, found, evaluations, starts, errors, motion, max_step, fun = local_point(
         x_prev, x_prev, targets, tree, kernel, seed, lower, upper
@@ -284,7 +356,7 @@ def local_track(targets, x_prev, tree, kernel, seeds, X, evaluations, starts):
     Returns:
         The number of points solved before the first miss (M when all were reached).
     """
-    workspace = _workspace(tree, x_prev.shape[0], targets.shape[1], x_prev)
+    workspace = _workspace(tree, x_prev.shape[0], targets.shape[1], x_prev, kernel)
     prev = x_prev.copy()
     for k in range(targets.shape[0]):
         x, found, evals, used = _run(workspace, prev, prev, targets[k], tree, kernel, seeds[k])
@@ -304,7 +376,7 @@ def local_batch(targets, x_prev, tree, kernel, seeds, X, found, evaluations, sta
     Writes the answers into ``X`` (N, D) and each point's success, kinematics evaluations and
     starts. Releases the GIL, so threads can solve slices of one batch side by side.
     """
-    workspace = _workspace(tree, x_prev.shape[1], targets.shape[1], x_prev[0])
+    workspace = _workspace(tree, x_prev.shape[1], targets.shape[1], x_prev[0], kernel)
     for i in range(targets.shape[0]):
         x, ok, evals, used = _run(workspace, x_prev[i], x_prev[i], targets[i], tree, kernel, seeds[i])
         X[i] = x
