@@ -8,7 +8,8 @@
   both CSV files at once, and the summary is rewritten at most every ``interval`` seconds (and
   at the end, or when interrupted), so an interrupted run keeps what it solved.
 - ``summary.json`` records a hash of the robot model (its URDF after xacro, end-effectors and
-  bounds), and a run is not resumed with a different model, seed, path or settings.
+  bounds), and a run is not resumed with a different model, seed, path, settings or goals
+  (orientation targets, collision settings).
 """
 
 from __future__ import annotations
@@ -33,8 +34,8 @@ from .result_files import (
     SUMMARY,
     TRAJECTORY,
     header_line,
-    metric_columns,
     read_run,
+    result_columns,
     rows_text,
 )
 from .results import ResultsWarning, TrackingResult
@@ -162,7 +163,7 @@ class ResultWriter:
         trajectory, metrics = rows_text(result, 0, result.completed)
         headers = {
             TRAJECTORY: ["k"] + result.joint_names,
-            METRICS: metric_columns(result.end_effectors) + list(CHECKSUMS),
+            METRICS: result_columns(result) + list(CHECKSUMS),
         }
         try:
             self.folder.mkdir(parents=True, exist_ok=True)
@@ -235,8 +236,16 @@ class ResultWriter:
 
 # values of summary.json written on one line: indented, a 20,000-point path is 80,000 lines,
 # and json's indenting encoder is pure Python (about a second per checkpoint)
-_ONE_LINE = ("path", "x0", "relative", "points_missing_tolerance", "points_outside_bounds")
-_INPUTS = ("path", "x0", "relative")  # what a run is given: the same at every checkpoint
+_ONE_LINE = (
+    "path",
+    "x0",
+    "relative",
+    "goals",
+    "points_missing_tolerance",
+    "points_outside_bounds",
+    "points_too_close",
+)
+_INPUTS = ("path", "x0", "relative", "goals")  # what a run is given: the same at every checkpoint
 
 
 def summary_text(summary: dict, fixed: dict[str, str] | None = None) -> str:
@@ -244,7 +253,7 @@ def summary_text(summary: dict, fixed: dict[str, str] | None = None) -> str:
 
     Args:
         summary: the run's summary (:meth:`~coopik.results.TrackingResult.summary`).
-        fixed: the JSON text of the run's inputs (path, x0, relative) from an earlier call for
+        fixed: the JSON text of the run's inputs (path, x0, relative, goals) from an earlier call for
             the same run, reused (``summary`` may then hold None for them); filled in on the
             first call.
     """
@@ -357,6 +366,23 @@ def _resumable(previous: TrackingResult, fresh: TrackingResult, folder: Path) ->
         old, new = getattr(previous, name), getattr(fresh, name)
         if old.shape != new.shape or not np.allclose(old, new, rtol=0, atol=1e-12):
             raise ResultsError(f"cannot resume {folder}: its {name} differs from this run's", folder=folder)
+    _same_goals(previous.goals or {}, fresh.goals or {}, folder)
+
+
+def _same_goals(old: dict, new: dict, folder: Path) -> None:
+    """The saved run's orientation targets and collision settings are this run's (``Goals.summary()`` dicts)."""
+    for key, name in (("orientation", "orientation targets"), ("collision", "collision settings")):
+        if old.get(key) != new.get(key):
+            raise ResultsError(
+                f"cannot resume {folder}: its {name} {old.get(key)!r} differ from this run's {new.get(key)!r}",
+                folder=folder,
+            )
+    # the same targets in the object's frame point elsewhere when the object turns otherwise
+    old_d, new_d = (np.asarray(g.get("directions", []), dtype=float) for g in (old, new))
+    if old_d.shape != new_d.shape or not np.allclose(old_d, new_d, rtol=0, atol=1e-12):
+        raise ResultsError(
+            f"cannot resume {folder}: its orientation targets' world directions differ from this run's", folder=folder
+        )
 
 
 def _named(spec: Any) -> Any:

@@ -6,7 +6,9 @@ Every point's row in ``metrics.csv`` ends with two CRC-32 checksums (columns
 itself), so a torn, altered or misplaced row is found: reading keeps the longest consistent
 prefix of the points ``summary.json`` counts (k = 0, 1, ... in both files, checksums right) and
 says where and why it ends. Rows past the summary's count are an unfinished chunk and are
-ignored (see :mod:`coopik.checkpoint` for the order of the writes).
+ignored (see :mod:`coopik.checkpoint` for the order of the writes). A run with orientation
+targets or collision avoidance has their columns after the positions (:func:`metric_columns`);
+a run without them writes the columns it wrote before goals existed.
 """
 
 from __future__ import annotations
@@ -31,6 +33,7 @@ __all__ = [
     "RUN_FILES",
     "CHECKSUMS",
     "metric_columns",
+    "result_columns",
     "header_line",
     "rows_text",
     "read_run",
@@ -43,12 +46,32 @@ RUN_FILES = (TRAJECTORY, METRICS, SUMMARY)  # a folder holding any of them holds
 CHECKSUMS = ("trajectory_crc32", "crc32")  # the last two columns of metrics.csv
 
 
-def metric_columns(end_effectors: list[str]) -> list[str]:
-    """The columns of ``metrics.csv`` before its checksums."""
+def metric_columns(end_effectors: list[str], *, orientation: bool = False, clearance: bool = False) -> list[str]:
+    """The columns of ``metrics.csv`` before its checksums.
+
+    Args:
+        end_effectors: the end-effector frames, master first.
+        orientation: the run has orientation targets: a column ``orientation_error_<frame>``
+            [rad] per end-effector after the positions (``nan`` for a free one).
+        clearance: the run has collision avoidance: a column ``clearance`` [m] after them.
+    """
     cols = ["k", "target_x", "target_y", "target_z"]
     cols += [f"error_{e}" for e in end_effectors]
     cols += [f"{e}_{a}" for e in end_effectors for a in "xyz"]
+    if orientation:
+        cols += [f"orientation_error_{e}" for e in end_effectors]
+    if clearance:
+        cols += ["clearance"]
     return cols + ["motion", "max_step", "time", "generations", "evaluations", "found", "in_bounds", "phase"]
+
+
+def result_columns(result) -> list[str]:
+    """The columns of ``metrics.csv`` before its checksums for ``result``: its goals' only if it has them."""
+    return metric_columns(
+        result.end_effectors,
+        orientation=result.orientation_errors is not None,
+        clearance=result.clearance is not None,
+    )
 
 
 def _relative(saved: Any) -> np.ndarray:
@@ -79,11 +102,17 @@ def rows_text(result, start: int, stop: int) -> tuple[str, str]:
         return "", ""
     part = slice(start, stop)
     x = result.x[part].tolist()
+    goals = []  # a run without goals writes exactly the columns it wrote before they existed
+    if result.orientation_errors is not None:
+        goals.append(result.orientation_errors[part])  # a free end-effector's NaN is written as nan
+    if result.clearance is not None:
+        goals.append(result.clearance[part, None])
     reals = np.concatenate(
         [
             result.path[part],
             result.errors[part],
             result.positions[part].reshape(stop - start, -1),
+            *goals,
             np.stack([result.motion[part], result.max_step[part], result.time[part]], axis=1),
         ],
         axis=1,
@@ -211,7 +240,10 @@ def read_run(folder: Path) -> dict[str, Any]:
             raise ResultsError(
                 f"{trajectory.path}: expected a header of {1 + len(joints)} columns (k and the joints)", folder=folder
             )
-        columns = metric_columns(ees)
+        # the goals' columns are there when the run had goals: the header says which
+        columns = metric_columns(
+            ees, orientation=f"orientation_error_{ees[0]}" in metrics.header, clearance="clearance" in metrics.header
+        )
         checksummed = metrics.header == columns + list(CHECKSUMS)
         if not checksummed and len(metrics.header) != len(columns):  # without checksums: written before coopik had them
             raise ResultsError(
@@ -231,6 +263,12 @@ def read_run(folder: Path) -> dict[str, Any]:
         x = np.array(xs, dtype=float).reshape(k, len(joints))
         met = np.array(ms, dtype=float).reshape(k, len(columns) - 1)  # every column but the phase
         c = 4 + n
+        g = c + 3 * n  # the first column after the positions: the goals', if any, then the motion
+        orientation_errors = clearance = None
+        if f"orientation_error_{ees[0]}" in columns:
+            orientation_errors, g = met[:, g : g + n], g + n
+        if "clearance" in columns:
+            clearance, g = met[:, g], g + 1
         return dict(
             path=np.array(s["path"], dtype=float).reshape(-1, 3),
             relative=_relative(s["relative"]),
@@ -238,13 +276,13 @@ def read_run(folder: Path) -> dict[str, Any]:
             x=x,
             errors=met[:, 4:c],
             positions=met[:, c : c + 3 * n].reshape(k, n, 3),
-            motion=met[:, c + 3 * n],
-            max_step=met[:, c + 3 * n + 1],
-            time=met[:, c + 3 * n + 2],
-            generations=met[:, c + 3 * n + 3].astype(int),
-            evaluations=met[:, c + 3 * n + 4].astype(int),
-            found=met[:, c + 3 * n + 5].astype(bool),
-            in_bounds=met[:, c + 3 * n + 6].astype(bool),
+            motion=met[:, g],
+            max_step=met[:, g + 1],
+            time=met[:, g + 2],
+            generations=met[:, g + 3].astype(int),
+            evaluations=met[:, g + 4].astype(int),
+            found=met[:, g + 5].astype(bool),
+            in_bounds=met[:, g + 6].astype(bool),
             phase=phase,
             joint_names=trajectory.header[1:],
             end_effectors=ees,
@@ -255,6 +293,9 @@ def read_run(folder: Path) -> dict[str, Any]:
             model=s.get("model"),
             warm_start=bool(s.get("warm_start", False)),
             model_hash=s.get("model_hash"),
+            goals=s.get("goals"),
+            orientation_errors=orientation_errors,
+            clearance=clearance,
             dropped=count - k,
             dropped_note=""
             if problem is None

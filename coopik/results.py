@@ -83,6 +83,15 @@ class TrackingResult:
     dropped_note: str = field(default="", compare=False)  # which row was bad and why (when dropped > 0)
     _robot: CooperativeRobot | None = field(default=None, repr=False, compare=False)
 
+    def __post_init__(self):
+        # the goals' arrays exist whenever the run has the goals (NaN: not measured), so a run's
+        # metrics.csv has their columns from its first checkpoint, before any point is solved
+        k, n = self.completed, len(self.end_effectors)
+        if self.orientation_errors is None and (self.goals or {}).get("orientation") is not None:
+            self.orientation_errors = np.full((k, n), np.nan)
+        if self.clearance is None and (self.goals or {}).get("collision") is not None:
+            self.clearance = np.full(k, np.nan)
+
     @property
     def n_points(self) -> int:
         """M, the number of path points."""
@@ -111,6 +120,34 @@ class TrackingResult:
         return float(self.objective["tolerance"])
 
     @property
+    def angle_tolerance(self) -> float:
+        """[rad] the orientation targets' tolerance (``orientation_tolerance``, else the position tolerance's number)."""
+        value = self.objective.get("orientation_tolerance")
+        return self.tolerance if value is None else float(value)
+
+    @property
+    def orientation_rms(self) -> np.ndarray | None:
+        """(n_ee,) RMS orientation error over the solved points [rad] (NaN: free), or None without targets."""
+        if self.orientation_errors is None:
+            return None
+        if self.completed == 0:
+            return np.full(len(self.end_effectors), np.nan)
+        return np.sqrt(np.mean(self.orientation_errors**2, axis=0))
+
+    @property
+    def asked_clearance(self) -> float | None:
+        """[m] the least distance the run asked the collision objects to keep, or None without collision avoidance."""
+        collision = (self.goals or {}).get("collision")
+        return None if collision is None else float(collision["clearance"])
+
+    @property
+    def too_close(self) -> np.ndarray:
+        """Indices (0-based) of the solved points closer than the asked clearance (none without collision avoidance)."""
+        if self.clearance is None:
+            return np.empty(0, dtype=np.int64)
+        return np.flatnonzero(self.clearance < (self.asked_clearance or 0.0))
+
+    @property
     def failed(self) -> np.ndarray:
         """Indices (0-based) of the solved points that missed the tolerance."""
         return np.flatnonzero(~self.found)
@@ -120,20 +157,21 @@ class TrackingResult:
 
         ``in_bounds`` is recomputed from ``solved.x`` and the bounds ``lower``, ``upper`` (D,).
         """
+        k, c, n = self.completed, solved.x.shape[0], len(self.end_effectors)
+        for name, width in (("orientation_errors", (n,)), ("clearance", ())):
+            before, added = getattr(self, name), getattr(solved, name)
+            if before is None and added is None:
+                continue
+            # either side unmeasured (NaN), so the goals' arrays always count every point
+            before = np.full((k, *width), np.nan) if before is None else before
+            added = np.full((c, *width), np.nan) if added is None else np.asarray(added, dtype=float)
+            setattr(self, name, np.concatenate([before, added]))
         self.x = np.vstack([self.x, solved.x])
         self.errors = np.vstack([self.errors, solved.errors])
         self.positions = np.concatenate([self.positions, positions])
         self.in_bounds = np.append(self.in_bounds, np.all((solved.x >= lower) & (solved.x <= upper), axis=1))
         for name in ("motion", "max_step", "time", "generations", "evaluations", "found", "phase"):
             setattr(self, name, np.append(getattr(self, name), getattr(solved, name)))
-        if solved.orientation_errors is not None:
-            before = (
-                self.orientation_errors if self.orientation_errors is not None else np.empty((0, self.errors.shape[1]))
-            )
-            self.orientation_errors = np.vstack([before, solved.orientation_errors])
-        if solved.clearance is not None:
-            before = self.clearance if self.clearance is not None else np.empty(0)
-            self.clearance = np.append(before, solved.clearance)
 
     def keep_first(self, count: int) -> None:
         """Drop every point after the first ``count`` (what the files hold when a write was cut short)."""
@@ -155,8 +193,13 @@ class TrackingResult:
         """The figures of ``summary.json``.
 
         Args:
-            inputs: include the run's inputs (``relative``, ``x0``, ``path``); False leaves None
-                in their places, for a writer that has their text from an earlier checkpoint.
+            inputs: include the run's inputs (``relative``, ``x0``, ``path``, ``goals``); False
+                leaves None in their places, for a writer that has their text from an earlier
+                checkpoint.
+
+        A run with orientation targets adds ``orientation_rms`` and ``orientation_max`` [rad]
+        per end-effector (None for a free one); one with collision avoidance ``clearance_min``
+        [m] and ``points_too_close`` (the points closer than the asked clearance).
         """
         import numba
         import pinocchio
@@ -164,7 +207,7 @@ class TrackingResult:
         from . import __version__
 
         k = self.completed
-        return {
+        summary = {
             "status": "complete" if k == self.n_points else "partial",
             "points": self.n_points,
             "completed": k,
@@ -194,6 +237,7 @@ class TrackingResult:
             "relative": self.relative.tolist() if inputs else None,
             "x0": self.x0.tolist() if inputs else None,
             "path": self.path.tolist() if inputs else None,
+            "goals": self.goals if inputs else None,
             "versions": {
                 "coopik": __version__,
                 "pinocchio": pinocchio.__version__,
@@ -202,6 +246,7 @@ class TrackingResult:
                 "python": platform.python_version(),
             },
         }
+        return _with_goal_figures(summary, self)
 
     def save(self, folder: str | Path) -> Path:
         """Write ``trajectory.csv``, ``metrics.csv`` and ``summary.json`` into ``folder``.
@@ -228,6 +273,24 @@ class TrackingResult:
             ResultsError: ``folder`` holds no run, or its summary or CSV headers are unreadable.
         """
         return load_result(folder)
+
+
+def _with_goal_figures(summary: dict, result: TrackingResult) -> dict:
+    """``summary`` with the orientation errors and clearance figures after the points outside the bounds."""
+    figures = {}
+    k = result.completed
+    if result.orientation_errors is not None:
+        worst = result.orientation_errors.max(axis=0) if k else result.orientation_rms
+        figures["orientation_rms"] = dict(zip(result.end_effectors, _floats(result.orientation_rms)))  # [rad]
+        figures["orientation_max"] = dict(zip(result.end_effectors, _floats(worst)))  # [rad]
+    if result.clearance is not None:
+        figures["clearance_min"] = _float(result.clearance.min()) if k else None  # [m]
+        figures["points_too_close"] = [int(i) for i in result.too_close]
+    if not figures:
+        return summary
+    keys = list(summary)
+    at = keys.index("points_outside_bounds") + 1
+    return {key: summary[key] for key in keys[:at]} | figures | {key: summary[key] for key in keys[at:]}
 
 
 def _float(v) -> float | None:
