@@ -131,6 +131,15 @@ class CollisionModel:
             return pair_distances(X, *self._tree(), *self.arrays)
         return world_pair_distances(self.world_rows(X), self._kinds, self.arrays.pairs)
 
+    def closest_points(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Clearance (N,) [m], closest pair (N,) and its witness points (N, 2, 3) [m] for X (N, D).
+
+        ``points[:, 0]`` lies on the pair's first object, ``points[:, 1]`` on its second; they
+        are the closest points of the two primitives (the deepest ones where they overlap).
+        """
+        distance, pair, witness = world_clearances(self.world_rows(X), self._kinds, self.arrays.pairs)
+        return distance, pair, witness[:, :6].reshape(-1, 2, 3)
+
     def _tree(self) -> tuple[np.ndarray, np.ndarray]:
         tree = self.robot.tree_arrays
         return tree.joint_ints, tree.joint_reals
