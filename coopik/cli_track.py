@@ -12,7 +12,7 @@ from __future__ import annotations
 import re
 import sys
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -36,6 +36,9 @@ class TrackJob:
     settings: Any  # the solver's settings
     objective: Any  # the ProblemSettings
     out: Path  # the results folder, absolute
+    goals: dict = field(default_factory=dict)  # track_path's orientation= and collision= (None: none asked)
+    poses: Any = None  # the held object's coopik.poses.ObjectPoses (task.object), else None
+    grasps: np.ndarray | None = None  # (n_ee, 3) the grasps in the object frame [m] (task.object)
 
     @property
     def algorithm(self) -> str:
@@ -105,7 +108,12 @@ def check(args) -> TrackJob:
     _in_task(task, "solver.algorithm", lambda: get_solver(task.solver.algorithm))
     settings = _in_task(task, "solver.settings", lambda: _settings_for(task, written.solver.algorithm))
     objective = _in_task(task, "solver.objective", lambda: ProblemSettings.from_dict(task.solver.objective))
-    return TrackJob(task, robot, path, relative, x0, settings, objective, task.output_dir().resolve())
+    goals = task.goal_options(robot)
+    poses = task.object_poses()
+    grasps = None if poses is None else np.array(task.task.object.grasps, dtype=np.float64)
+    return TrackJob(
+        task, robot, path, relative, x0, settings, objective, task.output_dir().resolve(), goals, poses, grasps
+    )
 
 
 def _has_meshes(robot) -> bool:
@@ -146,27 +154,25 @@ def run(args, job: TrackJob, live: Live):
             task file).
         ResultsError: the results folder cannot be used (see ``track_path``).
     """
-    from .tracking import ResultsWarning, track_path
+    from .tracking import ResultsWarning, track_object, track_path
 
+    options = dict(
+        progress=not args.no_progress,
+        objective=job.objective,
+        warm_start=args.warm_start,
+        out=job.out,
+        resume=args.resume,
+        overwrite=args.overwrite,
+        on_point=live.on_point,
+        **job.goals,
+    )
+    solver = (job.algorithm, job.settings, job.task.solver.seed)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ResultsWarning)  # the report says it, on one line
-            return track_path(
-                job.robot,
-                job.path,
-                job.relative,
-                job.x0,
-                job.algorithm,
-                job.settings,
-                job.task.solver.seed,
-                progress=not args.no_progress,
-                objective=job.objective,
-                warm_start=args.warm_start,
-                out=job.out,
-                resume=args.resume,
-                overwrite=args.overwrite,
-                on_point=live.on_point,
-            )
+            if job.poses is not None:  # a held object: its rotations turn the targets given in its frame
+                return track_object(job.robot, job.poses, job.grasps, job.x0, *solver, **options)
+            return track_path(job.robot, job.path, job.relative, job.x0, *solver, **options)
     except InputError as err:
         raise TaskError(f"{job.task.source}: task: {err}", file=job.task.source) from None
 
@@ -175,12 +181,38 @@ def _listed(points: list[int]) -> str:
     return ", ".join(str(k) for k in points[:20]) + (" ..." if len(points) > 20 else "")
 
 
+def _goal_rows(result) -> list[str]:
+    """The orientation errors and clearance of a run that asked for them (none for positions only)."""
+    rows = []
+    if result.orientation_rms is not None and result.completed:
+        worst = np.where(np.isnan(result.orientation_errors), -np.inf, result.orientation_errors).max(axis=0)
+        rows.append(f"{'orientation':<20} {'RMS error [rad]':>15} {'max error [rad]':>15}")
+        for name, rms, top in zip(result.end_effectors, result.orientation_rms, worst):
+            rows.append(
+                f"{name:<20} {'free':>15} {'':>15}" if np.isnan(rms) else f"{name:<20} {rms:>15.3e} {top:>15.3e}"
+            )
+    if result.clearance is not None and result.completed:
+        rows.append(
+            f"clearance: least {np.nanmin(result.clearance):.4f} m (asked {result.asked_clearance:g} m); "
+            f"{result.too_close.size} point(s) closer"
+        )
+    return rows
+
+
+def _missed_goals(result, k: int) -> bool:
+    """Whether point ``k`` is off an orientation target or closer than the clearance."""
+    errors = None if result.orientation_errors is None else result.orientation_errors[k]
+    off = errors is not None and bool(np.any(errors[~np.isnan(errors)] >= result.angle_tolerance))
+    return off or bool(np.isin(k, result.too_close))
+
+
 def summary_table(result) -> str:
     """The errors, tolerance, phases, motion and times of a tracked path, as printed by ``coopik track``."""
     rows = [f"{'end-effector':<20} {'RMS error [m]':>14} {'max error [m]':>14}"]
     for name, rms, worst in zip(result.end_effectors, result.rms, result.errors.max(axis=0)):
         rows.append(f"{name:<20} {rms:>14.3e} {worst:>14.3e}")
     k = result.completed
+    rows += _goal_rows(result)
     rows.append(f"points within tolerance: {int(result.found.sum())}/{k} (tolerance {result.tolerance:g} m)")
     phases = ", ".join(f"{p} {n}" for p, n in result.summary()["phases"].items() if n)
     rows.append(f"solved by phase: {phases}")
@@ -225,9 +257,15 @@ def report(args, job: TrackJob, result, live: Live) -> bool:
     if not missed.size:
         return True
     above = [int(k) for k in missed if result.errors[k].max() >= result.tolerance]
-    outside = [int(k) for k in missed if result.errors[k].max() < result.tolerance]
+    goals = [int(k) for k in missed if int(k) not in above and _missed_goals(result, k)]
+    outside = [int(k) for k in missed if int(k) not in above and int(k) not in goals]
     if above:
         print(f"{len(above)} point(s) missed the tolerance {result.tolerance:g} m: {_listed(above)}")
+    if goals:
+        print(
+            f"{len(goals)} point(s) met the tolerance but missed an orientation target "
+            f"({result.angle_tolerance:g} rad) or the clearance: {_listed(goals)}"
+        )
     if outside:
         print(
             f"{len(outside)} point(s) met the tolerance but lie outside the joint bounds (strict_bounds): "

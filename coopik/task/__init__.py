@@ -15,6 +15,10 @@ default; unknown keys are rejected)::
       relative: [[0.0, -0.5, 0.0]]   # p_k* - p_1* [m], one per non-master end-effector
       initial: neutral               # or D numbers, or {joint name: value}
       path: {type: circular, points: 200}   # any type of coopik.paths.path_types()
+      orientation:                   # optional: one target (or null, free) per end-effector
+        - {axis: z, direction: [0.0, -1.0, 0.0]}   # or {rotation: 3x3}; frame: world | object
+        - null
+      collision: {clearance: 0.02}   # optional: true (the defaults), or srdf:, disabled: pairs
     solver: {algorithm: hybrid, seed: 0, settings: {}, objective: {}}   # hybrid: the default
     output: {dir: results/circular}  # relative to this file
 
@@ -28,8 +32,10 @@ Sizes are limited before anything is allocated: ``task.path.points`` to
 a run of that many points and that population needs to the memory available.
 
 The package: :mod:`~coopik.task.schema` (the sections), :mod:`~coopik.task.taskfile` (the
-:class:`Task` and what it resolves to), :mod:`~coopik.task.loader` (reading YAML) and
-:mod:`~coopik.task.errors` (problems as fields, lines and messages).
+:class:`Task` and what it resolves to), :mod:`~coopik.task.goals` (``task.orientation`` and
+``task.collision``), :mod:`~coopik.task.sizes` (a run against the memory available),
+:mod:`~coopik.task.loader` (reading YAML) and :mod:`~coopik.task.errors` (problems as fields,
+lines and messages). See docs/goals.md for orientation targets and collision avoidance.
 """
 
 from __future__ import annotations

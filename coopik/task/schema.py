@@ -72,7 +72,10 @@ class ObjectSpec(Spec):
 
 
 class TaskSpec(Spec):
-    """The ``task`` section: the master's ``path`` and the ``relative`` vectors, or a held ``object``."""
+    """The ``task`` section: the master's ``path`` and the ``relative`` vectors, or a held ``object``.
+
+    Optional: ``orientation`` targets and ``collision`` avoidance (see :mod:`coopik.task.goals`).
+    """
 
     relative: list[Vec3] = []  # [m] p_k* - p_1* in the world frame, one per non-master end-effector
     # "neutral", D numbers or {joint name: value} [m or rad]; checked after validation so that
@@ -80,6 +83,11 @@ class TaskSpec(Spec):
     initial: Any = "neutral"
     path: AnyPath | None = None  # type: ignore[valid-type]
     object: ObjectSpec | None = None  # instead of path and relative
+    # One coopik.goals.Orientation mapping (or null, free) per end-effector, master first; and
+    # true, false or a CollisionSettings mapping. Checked after validation (coopik.task.goals),
+    # by the settings classes themselves, so that each problem names its entry's field and line.
+    orientation: Any = None
+    collision: Any = None
 
 
 class SolverSpec(Spec):

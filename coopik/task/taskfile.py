@@ -19,15 +19,16 @@ import numpy as np
 import yaml
 from pydantic import PrivateAttr
 
-from .. import paths
-from ..exceptions import BoundsError, CoopikError, FrameNotFound, InputError, JointNotFound, SettingsError, TaskError
-from ..paths.memory import bytes_text
+from ..exceptions import BoundsError, CoopikError, FrameNotFound, InputError, JointNotFound, TaskError
 from ..paths.schema import Spec
 from ..shipped import SHIPPED, shipped_model
+from . import goals
 from .errors import Loc, line_of, task_error, validated
 from .schema import OutputSpec, RobotSpec, SolverSpec, TaskSpec
+from .sizes import run_bytes_per_point, run_size_problem
 
 if TYPE_CHECKING:
+    from ..poses import ObjectPoses
     from ..robot import CooperativeRobot
 
 __all__ = ["Task", "validate", "run_bytes_per_point"]
@@ -204,17 +205,28 @@ class Task(Spec):
             field = spec.error_field
             raise self._error(loc + ((field,) if field else ()), str(err)) from None
 
+    def object_poses(self) -> ObjectPoses | None:
+        """The held object's M poses of ``task.object`` (None for ``task.path``).
+
+        Raises:
+            TaskError: as :meth:`path_points`, or a wrong ``task.object.yaw``.
+        """
+        from .. import poses
+
+        spec = self.task.object
+        if spec is None:
+            return None
+        positions = self._generate(spec.path, ("task", "object", "path"))
+        try:
+            return poses.from_path(positions, yaw=spec.yaw)
+        except InputError as err:
+            raise self._error(("task", "object", "yaw"), str(err)) from None
+
     def _object_targets(self) -> tuple[np.ndarray, np.ndarray]:
         """``task.object`` as the tracker takes it: the master's path and the per-point offsets."""
         from .. import poses
 
-        spec = self.task.object
-        positions = self._generate(spec.path, ("task", "object", "path"))
-        try:
-            object_poses = poses.from_path(positions, yaw=spec.yaw)
-        except InputError as err:
-            raise self._error(("task", "object", "yaw"), str(err)) from None
-        return poses.master_and_relative(object_poses, np.array(spec.grasps, dtype=np.float64))
+        return poses.master_and_relative(self.object_poses(), np.array(self.task.object.grasps, dtype=np.float64))
 
     @property
     def path_spec(self):
@@ -265,7 +277,9 @@ class Task(Spec):
                 memory available (``task.path.points``, ``solver.settings``).
         """
         self.relative_array(robot)
-        self._check_run_size(robot)
+        problem = run_size_problem(self, robot)
+        if problem is not None:
+            raise self._error(*problem)
         init = self.task.initial
         lower, upper = robot.bounds
         x = robot.neutral
@@ -300,60 +314,27 @@ class Task(Spec):
             )
         return x
 
-    def check(self, robot: CooperativeRobot) -> None:
-        """Check everything that depends on the robot (relative count and initial configuration).
+    def goal_options(self, robot: CooperativeRobot) -> dict[str, Any]:
+        """``orientation`` and ``collision`` as ``coopik.track_path`` takes them, checked against ``robot``.
 
         Raises:
-            TaskError: as :meth:`relative_array` and :meth:`initial_x`.
+            TaskError: ``task.collision`` names a link the robot does not have, an SRDF that
+                cannot be read, or asks for collision avoidance of a robot without collision geometry.
+        """
+        problems = goals.robot_problems(self, robot)
+        if problems:
+            raise self._error(*problems[0])
+        return {"orientation": goals.orientation_targets(self), "collision": goals.collision_settings(self)}
+
+    def check(self, robot: CooperativeRobot) -> None:
+        """Check everything that depends on the robot (relative count, initial configuration, goals).
+
+        Raises:
+            TaskError: as :meth:`relative_array`, :meth:`initial_x` and :meth:`goal_options`.
         """
         self.relative_array(robot)
         self.initial_x(robot)
-
-    # ---- sizes ----------------------------------------------------------------------------
-
-    def _check_run_size(self, robot: CooperativeRobot) -> None:
-        """Refuse a run whose arrays cannot fit in the memory available, before any is allocated.
-
-        Per point a tracked run keeps about :func:`run_bytes_per_point` bytes. A path whose size
-        only its points tell (a CSV file without ``points``) is bounded by
-        :data:`coopik.paths.MAX_POINTS` as it is read.
-        """
-        count = self.path_spec.point_count()
-        if count is not None:
-            need = count * run_bytes_per_point(robot.dof, robot.n_ee)
-            # through the package, so that a test can stand in for the system's answer
-            if need >= 2**26 and (available := paths.available_memory()) is not None and need > available:
-                raise self._error(
-                    ("task", "path", "points"),
-                    f"a run of {count} points for {robot.dof} variables and {robot.n_ee} end-effectors needs about "
-                    f"{bytes_text(need)} of memory, more than the {bytes_text(available)} available; "
-                    "track fewer points",
-                )
-        population = self._population_settings()
-        if population is not None:
-            from ..optimizers.base import check_memory
-
-            try:
-                check_memory(*population, robot.dof)
-            except SettingsError as err:
-                raise self._error(("solver", "settings"), str(err)) from None
-
-    def _population_settings(self) -> tuple[Any, Any] | None:
-        """``(optimizer, settings)`` of the population search the task's solver runs, or None.
-
-        Settings that do not validate are left for the solver to report (with their field).
-        """
-        from ..optimizers import get, make_settings, names
-
-        algorithm, values = self.solver.algorithm, dict(self.solver.settings)
-        if algorithm not in names():
-            if algorithm != "hybrid" or not isinstance(values.get("global_settings", {}), dict):
-                return None
-            algorithm, values = values.get("global_algorithm", "sde"), values.get("global_settings", {})
-        try:
-            return get(algorithm), make_settings(algorithm, **values)
-        except (CoopikError, TypeError, ValueError):
-            return None
+        self.goal_options(robot)
 
     # ---- checks at load -------------------------------------------------------------------
 
@@ -397,6 +378,9 @@ class Task(Spec):
                 "with task.object the offsets come from its grasps: leave task.relative out",
             )
         self.task.initial = self._normalized_initial(self.task.initial)
+        problems = goals.goal_problems(self)
+        if problems:
+            raise task_error(self._display, [(loc, line_of(self._nodes, loc), text) for loc, text in problems])
 
     def _model_file(self, model: str) -> Path | str:
         # A shipped model's name wins; else a file beside the task; else the name as given (an
@@ -439,15 +423,6 @@ class Task(Spec):
         if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
             raise self._error(loc, f"expected a finite number [m or rad], got {value!r}")
         return float(value)
-
-
-def run_bytes_per_point(dof: int, n_ee: int) -> int:
-    """Memory a tracked run keeps per path point [bytes] (an estimate; about 750 for the youBot pair).
-
-    x, errors, positions and seven per-point values (twice: a chunk's append copies them), the
-    path, the targets and the point's seed, and the point's share of summary.json's text.
-    """
-    return 16 * (dof + 4 * n_ee + 7) + 8 * (3 * n_ee + 4) + 256
 
 
 def validate(

@@ -1,0 +1,167 @@
+"""A task file's ``task.orientation`` and ``task.collision``: checked at load, resolved to coopik.goals settings.
+
+``task.orientation`` lists one target (or null, free) per end-effector, master first, each a
+mapping of :class:`coopik.goals.Orientation`'s fields; ``task.collision`` is ``true`` (the
+defaults), ``false``/null (off) or a mapping of :class:`coopik.goals.CollisionSettings`'s fields,
+its ``srdf`` relative to the task file. :func:`goal_problems` lists what is wrong with them as
+``(location, message)`` pairs; :func:`orientation_targets` and :func:`collision_settings` give
+the values ``coopik.track_path`` and ``coopik.track_object`` take.
+"""
+
+from __future__ import annotations
+
+import numbers
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..exceptions import CoopikError, FrameNotFound, InputError, SettingsError
+from ..goals import CollisionSettings, Orientation, as_collision, resolve_goals
+from .errors import Loc
+
+__all__ = ["goal_problems", "robot_problems", "orientation_targets", "collision_settings"]
+
+_NUMBER_KEYS = ("axis", "direction", "rotation")  # keys whose lists must hold plain numbers
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)
+
+
+def _non_number(value: Any, loc: Loc) -> tuple[Loc, Any] | None:
+    """The location and value of the first leaf of a nested list that is not a number (a quoted '0.3', a true)."""
+    if isinstance(value, list):
+        for i, item in enumerate(value):
+            found = _non_number(item, loc + (i,))
+            if found is not None:
+                return found
+        return None
+    return None if _is_number(value) else (loc, value)
+
+
+def _orientation_problems(raw: Any, n_ee: int, has_object: bool) -> list[tuple[Loc, str]]:
+    here: Loc = ("task", "orientation")
+    if not isinstance(raw, list):
+        return [(here, f"expected a list of one target (or null, free) per end-effector ({n_ee}), got {raw!r}")]
+    if len(raw) != n_ee:
+        return [
+            (
+                here,
+                f"expected {n_ee} entries, one target (or null, free) per end-effector, master first; got {len(raw)}",
+            )
+        ]
+    problems: list[tuple[Loc, str]] = []
+    for i, entry in enumerate(raw):
+        loc = here + (i,)
+        if entry is None:
+            continue
+        if not isinstance(entry, Mapping):
+            problems.append((loc, f"expected a mapping (axis and direction, or rotation) or null, got {entry!r}"))
+            continue
+        lists = [key for key in _NUMBER_KEYS if isinstance(entry.get(key), list)]
+        bad = next((found for key in lists if (found := _non_number(entry[key], loc + (key,))) is not None), None)
+        if bad is not None:
+            problems.append((bad[0], f"expected a number (a quoted '0.3' or a true is not one), got {bad[1]!r}"))
+            continue
+        try:
+            target = Orientation.from_dict(dict(entry))
+        except SettingsError as err:
+            problems.append((loc + ((err.field,) if err.field else ()), str(err)))
+            continue
+        if target.frame == "object" and not has_object:
+            problems.append((loc + ("frame",), "frame 'object' needs a held object (task.object); use frame 'world'"))
+    return problems
+
+
+def _collision_problems(raw: Any, folder: Path) -> list[tuple[Loc, str]]:
+    here: Loc = ("task", "collision")
+    if isinstance(raw, Mapping):
+        disabled = raw.get("disabled", [])
+        if not isinstance(disabled, list):
+            return [(here + ("disabled",), f"expected a list of [link_a, link_b] pairs, got {disabled!r}")]
+        for i, pair in enumerate(disabled):
+            if not (isinstance(pair, list) and len(pair) == 2 and all(isinstance(n, str) for n in pair)):
+                return [(here + ("disabled", i), f"expected a pair of link names [link_a, link_b], got {pair!r}")]
+        srdf = raw.get("srdf")
+        if srdf is not None:
+            if not isinstance(srdf, str):
+                return [(here + ("srdf",), f"expected an SRDF file path (relative to the task file), got {srdf!r}")]
+            if not (folder / Path(srdf).expanduser()).is_file():
+                return [(here + ("srdf",), f"SRDF file not found: {folder / Path(srdf).expanduser()}")]
+    elif raw is not None and not isinstance(raw, bool):
+        return [(here, f"expected true (the defaults), false or a mapping of clearance, srdf, disabled; got {raw!r}")]
+    try:
+        as_collision(dict(raw) if isinstance(raw, Mapping) else raw)
+    except SettingsError as err:
+        return [(here + ((err.field,) if err.field and err.field != "collision" else ()), str(err))]
+    return []
+
+
+def goal_problems(task) -> list[tuple[Loc, str]]:
+    """What is wrong with ``task.orientation`` and ``task.collision`` of a validated task file.
+
+    Args:
+        task: the :class:`~coopik.task.Task` (its end-effectors, or its shipped model's, give the count).
+
+    Returns:
+        ``(location, message)`` of each problem; empty when both are right.
+    """
+    from ..shipped import shipped_model
+
+    spec = task.task
+    problems: list[tuple[Loc, str]] = []
+    if spec.orientation is not None:
+        end_effectors = task.robot.end_effectors
+        if end_effectors is None:  # the load check let it through: a shipped model
+            end_effectors = shipped_model(task.robot.model).end_effectors
+        problems += _orientation_problems(spec.orientation, len(end_effectors), spec.object is not None)
+    problems += _collision_problems(spec.collision, task.folder)
+    return problems
+
+
+def orientation_targets(task) -> list[Orientation | None] | None:
+    """``task.orientation`` as one :class:`~coopik.goals.Orientation` (or None, free) per end-effector, or None."""
+    raw = task.task.orientation
+    if raw is None:
+        return None
+    targets = [None if entry is None else Orientation.from_dict(dict(entry)) for entry in raw]
+    return targets if any(t is not None for t in targets) else None
+
+
+def collision_settings(task) -> CollisionSettings | None:
+    """``task.collision`` as :class:`~coopik.goals.CollisionSettings` (its SRDF made absolute), or None (off)."""
+    raw = task.task.collision
+    if isinstance(raw, Mapping):
+        values = dict(raw)
+        values["disabled"] = tuple(tuple(pair) for pair in values.get("disabled", []))
+        if values.get("srdf") is not None:
+            values["srdf"] = str((task.folder / Path(values["srdf"]).expanduser()).resolve())
+        raw = values
+    return as_collision(raw)
+
+
+def robot_problems(task, robot) -> list[tuple[Loc, str]]:
+    """What the robot refuses of the task's goals: unknown links in ``disabled``, no collision geometry, ...
+
+    Builds the robot's collision model when ``task.collision`` asks for one (it is kept on the
+    robot, so the run that follows does not build it again).
+    """
+    here: Loc = ("task", "collision")
+    settings = collision_settings(task)
+    rotations = np.eye(3)[None] if task.task.object is not None else None
+    try:
+        resolve_goals(robot, orientation_targets(task), settings, 1, rotations)
+    except FrameNotFound as err:
+        pairs = [] if settings is None else list(settings.disabled)
+        index = next((i for i, pair in enumerate(pairs) if err.name in pair), None)
+        return [(here + (("disabled", index) if index is not None else ("disabled",)), str(err))]
+    except InputError as err:  # an SRDF file that cannot be parsed
+        raw = task.task.collision
+        return [(here + (("srdf",) if isinstance(raw, Mapping) and raw.get("srdf") else ()), str(err))]
+    except SettingsError as err:
+        return [(("task", "orientation" if err.field != "clearance" else "collision"), str(err))]
+    except CoopikError as err:  # a model without collision geometry
+        return [(here, str(err))]
+    return []
