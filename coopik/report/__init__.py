@@ -5,7 +5,9 @@ The package holds one concern per module: :mod:`~coopik.report.markdown` (table 
 and the part-2 spread), :mod:`~coopik.report.canvas` (figure helpers),
 :mod:`~coopik.report.joint_panels` (joint groups of a result and their lines),
 :mod:`~coopik.report.study_figures` (Figs. 6-13), :mod:`~coopik.report.study_report`
-(:func:`write_report`) and :mod:`~coopik.report.run_plots` (the plots of one run).
+(:func:`write_report`), :mod:`~coopik.report.run_plots` (the plots of one run),
+:mod:`~coopik.report.goal_panels` (its orientation-error and clearance panels) and
+:mod:`~coopik.report.point_series` (how its per-point series are drawn).
 
 Inputs are :class:`~coopik.tracking.TrackingResult` objects, or anything with the same
 attributes (``errors``, ``motion``, ``time``, ``x``, ``positions``, ``targets``, ``found``,

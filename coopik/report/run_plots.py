@@ -17,23 +17,27 @@ from matplotlib.figure import Figure
 from ..exceptions import InputError
 from ..joint_groups import JointGroup, by_robot
 from .canvas import positive, save_figure
+from .goal_panels import CLEARANCE, ORIENTATION, draw_clearance, draw_orientation_errors, goal_panels
 from .joint_panels import draw_joints, groups_of
+from .point_series import MARKED_POINTS, per_point, series
 from .style import algorithm_label, ee_color
 
-__all__ = ["TRACKING_FILES", "tracking_figures", "plot_tracking"]
+__all__ = ["MARKED_POINTS", "TRACKING_FILES", "tracking_figures", "plot_tracking"]
 
-MARKED_POINTS = 1000  # runs up to this many points draw a dot per point; longer ones draw lines
 TRACKING_FILES = ("tracking_paths.png", "tracking_errors.png", "tracking_joints.png")
 
 # Markers of the points a solver's later phases solved (the local solver's own are unmarked).
 _PHASE_MARKERS = {"restart": ("o", "tab:orange", "restart"), "global": ("D", "tab:red", "global search")}
 _DESIRED = {"color": "black", "linewidth": 2.5, "alpha": 0.25}  # the desired path, drawn under the obtained
 _PER_POINT = ("x", "errors", "positions", "motion", "time")
+_GOAL_PANEL_HEIGHT = 2.1  # [in] the errors figure grows by this per goal panel (orientation, clearance)
+_GOAL_HEADINGS = {ORIENTATION: "orientation error", CLEARANCE: "clearance"}
 
 
 def _check(result: Any) -> None:
     """The per-point arrays of ``result`` agree on the points solved and on the joints."""
-    lengths = {name: len(np.asarray(getattr(result, name))) for name in _PER_POINT}
+    names = _PER_POINT + tuple(n for n in ("orientation_errors", "clearance") if getattr(result, n, None) is not None)
+    lengths = {name: len(np.asarray(getattr(result, name))) for name in names}
     if len(set(lengths.values())) > 1:
         listed = ", ".join(f"{n} {k}" for n, k in lengths.items())
         raise InputError(f"the result's per-point arrays disagree on the points solved: {listed}", name="result")
@@ -52,7 +56,9 @@ def tracking_figures(result: Any, *, groups: Sequence[JointGroup] | None = None)
 
     ``tracking_paths.png``: desired vs obtained paths in x-y, and their height vs k;
     ``tracking_errors.png``: position error per end-effector with the tolerance (and the points
-    a restart or a global search solved), motion and solve time, each vs k;
+    a restart or a global search solved), then, for a run with such goals, orientation error
+    per end-effector and clearance (:mod:`coopik.report.goal_panels`), motion and solve time,
+    each vs k;
     ``tracking_joints.png``: every joint vs k, a column per robot and a row per joint group.
     Works for a partial run (the points solved so far; the desired path is drawn whole).
 
@@ -94,21 +100,6 @@ def plot_tracking(
     return [save_figure(fig, Path(folder) / name, dpi) for name, fig in figures.items()]
 
 
-def _per_point(n: int, line: bool) -> dict:
-    """The style of a per-point series: a dot per point on short runs, a plain line on long ones.
-
-    On a long run the dots merge into a line anyway, and drawing them costs seconds.
-    """
-    if n > MARKED_POINTS:
-        return {"fmt": "-", "linewidth": 0.8}
-    return {"fmt": ".-" if line else ".", "markersize": 3} | ({"linewidth": 0.6} if line else {})
-
-
-def _series(ax: Any, plot: str, x: Any, y: Any, style: dict, **kwargs: Any) -> None:
-    style = dict(style)
-    getattr(ax, plot)(x, y, style.pop("fmt"), **style, **kwargs)
-
-
 def _paths_figure(result: Any, title: str) -> Figure:
     obtained = np.asarray(result.positions, dtype=float)
     full = np.asarray(result.targets, dtype=float)
@@ -119,10 +110,10 @@ def _paths_figure(result: Any, title: str) -> Figure:
     for e, name in enumerate(result.end_effectors):
         color = ee_color(e)
         ax_xy.plot(full[:, e, 0], full[:, e, 1], "-", **_DESIRED)
-        dots = _per_point(len(k), line=False)
-        _series(ax_xy, "plot", obtained[:, e, 0], obtained[:, e, 1], dots, color=color, label=f"{name} obtained")
+        dots = per_point(len(k), line=False)
+        series(ax_xy, "plot", obtained[:, e, 0], obtained[:, e, 1], dots, color=color, label=f"{name} obtained")
         ax_z.plot(np.arange(1, len(full) + 1), full[:, e, 2], "-", **_DESIRED)
-        _series(ax_z, "plot", k, obtained[:, e, 2], dots, color=color, label=name)
+        series(ax_z, "plot", k, obtained[:, e, 2], dots, color=color, label=name)
     ax_xy.plot([], [], "-", **_DESIRED, label="desired")
     ax_xy.set_aspect("equal", adjustable="datalim")
     ax_xy.set(xlabel="x [m]", ylabel="y [m]", title="end-effector paths (x–y)")
@@ -137,26 +128,33 @@ def _paths_figure(result: Any, title: str) -> Figure:
 def _errors_figure(result: Any, title: str) -> Figure:
     errors = np.asarray(result.errors, dtype=float)
     k = np.arange(1, errors.shape[0] + 1)
-    fig = Figure(figsize=(9, 7))
-    fig.subplots_adjust(left=0.1, right=0.97, bottom=0.08, top=0.92, hspace=0.25)
-    axes = [fig.add_subplot(3, 1, i + 1) for i in range(3)]
-    style = _per_point(len(k), line=True)
+    goals = goal_panels(result)
+    height = 7.0 + _GOAL_PANEL_HEIGHT * len(goals)
+    fig = Figure(figsize=(9, height))
+    fig.subplots_adjust(left=0.1, right=0.97, bottom=0.56 / height, top=1 - 0.56 / height, hspace=0.25)
+    rows = 3 + len(goals)
+    axes = [fig.add_subplot(rows, 1, i + 1) for i in range(rows)]
+    style = per_point(len(k), line=True)
     for e, name in enumerate(result.end_effectors):
-        _series(axes[0], "semilogy", k, positive(errors[:, e]), style, color=ee_color(e), label=f"e{e + 1} ({name})")
+        series(axes[0], "semilogy", k, positive(errors[:, e]), style, color=ee_color(e), label=f"e{e + 1} ({name})")
     tol = getattr(result, "tolerance", None)
     if tol:
         axes[0].axhline(float(tol), color="gray", linestyle=":", label="tolerance")
     _mark_phases(axes[0], k, errors.max(axis=1), getattr(result, "phase", None))
     axes[0].set_ylabel("position error [m]")
     axes[0].legend(fontsize="small", loc="best")
-    _series(axes[1], "semilogy", k, positive(result.motion), style, color="tab:gray")
-    axes[1].set_ylabel("||x(k) − x(k−1)||")
-    _series(axes[2], "plot", k, np.asarray(result.time, dtype=float) * 1e3, style, color="tab:green")
-    axes[2].set_ylabel("solve time [ms]")
-    axes[2].set_xlabel("k")
+    for ax, panel in zip(axes[1:], goals):
+        (draw_orientation_errors if panel == ORIENTATION else draw_clearance)(ax, result, k, style)
+    ax_motion, ax_time = axes[-2:]
+    series(ax_motion, "semilogy", k, positive(result.motion), style, color="tab:gray")
+    ax_motion.set_ylabel("||x(k) − x(k−1)||")
+    series(ax_time, "plot", k, np.asarray(result.time, dtype=float) * 1e3, style, color="tab:green")
+    ax_time.set_ylabel("solve time [ms]")
+    ax_time.set_xlabel("k")
     for ax in axes:
         ax.grid(True, alpha=0.3)
-    fig.suptitle(f"{title}: error, motion and time per point")
+    heading = ", ".join(["position error" if goals else "error", *(_GOAL_HEADINGS[panel] for panel in goals)])
+    fig.suptitle(f"{title}: {heading}, motion and time per point")
     return fig
 
 
