@@ -2,10 +2,11 @@
 
 A results folder holds the joint trajectory (``trajectory.csv``), the per-point metrics
 (``metrics.csv``) and ``summary.json`` (see :mod:`coopik.result_files` for the rows and their
-checksums, :mod:`coopik.checkpoint` for how a run writes them). Loading keeps the longest
-consistent prefix of the points the summary counts, warns (:class:`ResultsWarning`) naming the
-file and line of the first bad row, and reports the number of points dropped as
-``result.dropped``.
+checksums, :mod:`coopik.checkpoint` for how a run writes them); a run with orientation targets
+or collision avoidance also holds each point's orientation errors [rad] and clearance [m], and
+its goals. Loading keeps the longest consistent prefix of the points the summary counts, warns
+(:class:`ResultsWarning`) naming the file and line of the first bad row, and reports the number
+of points dropped as ``result.dropped``.
 """
 
 from __future__ import annotations
