@@ -47,6 +47,7 @@ def animation_html(
     loop: bool = True,
     title: str = "coopik animation",
     max_frames: int | None = MAX_FRAMES,
+    goals: dict | None = None,
 ) -> str:
     """A self-contained HTML page animating a joint trajectory (no server needed).
 
@@ -63,6 +64,9 @@ def animation_html(
         title: the page title.
         max_frames: animate at most this many path points, spread evenly from the first to
             the last (None: every point); the paths are drawn whole.
+        goals: the run's goals (``TrackingResult.goals``): arrows of the directions asked and
+            the tool axes reached, the closest pair's line and the clearance per frame; None
+            draws none.
 
     Returns:
         The HTML text (meshcat's viewer script inlined).
@@ -74,7 +78,7 @@ def animation_html(
     start = _check_start(start_frame, len(X))
     vis = offline_visualizer()
     scene = Scene(robot, vis)
-    anim = scene.load_motion(X, targets, obtained, fps, start or 0, max_frames)
+    anim = scene.load_motion(X, targets, obtained, fps, start or 0, max_frames, goals)
     if anim is not None:
         # Infinity packs as a msgpack float and becomes JS Infinity: THREE.LoopRepeat forever.
         vis.set_animation(anim, play=start is None, repetitions=math.inf if loop else 1)
@@ -100,7 +104,8 @@ def export_html(
 
     Args:
         result: a :class:`~coopik.tracking.TrackingResult` (or anything with ``x`` (M, D),
-            ``targets`` (M, n_ee, 3), ``positions`` (M, n_ee, 3) and ``robot()``).
+            ``targets`` (M, n_ee, 3), ``positions`` (M, n_ee, 3) and ``robot()``; its
+            ``goals``, if any, are drawn too).
         path: the ``.html`` file to write, or a folder (made if missing) to write
             ``animation.html`` in.
         robot: the robot, if not ``result.robot()``.
@@ -132,6 +137,7 @@ def export_html(
         start_frame=start_frame,
         loop=loop,
         max_frames=max_frames,
+        goals=getattr(result, "goals", None),
     )
     out = Path(path)
     if out.is_dir() or out.suffix.lower() not in (".html", ".htm"):

@@ -31,7 +31,30 @@ def _viewer_script() -> str:
     return path.read_text(encoding="utf-8")
 
 
-def replay_page(commands: Sequence[dict], *, start_time: float | None, title: str, legend: str = "") -> str:
+def _notes_script(notes: Sequence[str], fps: float) -> str:
+    """A script showing ``notes[k]`` in the legend's box while the animation is at frame k."""
+    lines = json.dumps(list(notes)).replace("</", "<\\/")  # no "</script>" inside the script
+    return f"""<script>
+(function () {{
+  var notes = {lines};
+  var fps = {float(fps)!r};
+  var box = document.getElementById("coopik-note");
+  var shown = -1;
+  setInterval(function () {{
+    if (typeof viewer === "undefined") return;
+    var k = Math.min(notes.length - 1, Math.max(0, Math.round(viewer.animator.time * fps)));
+    if (k !== shown) {{
+      box.innerHTML = notes[k];
+      shown = k;
+    }}
+  }}, 50);
+}})();
+</script>"""
+
+
+def replay_page(
+    commands: Sequence[dict], *, start_time: float | None, title: str, legend: str = "", notes: Sequence[str] = ()
+) -> str:
     """One HTML page replaying ``commands`` in meshcat's inlined viewer.
 
     The commands are decoded and run synchronously, in order (meshcat's own export goes
@@ -43,11 +66,18 @@ def replay_page(commands: Sequence[dict], *, start_time: float | None, title: st
         start_time: open paused at this time of the animation [s]; None plays on load.
         title: the page title.
         legend: HTML shown in a box at the bottom left; empty for none.
+        notes: HTML of one line per animation frame, shown in the legend's box for the frame
+            the animation is at; empty for none.
     """
     blobs = ",\n".join(json.dumps(pack(c)) for c in share_geometries(commands))  # base64: nothing to escape
     start = "null" if start_time is None else repr(float(start_time))
     fps = next((a["clip"]["fps"] for c in commands if c["type"] == "set_animation" for a in c["animations"]), 0)
     legend_box = f'<div id="coopik-legend">\n{legend}\n</div>' if legend else ""
+    if notes:
+        legend_box = (
+            f'<div id="coopik-legend">\n<div id="coopik-note" style="font-weight: bold"></div>\n{legend}\n</div>\n'
+            + _notes_script(notes, fps)
+        )
     return f"""<!DOCTYPE html>
 <html>
 <head>

@@ -40,6 +40,7 @@ class SceneRecorder:
 
     Attributes:
         legend: HTML of the legend the page shows (set by a coopik scene drawn into it).
+        notes: HTML of one line per animation frame, shown above the legend as it plays.
     """
 
     web_url = None
@@ -48,6 +49,7 @@ class SceneRecorder:
         self.nodes: dict[tuple[str, ...], _Node] = {}
         self.animation: dict | None = None
         self.legend = ""
+        self.notes: list[str] = []
 
     def send(self, command: Any) -> None:
         """Keep a meshcat command (what a window would send to its server)."""
@@ -88,7 +90,7 @@ class SceneRecorder:
 
     def get_scene(self, start_time: float | None = None, title: str = "meshcat") -> str:
         """The page showing the scene, paused at ``start_time`` [s] of the animation if given."""
-        return replay_page(self.commands(), start_time=start_time, title=title, legend=self.legend)
+        return replay_page(self.commands(), start_time=start_time, title=title, legend=self.legend, notes=self.notes)
 
     def open(self) -> SceneRecorder:
         """Refuse: there is no server page to open."""

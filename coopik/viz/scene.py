@@ -18,6 +18,8 @@ import numpy as np
 
 from ..exceptions import InputError
 from .codec import import_meshcat
+from .goal_markers import GoalFrames, GoalMarkers, goal_frames, goal_legend, goal_notes
+from .poses import bar_pose, pose_matrix
 from .recording import SceneRecorder
 from .visuals import visual_model, visualizer_class
 
@@ -81,24 +83,6 @@ def as_points(value: Any, n_ee: int, name: str, m: int | None = None) -> np.ndar
     return a
 
 
-def _bar_pose(p: np.ndarray, q: np.ndarray) -> tuple[list[float], list[float], list[float]]:
-    """Position, quaternion (x, y, z, w) and scale of a unit cylinder spanning p -> q.
-
-    meshcat's cylinder lies along its local y axis (three.js convention).
-    """
-    import pinocchio as pin
-
-    d = q - p
-    length = float(np.linalg.norm(d))
-    if length < 1e-9:
-        quat = [0.0, 0.0, 0.0, 1.0]
-    else:
-        rot = pin.Quaternion.FromTwoVectors(np.array([0.0, 1.0, 0.0]), d / length)
-        quat = [float(c) for c in rot.coeffs()]
-    mid = 0.5 * (p + q)
-    return [float(c) for c in mid], quat, [1.0, max(length, 1e-6), 1.0]
-
-
 def _view_azimuth(centroids: np.ndarray, path: np.ndarray) -> float:
     """The camera's azimuth [rad] that spreads the robots and the paths across the picture.
 
@@ -125,16 +109,6 @@ def _view_azimuth(centroids: np.ndarray, path: np.ndarray) -> float:
         if np.linalg.norm(front) > 0.1:  # [m] robots reaching out, not standing around the path
             score += 0.3 * np.cos(azimuths - math.atan2(front[1], front[0]))
     return float(azimuths[np.argmax(score)])
-
-
-def _pose_matrix(position: Sequence[float], quat: Sequence[float], scale: Sequence[float]) -> np.ndarray:
-    import pinocchio as pin
-
-    x, y, z, w = quat
-    T = np.eye(4)
-    T[:3, :3] = pin.Quaternion(w, x, y, z).toRotationMatrix() @ np.diag(scale)
-    T[:3, 3] = position
-    return T
 
 
 def _mirror_rotation(scale: Sequence[float]) -> np.ndarray:
@@ -186,13 +160,20 @@ class Scene:
         self._markers: set[str] = set()
         self.camera_framed = False
         recorder = getattr(vis.window, "recorder", vis.window)
-        if isinstance(recorder, SceneRecorder):
-            recorder.legend = LEGEND
+        self._recorder = recorder if isinstance(recorder, SceneRecorder) else None
+        self._set_legend(None, [])
+        self.goal_markers = GoalMarkers(vis, ROOT)
         # A light background keeps the robots' dark parts apart from it. meshcat's own 20 m
         # grid and origin axes give way to a floor grid sized to the motion (draw_floor).
         self.pin_viz.setBackgroundColor("gray")
         vis["/Grid"].set_property("visible", False)
         vis["/Axes"].set_property("visible", False)
+
+    def _set_legend(self, goal: GoalFrames | None, notes: list[str]) -> None:
+        """The page's legend and per-frame notes (a recording only: a server's page has none)."""
+        if self._recorder is not None:
+            self._recorder.legend = LEGEND if goal is None else f"{LEGEND}\n<br>{goal_legend(goal)}"
+            self._recorder.notes = notes
 
     # -- robot placements
 
@@ -232,10 +213,10 @@ class Scene:
         names = self.robot.end_effectors
         if target is not None:
             for name, p in zip(names, target):
-                self._marker("target", name).set_transform(_pose_matrix(p, [0, 0, 0, 1], [1, 1, 1]))
+                self._marker("target", name).set_transform(pose_matrix(p, [0, 0, 0, 1], [1, 1, 1]))
         if ee is not None:
             for name, p in zip(names[1:], ee[1:]):
-                self._marker("bar", name).set_transform(_pose_matrix(*_bar_pose(ee[0], p)))
+                self._marker("bar", name).set_transform(pose_matrix(*bar_pose(ee[0], p)))
 
     def remove_targets(self) -> None:
         """Remove the target spheres (a motion without targets)."""
@@ -325,8 +306,9 @@ class Scene:
         ee: np.ndarray,
         fps: float,
         placements: np.ndarray,
+        goal: GoalFrames | None = None,
     ) -> meshcat.animation.Animation:
-        """Per-frame transforms of the robot visuals, target spheres and object bars."""
+        """Per-frame transforms of the robot visuals, target spheres, object bars and goal markers."""
         import pinocchio as pin
 
         anim = import_meshcat().animation.Animation(default_framerate=fps)
@@ -346,11 +328,13 @@ class Scene:
                 for name, p in zip(names, targets[i]):
                     frame[f"{TARGETS_NODE}/{name}"].set_property("position", "vector3", p.tolist())
             for name, p in zip(names[1:], ee[i, 1:]):
-                pos, quat, scale = _bar_pose(ee[i, 0], p)
+                pos, quat, scale = bar_pose(ee[i, 0], p)
                 bar = frame[f"{OBJECT_NODE}/{name}"]
                 bar.set_property("position", "vector3", pos)
                 bar.set_property("quaternion", "quaternion", quat)
                 bar.set_property("scale", "vector3", scale)
+            if goal is not None:
+                self.goal_markers.animate(frame, goal, i)
         return anim
 
     def load_motion(
@@ -361,13 +345,15 @@ class Scene:
         fps: float,
         start_frame: int = 0,
         max_frames: int | None = MAX_FRAMES,
+        goals: dict | None = None,
     ) -> meshcat.animation.Animation | None:
         """Draw paths, markers and the robots at ``start_frame``; return the animation (M > 1).
 
         ``targets`` may run past ``X`` (a run stopped part way): the whole desired path is
         drawn, the target spheres follow the points solved. A motion of more than
         ``max_frames`` points animates the points :func:`sampled_frames` picks (the paths are
-        drawn whole).
+        drawn whole). ``goals`` (a run's :meth:`~coopik.goals.Goals.summary`) adds the
+        orientation arrows and the clearance line (:mod:`~coopik.viz.goal_markers`).
         """
         ee = self.robot.positions(X)
         obtained = ee if obtained is None else obtained
@@ -380,10 +366,13 @@ class Scene:
         self.show(X[start_frame])
         self.place_markers(None if targets is None else targets[start_frame], ee[start_frame])
         self.frame_camera(placements, ee if targets is None else np.concatenate([ee, targets]), force=True)
+        shown = None if targets is None else targets[: len(X)][frames]
+        goal = goal_frames(self.robot, goals, X[frames], shown, frames)
+        self.goal_markers.draw(goal, int(np.abs(frames - start_frame).argmin()))
+        self._set_legend(goal, [] if goal is None or len(X) < 2 else goal_notes(goal, frames))
         if len(X) < 2:
             return None
-        shown = None if targets is None else targets[: len(X)][frames]
-        return self.animation(X[frames], shown, ee[frames], fps, placements)
+        return self.animation(X[frames], shown, ee[frames], fps, placements, goal)
 
 
 def sampled_frames(m: int, max_frames: int | None = MAX_FRAMES) -> np.ndarray:

@@ -205,6 +205,7 @@ class Viewer:
         *,
         play: bool = True,
         loop: bool = False,
+        goals: dict | None = None,
     ) -> None:
         """Send a joint trajectory (M, D) as a meshcat animation (play / pause / scrub controls).
 
@@ -215,11 +216,13 @@ class Viewer:
             fps: path points per second.
             play: start playing at once.
             loop: repeat forever.
+            goals: the run's goals (``TrackingResult.goals``): orientation arrows and the
+                closest pair's line, per frame (:mod:`~coopik.viz.goal_markers`).
         """
         X, targets, obtained = motion_inputs(self.robot, X, targets, obtained, fps)
         self._desired = [] if targets is None else list(targets)
         self._obtained = list(self.robot.positions(X) if obtained is None else obtained)
-        anim = self._scene.load_motion(X, targets, obtained, fps)
+        anim = self._scene.load_motion(X, targets, obtained, fps, goals=goals)
         self._last_x = X[0]
         if anim is not None:
             self._vis.set_animation(anim, play=play, repetitions=math.inf if loop else 1)
@@ -259,7 +262,8 @@ def play_live(
 
     Args:
         viewer: the live viewer.
-        result_or_X: a tracking result (``x``, ``targets``, ``positions``) or an (M, D) array.
+        result_or_X: a tracking result (``x``, ``targets``, ``positions``, ``goals``) or an
+            (M, D) array.
         targets: desired positions (M, n_ee, 3) when ``result_or_X`` is an array.
         fps: path points per second.
         stream: send the points one by one, in real time, as :meth:`Viewer.add_point` does
@@ -271,11 +275,12 @@ def play_live(
         X = result_or_X.x
         targets = getattr(result_or_X, "targets", None) if targets is None else targets
         obtained = getattr(result_or_X, "positions", None)
+        goals = getattr(result_or_X, "goals", None)
     else:
-        X, obtained = result_or_X, None
+        X, obtained, goals = result_or_X, None, None
     X, targets, obtained = motion_inputs(viewer.robot, X, targets, obtained, fps)
     if not stream:
-        viewer.animate(X, targets, obtained, fps, play=True, loop=loop)
+        viewer.animate(X, targets, obtained, fps, play=True, loop=loop, goals=goals)
         return
     viewer.clear_paths()
     if targets is not None:
