@@ -135,3 +135,13 @@ def test_an_unknown_key_in_any_path_type_lists_that_types_keys(tmp_path, name):
     message = task_error(write(tmp_path, text))
     assert "task.path.radious: unknown key 'radious'" in message
     assert "allowed keys here: " + ", ".join(paths.path_type(name).spec.model_fields) in message
+
+
+def test_a_goal_problem_is_kept_as_data_with_its_field_and_line(tmp_path):
+    file = write(tmp_path, BASE + "  collision: {clearance: -0.5}\n")
+    with pytest.raises(TaskError) as info:
+        load_task(file)
+    assert info.value.file == str(file)
+    assert info.value.problems == (
+        TaskProblem("task.collision.clearance", 9, "'clearance' must be a finite number >= 0 [m], got -0.5"),
+    )

@@ -40,3 +40,9 @@ def test_sections_refuse_unknown_keys_and_non_finite_numbers(tmp_path):
     )
     assert "task.path.z" in message and "finite" in message
     assert "output.dri: unknown key 'dri'; allowed keys here: dir" in message
+
+
+def test_the_task_section_lists_orientation_and_collision_among_its_keys(tmp_path):
+    message = task_error(write(tmp_path, BASE + "  orientaton: [null, null]\n"))
+    assert "task.orientaton: unknown key 'orientaton'" in message
+    assert "relative, initial, path, object, orientation, collision" in message

@@ -28,6 +28,7 @@ from .schema import OutputSpec, RobotSpec, SolverSpec, TaskSpec
 from .sizes import run_bytes_per_point, run_size_problem
 
 if TYPE_CHECKING:
+    from ..goals import CollisionSettings, Orientation
     from ..poses import ObjectPoses
     from ..robot import CooperativeRobot
 
@@ -314,6 +315,14 @@ class Task(Spec):
             )
         return x
 
+    def orientation_targets(self) -> list[Orientation | None] | None:
+        """``task.orientation``: one :class:`~coopik.goals.Orientation` (None: free) per end-effector, or None."""
+        return goals.orientation_targets(self)
+
+    def collision_settings(self) -> CollisionSettings | None:
+        """``task.collision`` as :class:`~coopik.goals.CollisionSettings` (the SRDF's path absolute), or None: off."""
+        return goals.collision_settings(self)
+
     def goal_options(self, robot: CooperativeRobot) -> dict[str, Any]:
         """``orientation`` and ``collision`` as ``coopik.track_path`` takes them, checked against ``robot``.
 
@@ -324,7 +333,7 @@ class Task(Spec):
         problems = goals.robot_problems(self, robot)
         if problems:
             raise self._error(*problems[0])
-        return {"orientation": goals.orientation_targets(self), "collision": goals.collision_settings(self)}
+        return {"orientation": self.orientation_targets(), "collision": self.collision_settings()}
 
     def check(self, robot: CooperativeRobot) -> None:
         """Check everything that depends on the robot (relative count, initial configuration, goals).
