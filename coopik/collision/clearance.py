@@ -108,13 +108,17 @@ def bounding_spheres(kinds, w, spheres):
 
 
 @njit(cache=True, nogil=True)
-def closest_pair(kinds, world, spheres, pairs, lower, witness, scratch, hint):
+def closest_pair(kinds, world, spheres, pairs, lower, witness, scratch, hint, ceiling=math.inf):
     """The least signed distance [m] over ``pairs`` and its pair's index (-1 if there are none).
 
     ``hint``: the pair to evaluate first (the last call's closest, for a solver's next step), or
     -1 to start from the pair whose balls held inside are closest. ``lower`` (n_pairs,) is
     scratch for the pairs' lower bounds; the closest pair's witness goes into ``witness`` (9),
     ``scratch`` (9) holds the others'. See the module's two steps.
+
+    ``ceiling`` [m]: only distances below it are looked for (a solver's clearance row needs
+    nothing farther); when no pair is closer, ``(ceiling, -1)`` is returned, and most pairs fall
+    to their bounds without being evaluated.
     """
     if pairs.shape[0] == 0:
         return np.inf, -1
@@ -132,8 +136,13 @@ def closest_pair(kinds, world, spheres, pairs, lower, witness, scratch, hint):
             first, least = i, centres - spheres[a, 4] - spheres[b, 4]
     if first >= pairs.shape[0]:
         first = 0
-    best = pair_distance(kinds, world, pairs[first, 0], pairs[first, 1], witness)
-    index = first
+    if lower[first] < ceiling:
+        best = pair_distance(kinds, world, pairs[first, 0], pairs[first, 1], witness)
+        index = first
+    else:
+        best, index = math.inf, -1
+    if best >= ceiling:
+        best, index = ceiling, -1
     for i in range(pairs.shape[0]):
         if lower[i] >= best or i == first:
             continue
@@ -176,10 +185,15 @@ def add_point_gradient(g, sign, w, o, node, lane, ji, jf, R, P):
 
 
 @njit(cache=True, nogil=True)
-def lane_clearance(lane, ji, jf, obj_ints, obj_reals, pairs, R, P, world, spheres, lower, witness, scratch, g, hint):
-    """Clearance and closest pair of one placed lane; the gradient into ``g`` if it is not empty."""
+def lane_clearance(
+    lane, ji, jf, obj_ints, obj_reals, pairs, R, P, world, spheres, lower, witness, scratch, g, hint, ceiling=math.inf
+):
+    """Clearance and closest pair of one placed lane; the gradient into ``g`` if it is not empty.
+
+    ``ceiling``: as :func:`closest_pair` (no pair below it: ``(ceiling, -1)`` and a zero gradient).
+    """
     place_objects(lane, obj_ints, obj_reals, R, P, world)
-    d, i = closest_pair(obj_ints[:, 0], world, spheres, pairs, lower, witness, scratch, hint)
+    d, i = closest_pair(obj_ints[:, 0], world, spheres, pairs, lower, witness, scratch, hint, ceiling)
     if g.shape[0]:
         g[:] = 0.0
         if i >= 0:

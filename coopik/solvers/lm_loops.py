@@ -94,8 +94,10 @@ def _clearance_row(ji, jf, R, P, near, kernel, rt, Jt):
         scratch,
         g,
         last[0],
+        kernel.clearance,  # pairs farther than the row's target never enter it: the search stops there
     )
-    last[0] = i  # the next evaluation looks at this pair first: its steps are small
+    if i >= 0:
+        last[0] = i  # the next evaluation looks at this pair first: its steps are small
     row = rt.shape[0] - 1
     shortfall = kernel.clearance - d
     if shortfall > 0.0:
