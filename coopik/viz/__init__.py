@@ -16,6 +16,8 @@ The modules, from the bottom up (each imports only those above it):
 * ``recording``: the meshcat "window" that records a scene instead of sending it.
 * ``meshes``: mesh files simplified for display (:func:`simplify_mesh`, :func:`display_mesh`).
 * ``visuals``: the robots' visual geometry as drawn, unreadable meshes as grey boxes.
+* ``poses``: placements of the markers (unit cylinders spanning two points).
+* ``goal_markers``: a run's goals over its motion: orientation arrows, the clearance line.
 * ``scene``: robots, paths, targets, the held object, camera and floor; motions as animations.
 * ``export``: a joint trajectory as one HTML animation.
 * ``server``: the meshcat server subprocess on 127.0.0.1.
