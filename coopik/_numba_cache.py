@@ -21,7 +21,15 @@ __all__ = ["configure"]
 
 # the files that hold compiled kernels, and registry.py, through which the compiled loop finds
 # an algorithm's functions while it compiles (an edit anywhere else keeps the cache)
-_KERNEL_SOURCES = ("kinematics/*.py", "problem.py", "optimizers/*.py", "solvers/*.py", "registry.py", "collision/*.py")
+_KERNEL_SOURCES = (
+    "kinematics/*.py",
+    "problem.py",
+    "goal_problem.py",
+    "optimizers/*.py",
+    "solvers/*.py",
+    "registry.py",
+    "collision/*.py",
+)
 
 
 def _fingerprint(package: Path) -> str:

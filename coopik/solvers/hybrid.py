@@ -15,7 +15,9 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from ..collision.model import CollisionArrays
 from ..exceptions import SettingsError
+from ..goal_problem import GoalProblem
 from ..optimizers import make_settings, minimize, names
 from ..problem import CooperativeIKProblem, ProblemSettings
 from .lm import LMSettings, LocalSolver, run_local
@@ -71,14 +73,23 @@ class HybridSolver(LocalSolver):
         """The global phase: searches of the reach-first objective, each polished by ``lm``.
 
         Up to ``global_rounds`` searches, each seeded with ``x_prev`` and polished by ``lm`` (no
-        restarts), until one reaches.
+        restarts), until one reaches. When the kernel carries axis goals or collision pairs,
+        the search's objective holds them too (:class:`~coopik.goal_problem.GoalProblem`, on
+        ``targets``' n_ee positions and G weighted directions).
 
         Returns:
             ``(x, found, evaluations, generations)``; x is the last polished candidate when
             none reached.
         """
         reach_first = ProblemSettings(alpha=1.0, beta=settings.reach_beta, tolerance=settings.global_tolerance)
-        problem = CooperativeIKProblem(robot, targets[0], targets[1:] - targets[0], x_prev, reach_first)
+        n_ee = robot.n_ee
+        if kernel.goal_frames.shape[0] > 0 or kernel.pairs.shape[0] > 0:
+            collision = CollisionArrays(kernel.obj_ints, kernel.obj_reals, kernel.pairs)
+            problem = GoalProblem(
+                robot, targets, x_prev, reach_first, kernel.goal_frames, kernel.goal_axes, collision, kernel.clearance
+            )
+        else:
+            problem = CooperativeIKProblem(robot, targets[0], targets[1:n_ee] - targets[0], x_prev, reach_first)
         global_settings = make_settings(settings.global_algorithm, **settings.global_settings)
         polish = kernel._replace(restarts=0)
         rng = np.random.default_rng(seed)

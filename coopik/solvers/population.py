@@ -2,7 +2,9 @@
 
 Each point minimises the paper's f'(x) (eqs. 11-18, :class:`~coopik.problem.CooperativeIKProblem`)
 with a fresh population (Algorithm 1), exactly as in coopik 0.1, so ``sde`` and the
-baselines give the same numbers for the same seed.
+baselines give the same numbers for the same seed. A point with orientation goals or collision
+avoidance minimises :class:`~coopik.goal_problem.GoalProblem` instead: f' plus the axis goals'
+chords and the clearance shortfall.
 """
 
 from __future__ import annotations
@@ -10,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..exceptions import BoundsError
+from ..goal_problem import GoalProblem
 from ..optimizers import get, minimize
 from ..problem import PAPER_TOLERANCE, CooperativeIKProblem
 from .base import IKSolution, Solver
@@ -40,8 +43,15 @@ class PopulationSolver(Solver):
     def solve(
         self, robot, target, relative, x_prev, objective, settings, rng, *, warm_start=False, goals=None
     ) -> IKSolution:
-        """Solve one point by the population algorithm on the paper's objective (see :meth:`Solver.solve`)."""
-        problem = CooperativeIKProblem(robot, target, relative, x_prev, objective)
+        """Solve one point by the population algorithm on the paper's objective (see :meth:`Solver.solve`).
+
+        With ``goals`` the objective also holds the axis goals and the clearance
+        (:class:`~coopik.goal_problem.GoalProblem`); ``errors`` are still the position errors.
+        """
+        if goals is None:
+            problem = CooperativeIKProblem(robot, target, relative, x_prev, objective)
+        else:
+            problem = GoalProblem.from_goals(robot, target, relative, x_prev, objective, goals)
         res = minimize(
             problem,
             robot.bounds,
@@ -53,7 +63,7 @@ class PopulationSolver(Solver):
         step = np.abs(res.x - problem.x_prev)
         return IKSolution(
             x=res.x,
-            errors=res.errors,
+            errors=res.errors[: robot.n_ee],
             motion=float(np.linalg.norm(step)),
             max_step=float(step.max()),
             found=res.found,
