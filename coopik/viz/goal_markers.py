@@ -57,8 +57,8 @@ class ArrowStyle:
 #: The direction asked is a longer, wider, see-through arrow around the tool axis reached: where
 #: they agree the blue arrow shows inside the green one, where they do not they part.
 ARROWS = {
-    "direction": ArrowStyle(length=0.13, shaft=0.0075, tip=0.032, tip_radius=0.016, opacity=0.45),
-    "tool": ArrowStyle(length=0.1, shaft=0.0035, tip=0.026, tip_radius=0.011, opacity=1.0),
+    "direction": ArrowStyle(length=0.17, shaft=0.008, tip=0.04, tip_radius=0.018, opacity=0.45),
+    "tool": ArrowStyle(length=0.13, shaft=0.004, tip=0.032, tip_radius=0.012, opacity=1.0),
 }
 #: The clearance line's radius and its end dots' [m], while kept and where it is not. They are
 #: drawn over everything (no depth test): the closest pair is often between two bodies.
