@@ -109,7 +109,12 @@ def evaluate_goals(X, kernel, f_out, e_out):
             f = _fprime(X, n, total, base)
             if collide:
                 place_objects(lane, kernel.obj_ints, kernel.obj_reals, R, P, world)
-                d, hint = closest_pair(kinds, world, spheres, kernel.pairs, lower, witness, scratch, hint)
+                # only a pair closer than the clearance counts: the search stops at it
+                d, i = closest_pair(
+                    kinds, world, spheres, kernel.pairs, lower, witness, scratch, hint, kernel.clearance
+                )
+                if i >= 0:
+                    hint = i
                 shortfall = max(0.0, kernel.clearance - d)
                 e_out[n, n_ee + G] = shortfall
                 f += base.delta * shortfall
