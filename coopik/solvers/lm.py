@@ -19,7 +19,7 @@ from ..kinematics.compiled import fk_positions
 from ..problem import ProblemSettings
 from ..targets import stacked_targets
 from .base import IKSolution, SolvedPoints, Solver
-from .lm_kernels import DONE, LocalKernel, local_ask, local_result, local_state, local_tell
+from .lm_kernels import DONE, PLAIN_FIELDS, LocalKernel, local_ask, local_result, local_state, local_tell
 from .lm_loops import CHECKED, local_checked, local_run, local_track
 
 __all__ = [
@@ -317,7 +317,7 @@ class LocalSolver(Solver):
             reach = robot.__dict__["_local_reach"] = robot.reach()
         seed = _seed(rng)
         status, out, found, evaluations, starts, motion, max_step, fun = local_checked(
-            target, relative, x_prev, *tree, *kernel, seed, robot.lower, robot.upper, reach
+            target, relative, x_prev, *tree, *kernel[:PLAIN_FIELDS], seed, robot.lower, robot.upper, reach
         )
         if status != CHECKED:
             return None

@@ -39,6 +39,7 @@ from numba import njit
 
 __all__ = [
     "LocalKernel",
+    "PLAIN_FIELDS",
     "INIT",
     "REACH",
     "REFINE",
@@ -66,6 +67,7 @@ _MU_MAX = 1e10  # damping multiplier past which a start counts as stalled
 _MIN_STEP = 1e-14  # [m or rad] an accepted step below this means no progress
 _MIN_GAIN = 1e-6  # relative motion gain below which the refine phase stops (a millionth of the motion)
 _MAX_CORRECTIONS = 3  # Gauss-Newton steps that bring a refine trial back onto the targets
+PLAIN_FIELDS = 10  # LocalKernel fields before the goals': what a solve without goals passes
 
 
 class LocalKernel(NamedTuple):
@@ -81,6 +83,7 @@ class LocalKernel(NamedTuple):
     near_restarts: int  # how many of them perturb x_prev (the rest are uniform in the bounds)
     near_scale: float  # first perturbation, as a share of each variable's range (doubled per restart)
     damping: float  # c in lam = mu c |r|^2 + floor
+    # the goals (PLAIN_FIELDS counts the fields before them)
     goal_frames: np.ndarray  # (G,) int64: the end-effector of each axis goal (rows n_ee.. of the targets)
     goal_axes: np.ndarray  # (G, 3) the tool axis of each goal in its end-effector frame, times its weight
     obj_ints: np.ndarray  # (n_obj, 2) int64 collision objects: kind, node (coopik.collision.CollisionArrays)

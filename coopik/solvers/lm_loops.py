@@ -15,13 +15,23 @@ from ..collision.clearance import lane_clearance
 from ..kinematics.compiled import block_buffers, frame_position, frame_rotation, placements
 from ..kinematics.jacobian import frame_jacobian
 from ..kinematics.tree import TreeArrays
-from .lm_kernels import LocalKernel, local_ask, local_done, local_result, local_start, local_state, local_tell
+from .lm_kernels import (
+    PLAIN_FIELDS,
+    LocalKernel,
+    local_ask,
+    local_done,
+    local_result,
+    local_start,
+    local_state,
+    local_tell,
+)
 
 __all__ = [
     "local_residual",
     "local_run",
     "local_point",
     "local_checked",
+    "PLAIN_FIELDS",
     "local_track",
     "local_batch",
     "CHECKED",
@@ -49,9 +59,12 @@ def local_residual(xt, targets, tree, buffers, rt, Jt, kernel):
     ji, jf, fi, ff = tree
     R, P, c, s, J6, Rf, near = buffers
     D, n_ee = xt.shape[0], fi.shape[0]
-    # a spin joint turns the tool's other axes and the objects on its link, not the tool's position
-    positions_only = kernel.goal_frames.shape[0] == 0 and kernel.pairs.shape[0] == 0
-    placements(xt.reshape(1, D), ji, jf, positions_only, R, P, c, s)
+    # a spin joint turns the tool's other axes and the objects on its link, not the tool's position;
+    # the flag is a constant in each call, so that the positions-only pass compiles without the branch
+    if kernel.goal_frames.shape[0] == 0 and kernel.pairs.shape[0] == 0:
+        placements(xt.reshape(1, D), ji, jf, True, R, P, c, s)
+    else:
+        placements(xt.reshape(1, D), ji, jf, False, R, P, c, s)
     for e in range(n_ee):
         px, py, pz = frame_position(e, 0, fi, ff, R, P)
         rt[3 * e] = targets[e, 0] - px
@@ -262,12 +275,6 @@ def local_checked(
     near_restarts,
     near_scale,
     damping,
-    goal_frames,
-    goal_axes,
-    obj_ints,
-    obj_reals,
-    pairs,
-    clearance,
     seed,
     lower,
     upper,
@@ -277,8 +284,9 @@ def local_checked(
 
     A warm ``solve_ik`` from Python then costs little more than the solve itself: the arguments
     are arrays and numbers (call them as ``local_checked(target, relative, x_prev, *tree,
-    *kernel, seed, lower, upper, reach)``), because numba types a named tuple from Python far
-    more slowly than an array.
+    *kernel[:PLAIN_FIELDS], seed, lower, upper, reach)``), because numba types a named tuple
+    from Python far more slowly than an array. A plain solve has no goals: the kernel's goal
+    fields are left out (each argument costs its typing) and are empty here.
 
     Args:
         target: (3,) master target [m].
@@ -288,8 +296,8 @@ def local_checked(
         joint_reals: see ``joint_ints``.
         frame_ints: see ``joint_ints``.
         frame_reals: see ``joint_ints``.
-        lower_margin: the :class:`~coopik.solvers.lm_kernels.LocalKernel` fields, in order (also
-            the next fifteen).
+        lower_margin: the :class:`~coopik.solvers.lm_kernels.LocalKernel` fields of a plain solve
+            (the first :data:`~coopik.solvers.lm_kernels.PLAIN_FIELDS`), in order (also the next nine).
         upper_margin: see ``lower_margin``.
         span: see ``lower_margin``.
         tolerance: see ``lower_margin``.
@@ -299,12 +307,6 @@ def local_checked(
         near_restarts: see ``lower_margin``.
         near_scale: see ``lower_margin``.
         damping: see ``lower_margin``.
-        goal_frames: see ``lower_margin``.
-        goal_axes: see ``lower_margin``.
-        obj_ints: see ``lower_margin``.
-        obj_reals: see ``lower_margin``.
-        pairs: see ``lower_margin``.
-        clearance: see ``lower_margin``.
         seed: the restarts' seed.
         lower: (D,) the robot's lower bounds (the answer must lie within them).
         upper: (D,) the robot's upper bounds.
@@ -333,12 +335,12 @@ def local_checked(
         near_restarts,
         near_scale,
         damping,
-        goal_frames,
-        goal_axes,
-        obj_ints,
-        obj_reals,
-        pairs,
-        clearance,
+        np.zeros(0, dtype=np.int64),
+        np.zeros((0, 3)),
+        np.zeros((0, 2), dtype=np.int64),
+        np.zeros((0, 15)),
+        np.zeros((0, 2), dtype=np.int64),
+        -math.inf,
     )
     x, found, evaluations, starts, errors, motion, max_step, fun = local_point(
         x_prev, x_prev, targets, tree, kernel, seed, lower, upper
