@@ -26,7 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .exceptions import SettingsError
+from .exceptions import InputError, SettingsError
+from .poses.rotations import as_rotations
 
 __all__ = [
     "AXES",
@@ -161,13 +162,7 @@ class Orientation:
         known = ("axis", "direction", "rotation", "frame", "weight")
         if not isinstance(values, dict):
             raise SettingsError(f"an orientation target must be a mapping of {', '.join(known)}, got {values!r}")
-        unknown = [k for k in values if k not in known]
-        if unknown:
-            raise SettingsError(
-                f"unknown orientation key(s) {', '.join(map(str, unknown))}; valid: {', '.join(known)}",
-                field=str(unknown[0]),
-                choices=list(known),
-            )
+        _refuse_unknown(values, known, "orientation")
         values = dict(values)
         for key in ("direction", "axis"):
             if isinstance(values.get(key), list):
@@ -205,6 +200,17 @@ class CollisionSettings:
         return out
 
 
+def _refuse_unknown(values: dict, known: tuple[str, ...], what: str) -> None:
+    """A :class:`SettingsError` naming the first key of ``values`` not in ``known``."""
+    unknown = [k for k in values if k not in known]
+    if unknown:
+        raise SettingsError(
+            f"unknown {what} key(s) {', '.join(map(str, unknown))}; valid: {', '.join(known)}",
+            field=str(unknown[0]),
+            choices=list(known),
+        )
+
+
 def as_orientations(orientation, n_ee: int) -> list[Orientation | None] | None:
     """``orientation`` as one :class:`Orientation` or None per end-effector (None: no targets at all).
 
@@ -239,14 +245,7 @@ def as_collision(collision) -> CollisionSettings | None:
     if isinstance(collision, CollisionSettings):
         return collision
     if isinstance(collision, dict):
-        known = ("clearance", "srdf", "disabled")
-        unknown = [k for k in collision if k not in known]
-        if unknown:
-            raise SettingsError(
-                f"unknown collision key(s) {', '.join(map(str, unknown))}; valid: {', '.join(known)}",
-                field=str(unknown[0]),
-                choices=list(known),
-            )
+        _refuse_unknown(collision, ("clearance", "srdf", "disabled"), "collision")
         return CollisionSettings(**collision)
     raise SettingsError(
         f"collision must be True, a CollisionSettings or a mapping, got {collision!r}", field="collision"
@@ -424,12 +423,20 @@ def resolve_goals(
 
     Raises:
         SettingsError: a wrong target or collision setting, or ``frame: object`` without an object.
+        InputError: ``object_rotations`` that are not M rotation matrices.
         ModelError: collision avoidance on a robot without collision geometry.
     """
     targets = as_orientations(orientation, robot.n_ee)
     settings = as_collision(collision)
     if targets is None and settings is None:
         return None
+    if object_rotations is not None:
+        object_rotations = as_rotations(object_rotations, "object_rotations")
+        if object_rotations.shape[0] != points:
+            raise InputError(
+                f"object_rotations has {object_rotations.shape[0]} rotations for a path of {points} points",
+                name="object_rotations",
+            )
     frames, axes, weights, directions = [], [], [], []
     rotations = None
     for e, target in enumerate(targets or []):

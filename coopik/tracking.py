@@ -95,6 +95,7 @@ def track_path(
     on_point: Callable[[int, IKSolution], None] | None = None,
     orientation=None,
     collision=None,
+    object_rotations: np.ndarray | None = None,
 ) -> TrackingResult:
     """Track a master path with the cooperative IK, point by point (paper Fig. 4).
 
@@ -126,6 +127,8 @@ def track_path(
             in the world frame, or None; see :mod:`coopik.goals`.
         collision: collision avoidance: a :class:`~coopik.goals.CollisionSettings`, a mapping
             of its fields, True (clearance 0.02 m) or None (off).
+        object_rotations: (M, 3, 3) the held object's rotation at each point, which orientation
+            targets with ``frame="object"`` turn with (:func:`track_object` passes its poses').
 
     Returns:
         The tracked path. A point that misses the tolerance is kept and reported in
@@ -139,47 +142,6 @@ def track_path(
         ResultsError: ``out`` is being written by another run, holds a run and neither
             ``resume`` nor ``overwrite`` is given, or holds a run that this one cannot resume.
     """
-    return _track(
-        robot,
-        path,
-        relative,
-        x0,
-        algorithm,
-        settings,
-        rng,
-        progress,
-        objective=objective,
-        warm_start=warm_start,
-        out=out,
-        resume=resume,
-        overwrite=overwrite,
-        on_point=on_point,
-        orientation=orientation,
-        collision=collision,
-    )
-
-
-def _track(
-    robot,
-    path,
-    relative,
-    x0,
-    algorithm,
-    settings,
-    rng,
-    progress,
-    *,
-    objective=None,
-    warm_start=False,
-    out=None,
-    resume=False,
-    overwrite=False,
-    on_point=None,
-    orientation=None,
-    collision=None,
-    object_rotations=None,
-) -> TrackingResult:
-    """:func:`track_path`, with the held object's rotations for orientation targets in its frame."""
     inputs = _check(robot, path, relative, x0, algorithm, settings, rng, objective, resume=resume, overwrite=overwrite)
     goals = resolve_goals(robot, orientation, collision, inputs.path.shape[0], object_rotations)
     if goals is not None:
@@ -246,7 +208,7 @@ def track_object(
             name="grasps",
         )
     path, relative = master_and_relative(poses, grasps)
-    return _track(
+    return track_path(
         robot, path, relative, x0, algorithm, settings, rng, progress, object_rotations=poses.rotations, **options
     )
 

@@ -19,6 +19,15 @@ def youbot_pair() -> coopik.CooperativeRobot:
 
 
 @pytest.fixture(scope="module")
+def youbot_collision(youbot_pair):
+    """The pair's collision model with its shipped SRDF's pairs disabled, built once per module."""
+    from coopik.collision import CollisionModel
+    from coopik.shipped import shipped_srdf
+
+    return CollisionModel(youbot_pair, srdf=shipped_srdf(youbot_pair))
+
+
+@pytest.fixture(scope="module")
 def tracked(youbot_pair, tmp_path_factory):
     """An uninterrupted run of the first M = 10 circle points, written to disk as it goes."""
     return solved_run(youbot_pair, tmp_path_factory, M)

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import coal
 import numpy as np
 import pinocchio as pin
@@ -11,13 +9,7 @@ import pytest
 
 from coopik.collision import BOX, CollisionModel
 from coopik.paper import PART1_X0
-
-SRDF = Path(__file__).resolve().parent.parent / "urdf" / "coop_youbots.srdf"
-
-
-@pytest.fixture(scope="module")
-def collision(youbot_pair) -> CollisionModel:
-    return CollisionModel(youbot_pair, srdf=SRDF)
+from coopik.shipped import shipped_srdf
 
 
 @pytest.fixture(scope="module")
@@ -41,12 +33,12 @@ def _coal_distance(shape_a, place_a, shape_b, place_b) -> float:
     return coal.distance(shape_a, place_a, shape_b, place_b, coal.DistanceRequest(), coal.DistanceResult())
 
 
-def test_the_distance_and_pair_are_the_clearances_and_the_least_pair_distance(collision, population):
-    distance, pair, points = collision.closest_points(population)
+def test_the_distance_and_pair_are_the_clearances_and_the_least_pair_distance(youbot_collision, population):
+    distance, pair, points = youbot_collision.closest_points(population)
     assert points.shape == (len(population), 2, 3)
-    reference, closest = collision.clearances(population)
+    reference, closest = youbot_collision.clearances(population)
     np.testing.assert_allclose(distance, reference, atol=1e-12)
-    every = collision.pair_distances(population)
+    every = youbot_collision.pair_distances(population)
     np.testing.assert_allclose(distance, every.min(axis=1), atol=1e-12)
     np.testing.assert_allclose(every[np.arange(len(population)), pair], distance, atol=1e-12)
     assert np.all(pair >= 0)
@@ -56,13 +48,13 @@ def test_the_distance_and_pair_are_the_clearances_and_the_least_pair_distance(co
     np.testing.assert_allclose(np.linalg.norm(points[apart, 1] - points[apart, 0], axis=1), distance[apart], atol=1e-9)
 
 
-def test_the_witness_points_lie_on_their_primitives_as_coal_sees_them(collision, population):
-    distance, pair, points = collision.closest_points(population)
-    world = collision.world_rows(population)
-    kinds = collision.arrays.obj_ints[:, 0]
+def test_the_witness_points_lie_on_their_primitives_as_coal_sees_them(youbot_collision, population):
+    distance, pair, points = youbot_collision.closest_points(population)
+    world = youbot_collision.world_rows(population)
+    kinds = youbot_collision.arrays.obj_ints[:, 0]
     dot = coal.Sphere(1e-9)
     for n in range(len(population)):
-        objects = collision.arrays.pairs[pair[n]]
+        objects = youbot_collision.arrays.pairs[pair[n]]
         shapes = [_coal_shape(kinds[k], world[n, k]) for k in objects]
         assert _coal_distance(*shapes[0], *shapes[1]) == pytest.approx(distance[n], abs=1e-6)
         if distance[n] <= 0:
@@ -72,11 +64,13 @@ def test_the_witness_points_lie_on_their_primitives_as_coal_sees_them(collision,
             assert abs(on_surface) < 1e-6
 
 
-def test_on_pinocchios_backend_the_same_points(collision, population):
+def test_on_pinocchios_backend_the_same_points(youbot_collision, population):
     import coopik
 
-    slow = CollisionModel(coopik.CooperativeRobot.youbots(backend="pinocchio"), srdf=SRDF)
-    d, p, pts = collision.closest_points(population[:10])
+    slow = CollisionModel(
+        coopik.CooperativeRobot.youbots(backend="pinocchio"), srdf=shipped_srdf(youbot_collision.robot)
+    )
+    d, p, pts = youbot_collision.closest_points(population[:10])
     ds, ps, ptss = slow.closest_points(population[:10])
     np.testing.assert_allclose(ds, d, atol=1e-12)
     np.testing.assert_array_equal(ps, p)

@@ -141,3 +141,14 @@ def test_links_of_one_robot_that_never_keep_the_clearance_are_left_out(youbot_pa
     assert "mm1_base_link / mm1_arm_link_2" in names and "mm2_base_link / mm2_arm_link_2" in names
     assert all(p.kind == "within" for p in near.pairs if p.name in names)
     assert far.pairs and {p.kind for p in far.pairs} == {"within", "between"}
+
+
+def test_object_rotations_must_be_one_rotation_per_point(youbot_pair) -> None:
+    from coopik.exceptions import InputError
+
+    target = [Orientation(direction=(0, 1, 0), frame="object"), None]
+    with pytest.raises(InputError, match="3 rotations for a path of 5") as err:
+        resolve_goals(youbot_pair, target, points=5, object_rotations=np.broadcast_to(np.eye(3), (3, 3, 3)))
+    assert err.value.name == "object_rotations"
+    with pytest.raises(InputError, match="not a rotation"):
+        resolve_goals(youbot_pair, target, points=1, object_rotations=2 * np.eye(3)[None])
