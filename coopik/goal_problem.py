@@ -64,7 +64,7 @@ class GoalKernel(NamedTuple):
     goal_axes: np.ndarray  # (G, 3) weighted tool axes w_g a_g in the end-effector frames [m/rad]
     directions: np.ndarray  # (G, 3) weighted world directions w_g d_g [m/rad]
     weights: np.ndarray  # (G,) w_g [m/rad]
-    chord_tolerance: float  # 2 sin(angle_tolerance / 2): a chord below it is an angle below the tolerance
+    chord_tolerances: np.ndarray  # (G,) each goal's chord below which its target holds (Goals.chord_tolerances)
     obj_ints: np.ndarray  # (n_obj, 2) int64 collision objects' kind and node (CollisionArrays)
     obj_reals: np.ndarray  # (n_obj, 15) collision objects' rows in their nodes' frames [m]
     pairs: np.ndarray  # (n_pairs, 2) int64 the checked pairs (none: no collision term)
@@ -129,7 +129,7 @@ def goals_finished(best_x, best_f, best_e, kernel):
     if not stop_test(best_x, best_f, best_e[:n_ee], base.lower, base.upper, base.tolerance, base.rule, base.strict):
         return False
     for g in range(G):
-        if not best_e[n_ee + g] < kernel.chord_tolerance:
+        if not best_e[n_ee + g] < kernel.chord_tolerances[g]:
             return False
     if kernel.pairs.shape[0] > 0 and not best_e[n_ee + G] <= 0.0:
         return False
@@ -167,6 +167,7 @@ class GoalProblem(CooperativeIKProblem):
         goal_axes: np.ndarray | None = None,
         collision: CollisionArrays | None = None,
         clearance: float = -math.inf,
+        chord_tolerances: np.ndarray | None = None,
     ):
         """Set up the objective.
 
@@ -181,6 +182,9 @@ class GoalProblem(CooperativeIKProblem):
             goal_axes: (G, 3) the weighted tool axes ``w_g a_g`` in the end-effector frames.
             collision: the collision model's packed arrays, or None (no collision term).
             clearance: [m] the least distance every checked pair keeps (-inf: off).
+            chord_tolerances: (G,) the chord below which each goal holds (None: the chord of
+                ``settings.angle_tolerance`` for every goal; see
+                :meth:`coopik.goals.Goals.chord_tolerances`).
 
         Raises:
             SettingsError: a robot without compiled kinematics, or settings that are not a
@@ -220,7 +224,11 @@ class GoalProblem(CooperativeIKProblem):
             goal_axes=axes,
             directions=self.directions,
             weights=np.ascontiguousarray(weights),
-            chord_tolerance=2.0 * math.sin(0.5 * min(self.settings.angle_tolerance, math.pi)),
+            chord_tolerances=np.ascontiguousarray(
+                np.full(G, 2.0 * math.sin(0.5 * min(self.settings.angle_tolerance, math.pi)))
+                if chord_tolerances is None
+                else np.broadcast_to(np.asarray(chord_tolerances, dtype=float), (G,))
+            ),
             obj_ints=np.ascontiguousarray(arrays.obj_ints, dtype=np.int64),
             obj_reals=np.ascontiguousarray(arrays.obj_reals, dtype=np.float64),
             pairs=np.ascontiguousarray(arrays.pairs, dtype=np.int64),
@@ -253,6 +261,7 @@ class GoalProblem(CooperativeIKProblem):
             goals.axes * goals.weights[:, None],
             None if goals.collision is None else goals.collision.arrays,
             goals.clearance,
+            goals.chord_tolerances((settings or ProblemSettings()).angle_tolerance),
         )
 
     @property

@@ -314,6 +314,32 @@ class Goals:
             rotations,
         )
 
+    def chord_tolerances(self, angle_tolerance: float) -> np.ndarray:
+        """(G,) the chord ``|d - R a|`` below which each axis goal holds its target within ``angle_tolerance`` [rad].
+
+        An axis target's chord is ``2 sin(eps / 2)``. Each of a full rotation's two axes gets
+        ``eps / sqrt(2)``: both within it keep the rotation's geodesic angle below ``eps`` (the
+        error rotation's vector has at most the two axes' errors squared, summed, as its square).
+        """
+        eps = np.full(self.count, min(float(angle_tolerance), math.pi))
+        for g, e in enumerate(self.frames):
+            if self.targets[e].rotation is not None:
+                eps[g] /= math.sqrt(2.0)
+        return 2.0 * np.sin(0.5 * eps)
+
+    def for_tolerances(self, tolerance: float, angle_tolerance: float) -> Goals:
+        """These goals with each weight set so that a row triple ``w (d - R a)`` below ``tolerance`` [m] is the target met.
+
+        What a solver that reaches every residual row below the position tolerance (``lm``)
+        needs: its axis rows then stop where the angle tolerance [rad] holds. The weight is at
+        least 1: a looser angle tolerance still asks the chord below the position tolerance's
+        number, because rows weighted far down barely move the damped steps (measured: weight
+        1e-5 left 54 of 100 circle points unreached).
+        """
+        out = self.part(0, self.directions.shape[0])
+        out.weights = np.maximum(1.0, float(tolerance) / self.chord_tolerances(angle_tolerance))
+        return out
+
     def goal_rows(self, k: int | slice) -> np.ndarray:
         """Weighted world directions ``w d`` of point(s) ``k``: the target rows after the positions."""
         return self.directions[k] * self.weights[:, None]

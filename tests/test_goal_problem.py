@@ -87,16 +87,20 @@ def test_stop_test(youbot_pair, goals, target):
     problem = GoalProblem.from_goals(youbot_pair, target, RELATIVE, PART1_X0, None, goals)
     tol = problem.settings.tolerance
     chord = 2.0 * math.sin(0.5 * problem.settings.angle_tolerance)  # the chord of the angle tolerance
+    # goals 0 and 1 are a full rotation's x and z axes: each within the angle over sqrt(2)
+    tight = 2.0 * math.sin(0.5 * problem.settings.angle_tolerance / math.sqrt(2.0))
+    np.testing.assert_allclose(problem.kernel.chord_tolerances, [tight, tight, chord])
     x = PART1_X0.copy()
     met = np.array([0.5 * tol, 0.5 * tol, 0.0, 0.0, 0.0, 0.0])
     assert problem.finished(x, 1.0, met)
-    for column, value in ((1, tol), (2, chord), (4, 1.001 * chord), (5, 1e-12)):
+    for column, value in ((1, tol), (2, tight), (3, 0.5 * (tight + chord)), (4, 1.001 * chord), (5, 1e-12)):
         aux = met.copy()
         aux[column] = value
         assert not problem.finished(x, 1.0, aux), column
-    aux = met.copy()
-    aux[3] = np.nextafter(chord, 0.0)
-    assert problem.finished(x, 1.0, aux)
+    for column, value in ((3, np.nextafter(tight, 0.0)), (4, np.nextafter(chord, 0.0))):
+        aux = met.copy()
+        aux[column] = value
+        assert problem.finished(x, 1.0, aux), column
     outside = x.copy()
     outside[4] = youbot_pair.upper[4] + 1e-9
     assert not problem.finished(outside, 1.0, met)  # strict bounds
@@ -105,7 +109,7 @@ def test_stop_test(youbot_pair, goals, target):
     )
     assert loose.finished(outside, 1.0, met)
     aux = met.copy()
-    aux[2:5] = 0.09
+    aux[2:5] = 0.06  # below the rotation axes' chord of 0.1 rad / sqrt(2)
     assert loose.finished(x, 1.0, aux)  # the orientation tolerance [rad] is its own
 
 

@@ -152,3 +152,19 @@ def test_object_rotations_must_be_one_rotation_per_point(youbot_pair) -> None:
     assert err.value.name == "object_rotations"
     with pytest.raises(InputError, match="not a rotation"):
         resolve_goals(youbot_pair, target, points=1, object_rotations=2 * np.eye(3)[None])
+
+
+def test_a_full_rotation_asks_each_of_its_axes_within_the_angle_over_root_two(youbot_pair) -> None:
+    goals = resolve_goals(youbot_pair, [Orientation(direction=(0, 1, 0)), Orientation(rotation=np.eye(3))], points=1)
+    eps = 1e-3
+    chords = goals.chord_tolerances(eps)
+    np.testing.assert_allclose(chords, 2 * np.sin(np.array([eps, eps / np.sqrt(2), eps / np.sqrt(2)]) / 2))
+    # the error rotation (b, 0, b): each axis off by about b, the rotation by sqrt(2) b
+    b = 0.999 * eps / np.sqrt(2)
+    R = pin.exp3(np.array([b, 0.0, b]))
+    x_err = axis_angles(R[:, 0], np.array([1.0, 0.0, 0.0]))
+    z_err = axis_angles(R[:, 2], np.array([0.0, 0.0, 1.0]))
+    assert max(x_err, z_err) < eps / np.sqrt(2) < rotation_angles(R, np.eye(3)) < eps
+    weights = goals.for_tolerances(1e-9, 1e-12).weights
+    np.testing.assert_allclose(weights, 1e-9 / goals.chord_tolerances(1e-12))
+    assert (goals.for_tolerances(1e-9, 1e-3).weights == 1.0).all()

@@ -115,3 +115,29 @@ def test_the_kernel_rows_of_axis_goals_and_the_clearance_agree_with_pinocchio(yo
     clearance, _, gradient = goals.collision.clearance_gradients(x)
     assert clearance[0] < 0 and rt[-1] == pytest.approx(kernel.clearance - clearance[0], abs=1e-12)
     np.testing.assert_allclose(Jt[-1], gradient[0], atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("weight", "tolerance", "orientation_tolerance"),
+    [(1.0, 1e-3, 1e-8), (0.05, 1e-3, None), (20.0, 1e-9, None), (1.0, 1e-9, 1e-4)],
+)
+def test_lm_meets_the_angle_tolerance_whatever_the_weight_and_the_position_tolerance(
+    youbot_pair, weight, tolerance, orientation_tolerance
+) -> None:
+    objective = coopik.ProblemSettings(tolerance=tolerance, orientation_tolerance=orientation_tolerance)
+    targets = [
+        Orientation(direction=tuple(FACING), weight=weight),
+        Orientation(direction=tuple(-FACING), weight=weight),
+    ]
+    result = coopik.track_path(
+        youbot_pair,
+        coopik.paths.circular(30),
+        paper.RELATIVE,
+        paper.x0(1),
+        "lm",
+        progress=False,
+        objective=objective,
+        orientation=targets,
+    )
+    assert result.found.all()
+    assert result.orientation_errors.max() < objective.angle_tolerance

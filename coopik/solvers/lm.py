@@ -141,9 +141,10 @@ _NO_OBJECTS = (np.zeros((0, 2), dtype=np.int64), np.zeros((0, 15)), np.zeros((0,
 def goal_kernel(kernel: LocalKernel, goals) -> LocalKernel:
     """``kernel`` with the axis goals and the clearance row of ``goals`` (a :class:`~coopik.goals.Goals`).
 
-    The axis rows are weighted (tool axis and direction both times the weight). The clearance
-    row's target sits two tolerances above the clearance, so that a reached point keeps it with
-    round-off to spare.
+    The axis rows are weighted (tool axis and direction both times the weight): give the goals
+    of :meth:`~coopik.goals.Goals.for_tolerances`, whose weights make a row below the position
+    tolerance an angle below the angle tolerance. The clearance row's target sits two
+    tolerances above the clearance, so that a reached point keeps it with round-off to spare.
     """
     if goals is None:
         return kernel
@@ -160,6 +161,11 @@ def goal_kernel(kernel: LocalKernel, goals) -> LocalKernel:
             clearance=float(goals.clearance + 2.0 * kernel.tolerance),
         )
     return kernel
+
+
+def _local_goals(goals, objective):
+    """``goals`` weighted for lm's rows and ``objective``'s tolerances (None stays None)."""
+    return None if goals is None else goals.for_tolerances(objective.tolerance, objective.angle_tolerance)
 
 
 def goal_targets(targets: np.ndarray, goals, k: int | slice = 0) -> np.ndarray:
@@ -288,6 +294,7 @@ class LocalSolver(Solver):
             if solution is not None:
                 return solution
         start = time.perf_counter()
+        goals = _local_goals(goals, objective)
         targets = goal_targets(_targets(target, relative), goals)
         kernel = goal_kernel(local_kernel(robot, objective.tolerance, settings), goals)
         seed = _seed(rng)
@@ -369,6 +376,7 @@ class LocalSolver(Solver):
         self, robot, path, relative, x_prev, objective, settings, seeds, *, warm_start=False, goals=None
     ) -> SolvedPoints:
         """Track ``path`` in the compiled local loop, rescuing what it misses (see :meth:`Solver.track`)."""
+        goals = _local_goals(goals, objective)
         kernel = goal_kernel(local_kernel(robot, objective.tolerance, settings), goals)
 
         def rescue(prev, targets, seed):
