@@ -213,9 +213,15 @@ def summary_table(result) -> str:
         rows.append(f"{name:<20} {rms:>14.3e} {worst:>14.3e}")
     k = result.completed
     rows += _goal_rows(result)
-    rows.append(f"points within tolerance: {int(result.found.sum())}/{k} (tolerance {result.tolerance:g} m)")
+    asked = [f"tolerance {result.tolerance:g} m"]
+    if result.orientation_errors is not None:
+        asked.append(f"angle tolerance {result.angle_tolerance:g} rad")
+    if result.clearance is not None:
+        asked.append(f"clearance {result.asked_clearance:g} m")
+    # "found" holds every goal asked for, not only the positions' tolerance
+    rows.append(f"points found: {int(result.found.sum())}/{k} ({', '.join(asked)})")
     phases = ", ".join(f"{p} {n}" for p, n in result.summary()["phases"].items() if n)
-    rows.append(f"solved by phase: {phases}")
+    rows.append(f"answers by phase: {phases}")
     rows.append(
         f"motion ||x(k) - x(k-1)||: mean {result.motion.mean():.4f}, max {result.motion.max():.4f}; "
         f"largest joint step {result.max_step.max():.4f}"

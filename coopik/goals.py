@@ -20,6 +20,7 @@ kinematics, and a point closer than the clearance or off an orientation target i
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -124,7 +125,7 @@ class Orientation:
                 choices=list(ORIENTATION_FRAMES),
             )
         w = self.weight
-        if isinstance(w, bool) or not isinstance(w, (int, float)) or not math.isfinite(w) or w <= 0:
+        if isinstance(w, bool) or not isinstance(w, numbers.Real) or not math.isfinite(w) or w <= 0:
             raise SettingsError(f"'weight' must be a finite number > 0 [m/rad], got {w!r}", field="weight")
 
     def tool_axis(self) -> np.ndarray:
@@ -180,10 +181,12 @@ class CollisionSettings:
 
     def __post_init__(self):
         c = self.clearance
-        if isinstance(c, bool) or not isinstance(c, (int, float)) or not math.isfinite(c) or c < 0:
+        if isinstance(c, bool) or not isinstance(c, numbers.Real) or not math.isfinite(c) or c < 0:
             raise SettingsError(f"'clearance' must be a finite number >= 0 [m], got {c!r}", field="clearance")
         if self.srdf is not None and not isinstance(self.srdf, (str, Path)):
             raise SettingsError(f"'srdf' must be a file path, got {self.srdf!r}", field="srdf")
+        if self.srdf is not None and not Path(self.srdf).is_file():
+            raise SettingsError(f"'srdf': no such file {str(self.srdf)!r}", field="srdf")
         try:
             pairs = tuple((str(a), str(b)) for a, b in self.disabled)
         except (TypeError, ValueError):
@@ -221,7 +224,7 @@ def as_orientations(orientation, n_ee: int) -> list[Orientation | None] | None:
     """
     if orientation is None:
         return None
-    if isinstance(orientation, (Orientation, dict)) or not isinstance(orientation, Sequence):
+    if isinstance(orientation, (Orientation, dict, str)) or not isinstance(orientation, Sequence):
         raise SettingsError(
             f"orientation must be a list of one target (or None) per end-effector ({n_ee}), got {orientation!r}",
             field="orientation",
@@ -248,7 +251,9 @@ def as_collision(collision) -> CollisionSettings | None:
         _refuse_unknown(collision, ("clearance", "srdf", "disabled"), "collision")
         return CollisionSettings(**collision)
     raise SettingsError(
-        f"collision must be True, a CollisionSettings or a mapping, got {collision!r}", field="collision"
+        f"collision must be True, False/None (off), a CollisionSettings or a mapping such as "
+        f"{{'clearance': 0.02}}, got {collision!r}",
+        field="collision",
     )
 
 
@@ -284,6 +289,7 @@ class Goals:
     collision: object | None  # the robot's coopik.collision.CollisionModel (None: no collision avoidance)
     settings: CollisionSettings | None  # the collision settings (None: off)
     rotations: np.ndarray | None = None  # (M, n_ee, 3, 3) the full-rotation targets in the world (NaN where none)
+    auto_disabled: tuple[tuple[str, str], ...] = ()  # link pairs of one robot never checked: always closer than c
 
     @property
     def count(self) -> int:
@@ -312,6 +318,7 @@ class Goals:
             self.collision,
             self.settings,
             rotations,
+            self.auto_disabled,
         )
 
     def chord_tolerances(self, angle_tolerance: float) -> np.ndarray:
@@ -379,12 +386,14 @@ class Goals:
     def summary(self) -> dict:
         """The goals as plain values (``summary.json``'s ``goals``; the viewer draws from it).
 
-        ``orientation`` and ``collision`` as asked; ``frames``, ``axes`` and ``directions``
-        (M, G, 3) the resolved axis goals, unit, in the world.
+        ``orientation`` and ``collision`` as asked; ``auto_disabled`` the link pairs left out
+        because they never keep the clearance; ``frames``, ``axes`` and ``directions`` (M, G, 3)
+        the resolved axis goals, unit, in the world.
         """
         return {
             "orientation": None if self.targets is None else [None if t is None else t.to_dict() for t in self.targets],
             "collision": None if self.settings is None else self.settings.to_dict(),
+            "auto_disabled": [list(pair) for pair in self.auto_disabled],
             "frames": self.frames.tolist(),
             "axes": self.axes.tolist(),
             "directions": self.directions.tolist(),
@@ -392,7 +401,7 @@ class Goals:
 
 
 def _collision_model(robot, settings: CollisionSettings):
-    """The robot's collision model for ``settings``, built once per robot and settings."""
+    """The robot's collision model for ``settings`` and the pairs it left out, built once per robot and settings."""
     from .collision import CollisionModel
     from .shipped import shipped_srdf
 
@@ -404,7 +413,7 @@ def _collision_model(robot, settings: CollisionSettings):
         always = _always_within(robot, model, settings.clearance)
         if always:  # links of one robot that can never keep the clearance (a hub on its mount)
             model = CollisionModel(robot, disabled=settings.disabled + always, srdf=srdf)
-        cache[key] = model
+        cache[key] = model, always
     return cache[key]
 
 
@@ -471,7 +480,7 @@ def resolve_goals(
         if target.frame == "object" and object_rotations is None:
             raise SettingsError(
                 f"orientation of end-effector {e}: frame 'object' needs a held object (coopik.track_object, "
-                "or a task's object:); use frame 'world'",
+                "track_path's object_rotations, or a task's object:); use frame 'world'",
                 field="frame",
                 choices=list(ORIENTATION_FRAMES),
             )
@@ -486,13 +495,15 @@ def resolve_goals(
                 rotations = np.full((points, robot.n_ee, 3, 3), np.nan)
             rotations[:, e] = turn @ _rotation(target.rotation, "rotation")
     G = len(frames)
+    model, always = (None, ()) if settings is None else _collision_model(robot, settings)
     return Goals(
         frames=np.array(frames, dtype=np.int64),
         axes=np.array(axes, dtype=float).reshape(G, 3),
         weights=np.array(weights, dtype=float),
         directions=np.ascontiguousarray(np.stack(directions, axis=1) if G else np.zeros((points, 0, 3))),
         targets=targets,
-        collision=None if settings is None else _collision_model(robot, settings),
+        collision=model,
         settings=settings,
         rotations=rotations,
+        auto_disabled=always,
     )

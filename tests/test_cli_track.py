@@ -46,7 +46,7 @@ def test_the_summary_table_lists_each_end_effector_and_the_counts():
     lines = text.splitlines()
     assert lines[0].split() == ["end-effector", "RMS", "error", "[m]", "max", "error", "[m]"]
     assert lines[1].startswith("a ") and lines[2].startswith("b ")
-    assert "points within tolerance: 2/4 (tolerance 0.0001 m)" in text and "solved by phase: local 4" in text
+    assert "points found: 2/4 (tolerance 0.0001 m)" in text and "answers by phase: local 4" in text
 
 
 def test_report_says_whether_every_point_was_found_and_lists_those_that_were_not(capsys, tmp_path):

@@ -168,3 +168,22 @@ def test_a_full_rotation_asks_each_of_its_axes_within_the_angle_over_root_two(yo
     weights = goals.for_tolerances(1e-9, 1e-12).weights
     np.testing.assert_allclose(weights, 1e-9 / goals.chord_tolerances(1e-12))
     assert (goals.for_tolerances(1e-9, 1e-3).weights == 1.0).all()
+
+
+def test_common_slips_get_messages_that_say_what_to_give(youbot_pair, tmp_path) -> None:
+    with pytest.raises(SettingsError, match="one target") as err:
+        as_orientations("z", 2)
+    assert err.value.field == "orientation"
+    assert Orientation(direction=(0, 1, 0), weight=np.float32(2.0)).weight == 2.0
+    assert CollisionSettings(clearance=np.float64(0.03)).clearance == 0.03
+    with pytest.raises(SettingsError, match="no such file") as err:
+        CollisionSettings(srdf=str(tmp_path / "missing.srdf"))
+    assert err.value.field == "srdf"
+    with pytest.raises(SettingsError, match=r"\{'clearance': 0.02\}"):
+        as_collision(0.02)
+
+
+def test_the_pairs_left_out_automatically_are_in_the_summary(youbot_pair) -> None:
+    summary = resolve_goals(youbot_pair, None, {"clearance": 0.05}).summary()
+    assert ["mm1_base_link", "mm1_arm_link_2"] in summary["auto_disabled"]
+    assert resolve_goals(youbot_pair, None, True).summary()["auto_disabled"] == []

@@ -9,6 +9,7 @@ import coopik
 from coopik import paper
 from coopik.exceptions import InputError
 from coopik.solvers import lm_loops
+from coopik.solvers.lm_kernels import PLAIN_FIELDS
 
 TARGET = np.array([0.9, 0.3, 0.2])
 
@@ -66,7 +67,7 @@ def test_local_checked_reports_each_bad_input_without_solving(youbot_pair) -> No
     kernel = local_kernel(robot, 1e-9, LMSettings())
     for case, (args, _) in _bad_inputs(robot).items():
         status, _, found, evaluations, *_ = lm_loops.local_checked(
-            *args, *robot.tree_arrays, *kernel[: lm_loops.PLAIN_FIELDS], 0, robot.lower, robot.upper, robot.reach()
+            *args, *robot.tree_arrays, *kernel[:PLAIN_FIELDS], 0, robot.lower, robot.upper, robot.reach()
         )
         assert (status, found, evaluations) == (STATUSES[case], False, 0), case
     status, out, found, evaluations, *_ = lm_loops.local_checked(
@@ -74,7 +75,7 @@ def test_local_checked_reports_each_bad_input_without_solving(youbot_pair) -> No
         np.array(paper.RELATIVE),
         paper.x0(1),
         *robot.tree_arrays,
-        *kernel[: lm_loops.PLAIN_FIELDS],
+        *kernel[:PLAIN_FIELDS],
         0,
         robot.lower,
         robot.upper,

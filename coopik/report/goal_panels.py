@@ -33,12 +33,6 @@ def goal_panels(result: Any) -> list[str]:
     return panels
 
 
-def asked_clearance(result: Any) -> float | None:
-    """[m] the least distance the run asked for (its goals' collision settings), or None."""
-    collision = (getattr(result, "goals", None) or {}).get("collision")
-    return None if collision is None else float(collision["clearance"])
-
-
 def draw_orientation_errors(ax: Any, result: Any, k: np.ndarray, style: dict) -> None:
     """Each targeted end-effector's orientation error [rad] vs ``k``, log scale, with the angle tolerance."""
     errors = np.asarray(result.orientation_errors, dtype=float)
@@ -60,7 +54,7 @@ def draw_clearance(ax: Any, result: Any, k: np.ndarray, style: dict) -> None:
     """The least distance between the checked collision objects [m] vs ``k``; the asked one dashed, points below it marked."""
     clearance = np.asarray(result.clearance, dtype=float)[: k.size]
     series(ax, "plot", k, clearance, style, color="tab:purple", label="clearance")
-    asked = asked_clearance(result)
+    asked = result.asked_clearance
     if asked is not None:
         ax.axhline(asked, color="black", linestyle="--", linewidth=1.0, label=f"asked {asked:g} m")
         below = clearance < asked

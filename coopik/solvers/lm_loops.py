@@ -16,7 +16,6 @@ from ..kinematics.compiled import block_buffers, frame_position, frame_rotation,
 from ..kinematics.jacobian import frame_jacobian
 from ..kinematics.tree import TreeArrays
 from .lm_kernels import (
-    PLAIN_FIELDS,
     LocalKernel,
     local_ask,
     local_done,
@@ -31,7 +30,6 @@ __all__ = [
     "local_run",
     "local_point",
     "local_checked",
-    "PLAIN_FIELDS",
     "local_track",
     "local_batch",
     "CHECKED",

@@ -24,6 +24,7 @@ from .errors import Loc
 __all__ = ["goal_problems", "robot_problems", "orientation_targets", "collision_settings"]
 
 _NUMBER_KEYS = ("axis", "direction", "rotation")  # keys whose lists must hold plain numbers
+_COLLISION_FIELDS = ("collision", "clearance", "srdf", "disabled")  # a SettingsError's field that is collision's
 
 
 def _is_number(value: Any) -> bool:
@@ -92,8 +93,8 @@ def _collision_problems(raw: Any, folder: Path) -> list[tuple[Loc, str]]:
                 return [(here + ("srdf",), f"SRDF file not found: {folder / Path(srdf).expanduser()}")]
     elif raw is not None and not isinstance(raw, bool):
         return [(here, f"expected true (the defaults), false or a mapping of clearance, srdf, disabled; got {raw!r}")]
-    try:
-        as_collision(dict(raw) if isinstance(raw, Mapping) else raw)
+    try:  # the SRDF was found relative to the task file above
+        as_collision({**raw, "srdf": None} if isinstance(raw, Mapping) else raw)
     except SettingsError as err:
         return [(here + ((err.field,) if err.field and err.field != "collision" else ()), str(err))]
     return []
@@ -161,7 +162,7 @@ def robot_problems(task, robot) -> list[tuple[Loc, str]]:
         raw = task.task.collision
         return [(here + (("srdf",) if isinstance(raw, Mapping) and raw.get("srdf") else ()), str(err))]
     except SettingsError as err:
-        return [(("task", "orientation" if err.field != "clearance" else "collision"), str(err))]
+        return [(here if err.field in _COLLISION_FIELDS else ("task", "orientation"), str(err))]
     except CoopikError as err:  # a model without collision geometry
         return [(here, str(err))]
     return []

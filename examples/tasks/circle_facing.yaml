@@ -6,8 +6,9 @@
 # task.orientation   one target per end-effector, master first: the tool axis `axis` along the
 #                    unit `direction` in `frame` (world here; object only with task.object).
 #                    The master's z points along the relative vector, [0, -1, 0]; the
-#                    follower's along its opposite, [0, 1, 0]. A 5-DOF arm can point one axis
-#                    (a full `rotation: [[...], [...], [...]]` needs six).
+#                    follower's along its opposite, [0, 1, 0]. A 5-DOF arm alone can point one
+#                    axis while it places the gripper; with its mobile base the youBot can
+#                    also reach a full `rotation: [[...], [...], [...]]`.
 #
 # Solved with hybrid (the default). `coopik track examples/tasks/circle_facing.yaml` writes the
 # results; metrics.csv has orientation_error_mm1_tool and orientation_error_mm2_tool [rad].
