@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 from task_support import BASE, task_error, write
 
@@ -49,3 +51,11 @@ def test_yaml_1_2_floats_without_a_dot_are_numbers(tmp_path):
     data, root = read_yaml(write(tmp_path, "a: 1e-4\nb: -2E+3\nc: 1.0e-4\n"), "task")
     assert data == {"a": 1e-4, "b": -2e3, "c": 1e-4}
     assert root.start_mark.line == 0
+
+
+@pytest.mark.parametrize(
+    "example", sorted((Path(__file__).resolve().parents[1] / "examples" / "tasks").glob("*.yaml")), ids=lambda p: p.name
+)
+def test_every_shipped_example_task_loads(example) -> None:
+    task = load_task(example)
+    assert task.task.path is not None or task.task.object is not None

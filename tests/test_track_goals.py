@@ -141,3 +141,23 @@ def test_lm_meets_the_angle_tolerance_whatever_the_weight_and_the_position_toler
     )
     assert result.found.all()
     assert result.orientation_errors.max() < objective.angle_tolerance
+
+
+def test_a_bar_carried_along_the_sinusoid_with_facing_grippers_and_no_collisions(youbot_pair) -> None:
+    # examples/tasks/carry_bar.yaml, from Python
+    poses = from_path(coopik.paths.sinusoidal(200), yaw="tangent")
+    result = coopik.track_object(
+        youbot_pair,
+        poses,
+        [[0.0, 0.25, 0.0], [0.0, -0.25, 0.0]],
+        paper.x0(1),
+        progress=False,
+        orientation=[
+            Orientation(direction=(0.0, -1.0, 0.0), frame="object"),
+            Orientation(direction=(0.0, 1.0, 0.0), frame="object"),
+        ],
+        collision={"clearance": 0.02},
+    )
+    assert result.found.all() and result.errors.max() < 1e-9 and result.orientation_errors.max() < 1e-9
+    assert result.clearance.min() >= 0.02
+    assert result.max_step[1:].max() < 0.2  # no jump along the way: the sinusoid's tangent never turns round
