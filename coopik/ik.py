@@ -72,12 +72,12 @@ def _plain(robot: CooperativeRobot, target, relative, x_prev) -> bool:
     return True
 
 
-def warm_up(robot: CooperativeRobot, algorithm: str = DEFAULT_ALGORITHM) -> None:
-    """Compile (or load from numba's cache) the kernels ``algorithm`` needs.
+def warm_up(robot: CooperativeRobot, algorithm: str = DEFAULT_ALGORITHM, goals=None) -> None:
+    """Compile (or load from numba's cache) the kernels ``algorithm`` needs (with ``goals``: theirs too).
 
     Timed solves then measure solving, not just-in-time compilation.
     """
-    get_solver(algorithm).warm_up(robot)
+    get_solver(algorithm).warm_up(robot, goals)
 
 
 def solve_ik(

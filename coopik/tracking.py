@@ -307,7 +307,7 @@ def _run(
     bar = None
     chunk = FIRST_CHUNK if solver.batched else 1
     try:  # from here on the folder is locked: every way out must reach the finally that unlocks it
-        warm_up(robot, inputs.algorithm)  # so the first point's time is solving, not compiling
+        warm_up(robot, inputs.algorithm, goals)  # so the first point's time is solving, not compiling
         bar = _progress(M, k, inputs.algorithm, progress)
         while k < M:
             stop = min(M, k + chunk)

@@ -215,17 +215,24 @@ class Solver(ABC):
             x_prev = np.clip(sol.x, lower, upper)
         return SolvedPoints.from_solutions(solutions)
 
-    def warm_up(self, robot) -> None:
+    def warm_up(self, robot, goals=None) -> None:
         """Compile (or load from numba's cache) what this solver runs, so timed solves measure solving.
 
-        Once per process: compiled code does not depend on the robot.
+        Once per process: compiled code does not depend on the robot. With ``goals`` (a
+        :class:`~coopik.goals.Goals`), what solving them takes as well.
         """
         if not getattr(self, "_warm", False):
             self._warm_up(robot)
             self._warm = True
+        if goals is not None and not getattr(self, "_warm_goals", False):
+            self._warm_up_goals(robot, goals.part(0, 1))
+            self._warm_goals = True
 
     def _warm_up(self, robot) -> None:  # noqa: B027  (an optional hook, empty on purpose)
         """Run each compiled function of the solver once: an optional hook for compiled solvers."""
+
+    def _warm_up_goals(self, robot, goals) -> None:  # noqa: B027  (an optional hook, empty on purpose)
+        """Run what goals add to the solver once (a one-point ``goals``): an optional hook."""
 
 
 _SOLVERS: Registry[Solver] = Registry("solver", field="algorithm")

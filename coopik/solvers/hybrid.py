@@ -114,3 +114,6 @@ class HybridSolver(LocalSolver):
     def _warm_up(self, robot) -> None:
         super()._warm_up(robot)
         PopulationSolver(HybridSettings().global_algorithm)._warm_up(robot)
+
+    def _warm_up_goals(self, robot, goals) -> None:
+        PopulationSolver(HybridSettings().global_algorithm)._warm_up_goals(robot, goals)

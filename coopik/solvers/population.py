@@ -77,7 +77,20 @@ class PopulationSolver(Solver):
 
     def _warm_up(self, robot) -> None:
         x = robot.middle
-        problem = CooperativeIKProblem(robot, robot.positions(x)[0, 0], np.zeros((robot.n_ee - 1, 3)), x)
+        self._one_generation(robot, CooperativeIKProblem(robot, robot.positions(x)[0, 0], self._zeros(robot), x))
+
+    def _warm_up_goals(self, robot, goals) -> None:
+        x = robot.middle
+        if robot.tree_arrays is not None:  # the goal objective runs on the compiled kinematics only
+            problem = GoalProblem.from_goals(robot, robot.positions(x)[0, 0], self._zeros(robot), x, None, goals)
+            self._one_generation(robot, problem)
+
+    @staticmethod
+    def _zeros(robot) -> np.ndarray:
+        return np.zeros((robot.n_ee - 1, 3))
+
+    def _one_generation(self, robot, problem) -> None:
+        x = robot.middle
         box = (
             np.where(np.isfinite(robot.lower), robot.lower, x - 1.0),
             np.where(np.isfinite(robot.upper), robot.upper, x + 1.0),
