@@ -220,10 +220,14 @@ def goal_run(youbot_pair, tmp_path_factory):
     out = tmp_path_factory.mktemp("goals")
     goals = {"orientation": [Orientation(axis="z", direction=(0.0, 0.0, -1.0)), None], "collision": {"clearance": 0.02}}
     path = coopik.paths.circular(200)[:4]
-    result = coopik.track_path(
-        youbot_pair, path, paper.RELATIVE, paper.PART1_X0, algorithm="lm", rng=5, progress=False, out=out, **goals
+    return _lm_run(youbot_pair, path, out, **goals), out, path, goals
+
+
+def _lm_run(robot, path, out, **options) -> coopik.TrackingResult:
+    """The goal run's track_path call: lm, seed 5, the paper's relative vector and x0."""
+    return coopik.track_path(
+        robot, path, paper.RELATIVE, paper.PART1_X0, algorithm="lm", rng=5, progress=False, out=out, **options
     )
-    return result, out, path, goals
 
 
 def test_a_tracked_run_with_goals_saves_what_it_measured(goal_run):
@@ -241,31 +245,8 @@ def test_a_tracked_run_with_goals_resumes_with_the_same_goals_and_not_with_other
     result, out, path, goals = goal_run
     folder = copy_run(out, tmp_path)
     set_completed(folder, 2)
-    again = coopik.track_path(
-        youbot_pair,
-        path,
-        paper.RELATIVE,
-        paper.PART1_X0,
-        algorithm="lm",
-        rng=5,
-        progress=False,
-        out=folder,
-        resume=True,
-        **goals,
-    )
+    again = _lm_run(youbot_pair, path, folder, resume=True, **goals)
     np.testing.assert_array_equal(again.x, result.x)
     assert_same_goals(result, again)
     with pytest.raises(ResultsError, match="collision settings"):
-        coopik.track_path(
-            youbot_pair,
-            path,
-            paper.RELATIVE,
-            paper.PART1_X0,
-            algorithm="lm",
-            rng=5,
-            progress=False,
-            out=folder,
-            resume=True,
-            orientation=goals["orientation"],
-            collision={"clearance": 0.03},
-        )
+        _lm_run(youbot_pair, path, folder, resume=True, orientation=goals["orientation"], collision={"clearance": 0.03})

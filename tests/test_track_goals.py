@@ -23,6 +23,16 @@ def _facing() -> list[Orientation]:
     return [Orientation(axis="z", direction=tuple(FACING)), Orientation(axis="z", direction=tuple(-FACING))]
 
 
+def _carry_facing(robot, poses, **options) -> coopik.TrackingResult:
+    """A bar held at +-0.25 m on its y axis, both approach axes along that axis towards each other."""
+    facing = [
+        Orientation(direction=(0.0, -1.0, 0.0), frame="object"),
+        Orientation(direction=(0.0, 1.0, 0.0), frame="object"),
+    ]
+    grasps = [[0.0, 0.25, 0.0], [0.0, -0.25, 0.0]]
+    return coopik.track_object(robot, poses, grasps, paper.x0(1), progress=False, orientation=facing, **options)
+
+
 def test_approach_axes_stay_horizontal_and_facing_each_other_along_the_whole_circle(youbot_pair) -> None:
     result = coopik.track_path(
         youbot_pair, coopik.paths.circular(200), paper.RELATIVE, paper.x0(1), progress=False, orientation=_facing()
@@ -76,17 +86,7 @@ def test_a_full_gripper_rotation_is_reached_exactly(youbot_pair) -> None:
 
 def test_grippers_facing_along_the_object_y_axis_turn_with_the_rose_bar(youbot_pair) -> None:
     poses = from_path(coopik.paths.rose(60), yaw="tangent")
-    result = coopik.track_object(
-        youbot_pair,
-        poses,
-        [[0.0, 0.25, 0.0], [0.0, -0.25, 0.0]],
-        paper.x0(1),
-        progress=False,
-        orientation=[
-            Orientation(direction=(0.0, -1.0, 0.0), frame="object"),
-            Orientation(direction=(0.0, 1.0, 0.0), frame="object"),
-        ],
-    )
+    result = _carry_facing(youbot_pair, poses)
     assert result.found.all() and result.orientation_errors.max() < 1e-9
     _, rot = youbot_pair.placements(result.x)
     np.testing.assert_allclose(rot[:, 1, :, 2], poses.rotations[:, :, 1], atol=1e-9)
@@ -146,18 +146,7 @@ def test_lm_meets_the_angle_tolerance_whatever_the_weight_and_the_position_toler
 def test_a_bar_carried_along_the_sinusoid_with_facing_grippers_and_no_collisions(youbot_pair) -> None:
     # examples/tasks/carry_bar.yaml, from Python
     poses = from_path(coopik.paths.sinusoidal(200), yaw="tangent")
-    result = coopik.track_object(
-        youbot_pair,
-        poses,
-        [[0.0, 0.25, 0.0], [0.0, -0.25, 0.0]],
-        paper.x0(1),
-        progress=False,
-        orientation=[
-            Orientation(direction=(0.0, -1.0, 0.0), frame="object"),
-            Orientation(direction=(0.0, 1.0, 0.0), frame="object"),
-        ],
-        collision={"clearance": 0.02},
-    )
+    result = _carry_facing(youbot_pair, poses, collision={"clearance": 0.02})
     assert result.found.all() and result.errors.max() < 1e-9 and result.orientation_errors.max() < 1e-9
     assert result.clearance.min() >= 0.02
     assert result.max_step[1:].max() < 0.2  # no jump along the way: the sinusoid's tangent never turns round
