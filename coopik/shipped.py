@@ -82,11 +82,12 @@ def shipped_path(name: str, file: str | None = None) -> Path:
 
 def shipped_srdf(robot) -> Path | None:
     """The SRDF shipped with ``robot``'s model (its disabled collision pairs), or None."""
-    spec = getattr(robot, "spec", None) or {}
-    model = shipped_model(shipped_name(spec["model"])) if isinstance(spec.get("model"), str) else None
-    if model is None or model.srdf is None:
+    model = (getattr(robot, "spec", None) or {}).get("model")
+    name = shipped_name(model) if isinstance(model, str) else None
+    shipped = shipped_model(name)
+    if shipped is None or shipped.srdf is None:
         return None
-    return shipped_path(shipped_name(spec["model"]), model.srdf)
+    return shipped_path(name, shipped.srdf)
 
 
 YOUBOT_END_EFFECTORS = SHIPPED["youbots"].end_effectors

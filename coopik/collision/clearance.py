@@ -278,7 +278,10 @@ def clearance_buffers(nj, n_obj, n_pairs):
 
 @njit(cache=True, nogil=True)
 def clearance_at(x, ji, jf, obj_ints, obj_reals, pairs, buffers, g):
-    """Clearance [m] and closest pair of one configuration ``x`` (1, D): the local solvers' call.
+    """Clearance [m] and closest pair of one configuration ``x`` (1, D), with its own FK pass.
+
+    For a caller without placements of its own; ``lm``'s clearance row calls
+    :func:`lane_clearance` on the placements its residual has computed already.
 
     ``buffers`` from :func:`clearance_buffers`; the gradient goes into ``g`` (D,) unless it is
     empty; the witness (points and normal, see :mod:`~coopik.collision.distance`) stays in

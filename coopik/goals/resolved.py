@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -51,17 +51,7 @@ class Goals:
     def part(self, start: int, stop: int) -> Goals:
         """The goals of path points ``start:stop``."""
         rotations = None if self.rotations is None else self.rotations[start:stop]
-        return Goals(
-            self.frames,
-            self.axes,
-            self.weights,
-            self.directions[start:stop],
-            self.targets,
-            self.collision,
-            self.settings,
-            rotations,
-            self.auto_disabled,
-        )
+        return replace(self, directions=self.directions[start:stop], rotations=rotations)
 
     def chord_tolerances(self, angle_tolerance: float) -> np.ndarray:
         """(G,) the chord ``|d - R a|`` below which each axis goal holds its target within ``angle_tolerance`` [rad].
@@ -85,9 +75,7 @@ class Goals:
         number, because rows weighted far down barely move the damped steps (measured: weight
         1e-5 left 54 of 100 circle points unreached).
         """
-        out = self.part(0, self.directions.shape[0])
-        out.weights = np.maximum(1.0, float(tolerance) / self.chord_tolerances(angle_tolerance))
-        return out
+        return replace(self, weights=np.maximum(1.0, float(tolerance) / self.chord_tolerances(angle_tolerance)))
 
     def goal_rows(self, k: int | slice) -> np.ndarray:
         """Weighted world directions ``w d`` of point(s) ``k``: the target rows after the positions."""
