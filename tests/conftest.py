@@ -28,6 +28,20 @@ def youbot_collision(youbot_pair):
 
 
 @pytest.fixture(scope="module")
+def tiago() -> coopik.CooperativeRobot:
+    """PAL's tiago_dual from example-robot-data, loaded once per test module."""
+    from viz_support import tiago_dual
+
+    return tiago_dual()
+
+
+@pytest.fixture(scope="module")
+def tiago_visuals(tiago):
+    """tiago_dual's visual geometry (Pinocchio loads every mesh: a second or two)."""
+    return tiago.visual_model()[1]
+
+
+@pytest.fixture(scope="module")
 def tracked(youbot_pair, tmp_path_factory):
     """An uninterrupted run of the first M = 10 circle points, written to disk as it goes."""
     return solved_run(youbot_pair, tmp_path_factory, M)

@@ -14,26 +14,13 @@ from viz_support import (
     robot_colour_shares,
     screenshots,
     smooth_run,
-    tiago_dual,
 )
 
-import coopik
 from coopik import viz
 from coopik.exceptions import InputError
 
 TIAGO_POINTS = 200
 TIAGO_FRAME = 50
-
-
-@pytest.fixture(scope="module")
-def tiago() -> coopik.CooperativeRobot:
-    return tiago_dual()
-
-
-@pytest.fixture(scope="module")
-def tiago_visuals(tiago):
-    """tiago_dual's visual geometry (Pinocchio loads every mesh: a second or two)."""
-    return tiago.visual_model()[1]
 
 
 @pytest.fixture(scope="module")

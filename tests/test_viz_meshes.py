@@ -5,22 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-import pytest
-from viz_support import tiago_dual
 
-import coopik
 from coopik import viz
-
-
-@pytest.fixture(scope="module")
-def tiago() -> coopik.CooperativeRobot:
-    return tiago_dual()
-
-
-@pytest.fixture(scope="module")
-def tiago_visuals(tiago):
-    """tiago_dual's visual geometry (Pinocchio loads every mesh: a second or two)."""
-    return tiago.visual_model()[1]
 
 
 def test_display_meshes_keep_their_place_and_size(tiago_visuals, tmp_path):
