@@ -34,9 +34,9 @@ from numba import njit
 from timing import machine_lines, median_us
 
 import coopik
-from coopik.collision import CollisionModel
-from coopik.collision.clearance import clearance_at, clearance_buffers
-from coopik.collision.reference import coal_distances, with_pairs
+from coopik.model.collision import CollisionModel
+from coopik.model.collision.clearance import clearance_at, clearance_buffers
+from coopik.model.collision.reference import coal_distances, with_pairs
 from coopik.paper import PART1_X0, PART2_X0
 
 SRDF = Path(__file__).resolve().parent.parent / "urdf" / "coop_youbots.srdf"

@@ -12,7 +12,7 @@ compilation or cache load is excluded) for:
 
 at batch sizes 30 (one generation of the paper's N = 30) and 3,000, with the ratios.
 It also prints the in-kernel cost: a batch of 30 evaluated many times inside one compiled
-call (FK only, and the whole objective ``coopik.problem.evaluate_population``), so that the
+call (FK only, and the whole objective ``coopik.problem.paper_objective.evaluate_population``), so that the
 Python call overhead of ``robot.positions`` can be read off against the kernel cost.
 
 Run:  python benchmarks/bench_fk.py [--repeats 15] [--seconds 0.2]
@@ -33,9 +33,9 @@ from numba import njit
 from timing import machine_lines, median_us
 
 import coopik
-from coopik.kinematics import PinocchioFK
-from coopik.kinematics.compiled import fk_positions
-from coopik.problem import CooperativeIKProblem, evaluate_population
+from coopik.model.kinematics import PinocchioFK
+from coopik.model.kinematics.compiled import fk_positions
+from coopik.problem.paper_objective import CooperativeIKProblem, evaluate_population
 
 RATIO_TARGET = 3.0  # compiled at least this many times faster than Pinocchio at batch 30
 US_TARGET = 0.7  # compiled under this many microseconds per configuration

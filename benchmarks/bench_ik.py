@@ -40,7 +40,7 @@ import numpy as np
 
 import coopik
 from coopik.optimizers import make_settings, names
-from coopik.problem import CooperativeIKProblem
+from coopik.problem.paper_objective import CooperativeIKProblem
 
 PI = np.pi
 X01 = [0.0, 0.0, 0.0, 0.0, PI / 2, -PI / 2, PI / 2, 0.0]  # reconstruction §5.4, part 1

@@ -12,19 +12,21 @@ et al., PeerJ CS 2021) with its baselines, on Pinocchio models:
 from importlib import import_module
 from typing import TYPE_CHECKING
 
+from coopik._core.version import __version__
+
 # Names load on first use (PEP 562), so `coopik --help` or `import coopik.paths` does not pay
 # for numba and Pinocchio; the kernel packages set numba's cache folder before any kernel.
 _LAZY = {
-    "CooperativeRobot": "robot",
+    "CooperativeRobot": "model.robot",
     "CooperativeIKProblem": "problem",
     "ProblemSettings": "problem",
-    "IKSolution": "ik",
-    "solve_ik": "ik",
-    "solve_many": "batch",
-    "BatchResult": "batch",
-    "TrackingResult": "results",
-    "track_path": "tracking",
-    "track_object": "tracking",
+    "IKSolution": "run.ik",
+    "solve_ik": "run.ik",
+    "solve_many": "run.batch",
+    "BatchResult": "run.batch",
+    "TrackingResult": "run.result",
+    "track_path": "run.tracking",
+    "track_object": "run.tracking",
     "Orientation": "goals",
     "CollisionSettings": "goals",
     "LMSettings": "solvers",
@@ -35,24 +37,16 @@ _LAZY = {
 }
 _SUBMODULES = (
     "exceptions",
+    "paper",
+    "model",
+    "goals",
+    "problem",
     "optimizers",
+    "solvers",
+    "run",
     "paths",
     "poses",
-    "goals",
-    "collision",
-    "solvers",
-    "kinematics",
-    "problem",
-    "robot",
-    "description",
-    "shipped",
-    "variables",
-    "ik",
-    "batch",
-    "tracking",
-    "results",
     "task",
-    "team",
     "report",
     "viz",
     "study",
@@ -60,17 +54,17 @@ _SUBMODULES = (
 )
 
 if TYPE_CHECKING:  # for type checkers and IDEs: the same names, imported eagerly
-    from . import exceptions, optimizers, paths, poses, solvers
-    from .batch import BatchResult, solve_many
-    from .exceptions import CoopikError
-    from .goals import CollisionSettings, Orientation
-    from .ik import IKSolution, solve_ik
-    from .problem import CooperativeIKProblem, ProblemSettings
-    from .results import TrackingResult
-    from .robot import CooperativeRobot
-    from .solvers import HybridSettings, LMSettings, algorithms
-    from .solvers import make_solver_settings as make_settings
-    from .tracking import track_object, track_path
+    from coopik import exceptions, optimizers, paths, poses, solvers
+    from coopik.exceptions import CoopikError
+    from coopik.goals import CollisionSettings, Orientation
+    from coopik.model.robot import CooperativeRobot
+    from coopik.problem.paper_objective import CooperativeIKProblem, ProblemSettings
+    from coopik.run.batch import BatchResult, solve_many
+    from coopik.run.ik import IKSolution, solve_ik
+    from coopik.run.result import TrackingResult
+    from coopik.run.tracking import track_object, track_path
+    from coopik.solvers import HybridSettings, LMSettings, algorithms
+    from coopik.solvers import make_solver_settings as make_settings
 
 
 def __getattr__(name: str):
@@ -88,8 +82,6 @@ def __getattr__(name: str):
 def __dir__() -> list[str]:
     return sorted(set(globals()) | set(_LAZY) | set(_SUBMODULES))
 
-
-__version__ = "0.1.0"
 
 __all__ = [
     "CooperativeRobot",

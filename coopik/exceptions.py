@@ -24,6 +24,7 @@ __all__ = [
     "TaskProblem",
     "SettingsError",
     "ResultsError",
+    "ResultsWarning",
     "VizError",
 ]
 
@@ -148,6 +149,10 @@ class ResultsError(CoopikError):
     def __init__(self, message: str, folder: str | Path | None = None) -> None:
         super().__init__(message)
         self.folder = None if folder is None else str(folder)
+
+
+class ResultsWarning(UserWarning):
+    """A results folder was read in part: some saved points were torn or inconsistent and dropped."""
 
 
 class VizError(CoopikError):

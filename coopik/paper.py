@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from .problem import PAPER_TOLERANCE
+from coopik.problem.paper_objective import PAPER_TOLERANCE
 
 __all__ = [
     "ALGORITHMS",

@@ -6,8 +6,8 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from coopik.collision.distance import pair_distance
-from coopik.collision.fitting import Primitive
+from coopik.model.collision.distance import pair_distance
+from coopik.model.collision.fitting import Primitive
 
 
 def _rotation(rng: np.random.Generator) -> np.ndarray:

@@ -21,8 +21,8 @@ def youbot_pair() -> coopik.CooperativeRobot:
 @pytest.fixture(scope="module")
 def youbot_collision(youbot_pair):
     """The pair's collision model with its shipped SRDF's pairs disabled, built once per module."""
-    from coopik.collision import CollisionModel
-    from coopik.shipped import shipped_srdf
+    from coopik.model.collision import CollisionModel
+    from coopik.model.shipped import shipped_srdf
 
     return CollisionModel(youbot_pair, srdf=shipped_srdf(youbot_pair))
 

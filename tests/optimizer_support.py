@@ -6,7 +6,7 @@ import numpy as np
 
 import coopik
 from coopik import paper
-from coopik.problem import CooperativeIKProblem
+from coopik.problem.paper_objective import CooperativeIKProblem
 
 
 def sphere(X: np.ndarray) -> np.ndarray:

@@ -24,10 +24,11 @@ import pytest
 
 import coopik
 import coopik.report as report
-from coopik import cli, paper
+from coopik import paper
+from coopik.cli import commands as cli
 from coopik.exceptions import ResultsError
 from coopik.optimizers import SDESettings
-from coopik.tracking import METRICS, SUMMARY, TRAJECTORY
+from coopik.run.tracking import METRICS, SUMMARY, TRAJECTORY
 
 ARM2_MM1 = 4  # mm1_arm_joint_2, bounds [0, 2.70526] rad
 

@@ -108,7 +108,9 @@ def failures(package: str, modules: list[str], errors, env: dict | None = None) 
 
 def test_every_module_of_the_package_imports_on_its_own_in_a_fresh_interpreter(tmp_path):
     modules = all_modules(coopik)
-    assert {"coopik.exceptions", "coopik.kinematics.tree", "coopik.cli"} <= set(modules)  # the walk went deep
+    assert {"coopik.exceptions", "coopik.model.kinematics.tree", "coopik.cli.commands"} <= set(
+        modules
+    )  # the walk went deep
     broken = failures("coopik", modules, tmp_path)
     assert not broken, "modules that fail to import first, alone:\n" + "\n".join(
         f"--- {name}\n{err}" for name, err in broken.items()

@@ -11,7 +11,7 @@ import numpy as np
 
 import coopik
 from coopik import paper
-from coopik.result_files import SUMMARY
+from coopik.run.result_files import SUMMARY
 
 M = 10
 SEED = 5

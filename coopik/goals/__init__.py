@@ -10,7 +10,7 @@ The user-facing pieces are two settings classes:
 
 :func:`resolve_goals` turns them into :class:`Goals`, what the solvers read: the axis goals
 (a full rotation is two of them, the tool's x and z axes), the world direction of each goal at
-each path point, and the robot's :class:`~coopik.collision.CollisionModel`. The local solver
+each path point, and the robot's :class:`~coopik.model.collision.CollisionModel`. The local solver
 adds a residual row triple ``w (d - R a)`` per axis goal and one row ``max(0, c - d_min)`` for
 the clearance; the population objective adds the same terms to f'. Whatever solved a point,
 :meth:`Goals.measure` measures its orientation errors [rad] and clearance [m] with the robot's
@@ -21,9 +21,9 @@ and their checks), :mod:`~coopik.goals.angles` (the orientation errors' angles) 
 :mod:`~coopik.goals.resolved` (:class:`Goals`, :func:`resolve_goals`).
 """
 
-from .angles import axis_angles, rotation_angles
-from .resolved import Goals, resolve_goals
-from .settings import (
+from coopik.goals.angles import axis_angles, rotation_angles
+from coopik.goals.resolved import Goals, resolve_goals
+from coopik.goals.settings import (
     AXES,
     DEFAULT_CLEARANCE,
     ORIENTATION_FRAMES,

@@ -7,10 +7,17 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..exceptions import InputError, SettingsError
-from ..poses.rotations import as_rotations
-from .angles import axis_angles, rotation_angles
-from .settings import ORIENTATION_FRAMES, CollisionSettings, Orientation, as_collision, as_orientations, rotation_matrix
+from coopik.exceptions import InputError, SettingsError
+from coopik.goals.angles import axis_angles, rotation_angles
+from coopik.goals.settings import (
+    ORIENTATION_FRAMES,
+    CollisionSettings,
+    Orientation,
+    as_collision,
+    as_orientations,
+    rotation_matrix,
+)
+from coopik.poses.rotations import as_rotations
 
 __all__ = ["Goals", "resolve_goals"]
 
@@ -28,7 +35,7 @@ class Goals:
     weights: np.ndarray  # (G,) [m/rad] each goal's weight
     directions: np.ndarray  # (M, G, 3) each goal's unit world direction at every path point
     targets: list[Orientation | None] | None  # the targets asked for, one per end-effector (None: no orientation)
-    collision: object | None  # the robot's coopik.collision.CollisionModel (None: no collision avoidance)
+    collision: object | None  # the robot's coopik.model.collision.CollisionModel (None: no collision avoidance)
     settings: CollisionSettings | None  # the collision settings (None: off)
     rotations: np.ndarray | None = None  # (M, n_ee, 3, 3) the full-rotation targets in the world (NaN where none)
     auto_disabled: tuple[tuple[str, str], ...] = ()  # link pairs of one robot never checked: always closer than c
@@ -132,8 +139,8 @@ class Goals:
 
 def _collision_model(robot, settings: CollisionSettings):
     """The robot's collision model for ``settings`` and the pairs it left out, built once per robot and settings."""
-    from ..collision import CollisionModel
-    from ..shipped import shipped_srdf
+    from coopik.model.collision import CollisionModel
+    from coopik.model.shipped import shipped_srdf
 
     srdf = settings.srdf if settings.srdf is not None else shipped_srdf(robot)
     cache = robot.__dict__.setdefault("_collision_models", {})
@@ -156,7 +163,7 @@ def _always_within(robot, model, clearance: float) -> tuple[tuple[str, str], ...
     What a setup assistant disables by sampling: only pairs within one robot, whose distance
     does not depend on where the bases stand (unbounded variables are sampled at 0).
     """
-    from ..collision import WITHIN
+    from coopik.model.collision import WITHIN
 
     rng = np.random.default_rng(0)
     lower = np.where(np.isfinite(robot.lower), robot.lower, 0.0)

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..exceptions import SettingsError
+from coopik.exceptions import SettingsError
 
 __all__ = [
     "AXES",

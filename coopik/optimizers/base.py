@@ -13,63 +13,33 @@ makes the algorithm known by name. :func:`greedy_init` and :func:`greedy_tell` a
 ready-made state and selection of algorithms with one-to-one greedy replacement.
 
 This module also builds and checks settings (:func:`make_settings`, :func:`settings_from`,
-:func:`check_settings`, :func:`check_memory`) and turns seeds into generators. The rest of
-the package, re-exported here so that ``from coopik.optimizers.base import X`` keeps working:
-:mod:`~coopik.optimizers.registry` (register, get, names), :mod:`~coopik.optimizers.objective`
-(compiled and stopping objectives), :mod:`~coopik.optimizers.compiled_loop` (the compiled
-loop) and :mod:`~coopik.optimizers.driver` (:func:`minimize` and the Python loop).
+:func:`check_settings`, :func:`check_memory`). The registry is :mod:`~coopik.optimizers.registry`,
+the compiled objectives :mod:`~coopik.optimizers.objective`, the compiled generation loop
+:mod:`~coopik.optimizers.compiled_loop` and :func:`~coopik.optimizers.driver.minimize` the driver.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, fields
 from typing import ClassVar
 
 import numpy as np
 from numba import njit
 
-from .. import paths as _paths
-from ..exceptions import InputError, SettingsError
-from .compiled_loop import run_loop, run_start, run_step, running
-from .objective import (
-    CompiledObjective,
-    StoppingObjective,
-    compiled_objective,
-    objective_aux_size,
-    objective_evaluate,
-    objective_finished,
-    register_objective,
-)
-from .registry import get, names, register
+from coopik._core.memory import available_memory, bytes_text
+from coopik.exceptions import SettingsError
+from coopik.optimizers.registry import Optimizer, get
 
 __all__ = [
     "OptimizerSettings",
     "OptimizeResult",
     "Optimizer",
-    "CompiledObjective",
-    "StoppingObjective",
-    "register",
-    "register_objective",
-    "compiled_objective",
-    "get",
-    "names",
     "make_settings",
     "settings_from",
     "check_settings",
     "check_memory",
-    "minimize",  # noqa: F822  (loaded by __getattr__ below)
-    "as_generator",
-    "as_seed",
     "greedy_init",
     "greedy_tell",
-    "run_start",
-    "run_step",
-    "running",
-    "run_loop",
-    "objective_evaluate",
-    "objective_finished",
-    "objective_aux_size",
     "MAX_POPULATION",
     "MAX_GENERATIONS",
 ]
@@ -77,7 +47,7 @@ __all__ = [
 # Caps on the sizes a run allocates up front, so that a typo (population: 1000000000) is a
 # SettingsError naming the field, not a MemoryError: the population is N x D numbers per
 # array, the compiled driver's history Gmax + 1 numbers. minimize() also checks the estimate
-# against the memory available (coopik.paths.available_memory).
+# against the memory available (coopik._core.memory.available_memory).
 MAX_POPULATION = 1_000_000  # N; the paper's is 30
 MAX_GENERATIONS = 10_000_000  # Gmax; the paper's is 1000 (the history alone is then 80 MB)
 _ARRAYS_PER_INDIVIDUAL = 6  # (N, D) arrays a run holds at once: population, trials, the algorithm's state, a temporary
@@ -168,26 +138,12 @@ class OptimizeResult:
     message: str = ""
 
 
-@dataclass(frozen=True)
-class Optimizer:
-    """One registered algorithm: its settings class and its three numba functions."""
-
-    name: str  # the registry's key, e.g. "sde"
-    settings_class: type[OptimizerSettings]  # the algorithm's settings dataclass
-    init: Callable  # @njit init(X0, f0, params, rng) -> state
-    ask: Callable  # @njit ask(state, lower, upper, params, g, gmax, rng) -> U (N, D)
-    tell: Callable  # @njit tell(state, U, fU, params, g, rng)
-    drive: Callable  # the compiled loop with a registered objective kernel: ``return run_loop("<name>", ...)``
-    summary: str  # one line for listings
-    initial_size: Callable[[OptimizerSettings], int] = lambda s: s.population  # individuals of the initial population
-
-
 def check_memory(opt: Optimizer, settings: OptimizerSettings, dof: int) -> None:
     """Raise :class:`SettingsError` if a run of ``settings`` on ``dof`` variables cannot fit in memory.
 
     The estimate is :data:`_ARRAYS_PER_INDIVIDUAL` arrays of N x D float64 (N the larger of the
     population and the initial size) plus the history of Gmax + 1 values, against
-    :func:`coopik.paths.available_memory` (no check where the system does not say, or below 64 MiB).
+    :func:`coopik._core.memory.available_memory` (no check where the system does not say, or below 64 MiB).
     """
     n = max(int(settings.population), int(opt.initial_size(settings)))
     population = 8 * (_ARRAYS_PER_INDIVIDUAL * n * dof + 4 * n)
@@ -195,14 +151,14 @@ def check_memory(opt: Optimizer, settings: OptimizerSettings, dof: int) -> None:
     need = population + history
     if need < 2**26:
         return
-    available = _paths.available_memory()
+    available = available_memory()
     if available is None or need <= available:
         return
     field_name = "population" if population >= history else "max_generations"
     value = n if field_name == "population" else int(settings.max_generations)
     raise SettingsError(
-        f"'{field_name}' {value} for {dof} variables needs about {_paths._bytes_text(need)} of memory, "
-        f"more than the {_paths._bytes_text(available)} available; choose a smaller {field_name}",
+        f"'{field_name}' {value} for {dof} variables needs about {bytes_text(need)} of memory, "
+        f"more than the {bytes_text(available)} available; choose a smaller {field_name}",
         field=field_name,
     )
 
@@ -247,30 +203,6 @@ def make_settings(algorithm: str, **values) -> OptimizerSettings:
     return settings_from(get(algorithm).settings_class, algorithm, values)
 
 
-def _check_seed(rng) -> None:
-    if isinstance(rng, bool) or not isinstance(rng, (int, np.integer)) or rng < 0:
-        raise InputError(f"rng must be a seed (an int >= 0), a numpy.random.Generator or None, got {rng!r}", name="rng")
-
-
-def as_generator(rng: np.random.Generator | int | None) -> np.random.Generator:
-    """A ``numpy.random.Generator`` from a seed (int >= 0), a Generator or None (fresh entropy)."""
-    if isinstance(rng, np.random.Generator):
-        return rng
-    if rng is not None:
-        _check_seed(rng)
-    return np.random.default_rng(rng)
-
-
-def as_seed(rng: np.random.Generator | int | None) -> int:
-    """An int seed that reproduces a run: the seed itself, one drawn from a Generator, or fresh entropy."""
-    if isinstance(rng, np.random.Generator):
-        return int(rng.integers(0, 2**63))
-    if rng is None:
-        return int(np.random.SeedSequence().entropy % 2**63)
-    _check_seed(rng)
-    return int(rng)
-
-
 @njit(cache=True, nogil=True)
 def greedy_init(X0, f0, params, rng):
     """State of a population with greedy one-to-one replacement: ``(X, f, best index (1,))``."""
@@ -288,12 +220,3 @@ def greedy_tell(state, U, fU, params, g, rng):
             X[i] = U[i]
             f[i] = fU[i]
     best[0] = np.argmin(f)
-
-
-def __getattr__(name: str):
-    """``minimize``, loaded on first use: :mod:`~coopik.optimizers.driver` imports this module."""
-    if name == "minimize":
-        from .driver import minimize
-
-        return minimize
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

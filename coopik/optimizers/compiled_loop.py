@@ -14,8 +14,8 @@ import numpy as np
 from numba import njit, types
 from numba.extending import overload
 
-from .objective import objective_aux_size, objective_evaluate, objective_finished
-from .registry import get
+from coopik.optimizers.objective import objective_aux_size, objective_evaluate, objective_finished
+from coopik.optimizers.registry import get
 
 __all__ = ["run_start", "run_step", "running", "run_loop"]
 

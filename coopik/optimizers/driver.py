@@ -17,10 +17,11 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ..exceptions import InputError
-from .base import OptimizeResult, OptimizerSettings, as_generator, check_memory, check_settings
-from .objective import StoppingObjective, compiled_objective
-from .registry import get
+from coopik._core.seeds import as_generator
+from coopik.exceptions import InputError
+from coopik.optimizers.base import OptimizeResult, OptimizerSettings, check_memory, check_settings
+from coopik.optimizers.objective import StoppingObjective, compiled_objective
+from coopik.optimizers.registry import get
 
 __all__ = ["minimize"]
 

@@ -42,8 +42,10 @@ from typing import ClassVar
 import numpy as np
 from numba import njit
 
-from ..exceptions import SettingsError
-from .base import Optimizer, OptimizerSettings, register, run_loop
+from coopik.exceptions import SettingsError
+from coopik.optimizers.base import OptimizerSettings
+from coopik.optimizers.compiled_loop import run_loop
+from coopik.optimizers.registry import Optimizer, register
 
 __all__ = ["KABCSettings"]
 

@@ -1,6 +1,6 @@
 """The objectives the drivers run: compiled objectives registered by kernel type, and stopping objectives.
 
-A problem (e.g. :mod:`coopik.problem`) registers its kernel's ``typing.NamedTuple`` class with
+A problem (e.g. :mod:`coopik.problem.paper_objective`) registers its kernel's ``typing.NamedTuple`` class with
 :func:`register_objective`; an objective whose ``kernel`` attribute is an instance of it then
 runs on the compiled driver. :func:`objective_evaluate`, :func:`objective_finished` and
 :func:`objective_aux_size` are the entry points compiled code calls: numba resolves them, at
@@ -64,7 +64,7 @@ def register_objective(
 
     The drivers compiled with these functions are cached on disk by numba, which checks only
     the drivers' own files; so the module that defines them must be listed in
-    ``coopik._numba_cache._KERNEL_SOURCES`` (an edit there then starts a fresh cache).
+    ``coopik._core.numba_cache._KERNEL_SOURCES`` (an edit there then starts a fresh cache).
 
     Returns:
         The registry entry.

@@ -1,4 +1,4 @@
-"""The registry of population algorithms: each name and its :class:`~coopik.optimizers.base.Optimizer`.
+"""The registry of population algorithms: each name and its :class:`Optimizer`.
 
 Each algorithm's module registers itself on import; :mod:`coopik.optimizers` imports them in
 the order :func:`names` lists (the paper's method first).
@@ -6,14 +6,27 @@ the order :func:`names` lists (the paper's method first).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from collections.abc import Callable
+from dataclasses import dataclass
 
-from ..registry import Registry
+from coopik._core.registry import Registry
 
-if TYPE_CHECKING:
-    from .base import Optimizer
+__all__ = ["Optimizer", "register", "get", "names"]
 
-__all__ = ["register", "get", "names"]
+
+@dataclass(frozen=True)
+class Optimizer:
+    """One registered algorithm: its settings class and its three numba functions."""
+
+    name: str  # the registry's key, e.g. "sde"
+    settings_class: type  # the algorithm's settings dataclass (an OptimizerSettings subclass)
+    init: Callable  # @njit init(X0, f0, params, rng) -> state
+    ask: Callable  # @njit ask(state, lower, upper, params, g, gmax, rng) -> U (N, D)
+    tell: Callable  # @njit tell(state, U, fU, params, g, rng)
+    drive: Callable  # the compiled loop with a registered objective kernel: ``return run_loop("<name>", ...)``
+    summary: str  # one line for listings
+    initial_size: Callable[[object], int] = lambda s: s.population  # individuals of the initial population
+
 
 _OPTIMIZERS: Registry[Optimizer] = Registry("optimizer", field="algorithm")
 

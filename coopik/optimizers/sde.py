@@ -21,9 +21,11 @@ from typing import ClassVar
 import numpy as np
 from numba import njit
 
-from .base import Optimizer, OptimizerSettings, register, run_loop
-from .base import greedy_init as _init
-from .base import greedy_tell as _tell
+from coopik.optimizers.base import OptimizerSettings
+from coopik.optimizers.base import greedy_init as _init
+from coopik.optimizers.base import greedy_tell as _tell
+from coopik.optimizers.compiled_loop import run_loop
+from coopik.optimizers.registry import Optimizer, register
 
 __all__ = ["SDESettings", "DESettings", "MUTATIONS", "SWITCHES"]
 

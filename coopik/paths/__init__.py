@@ -20,7 +20,7 @@ A path has at most :data:`MAX_POINTS` points (a million: 17 minutes of motion sa
 from __future__ import annotations
 
 # The order of these imports is the order of path_types(): the paper's four, then user paths.
-from .curves import (
+from coopik.paths.curves import (
     DEFAULT_Z,
     TRAPEZOID_CORNERS,
     CircularPath,
@@ -35,16 +35,25 @@ from .curves import (
 )
 
 # isort: split
-from .polyline import WaypointsPath, waypoints
+from coopik.paths.polyline import WaypointsPath, waypoints
 
 # isort: split
-from .csv_file import CsvPath, from_csv, to_csv
+from coopik.paths.csv_file import CsvPath, from_csv, to_csv
 
 # isort: split
-from .memory import available_memory
-from .memory import bytes_text as _bytes_text  # noqa: F401 (coopik.optimizers.base formats sizes with it)
-from .registry import PathSpec, PathType, get, names, paper_paths, path_type, path_types, register, spec_union
-from .sampling import MAX_POINTS, Mode, polyline_length
+from coopik._core.memory import available_memory
+from coopik.paths.registry import (
+    PathSpec,
+    PathType,
+    get,
+    names,
+    paper_paths,
+    path_type,
+    path_types,
+    register,
+    spec_union,
+)
+from coopik.paths.sampling import MAX_POINTS, Mode, polyline_length
 
 __all__ = [
     "PAPER_PATHS",

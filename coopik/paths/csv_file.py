@@ -10,13 +10,13 @@ from typing import Literal
 import numpy as np
 from pydantic import StrictStr
 
-from ..exceptions import InputError
-from . import sampling
-from .csv_rows import data_rows, is_number, write_rows
-from .polyline import waypoints
-from .registry import PathSpec, register
-from .sampling import Mode
-from .schema import Count
+from coopik.exceptions import InputError
+from coopik.paths import sampling
+from coopik.paths.csv_rows import data_rows, is_number, write_rows
+from coopik.paths.polyline import waypoints
+from coopik.paths.registry import PathSpec, register
+from coopik.paths.sampling import Mode
+from coopik.paths.schema import Count
 
 __all__ = ["from_csv", "to_csv", "CsvPath"]
 

@@ -18,9 +18,9 @@ from typing import Literal
 
 import numpy as np
 
-from . import sampling
-from .registry import PathSpec, path_type, register
-from .schema import Count, Pair, PositiveReal, Real
+from coopik.paths import sampling
+from coopik.paths.registry import PathSpec, path_type, register
+from coopik.paths.schema import Count, Pair, PositiveReal, Real
 
 __all__ = [
     "DEFAULT_Z",

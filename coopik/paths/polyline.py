@@ -9,10 +9,10 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field
 
-from . import sampling
-from .registry import PathSpec, register
-from .sampling import Mode
-from .schema import Count, Vec3
+from coopik.paths import sampling
+from coopik.paths.registry import PathSpec, register
+from coopik.paths.sampling import Mode
+from coopik.paths.schema import Count, Vec3
 
 __all__ = ["waypoints", "WaypointsPath"]
 

@@ -17,9 +17,9 @@ from typing import Annotated, Any, ClassVar
 import numpy as np
 from pydantic import Field
 
-from ..exceptions import InputError
-from ..registry import Registry
-from .schema import Spec
+from coopik._core.registry import Registry
+from coopik.exceptions import InputError
+from coopik.paths.schema import Spec
 
 __all__ = ["PathSpec", "PathType", "register", "path_type", "path_types", "spec_union", "names", "get", "paper_paths"]
 

@@ -14,7 +14,7 @@ from typing import Literal
 
 import numpy as np
 
-from ..exceptions import InputError
+from coopik.exceptions import InputError
 
 __all__ = [
     "MAX_POINTS",

@@ -10,7 +10,7 @@ from typing import Annotated
 
 from pydantic import BaseModel, ConfigDict, Field, Strict, StrictInt
 
-from .sampling import MAX_POINTS
+from coopik.paths.sampling import MAX_POINTS
 
 __all__ = ["Spec", "Real", "PositiveReal", "Vec3", "Pair", "Count"]
 

@@ -19,11 +19,17 @@ fixed world vector between the end-effectors is the case ``R_obj = I`` with gras
 
 from __future__ import annotations
 
-from .builders import CLOSURE_TOLERANCE, from_path, from_waypoints, tangent_yaw
-from .csv_file import ORIENTATION_COLUMNS, QUATERNION_NORM_TOLERANCE, from_csv, to_csv
-from .grasps import as_grasps, grasp_targets, gripper_rotations, master_and_relative, world_offsets_as_grasps
-from .object_poses import ObjectPoses
-from .rotations import (
+from coopik.poses.builders import CLOSURE_TOLERANCE, from_path, from_waypoints, tangent_yaw
+from coopik.poses.csv_file import ORIENTATION_COLUMNS, QUATERNION_NORM_TOLERANCE, from_csv, to_csv
+from coopik.poses.grasps import (
+    as_grasps,
+    grasp_targets,
+    gripper_rotations,
+    master_and_relative,
+    world_offsets_as_grasps,
+)
+from coopik.poses.object_poses import ObjectPoses
+from coopik.poses.rotations import (
     ROTATION_TOLERANCE,
     as_rotations,
     quaternion_from_rotation,

@@ -7,11 +7,17 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..exceptions import InputError
-from ..paths.sampling import count
-from .object_poses import ObjectPoses, as_positions
-from .rotations import ROTATION_TOLERANCE, as_rotations, quaternion_from_rotation, rotation_from_quaternion, slerp
-from .rotations import yaw_rotation as _yaw_rotation
+from coopik.exceptions import InputError
+from coopik.paths.sampling import count
+from coopik.poses.object_poses import ObjectPoses, as_positions
+from coopik.poses.rotations import (
+    ROTATION_TOLERANCE,
+    as_rotations,
+    quaternion_from_rotation,
+    rotation_from_quaternion,
+    slerp,
+)
+from coopik.poses.rotations import yaw_rotation as _yaw_rotation
 
 __all__ = ["CLOSURE_TOLERANCE", "tangent_yaw", "from_path", "from_waypoints"]
 

@@ -7,12 +7,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ..exceptions import TaskError, TaskProblem
-from ..paths.csv_rows import data_rows, is_number, write_rows
-from ..paths.sampling import MAX_POINTS
-from .builders import from_waypoints
-from .object_poses import ObjectPoses
-from .rotations import rotation_from_quaternion, rpy_rotation, yaw_rotation
+from coopik.exceptions import TaskError, TaskProblem
+from coopik.paths.csv_rows import data_rows, is_number, write_rows
+from coopik.paths.sampling import MAX_POINTS
+from coopik.poses.builders import from_waypoints
+from coopik.poses.object_poses import ObjectPoses
+from coopik.poses.rotations import rotation_from_quaternion, rpy_rotation, yaw_rotation
 
 __all__ = ["ORIENTATION_COLUMNS", "QUATERNION_NORM_TOLERANCE", "from_csv", "to_csv"]
 

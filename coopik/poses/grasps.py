@@ -11,10 +11,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..exceptions import InputError
-from ..paths.sampling import finite_rows
-from .object_poses import ObjectPoses
-from .rotations import as_rotations
+from coopik.exceptions import InputError
+from coopik.paths.sampling import finite_rows
+from coopik.poses.object_poses import ObjectPoses
+from coopik.poses.rotations import as_rotations
 
 __all__ = ["as_grasps", "grasp_targets", "world_offsets_as_grasps", "master_and_relative", "gripper_rotations"]
 

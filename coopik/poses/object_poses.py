@@ -6,8 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..exceptions import InputError
-from .rotations import as_rotations, quaternion_from_rotation, yaw_of
+from coopik.exceptions import InputError
+from coopik.poses.rotations import as_rotations, quaternion_from_rotation, yaw_of
 
 __all__ = ["ObjectPoses", "as_positions"]
 

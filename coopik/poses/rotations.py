@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..exceptions import InputError
+from coopik.exceptions import InputError
 
 __all__ = [
     "ROTATION_TOLERANCE",

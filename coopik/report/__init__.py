@@ -9,7 +9,7 @@ and the part-2 spread), :mod:`~coopik.report.canvas` (figure helpers),
 :mod:`~coopik.report.goal_panels` (its orientation-error and clearance panels) and
 :mod:`~coopik.report.point_series` (how its per-point series are drawn).
 
-Inputs are :class:`~coopik.tracking.TrackingResult` objects, or anything with the same
+Inputs are :class:`~coopik.run.tracking.TrackingResult` objects, or anything with the same
 attributes (``errors``, ``motion``, ``time``, ``x``, ``positions``, ``targets``, ``found``,
 ``generations``, ``joint_names``, ``end_effectors``); the study groups them as
 ``results[algorithm][path]`` (part 1) and ``runs[path] = [result, ...]`` (part 2). The paper's
@@ -18,8 +18,8 @@ numbers (reconstruction §7, :mod:`coopik.paper`) sit beside ours in every table
 
 from __future__ import annotations
 
-from .run_plots import plot_tracking, tracking_figures
-from .study_figures import (
+from coopik.report.run_plots import plot_tracking, tracking_figures
+from coopik.report.study_figures import (
     plot_joints,
     plot_motion_error,
     plot_paths_3d,
@@ -28,9 +28,9 @@ from .study_figures import (
     plot_runs_overlay,
     plot_time,
 )
-from .study_report import write_report
-from .style import ALGORITHM_LABELS
-from .tables import JUMP_STEP, motion_time_table, part2_table, rms_table, table2, tolerance_table
+from coopik.report.study_report import write_report
+from coopik.report.style import ALGORITHM_LABELS
+from coopik.report.tables import JUMP_STEP, motion_time_table, part2_table, rms_table, table2, tolerance_table
 
 __all__ = [
     "ALGORITHM_LABELS",

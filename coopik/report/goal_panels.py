@@ -12,9 +12,9 @@ from typing import Any
 
 import numpy as np
 
-from .canvas import positive
-from .point_series import series
-from .style import ee_color
+from coopik.report.canvas import positive
+from coopik.report.point_series import series
+from coopik.report.style import ee_color
 
 __all__ = ["ORIENTATION", "CLEARANCE", "goal_panels", "draw_orientation_errors", "draw_clearance"]
 

@@ -2,8 +2,8 @@
 
 A result knows its joints' names; its robot (kept by a fresh run, rebuilt from the model it
 records when loaded) tells which of them are a robot's base and which its arm
-(:func:`coopik.joint_groups.joint_groups`). A result whose robot cannot be rebuilt is grouped
-from the names alone (:func:`coopik.joint_groups.joint_groups_from_names`).
+(:func:`coopik.model.joint_groups.joint_groups`). A result whose robot cannot be rebuilt is grouped
+from the names alone (:func:`coopik.model.joint_groups.joint_groups_from_names`).
 """
 
 from __future__ import annotations
@@ -13,8 +13,8 @@ from typing import Any
 
 import numpy as np
 
-from ..exceptions import CoopikError
-from ..joint_groups import JointGroup, joint_groups, joint_groups_from_names, team_prefixes
+from coopik.exceptions import CoopikError
+from coopik.model.joint_groups import JointGroup, joint_groups, joint_groups_from_names, team_prefixes
 
 __all__ = ["groups_of", "draw_joints"]
 
@@ -23,7 +23,7 @@ def groups_of(result: Any, groups: Sequence[JointGroup] | None = None) -> list[J
     """The joint groups to plot ``result`` by.
 
     Args:
-        result: a :class:`~coopik.tracking.TrackingResult`, or anything with ``joint_names``
+        result: a :class:`~coopik.run.tracking.TrackingResult`, or anything with ``joint_names``
             (and, to group by the model, a ``robot()`` method).
         groups: the groups to use; given, they are returned as they are.
 

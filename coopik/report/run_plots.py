@@ -14,13 +14,13 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..exceptions import InputError
-from ..joint_groups import JointGroup, by_robot
-from .canvas import positive, save_figure
-from .goal_panels import CLEARANCE, ORIENTATION, draw_clearance, draw_orientation_errors, goal_panels
-from .joint_panels import draw_joints, groups_of
-from .point_series import MARKED_POINTS, per_point, series
-from .style import algorithm_label, ee_color
+from coopik.exceptions import InputError
+from coopik.model.joint_groups import JointGroup, by_robot
+from coopik.report.canvas import positive, save_figure
+from coopik.report.goal_panels import CLEARANCE, ORIENTATION, draw_clearance, draw_orientation_errors, goal_panels
+from coopik.report.joint_panels import draw_joints, groups_of
+from coopik.report.point_series import MARKED_POINTS, per_point, series
+from coopik.report.style import algorithm_label, ee_color
 
 __all__ = ["MARKED_POINTS", "TRACKING_FILES", "tracking_figures", "plot_tracking"]
 
@@ -63,7 +63,7 @@ def tracking_figures(result: Any, *, groups: Sequence[JointGroup] | None = None)
     Works for a partial run (the points solved so far; the desired path is drawn whole).
 
     Args:
-        result: a :class:`~coopik.tracking.TrackingResult` (or an object with its attributes).
+        result: a :class:`~coopik.run.tracking.TrackingResult` (or an object with its attributes).
         groups: the joint groups (default: the result's robot's, see
             :func:`coopik.report.joint_panels.groups_of`).
 
@@ -85,7 +85,7 @@ def plot_tracking(
     """The plots of one tracking run (:func:`tracking_figures`), written into its results folder.
 
     Args:
-        result: a :class:`~coopik.tracking.TrackingResult`.
+        result: a :class:`~coopik.run.tracking.TrackingResult`.
         folder: the folder to write into (created if needed).
         dpi: resolution.
         groups: the joint groups (default: the result's robot's).

@@ -1,10 +1,10 @@
 """The study's figures (the paper's Figs. 6-13): errors, motion and time per algorithm, paths, joints.
 
-Inputs are :class:`~coopik.tracking.TrackingResult` objects, or anything with the same
+Inputs are :class:`~coopik.run.tracking.TrackingResult` objects, or anything with the same
 attributes (``errors``, ``motion``, ``time``, ``x``, ``positions``, ``targets``,
 ``joint_names``, ``end_effectors``), grouped as ``results[algorithm][path]`` (part 1),
 ``{path: result}`` (one algorithm) or ``runs[path] = [result, ...]`` (part 2). The joint
-figures take the joint groups (:mod:`coopik.joint_groups`) or find them from the first result.
+figures take the joint groups (:mod:`coopik.model.joint_groups`) or find them from the first result.
 """
 
 from __future__ import annotations
@@ -16,11 +16,11 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from .. import paper
-from ..joint_groups import JointGroup, by_robot
-from .canvas import boxes, grid, legend_patch, positive, save_figure, solved_targets
-from .joint_panels import draw_joints, groups_of
-from .style import (
+from coopik import paper
+from coopik.model.joint_groups import JointGroup, by_robot
+from coopik.report.canvas import boxes, grid, legend_patch, positive, save_figure, solved_targets
+from coopik.report.joint_panels import draw_joints, groups_of
+from coopik.report.style import (
     Results,
     Runs,
     algorithm_color,

@@ -9,9 +9,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
-from ..joint_groups import JointGroup, by_robot
-from .joint_panels import groups_of
-from .study_figures import (
+from coopik.model.joint_groups import JointGroup, by_robot
+from coopik.report.joint_panels import groups_of
+from coopik.report.study_figures import (
     plot_joints,
     plot_motion_error,
     plot_paths_3d,
@@ -20,8 +20,8 @@ from .study_figures import (
     plot_runs_overlay,
     plot_time,
 )
-from .style import Results, Runs, algorithm_label, algorithms_of
-from .tables import part2_table, table2
+from coopik.report.style import Results, Runs, algorithm_label, algorithms_of
+from coopik.report.tables import part2_table, table2
 
 __all__ = ["write_report"]
 

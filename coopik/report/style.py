@@ -9,7 +9,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
-from .. import paper
+from coopik import paper
 
 __all__ = [
     "ALGORITHM_LABELS",

@@ -10,9 +10,9 @@ from typing import Any
 
 import numpy as np
 
-from .. import paper
-from .markdown import DASH, number, scientific, table
-from .style import Results, Runs, algorithm_label, algorithms_of, ordered, path_label, paths_of
+from coopik import paper
+from coopik.report.markdown import DASH, number, scientific, table
+from coopik.report.style import Results, Runs, algorithm_label, algorithms_of, ordered, path_label, paths_of
 
 __all__ = ["JUMP_STEP", "rms_table", "motion_time_table", "tolerance_table", "table2", "part2_table"]
 

@@ -5,8 +5,8 @@ fails), ``lm`` (the compiled local solver), then the population algorithms of
 :mod:`coopik.optimizers` (``sde``, the paper's method, and its baselines).
 """
 
-from ..optimizers import names as _population_names
-from .base import (
+from coopik.optimizers import names as _population_names
+from coopik.solvers.base import (
     PHASES,
     IKSolution,
     SolvedPoints,
@@ -16,9 +16,9 @@ from .base import (
     make_solver_settings,
     register_solver,
 )
-from .hybrid import HybridSettings, HybridSolver
-from .lm import LOCAL_TOLERANCE, LMSettings, LocalSolver
-from .population import PopulationSolver
+from coopik.solvers.hybrid import HybridSettings, HybridSolver
+from coopik.solvers.lm import LOCAL_TOLERANCE, LMSettings, LocalSolver
+from coopik.solvers.population import PopulationSolver
 
 register_solver(HybridSolver())
 register_solver(LocalSolver())

@@ -16,8 +16,9 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from ..exceptions import SettingsError
-from ..registry import Registry
+from coopik._core.phases import PHASES
+from coopik._core.registry import Registry
+from coopik.exceptions import SettingsError
 
 __all__ = [
     "PHASES",
@@ -29,10 +30,6 @@ __all__ = [
     "algorithms",
     "make_solver_settings",
 ]
-
-# Which part of a solver produced a point's answer: the local solver from x_prev, one of its
-# restarts, or a global population search (the population algorithms' only phase).
-PHASES: tuple[str, ...] = ("local", "restart", "global")
 
 
 @dataclass
@@ -260,6 +257,6 @@ def make_solver_settings(algorithm: str, **values) -> Any:
         SettingsError: an unknown algorithm or key (the message lists the valid ones), or a
             value the settings class rejects.
     """
-    from ..optimizers.base import settings_from
+    from coopik.optimizers.base import settings_from
 
     return settings_from(get_solver(algorithm).settings_class, algorithm, values)

@@ -15,14 +15,14 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from ..collision.model import CollisionArrays
-from ..exceptions import SettingsError
-from ..goal_problem import GoalProblem
-from ..optimizers import make_settings, minimize, names
-from ..problem import CooperativeIKProblem, ProblemSettings
-from .lm import LMSettings, LocalSolver, run_local
-from .lm_kernels import LocalKernel
-from .population import PopulationSolver
+from coopik.exceptions import SettingsError
+from coopik.model.collision.model import CollisionArrays
+from coopik.optimizers import make_settings, minimize, names
+from coopik.problem.goal_objective import GoalProblem
+from coopik.problem.paper_objective import CooperativeIKProblem, ProblemSettings
+from coopik.solvers.lm import LMSettings, LocalSolver, run_local
+from coopik.solvers.lm_kernels import LocalKernel
+from coopik.solvers.population import PopulationSolver
 
 __all__ = ["HybridSettings", "HybridSolver"]
 
@@ -74,7 +74,7 @@ class HybridSolver(LocalSolver):
 
         Up to ``global_rounds`` searches, each seeded with ``x_prev`` and polished by ``lm`` (no
         restarts), until one reaches. When the kernel carries axis goals or collision pairs,
-        the search's objective holds them too (:class:`~coopik.goal_problem.GoalProblem`, on
+        the search's objective holds them too (:class:`~coopik.problem.goal_objective.GoalProblem`, on
         ``targets``' n_ee positions and G weighted directions).
 
         Returns:

@@ -14,13 +14,13 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ..exceptions import SettingsError
-from ..kinematics.compiled import fk_positions
-from ..problem import ProblemSettings
-from ..targets import stacked_targets
-from .base import IKSolution, SolvedPoints, Solver
-from .lm_kernels import DONE, PLAIN_FIELDS, LocalKernel, local_ask, local_result, local_state, local_tell
-from .lm_loops import CHECKED, local_checked, local_run, local_track
+from coopik.exceptions import SettingsError
+from coopik.goals.positions import stacked_targets
+from coopik.model.kinematics.compiled import fk_positions
+from coopik.problem.paper_objective import ProblemSettings
+from coopik.solvers.base import IKSolution, SolvedPoints, Solver
+from coopik.solvers.lm_kernels import DONE, PLAIN_FIELDS, LocalKernel, local_ask, local_result, local_state, local_tell
+from coopik.solvers.lm_loops import CHECKED, local_checked, local_run, local_track
 
 __all__ = [
     "LMSettings",
@@ -266,7 +266,7 @@ def _seed(rng) -> int:
         return int(rng.generate_state(1)[0])
     if isinstance(rng, (int, np.integer)) and not isinstance(rng, bool) and rng >= 0:
         return int(rng) % 2**32
-    from ..optimizers import as_generator
+    from coopik._core.seeds import as_generator
 
     return int(as_generator(rng).integers(2**32))
 

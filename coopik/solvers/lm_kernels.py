@@ -86,7 +86,7 @@ class LocalKernel(NamedTuple):
     # the goals (PLAIN_FIELDS counts the fields before them)
     goal_frames: np.ndarray  # (G,) int64: the end-effector of each axis goal (rows n_ee.. of the targets)
     goal_axes: np.ndarray  # (G, 3) the tool axis of each goal in its end-effector frame, times its weight
-    obj_ints: np.ndarray  # (n_obj, 2) int64 collision objects: kind, node (coopik.collision.CollisionArrays)
+    obj_ints: np.ndarray  # (n_obj, 2) int64 collision objects: kind, node (coopik.model.collision.CollisionArrays)
     obj_reals: np.ndarray  # (n_obj, 15) each object's primitive in its node's frame [m]
     pairs: np.ndarray  # (n_pairs, 2) int64 the checked pairs (none: no clearance row)
     clearance: float  # [m] the clearance row's target: max(0, clearance - d_min) is driven to 0

@@ -11,11 +11,11 @@ import math
 import numpy as np
 from numba import njit
 
-from ..collision.clearance import lane_clearance
-from ..kinematics.compiled import block_buffers, frame_position, frame_rotation, placements
-from ..kinematics.jacobian import frame_jacobian
-from ..kinematics.tree import TreeArrays
-from .lm_kernels import (
+from coopik.model.collision.clearance import lane_clearance
+from coopik.model.kinematics.compiled import block_buffers, frame_position, frame_rotation, placements
+from coopik.model.kinematics.jacobian import frame_jacobian
+from coopik.model.kinematics.tree import TreeArrays
+from coopik.solvers.lm_kernels import (
     LocalKernel,
     local_ask,
     local_done,
@@ -85,7 +85,7 @@ def _clearance_row(ji, jf, R, P, near, kernel, rt, Jt):
 
     A one-sided (hinge) residual: it is zero, and takes no part in the step, wherever the closest
     pair keeps the clearance, so reaching every row means keeping it. ``d_min`` and its gradient
-    are the closest pair's (:func:`~coopik.collision.clearance.lane_clearance`, from the same
+    are the closest pair's (:func:`~coopik.model.collision.clearance.lane_clearance`, from the same
     placements as the end-effectors).
     """
     world, spheres, lower, witness, scratch, g, last = near
@@ -290,7 +290,7 @@ def local_checked(
         target: (3,) master target [m].
         relative: (n_ee - 1, 3) p_k* - p_1* [m].
         x_prev: (D,) previous configuration, the start.
-        joint_ints: the :class:`~coopik.kinematics.TreeArrays` fields, in order (also the next three).
+        joint_ints: the :class:`~coopik.model.kinematics.TreeArrays` fields, in order (also the next three).
         joint_reals: see ``joint_ints``.
         frame_ints: see ``joint_ints``.
         frame_reals: see ``joint_ints``.

@@ -1,9 +1,9 @@
 """The population algorithms of :mod:`coopik.optimizers` as solvers: the paper's method.
 
-Each point minimises the paper's f'(x) (eqs. 11-18, :class:`~coopik.problem.CooperativeIKProblem`)
+Each point minimises the paper's f'(x) (eqs. 11-18, :class:`~coopik.problem.paper_objective.CooperativeIKProblem`)
 with a fresh population (Algorithm 1), exactly as in coopik 0.1, so ``sde`` and the
 baselines give the same numbers for the same seed. A point with orientation goals or collision
-avoidance minimises :class:`~coopik.goal_problem.GoalProblem` instead: f' plus the axis goals'
+avoidance minimises :class:`~coopik.problem.goal_objective.GoalProblem` instead: f' plus the axis goals'
 chords and the clearance shortfall.
 """
 
@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..exceptions import BoundsError
-from ..goal_problem import GoalProblem
-from ..optimizers import get, minimize
-from ..problem import PAPER_TOLERANCE, CooperativeIKProblem
-from .base import IKSolution, Solver
+from coopik.exceptions import BoundsError
+from coopik.optimizers import get, minimize
+from coopik.problem.goal_objective import GoalProblem
+from coopik.problem.paper_objective import PAPER_TOLERANCE, CooperativeIKProblem
+from coopik.solvers.base import IKSolution, Solver
 
 __all__ = ["PopulationSolver"]
 
@@ -46,7 +46,7 @@ class PopulationSolver(Solver):
         """Solve one point by the population algorithm on the paper's objective (see :meth:`Solver.solve`).
 
         With ``goals`` the objective also holds the axis goals and the clearance
-        (:class:`~coopik.goal_problem.GoalProblem`); ``errors`` are still the position errors.
+        (:class:`~coopik.problem.goal_objective.GoalProblem`); ``errors`` are still the position errors.
         """
         if goals is None:
             problem = CooperativeIKProblem(robot, target, relative, x_prev, objective)

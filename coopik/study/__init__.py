@@ -18,7 +18,7 @@ Each study is checked and planned (:func:`plan_study`, :func:`plan_study_file`),
 :func:`run_study_file` do both. Nothing prints but the progress bar: the ``coopik study``
 command prints the result.
 
-Each job is one :func:`~coopik.tracking.track_path` on a Dask worker (:mod:`.worker`), which
+Each job is one :func:`~coopik.run.tracking.track_path` on a Dask worker (:mod:`.worker`), which
 sends the three result files back; the client writes them into the job's folder and loads
 them again to check them before it counts the job done (:mod:`.results`). A worker that dies
 mid-job loses only that job's unsaved work: the job runs again on another worker
@@ -36,10 +36,10 @@ build, run, report).
 
 from __future__ import annotations
 
-from .jobs import PART1_ALGORITHMS, PART2_ALGORITHM, STUDY_PATHS, GridJob, StudyJob, job_status, study_jobs
-from .results import RESULTS_FILE, STUDY_FILE, SUMMARY_FILE, load_study
-from .run import StudyPlan, StudyResult, plan_study, plan_study_file, run_plan, run_study, run_study_file
-from .study_file import StudyFile, load_study_file, study_file_jobs
+from coopik.study.jobs import PART1_ALGORITHMS, PART2_ALGORITHM, STUDY_PATHS, GridJob, StudyJob, job_status, study_jobs
+from coopik.study.results import RESULTS_FILE, STUDY_FILE, SUMMARY_FILE, load_study
+from coopik.study.run import StudyPlan, StudyResult, plan_study, plan_study_file, run_plan, run_study, run_study_file
+from coopik.study.study_file import StudyFile, load_study_file, study_file_jobs
 
 __all__ = [
     "STUDY_PATHS",

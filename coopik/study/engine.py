@@ -16,10 +16,10 @@ from typing import Any
 
 import numpy as np
 
-from ..exceptions import CoopikError, InputError
-from .jobs import Job
-from .results import store_files
-from .worker import run_work
+from coopik.exceptions import CoopikError, InputError
+from coopik.study.jobs import Job
+from coopik.study.results import store_files
+from coopik.study.worker import run_work
 
 __all__ = ["RETRIES", "CONNECT_TIMEOUT", "WORKER_WAIT", "check_engine", "execute"]
 
@@ -117,7 +117,7 @@ def _bar(total: int, initial: int, enabled: bool):
 
 
 def _prefix(job: Job) -> dict[str, bytes] | None:
-    from ..tracking import RUN_FILES
+    from coopik.run.tracking import RUN_FILES
 
     folder = Path(job.folder)
     return {name: (folder / name).read_bytes() for name in RUN_FILES if (folder / name).is_file()}

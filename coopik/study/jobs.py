@@ -1,6 +1,6 @@
 """The study's jobs: what each tracking run is, which folder it is saved to, and what of it is on disk.
 
-A job is one :func:`~coopik.tracking.track_path`: a :class:`StudyJob` of the paper's study or a
+A job is one :func:`~coopik.run.tracking.track_path`: a :class:`StudyJob` of the paper's study or a
 :class:`GridJob` of a study file. Either gives a worker everything it needs (``inputs()``, no
 file), lists itself in ``study.json`` (``record()``) and keys its row of ``results.csv``
 (``row()``).
@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import paper
+from coopik import paper
 
 __all__ = [
     "STUDY_PATHS",
@@ -59,8 +59,8 @@ class StudyJob:
         return paper.PART1_X0 if self.part == 1 else paper.PART2_X0
 
     def inputs(self) -> dict:
-        """What :func:`~coopik.tracking.track_path` gets, as a worker receives it (no file needed)."""
-        from ..paths import get as get_path
+        """What :func:`~coopik.run.tracking.track_path` gets, as a worker receives it (no file needed)."""
+        from coopik.paths import get as get_path
 
         return {
             "path": get_path(self.path)(self.points),
@@ -109,7 +109,7 @@ class GridJob:
         return f"{self.task} {self.algorithm}" + (f" {self.label}" if self.swept else "") + f" seed {self.seed}"
 
     def inputs(self) -> dict:
-        """What :func:`~coopik.tracking.track_path` gets, as a worker receives it (no file needed)."""
+        """What :func:`~coopik.run.tracking.track_path` gets, as a worker receives it (no file needed)."""
         return {
             "path": self.path,
             "relative": self.relative,
@@ -182,8 +182,8 @@ def job_status(job: Job) -> str:
     objective, or for a study file another robot model) counts as missing, so it is run again
     from scratch.
     """
-    from ..ik import resolve_objective
-    from ..solvers import get_solver
+    from coopik.run.ik import resolve_objective
+    from coopik.solvers import get_solver
 
     summary = Path(job.folder) / "summary.json"
     if not summary.is_file():

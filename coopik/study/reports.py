@@ -13,8 +13,8 @@ from typing import Any
 
 import numpy as np
 
-from .jobs import PART2_ALGORITHM, GridJob, StudyJob
-from .results import RESULTS_FILE, SUMMARY_FILE, grouped
+from coopik.study.jobs import PART2_ALGORITHM, GridJob, StudyJob
+from coopik.study.results import RESULTS_FILE, SUMMARY_FILE, grouped
 
 __all__ = ["Report", "paper_report", "grid_report"]
 
@@ -45,7 +45,7 @@ def paper_report(out: Path, runs: int, jobs: Sequence[StudyJob], loaded: dict[in
     Returns:
         The files written, the SDE jobs with missed points, and Table 2 (with the part-2 table).
     """
-    from ..report import part2_table, table2, write_report
+    from coopik.report import part2_table, table2, write_report
 
     results, part2 = grouped(jobs, loaded)
     written = write_report(out, results, part2)
@@ -88,7 +88,7 @@ def grid_report(
 
 def _grid_summary(jobs: list[GridJob], results: dict[int, Any], settings: list[str]) -> str:
     """A markdown table: per task, algorithm and settings, aggregated over the seeds."""
-    from ..report.markdown import number, scientific, table
+    from coopik.report.markdown import number, scientific, table
 
     groups: dict[tuple, list] = {}
     for job in jobs:

@@ -19,8 +19,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from ..exceptions import ResultsError
-from .jobs import Job, StudyJob, job_status
+from coopik.exceptions import ResultsError
+from coopik.study.jobs import Job, StudyJob, job_status
 
 __all__ = [
     "STUDY_FILE",
@@ -43,13 +43,13 @@ def store_files(folder: Path, files: dict[str, bytes]):
     """Write a job's result files into ``folder`` under its lock (``summary.json`` last), then load them back.
 
     Returns:
-        The folder's :class:`~coopik.tracking.TrackingResult`.
+        The folder's :class:`~coopik.run.tracking.TrackingResult`.
 
     Raises:
         ResultsError: the folder is locked by another run or cannot be written, or the files
             do not load as one complete, consistent run.
     """
-    from ..tracking import SUMMARY, TrackingResult, _fsync_folder, _lock_folder
+    from coopik.run.tracking import SUMMARY, TrackingResult, _fsync_folder, _lock_folder
 
     lock = _lock_folder(folder)  # one run writes a results folder at a time
     try:
@@ -166,7 +166,7 @@ def _previous_invocations(out: Path) -> list[dict]:
 
 def load_study(jobs: Sequence[StudyJob]) -> tuple[dict, dict]:
     """The saved results of the study's complete jobs: ``(results[algorithm][path], runs[path])``."""
-    from ..tracking import TrackingResult
+    from coopik.run.tracking import TrackingResult
 
     return grouped(jobs, {id(j): TrackingResult.load(j.folder) for j in jobs if job_status(j) == "complete"})
 

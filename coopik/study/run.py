@@ -17,12 +17,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..exceptions import CoopikError, InputError, ResultsError
-from .engine import check_engine, execute
-from .jobs import PART1_ALGORITHMS, PART2_ALGORITHM, STUDY_PATHS, Job, job_status, study_jobs
-from .reports import Report, grid_report, paper_report
-from .results import result_row, write_results_csv, write_study_record
-from .study_file import load_study_file, study_file_jobs
+from coopik.exceptions import CoopikError, InputError, ResultsError
+from coopik.study.engine import check_engine, execute
+from coopik.study.jobs import PART1_ALGORITHMS, PART2_ALGORITHM, STUDY_PATHS, Job, job_status, study_jobs
+from coopik.study.reports import Report, grid_report, paper_report
+from coopik.study.results import result_row, write_results_csv, write_study_record
+from coopik.study.study_file import load_study_file, study_file_jobs
 
 __all__ = ["StudyPlan", "StudyResult", "plan_study", "plan_study_file", "run_plan", "run_study", "run_study_file"]
 
@@ -99,8 +99,8 @@ def _points(points: Any) -> None:
 
 
 def _check_inputs(paths, algorithms, runs, points, workers, scheduler=None) -> None:
-    from ..paths import get as get_path
-    from ..solvers import get_solver
+    from coopik.paths import get as get_path
+    from coopik.solvers import get_solver
 
     for p in paths:
         get_path(p)  # unknown names raise InputError listing the valid ones
@@ -191,7 +191,7 @@ def run_plan(plan: StudyPlan) -> StudyResult:
     Raises:
         CoopikError: the Dask scheduler cannot be reached or has no workers.
     """
-    from ..tracking import TrackingResult
+    from coopik.run.tracking import TrackingResult
 
     started = time.strftime("%Y-%m-%dT%H:%M:%S%z")
     start = time.perf_counter()

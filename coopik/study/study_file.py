@@ -22,9 +22,9 @@ from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
-from ..exceptions import InputError, SettingsError, TaskError
-from .jobs import GridJob
-from .worker import robot_payload
+from coopik.exceptions import InputError, SettingsError, TaskError
+from coopik.study.jobs import GridJob
+from coopik.study.worker import robot_payload
 
 __all__ = ["StudyFile", "load_study_file", "study_file_jobs"]
 
@@ -86,7 +86,7 @@ class StudyFile:
 
     def error(self, loc: tuple, message: str) -> TaskError:
         """A :class:`TaskError` naming the file, the line and the dotted field ``loc``."""
-        from ..task import _line_of, _task_error
+        from coopik.task import _line_of, _task_error
 
         return _task_error(self.display, [(loc, _line_of(self.nodes, loc), message)])
 
@@ -125,9 +125,9 @@ def load_study_file(path: str | Path) -> StudyFile:
         TaskError: the file is missing, not YAML, does not match the schema, or names a task
             file, algorithm or setting that is wrong (each with the file, line and dotted field).
     """
-    from ..solvers import get_solver, make_solver_settings
-    from ..task import load_task, read_yaml
-    from ..task.errors import validated
+    from coopik.solvers import get_solver, make_solver_settings
+    from coopik.task import load_task, read_yaml
+    from coopik.task.errors import validated
 
     path = Path(path)
     display = str(path)
@@ -237,7 +237,7 @@ def _study_seeds(study: StudyFile, seeds: Any) -> list[int] | None:
 
 def _task_settings(task, algorithm: str) -> dict:
     """The task's solver settings that apply to ``algorithm`` (all of them when it is the task's own)."""
-    from ..solvers import get_solver
+    from coopik.solvers import get_solver
 
     values = dict(task.solver.settings)
     if algorithm != task.solver.algorithm:
@@ -257,8 +257,8 @@ def study_file_jobs(study: StudyFile, out: Path, points: int | None = None) -> l
     Raises:
         TaskError: a task's robot, path or initial configuration is wrong (naming the task file's field).
     """
-    from ..problem import ProblemSettings
-    from ..solvers import get_solver, make_solver_settings
+    from coopik.problem.paper_objective import ProblemSettings
+    from coopik.solvers import get_solver, make_solver_settings
 
     points = points if points is not None else study.points
     names = list(study.settings)

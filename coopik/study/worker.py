@@ -16,7 +16,7 @@ import time
 import warnings
 from pathlib import Path
 
-from ..exceptions import CoopikError, InputError, ResultsError
+from coopik.exceptions import CoopikError, InputError, ResultsError
 
 __all__ = ["robot_payload", "run_work"]
 
@@ -28,15 +28,15 @@ def _robot(payload: dict | None = None):
     key = None if payload is None else payload["key"]
     robot = _ROBOTS.get(key)
     if robot is None:
-        from ..robot import CooperativeRobot
+        from coopik.model.robot import CooperativeRobot
 
         if payload is None:
             robot = CooperativeRobot.youbots()
         else:
             import pinocchio as pin
 
-            from ..robot import ModelSource
-            from ..tracking import model_hash
+            from coopik.model.robot import ModelSource
+            from coopik.run.tracking import model_hash
 
             # from the URDF text, not the file: a worker need not see the client's files
             source = ModelSource(payload["xml"], payload["origin"], [])
@@ -63,7 +63,7 @@ def robot_payload(robot) -> dict:
     Raises:
         InputError: the robot was not built from a model file or name (there is no URDF to send).
     """
-    from ..tracking import model_hash
+    from coopik.run.tracking import model_hash
 
     if robot.source is None or robot.spec is None:
         raise InputError(
@@ -94,7 +94,7 @@ def _scratch() -> str | None:
 def run_work(work: dict) -> dict:
     """Run one job in this process (a Dask worker) into a scratch folder; returns its result files.
 
-    ``work`` holds everything :func:`~coopik.tracking.track_path` needs (see ``Job.inputs``),
+    ``work`` holds everything :func:`~coopik.run.tracking.track_path` needs (see ``Job.inputs``),
     ``algorithm``, ``seed`` and ``prefix``: the run files of a partial job (or None), which is
     continued. A :class:`CoopikError` is returned, not raised: it would only raise again.
 
@@ -102,7 +102,7 @@ def run_work(work: dict) -> dict:
         Where it ran (``host``, ``pid``, ``worker``), then ``files`` (name -> bytes) and
         ``wall_time`` [s], or ``error`` (the CoopikError as text).
     """
-    from ..tracking import RUN_FILES, track_path
+    from coopik.run.tracking import RUN_FILES, track_path
 
     start = time.perf_counter()
     where = {"host": socket.gethostname(), "pid": os.getpid()}

@@ -6,7 +6,7 @@ default; unknown keys are rejected)::
     robot:
       model: youbots                 # a .urdf/.xacro path relative to this file, an
                                      # example-robot-data name, or a model shipped with coopik
-                                     # ("youbots": the paper's pair; see coopik.shipped)
+                                     # ("youbots": the paper's pair; see coopik.model.shipped)
       end_effectors: [mm1_tool, mm2_tool]   # master first; a shipped model has a default
       xacro_args: {}
       package_dirs: []               # relative to this file
@@ -40,12 +40,12 @@ lines and messages). See docs/goals.md for orientation targets and collision avo
 
 from __future__ import annotations
 
-from ..paths import CircularPath, CsvPath, RosePath, SinusoidalPath, TrapezoidalPath, WaypointsPath
-from .errors import line_of as _line_of  # noqa: F401 (coopik.study's errors are built with these two)
-from .errors import task_error as _task_error  # noqa: F401
-from .loader import load_task, read_yaml
-from .schema import PATH_TYPES, OutputSpec, RobotSpec, SolverSpec, TaskSpec, TeamMemberSpec
-from .taskfile import Task
+from coopik.paths import CircularPath, CsvPath, RosePath, SinusoidalPath, TrapezoidalPath, WaypointsPath
+from coopik.task.errors import line_of as _line_of  # noqa: F401 (coopik.study's errors are built with these two)
+from coopik.task.errors import task_error as _task_error  # noqa: F401
+from coopik.task.loader import load_task, read_yaml
+from coopik.task.schema import PATH_TYPES, OutputSpec, RobotSpec, SolverSpec, TaskSpec, TeamMemberSpec
+from coopik.task.taskfile import Task
 
 __all__ = [
     "Task",

@@ -16,8 +16,8 @@ from typing import Any, TypeVar
 import yaml
 from pydantic import BaseModel, ValidationError
 
-from .. import paths
-from ..exceptions import TaskError, TaskProblem
+from coopik import paths
+from coopik.exceptions import TaskError, TaskProblem
 
 __all__ = ["Loc", "dotted", "line_of", "task_error", "keys_at", "describe", "validated"]
 

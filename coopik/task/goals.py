@@ -17,9 +17,9 @@ from typing import Any
 
 import numpy as np
 
-from ..exceptions import CoopikError, FrameNotFound, InputError, SettingsError
-from ..goals import CollisionSettings, Orientation, as_collision, resolve_goals
-from .errors import Loc
+from coopik.exceptions import CoopikError, FrameNotFound, InputError, SettingsError
+from coopik.goals import CollisionSettings, Orientation, as_collision, resolve_goals
+from coopik.task.errors import Loc
 
 __all__ = ["goal_problems", "robot_problems", "orientation_targets", "collision_settings"]
 
@@ -109,7 +109,7 @@ def goal_problems(task) -> list[tuple[Loc, str]]:
     Returns:
         ``(location, message)`` of each problem; empty when both are right.
     """
-    from ..shipped import shipped_model
+    from coopik.model.shipped import shipped_model
 
     spec = task.task
     problems: list[tuple[Loc, str]] = []

@@ -12,9 +12,9 @@ from typing import Any
 
 import yaml
 
-from ..exceptions import TaskError, TaskProblem
-from .errors import Loc, dotted
-from .taskfile import Task, validate
+from coopik.exceptions import TaskError, TaskProblem
+from coopik.task.errors import Loc, dotted
+from coopik.task.taskfile import Task, validate
 
 __all__ = ["read_yaml", "load_task"]
 

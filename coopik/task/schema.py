@@ -12,8 +12,8 @@ from typing import Annotated, Any, Literal
 
 from pydantic import Field, StrictFloat, StrictInt, StrictStr, field_validator
 
-from .. import paths
-from ..paths.schema import Pair, Spec, Vec3
+from coopik import paths
+from coopik.paths.schema import Pair, Spec, Vec3
 
 __all__ = ["RobotSpec", "TeamMemberSpec", "ObjectSpec", "TaskSpec", "SolverSpec", "OutputSpec", "AnyPath", "PATH_TYPES"]
 
@@ -96,7 +96,7 @@ class SolverSpec(Spec):
     algorithm: Annotated[StrictStr, Field(min_length=1)] = "hybrid"  # a name of coopik.algorithms()
     seed: Annotated[StrictInt, Field(ge=0)] = 0  # seed of the run's random generator
     settings: dict[StrictStr, Any] = {}  # the solver's settings (lm: restarts, ...; sde: population, F, CR, ...)
-    objective: dict[StrictStr, Any] = {}  # coopik.problem.ProblemSettings fields (alpha, beta, ...)
+    objective: dict[StrictStr, Any] = {}  # coopik.problem.paper_objective.ProblemSettings fields (alpha, beta, ...)
 
 
 class OutputSpec(Spec):

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from typing import Any
 
-from .. import paths
-from ..exceptions import CoopikError, SettingsError
-from ..paths.memory import bytes_text
-from .errors import Loc
+from coopik import paths
+from coopik._core.memory import bytes_text
+from coopik.exceptions import CoopikError, SettingsError
+from coopik.task.errors import Loc
 
 __all__ = ["run_bytes_per_point", "run_size_problem"]
 
@@ -45,7 +45,7 @@ def run_size_problem(task, robot) -> tuple[Loc, str] | None:
             )
     population = _population_settings(task.solver)
     if population is not None:
-        from ..optimizers.base import check_memory
+        from coopik.optimizers.base import check_memory
 
         try:
             check_memory(*population, robot.dof)
@@ -59,7 +59,7 @@ def _population_settings(solver) -> tuple[Any, Any] | None:
 
     Settings that do not validate are left for the solver to report (with their field).
     """
-    from ..optimizers import get, make_settings, names
+    from coopik.optimizers import get, make_settings, names
 
     algorithm, values = solver.algorithm, dict(solver.settings)
     if algorithm not in names():

@@ -19,18 +19,18 @@ import numpy as np
 import yaml
 from pydantic import PrivateAttr
 
-from ..exceptions import BoundsError, CoopikError, FrameNotFound, InputError, JointNotFound, TaskError
-from ..paths.schema import Spec
-from ..shipped import SHIPPED, shipped_model
-from . import goals
-from .errors import Loc, line_of, task_error, validated
-from .schema import OutputSpec, RobotSpec, SolverSpec, TaskSpec
-from .sizes import run_bytes_per_point, run_size_problem
+from coopik.exceptions import BoundsError, CoopikError, FrameNotFound, InputError, JointNotFound, TaskError
+from coopik.model.shipped import SHIPPED, shipped_model
+from coopik.paths.schema import Spec
+from coopik.task import goals
+from coopik.task.errors import Loc, line_of, task_error, validated
+from coopik.task.schema import OutputSpec, RobotSpec, SolverSpec, TaskSpec
+from coopik.task.sizes import run_bytes_per_point, run_size_problem
 
 if TYPE_CHECKING:
-    from ..goals import CollisionSettings, Orientation
-    from ..poses import ObjectPoses
-    from ..robot import CooperativeRobot
+    from coopik.goals import CollisionSettings, Orientation
+    from coopik.model.robot import CooperativeRobot
+    from coopik.poses import ObjectPoses
 
 __all__ = ["Task", "validate", "run_bytes_per_point"]
 
@@ -130,7 +130,7 @@ class Task(Spec):
     def build_robot(self, *, backend: str = "auto") -> CooperativeRobot:
         """Load the robot of ``robot.model`` with the section's end-effectors, xacro args and bounds.
 
-        Without ``robot.end_effectors`` a shipped model (:data:`coopik.shipped.SHIPPED`) takes its
+        Without ``robot.end_effectors`` a shipped model (:data:`coopik.model.shipped.SHIPPED`) takes its
         default frames.
 
         Args:
@@ -140,8 +140,8 @@ class Task(Spec):
             TaskError: the model is missing or invalid (``robot.model``), an end-effector frame is
                 unknown (``robot.end_effectors``) or the bounds are wrong (``robot.bounds``).
         """
-        from ..robot import CooperativeRobot
-        from ..team import TeamMember
+        from coopik.model.robot import CooperativeRobot
+        from coopik.model.team import TeamMember
 
         spec = self.robot
         self._check_model_files()  # the files may have gone since the task was loaded
@@ -212,7 +212,7 @@ class Task(Spec):
         Raises:
             TaskError: as :meth:`path_points`, or a wrong ``task.object.yaw``.
         """
-        from .. import poses
+        from coopik import poses
 
         spec = self.task.object
         if spec is None:
@@ -225,7 +225,7 @@ class Task(Spec):
 
     def _object_targets(self) -> tuple[np.ndarray, np.ndarray]:
         """``task.object`` as the tracker takes it: the master's path and the per-point offsets."""
-        from .. import poses
+        from coopik import poses
 
         return poses.master_and_relative(self.object_poses(), np.array(self.task.object.grasps, dtype=np.float64))
 

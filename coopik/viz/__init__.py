@@ -27,14 +27,14 @@ Nothing here imports meshcat, Pinocchio's visualizer or trimesh until a view is 
 pulls in zmq, IPython and Pillow).
 """
 
-from ..exceptions import VizError
-from .export import animation_html, export_html
-from .meshes import DISPLAY_MESH_MAX_FACES, DISPLAY_MESH_TOLERANCE, display_mesh, simplify_mesh
-from .page import read_scene
-from .recording import offline_visualizer
-from .scene import COLORS, MAX_FRAMES, sampled_frames
-from .viewer import Viewer, play_live
-from .visuals import PLACEHOLDER_RGBA, PLACEHOLDER_SIZE
+from coopik.exceptions import VizError
+from coopik.viz.export import animation_html, export_html
+from coopik.viz.meshes import DISPLAY_MESH_MAX_FACES, DISPLAY_MESH_TOLERANCE, display_mesh, simplify_mesh
+from coopik.viz.page import read_scene
+from coopik.viz.recording import offline_visualizer
+from coopik.viz.scene import COLORS, MAX_FRAMES, sampled_frames
+from coopik.viz.viewer import Viewer, play_live
+from coopik.viz.visuals import PLACEHOLDER_RGBA, PLACEHOLDER_SIZE
 
 __all__ = [
     "Viewer",

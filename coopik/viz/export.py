@@ -17,12 +17,12 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..exceptions import InputError, VizError
-from .recording import offline_visualizer
-from .scene import MAX_FRAMES, Scene, motion_inputs, sampled_frames
+from coopik.exceptions import InputError, VizError
+from coopik.viz.recording import offline_visualizer
+from coopik.viz.scene import MAX_FRAMES, Scene, motion_inputs, sampled_frames
 
 if TYPE_CHECKING:
-    from ..robot import CooperativeRobot
+    from coopik.model.robot import CooperativeRobot
 
 __all__ = ["animation_html", "export_html"]
 
@@ -103,7 +103,7 @@ def export_html(
     """Write a tracking result's animation to one self-contained HTML file.
 
     Args:
-        result: a :class:`~coopik.tracking.TrackingResult` (or anything with ``x`` (M, D),
+        result: a :class:`~coopik.run.tracking.TrackingResult` (or anything with ``x`` (M, D),
             ``targets`` (M, n_ee, 3), ``positions`` (M, n_ee, 3) and ``robot()``; its
             ``goals``, if any, are drawn too).
         path: the ``.html`` file to write, or a folder (made if missing) to write

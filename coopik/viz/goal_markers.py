@@ -14,13 +14,13 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .codec import import_meshcat
-from .poses import bar_pose, pose_matrix, y_to
+from coopik.viz.codec import import_meshcat
+from coopik.viz.poses import bar_pose, pose_matrix, y_to
 
 if TYPE_CHECKING:
     import meshcat
 
-    from ..robot import CooperativeRobot
+    from coopik.model.robot import CooperativeRobot
 
 __all__ = [
     "ARROWS",
@@ -127,7 +127,7 @@ def goal_frames(
     names = [f"{robot.end_effectors[e]}_{_axis_name(a)}{g}" for g, (e, a) in enumerate(zip(frames, axes))]
     clearance = witness = pair_names = asked = None
     if collision:
-        from ..goals import resolve_goals
+        from coopik.goals import resolve_goals
 
         resolved = resolve_goals(robot, None, collision)
         model = resolved.collision

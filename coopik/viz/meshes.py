@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from .codec import FLOAT32_EXT, UINT16_EXT, UINT32_EXT, import_meshcat
+from coopik.viz.codec import FLOAT32_EXT, UINT16_EXT, UINT32_EXT, import_meshcat
 
 __all__ = [
     "DISPLAY_MESH_MAX_FACES",

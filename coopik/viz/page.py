@@ -13,8 +13,8 @@ from collections.abc import Sequence
 from functools import lru_cache
 from pathlib import Path
 
-from ..exceptions import InputError, VizError
-from .codec import SHARED_GEOMETRY, expand_shared, import_meshcat, pack, share_geometries, unpack
+from coopik.exceptions import InputError, VizError
+from coopik.viz.codec import SHARED_GEOMETRY, expand_shared, import_meshcat, pack, share_geometries, unpack
 
 __all__ = ["read_scene", "replay_page"]
 

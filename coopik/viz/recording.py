@@ -8,9 +8,9 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from ..exceptions import VizError
-from .codec import import_meshcat
-from .page import replay_page
+from coopik.exceptions import VizError
+from coopik.viz.codec import import_meshcat
+from coopik.viz.page import replay_page
 
 if TYPE_CHECKING:
     import meshcat

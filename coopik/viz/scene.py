@@ -16,17 +16,17 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..exceptions import InputError
-from .codec import import_meshcat
-from .goal_markers import GoalFrames, GoalMarkers, goal_frames, goal_legend, goal_notes
-from .poses import bar_pose, pose_matrix
-from .recording import SceneRecorder
-from .visuals import visual_model, visualizer_class
+from coopik.exceptions import InputError
+from coopik.viz.codec import import_meshcat
+from coopik.viz.goal_markers import GoalFrames, GoalMarkers, goal_frames, goal_legend, goal_notes
+from coopik.viz.poses import bar_pose, pose_matrix
+from coopik.viz.recording import SceneRecorder
+from coopik.viz.visuals import visual_model, visualizer_class
 
 if TYPE_CHECKING:
     import meshcat
 
-    from ..robot import CooperativeRobot
+    from coopik.model.robot import CooperativeRobot
 
 __all__ = ["COLORS", "LEGEND", "MAX_FRAMES", "Scene", "as_points", "motion_inputs", "sampled_frames"]
 

@@ -15,7 +15,7 @@ import threading
 import time
 import urllib.parse
 
-from ..exceptions import InputError, VizError
+from coopik.exceptions import InputError, VizError
 
 __all__ = ["SERVER_REPLY_TIMEOUT", "SERVER_START_TIMEOUT", "MeshcatServer", "check_local", "probe"]
 

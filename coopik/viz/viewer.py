@@ -17,16 +17,16 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..exceptions import VizError
-from .codec import import_meshcat
-from .recording import SceneRecorder
-from .scene import Scene, as_points, motion_inputs
-from .server import SERVER_REPLY_TIMEOUT, MeshcatServer, check_local, probe
+from coopik.exceptions import VizError
+from coopik.viz.codec import import_meshcat
+from coopik.viz.recording import SceneRecorder
+from coopik.viz.scene import Scene, as_points, motion_inputs
+from coopik.viz.server import SERVER_REPLY_TIMEOUT, MeshcatServer, check_local, probe
 
 if TYPE_CHECKING:
     import meshcat
 
-    from ..robot import CooperativeRobot
+    from coopik.model.robot import CooperativeRobot
 
 __all__ = ["Viewer", "play_live"]
 

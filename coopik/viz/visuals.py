@@ -14,12 +14,12 @@ from functools import lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ..exceptions import ModelError
-from .codec import import_meshcat
-from .meshes import display_mesh, mesh_geometry_class
+from coopik.exceptions import ModelError
+from coopik.viz.codec import import_meshcat
+from coopik.viz.meshes import display_mesh, mesh_geometry_class
 
 if TYPE_CHECKING:
-    from ..robot import CooperativeRobot
+    from coopik.model.robot import CooperativeRobot
 
 __all__ = ["PLACEHOLDER_RGBA", "PLACEHOLDER_SIZE", "visual_model", "visualizer_class"]
 
@@ -120,7 +120,7 @@ def _mesh_file(filename: str, package_dirs: Sequence[str]) -> str | None:
 def visual_model(robot: CooperativeRobot) -> tuple[Any, Any]:
     """The robot's model and visual geometry; a mesh file that cannot be read becomes a grey box.
 
-    The robot's own :meth:`~coopik.robot.CooperativeRobot.visual_model` fails on the first
+    The robot's own :meth:`~coopik.model.robot.CooperativeRobot.visual_model` fails on the first
     mesh file it cannot find or load. Here each such ``<mesh>`` gives way to a
     :data:`PLACEHOLDER_SIZE` box at the visual's origin, with one warning naming the file, and
     the rest of the robot is drawn as usual.

@@ -1,0 +1,280 @@
+"""The steps of ``coopik track``: check the task, build the run, run it, report it.
+
+:func:`check` turns the task file and the command's flags into a :class:`TrackJob` (every
+problem a :class:`~coopik.exceptions.TaskError` naming the file, before anything is written);
+:func:`build` opens the live viewer if asked; :func:`run` tracks the path
+(:func:`coopik.run.tracking.track_path` returns the data); :func:`report` prints it, writes the
+plots and the animation and says whether every point was found (the exit status follows).
+"""
+
+from __future__ import annotations
+
+import re
+import sys
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from coopik.exceptions import InputError, SettingsError, TaskError
+from coopik.goals.positions import stacked_targets
+
+__all__ = ["TrackJob", "Live", "check", "build", "run", "report", "summary_table"]
+
+
+@dataclass
+class TrackJob:
+    """A task file, checked and resolved for one ``coopik track``."""
+
+    task: Any  # the coopik.task.Task with the command's overrides
+    robot: Any  # its CooperativeRobot
+    path: np.ndarray  # (M, 3) master targets [m]
+    relative: np.ndarray  # (n_ee - 1, 3) [m]
+    x0: np.ndarray  # (D,) the initial configuration [m or rad]
+    settings: Any  # the solver's settings
+    objective: Any  # the ProblemSettings
+    out: Path  # the results folder, absolute
+    goals: dict = field(default_factory=dict)  # track_path's orientation= and collision= (None: none asked)
+    poses: Any = None  # the held object's coopik.poses.ObjectPoses (task.object), else None
+    grasps: np.ndarray | None = None  # (n_ee, 3) the grasps in the object frame [m] (task.object)
+
+    @property
+    def algorithm(self) -> str:
+        """The solver's name."""
+        return self.task.solver.algorithm
+
+    @property
+    def targets(self) -> np.ndarray:
+        """(M, n_ee, 3) every end-effector's targets [m]."""
+        return stacked_targets(self.path, self.relative)
+
+
+@dataclass
+class Live:
+    """The live meshcat view of a run (``--view``), or none."""
+
+    viewer: Any = None  # a coopik.viz.Viewer
+    on_point: Any = None  # track_path's on_point callback feeding it
+
+
+def _settings_for(task, written_for: str):
+    """The task's solver settings for ``task.solver.algorithm``; they were written for ``written_for``."""
+    from coopik.solvers import get_solver, make_solver_settings
+
+    algorithm = task.solver.algorithm
+    values = dict(task.solver.settings)
+    if algorithm != written_for:
+        # the task's settings were written for another algorithm: keep the ones this one has
+        known = {f for f in get_solver(algorithm).settings_class.__dataclass_fields__}
+        dropped = sorted(k for k in values if k not in known)
+        if dropped:
+            print(f"note: settings {', '.join(dropped)} do not apply to '{algorithm}' and are ignored", file=sys.stderr)
+        values = {k: v for k, v in values.items() if k in known}
+    return make_solver_settings(algorithm, **values)
+
+
+def _in_task(task, field: str, call):
+    """``call()``, a :class:`SettingsError` from it becoming a :class:`TaskError` at ``field``."""
+    try:
+        return call()
+    except SettingsError as err:
+        raise TaskError(f"{task.source}: {field}: {err}", file=task.source) from None
+
+
+def check(args) -> TrackJob:
+    """The task file of ``args`` with its overrides, its robot, path and solver, all checked.
+
+    Raises:
+        InputError: both ``--resume`` and ``--overwrite``.
+        TaskError: the task file, or the solver, settings or objective it names, is at fault.
+    """
+    from coopik.problem.paper_objective import ProblemSettings
+    from coopik.solvers import get_solver
+    from coopik.task import load_task
+
+    if args.resume and args.overwrite:  # before the task is loaded: nothing to solve can make them agree
+        raise InputError(
+            "--resume and --overwrite contradict each other: --resume continues the run saved in the "
+            "results folder, --overwrite replaces it; give one of them"
+        )
+    written = load_task(args.task)
+    task = written.with_overrides(algorithm=args.algorithm, seed=args.seed, points=args.points, out=args.out)
+    robot = task.build_robot()
+    path = task.path_points()
+    relative = task.relative_array(robot)
+    x0 = task.initial_x(robot)
+    _in_task(task, "solver.algorithm", lambda: get_solver(task.solver.algorithm))
+    settings = _in_task(task, "solver.settings", lambda: _settings_for(task, written.solver.algorithm))
+    objective = _in_task(task, "solver.objective", lambda: ProblemSettings.from_dict(task.solver.objective))
+    goals = task.goal_options(robot)
+    poses = task.object_poses()
+    grasps = None if poses is None else np.array(task.task.object.grasps, dtype=np.float64)
+    return TrackJob(
+        task, robot, path, relative, x0, settings, objective, task.output_dir().resolve(), goals, poses, grasps
+    )
+
+
+def _has_meshes(robot) -> bool:
+    return robot.source is not None and re.search(r"<mesh\b", robot.source.xml) is not None
+
+
+def build(args, job: TrackJob) -> Live:
+    """Say what is about to run and open the live viewer if ``--view`` asks for one.
+
+    A model with mesh files has its mesh reader imported here, with Ctrl+C deferred (it
+    swallows an interrupt that comes during its import); a model of primitives never loads it.
+    """
+    print(
+        f"coopik track: {job.task.source} -> {job.out} ({job.path.shape[0]} points, {job.algorithm}, "
+        f"seed {job.task.solver.seed})"
+    )
+    if (args.view or not args.no_html) and _has_meshes(job.robot):
+        from coopik._core.interrupts import import_deferring_interrupts
+
+        import_deferring_interrupts(["trimesh"])
+    if not args.view:
+        return Live()
+    from coopik.viz import Viewer
+
+    viewer = Viewer(job.robot)
+    print(f"meshcat: {viewer.url}")
+    targets = job.targets
+    viewer.show_paths(targets)
+    viewer.show(job.x0)
+    return Live(viewer, lambda k, sol: viewer.add_point(sol.x, targets[k]))
+
+
+def run(args, job: TrackJob, live: Live):
+    """Track the job's path into its folder: the :class:`~coopik.run.result.TrackingResult`.
+
+    Raises:
+        TaskError: what :func:`~coopik.run.tracking.track_path` rejects up front (it comes from the
+            task file).
+        ResultsError: the results folder cannot be used (see ``track_path``).
+    """
+    from coopik.run.tracking import ResultsWarning, track_object, track_path
+
+    options = dict(
+        progress=not args.no_progress,
+        objective=job.objective,
+        warm_start=args.warm_start,
+        out=job.out,
+        resume=args.resume,
+        overwrite=args.overwrite,
+        on_point=live.on_point,
+        **job.goals,
+    )
+    solver = (job.algorithm, job.settings, job.task.solver.seed)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ResultsWarning)  # the report says it, on one line
+            if job.poses is not None:  # a held object: its rotations turn the targets given in its frame
+                return track_object(job.robot, job.poses, job.grasps, job.x0, *solver, **options)
+            return track_path(job.robot, job.path, job.relative, job.x0, *solver, **options)
+    except InputError as err:
+        raise TaskError(f"{job.task.source}: task: {err}", file=job.task.source) from None
+
+
+def _listed(points: list[int]) -> str:
+    return ", ".join(str(k) for k in points[:20]) + (" ..." if len(points) > 20 else "")
+
+
+def _goal_rows(result) -> list[str]:
+    """The orientation errors and clearance of a run that asked for them (none for positions only)."""
+    rows = []
+    if result.orientation_rms is not None and result.completed:
+        worst = np.where(np.isnan(result.orientation_errors), -np.inf, result.orientation_errors).max(axis=0)
+        rows.append(f"{'orientation':<20} {'RMS error [rad]':>15} {'max error [rad]':>15}")
+        for name, rms, top in zip(result.end_effectors, result.orientation_rms, worst):
+            rows.append(
+                f"{name:<20} {'free':>15} {'':>15}" if np.isnan(rms) else f"{name:<20} {rms:>15.3e} {top:>15.3e}"
+            )
+    if result.clearance is not None and result.completed:
+        rows.append(
+            f"clearance: least {np.nanmin(result.clearance):.4f} m (asked {result.asked_clearance:g} m); "
+            f"{result.too_close.size} point(s) closer"
+        )
+    return rows
+
+
+def _missed_goals(result, k: int) -> bool:
+    """Whether point ``k`` is off an orientation target or closer than the clearance."""
+    errors = None if result.orientation_errors is None else result.orientation_errors[k]
+    off = errors is not None and bool(np.any(errors[~np.isnan(errors)] >= result.angle_tolerance))
+    return off or bool(np.isin(k, result.too_close))
+
+
+def summary_table(result) -> str:
+    """The errors, tolerance, phases, motion and times of a tracked path, as printed by ``coopik track``."""
+    rows = [f"{'end-effector':<20} {'RMS error [m]':>14} {'max error [m]':>14}"]
+    for name, rms, worst in zip(result.end_effectors, result.rms, result.errors.max(axis=0)):
+        rows.append(f"{name:<20} {rms:>14.3e} {worst:>14.3e}")
+    k = result.completed
+    rows += _goal_rows(result)
+    asked = [f"tolerance {result.tolerance:g} m"]
+    if result.orientation_errors is not None:
+        asked.append(f"angle tolerance {result.angle_tolerance:g} rad")
+    if result.clearance is not None:
+        asked.append(f"clearance {result.asked_clearance:g} m")
+    # "found" holds every goal asked for, not only the positions' tolerance
+    rows.append(f"points found: {int(result.found.sum())}/{k} ({', '.join(asked)})")
+    phases = ", ".join(f"{p} {n}" for p, n in result.summary()["phases"].items() if n)
+    rows.append(f"answers by phase: {phases}")
+    rows.append(
+        f"motion ||x(k) - x(k-1)||: mean {result.motion.mean():.4f}, max {result.motion.max():.4f}; "
+        f"largest joint step {result.max_step.max():.4f}"
+    )
+    rows.append(
+        f"time per point: median {np.median(result.time) * 1e3:.2f} ms, mean {result.time.mean() * 1e3:.2f} ms; "
+        f"total {result.time.sum():.2f} s; mean generations {result.generations.mean():.0f}, "
+        f"evaluations {result.evaluations.mean():.1f}"
+    )
+    return "\n".join(rows)
+
+
+def report(args, job: TrackJob, result, live: Live) -> bool:
+    """Print the run, write its plots and animation, play it live.
+
+    Returns:
+        Whether every point met the tolerance within the bounds (those that did not are listed).
+    """
+    if result.dropped:
+        print(f"note: resumed {job.out}: {result.dropped_note}; they were solved again", file=sys.stderr)
+    print(summary_table(result))
+    if not args.no_plots:
+        from coopik.report import plot_tracking
+
+        written = plot_tracking(result, job.out)
+        print("plots: " + ", ".join(p.name for p in written))
+    if not args.no_html:
+        from coopik.viz import export_html
+
+        print(f"animation: {export_html(result, job.out / 'animation.html')}")
+    if live.viewer is not None:
+        live.viewer.animate(result.x, result.targets, result.positions)
+        print(f"meshcat: {live.viewer.url} plays the whole motion; press Enter to quit")
+        try:
+            input()
+        except EOFError:
+            pass
+    missed = result.failed
+    if not missed.size:
+        return True
+    above = [int(k) for k in missed if result.errors[k].max() >= result.tolerance]
+    goals = [int(k) for k in missed if int(k) not in above and _missed_goals(result, k)]
+    outside = [int(k) for k in missed if int(k) not in above and int(k) not in goals]
+    if above:
+        print(f"{len(above)} point(s) missed the tolerance {result.tolerance:g} m: {_listed(above)}")
+    if goals:
+        print(
+            f"{len(goals)} point(s) met the tolerance but missed an orientation target "
+            f"({result.angle_tolerance:g} rad) or the clearance: {_listed(goals)}"
+        )
+    if outside:
+        print(
+            f"{len(outside)} point(s) met the tolerance but lie outside the joint bounds (strict_bounds): "
+            f"{_listed(outside)}"
+        )
+    return False

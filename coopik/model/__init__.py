@@ -1,0 +1,1 @@
+"""Robot models: URDF/xacro to Pinocchio, teams, the decision vector, kinematics and collision."""

@@ -1,0 +1,186 @@
+"""Many independent IK problems at once: :func:`solve_many`.
+
+With the local solvers (``lm``, ``hybrid``) the targets are split into one contiguous slice per
+worker thread, and each slice is solved by one compiled call that releases the GIL, so the
+cores work side by side with no Python per target; ``hybrid`` then rescues the few targets no
+local start reached with its global search. A population algorithm solves target after target
+across the same threads (its compiled run releases the GIL too).
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+
+from coopik.exceptions import InputError
+from coopik.model.robot import CooperativeRobot
+from coopik.problem.paper_objective import relative_array
+from coopik.run.ik import check_reach, check_target, resolve_objective
+from coopik.solvers import DEFAULT_ALGORITHM, get_solver
+from coopik.solvers.lm import LocalSolver, local_kernel
+from coopik.solvers.lm_loops import local_batch
+
+__all__ = ["BatchResult", "solve_many"]
+
+_SLICE = 64  # targets per compiled call of the local solvers: small enough to balance the threads
+
+
+@dataclass
+class BatchResult:
+    """The answers of :func:`solve_many`, one row per target."""
+
+    x: np.ndarray  # (N, D) configurations [m or rad]
+    errors: np.ndarray  # (N, n_ee) position error of each end-effector [m], measured by the robot's FK
+    found: np.ndarray  # (N,) bool: every error below the tolerance, x inside the bounds
+    evaluations: np.ndarray  # (N,) kinematics (or objective) evaluations
+    phase: np.ndarray  # (N,) str: "local", "restart" or "global"
+    time: float  # wall time of the whole batch [s]
+    workers: int  # threads used
+
+    @property
+    def throughput(self) -> float:
+        """Targets solved per second per worker thread [1/s]."""
+        return self.x.shape[0] / self.time / self.workers if self.time > 0 else float("inf")
+
+
+def _per_target(value, N: int, shape: tuple[int, ...], name: str) -> np.ndarray:
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.shape == shape:
+        arr = np.broadcast_to(arr, (N,) + shape)
+    if arr.shape != (N,) + shape:
+        raise InputError(f"{name} must have shape {shape} or ({N}, {', '.join(map(str, shape))}), got {arr.shape}")
+    if not np.isfinite(arr).all():
+        raise InputError(f"{name} has NaN or infinite entries")
+    return np.ascontiguousarray(arr)
+
+
+def solve_many(
+    robot: CooperativeRobot,
+    targets: np.ndarray,
+    relative: np.ndarray,
+    x_prev: np.ndarray,
+    algorithm: str = DEFAULT_ALGORITHM,
+    settings=None,
+    rng: np.random.Generator | int | None = 0,
+    *,
+    objective=None,
+    workers: int | None = None,
+) -> BatchResult:
+    """Solve N independent cooperative IK problems, in parallel across the cores.
+
+    Args:
+        robot: the cooperative robot.
+        targets: (N, 3) master targets [m].
+        relative: (n_ee - 1, 3) for every target, or (N, n_ee - 1, 3) one per target [m].
+        x_prev: (D,) or (N, D) the configuration each answer moves least from (inside the bounds).
+        algorithm: a name from :func:`coopik.algorithms` (default ``hybrid``).
+        settings: the algorithm's settings.
+        rng: seed or Generator; target i gets its own seed drawn from it, so the answers do not
+            depend on ``workers``.
+        objective: tolerance and objective settings (None: the solver's defaults).
+        workers: threads (default: the CPU count).
+
+    Returns:
+        The answers as arrays (:class:`BatchResult`).
+    """
+    solver = get_solver(algorithm)
+    solver.check_robot(robot)
+    settings = solver.check_settings(settings)
+    objective = resolve_objective(objective, solver)
+    try:
+        targets = np.asarray(targets, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError("targets must be numbers of shape (N, 3)") from None
+    if targets.ndim != 2 or targets.shape[1] != 3 or targets.shape[0] < 1:
+        raise InputError(f"targets must have shape (N, 3) with N >= 1, got {targets.shape}")
+    N, n_ee, D = targets.shape[0], robot.n_ee, robot.dof
+    for i, t in enumerate(targets):
+        if not np.isfinite(t).all():
+            raise InputError(f"target {i} is not finite: {t.tolist()}")
+    rel = np.asarray(relative, dtype=np.float64)
+    rel = _per_target(relative_array(rel, n_ee) if rel.ndim < 3 else rel, N, (n_ee - 1, 3), "relative")
+    X0 = _per_target(x_prev, N, (D,), "x_prev")
+    for i in np.flatnonzero(~robot.in_bounds(X0))[:1]:
+        robot.check_configuration(X0[i], f"x_prev[{i}]")
+    full = np.ascontiguousarray(np.concatenate([targets[:, None], targets[:, None] + rel], axis=1))
+    reach = robot.reach()
+    for i in np.flatnonzero((np.linalg.norm(full, axis=2) > reach).any(axis=1))[:1]:
+        check_target(targets[i])
+        try:
+            check_reach(robot, full[i])
+        except InputError as err:
+            raise InputError(f"target {i}: {err}") from None
+    workers = max(1, min(int(workers or os.cpu_count() or 1), N))
+    seeds = solver.point_seeds(_base_seed(rng), N)
+    start = time.perf_counter()
+    if isinstance(solver, LocalSolver) and robot.tree_arrays is not None:
+        solver.warm_up(robot)
+        start = time.perf_counter()
+        result = _local(robot, solver, full, X0, objective, settings, seeds, workers)
+    else:
+        result = _per_point(robot, solver, targets, rel, X0, objective, settings, seeds, workers)
+    result.time = time.perf_counter() - start
+    return result
+
+
+def _base_seed(rng) -> int:
+    from coopik._core.seeds import as_seed
+
+    return as_seed(rng)
+
+
+def _local(robot, solver: LocalSolver, full, X0, objective, settings, seeds, workers) -> BatchResult:
+    N, D = X0.shape
+    kernel = local_kernel(robot, objective.tolerance, settings)
+    X = np.empty((N, D))
+    found = np.zeros(N, dtype=np.bool_)
+    evaluations = np.zeros(N, dtype=np.int64)
+    starts = np.zeros(N, dtype=np.int64)
+    tree = robot.tree_arrays
+    seeds = np.ascontiguousarray(seeds, dtype=np.int64)
+    # many small slices handed out as threads free up: cold targets differ in cost (restarts),
+    # and one thread left with the expensive slice would keep the others waiting
+    size = max(1, min(_SLICE, -(-N // workers)))
+
+    def run(a: int) -> None:
+        b = min(a + size, N)
+        local_batch(full[a:b], X0[a:b], tree, kernel, seeds[a:b], X[a:b], found[a:b], evaluations[a:b], starts[a:b])
+
+    def rescue(i: int):  # hybrid's global search of a target no local start reached (compiled, GIL released)
+        return solver.rescue(robot, X0[i], full[i], int(seeds[i]), kernel, settings)
+
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        list(pool.map(run, range(0, N, size)))
+        missed = np.flatnonzero(~found)
+        rescued = list(pool.map(rescue, missed))
+    phase = np.where(starts > 1, "restart", "local").astype("<U7")
+    for i, answer in zip(missed, rescued):
+        if answer is not None:
+            x, ok, more, _ = answer
+            evaluations[i] += more
+            if ok:
+                X[i], found[i], phase[i] = x, True, "global"
+    errors = np.linalg.norm(robot.positions(X) - full, axis=2)
+    found &= (errors.max(axis=1) < objective.tolerance) & robot.in_bounds(X)
+    return BatchResult(X, errors, found, evaluations, phase, 0.0, workers)
+
+
+def _per_point(robot, solver, targets, rel, X0, objective, settings, seeds, workers) -> BatchResult:
+    def one(i: int):
+        return solver.solve(robot, targets[i], rel[i], X0[i], objective, settings, np.random.default_rng(seeds[i]))
+
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        solutions = list(pool.map(one, range(targets.shape[0])))
+    return BatchResult(
+        x=np.array([s.x for s in solutions]),
+        errors=np.array([s.errors for s in solutions]),
+        found=np.array([s.found for s in solutions], dtype=bool),
+        evaluations=np.array([s.evaluations for s in solutions], dtype=np.int64),
+        phase=np.array([s.phase for s in solutions], dtype="<U7"),
+        time=0.0,
+        workers=workers,
+    )

@@ -1,0 +1,106 @@
+"""Which pairs are checked: adjacent and same-joint objects excluded, SRDF and listed pairs disabled, labels."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import coopik
+from coopik.exceptions import FrameNotFound, InputError
+from coopik.model.collision import BETWEEN, WITHIN, WORLD, CollisionModel, parse_srdf, read_srdf
+
+DATA = Path(__file__).resolve().parents[2] / "data"
+SRDF = Path(__file__).resolve().parents[3] / "urdf" / "coop_youbots.srdf"
+PAIR = Path(coopik.__file__).parent.parent / "urdf" / "coop_youbots.urdf.xacro"
+
+
+@pytest.fixture(scope="module")
+def collision(youbot_pair) -> CollisionModel:
+    return CollisionModel(youbot_pair)
+
+
+def _links(collision: CollisionModel) -> set[frozenset[str]]:
+    return {frozenset(p.links) for p in collision.pairs}
+
+
+def test_adjacent_and_rigidly_joined_links_are_not_checked(collision):
+    links = _links(collision)
+    for prefix in ("mm1_", "mm2_"):
+        chain = ["base_link", "arm_link_1", "arm_link_2", "arm_link_3", "arm_link_4", "arm_link_5"]
+        for a, b in zip(chain, chain[1:]):  # parent and child joints
+            assert frozenset((prefix + a, prefix + b)) not in links
+        assert frozenset((prefix + "arm_base", prefix + "arm_link_1")) not in links  # arm_base rides on the base
+        assert frozenset((prefix + "base_link", prefix + "arm_base")) not in links  # one joint, a fixed mount
+    # two apart on the chain are checked
+    assert frozenset(("mm1_base_link", "mm1_arm_link_2")) in links
+    assert frozenset(("mm1_arm_link_1", "mm1_arm_link_3")) in links
+    assert all(collision.objects[p.first].joint != collision.objects[p.second].joint for p in collision.pairs)
+
+
+def test_pairs_are_labelled_within_or_between_robots(collision):
+    for pair in collision.pairs:
+        same = pair.links[0][:4] == pair.links[1][:4]
+        assert pair.kind == (WITHIN if same else BETWEEN)
+    # every object of one youBot against every one of the other: 10 x 10
+    assert sum(p.kind == BETWEEN for p in collision.pairs) == 100
+    assert any(p.name == "mm1_base_link / mm2_base_link" for p in collision.pairs)
+
+
+def test_srdf_entries_are_read():
+    assert read_srdf(SRDF) == [
+        ("mm1_arm_base", "mm1_arm_link_2"),
+        ("mm1_arm_link_3", "mm1_arm_link_5"),
+        ("mm2_arm_base", "mm2_arm_link_2"),
+        ("mm2_arm_link_3", "mm2_arm_link_5"),
+    ]
+    text = '<robot name="r"><group name="g"/><disable_collisions link1="a" link2="b" reason="Adjacent"/></robot>'
+    assert parse_srdf(text) == [("a", "b")]
+
+
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [("<robot><disable_collisions link1='a'/></robot>", "needs both link1 and link2"), ("<robot>", "not valid XML")],
+)
+def test_bad_srdf_is_refused(text, match, tmp_path):
+    path = tmp_path / "bad.srdf"
+    path.write_text(text)
+    with pytest.raises(InputError, match=match) as err:
+        read_srdf(path)
+    assert err.value.name == str(path)
+    with pytest.raises(InputError, match="cannot read"):
+        read_srdf(tmp_path / "missing.srdf")
+
+
+def test_disabled_pairs_from_srdf_and_list_are_dropped(youbot_pair, collision):
+    with_srdf = CollisionModel(youbot_pair, srdf=SRDF)
+    dropped = _links(collision) - _links(with_srdf)
+    assert dropped == {frozenset(p) for p in read_srdf(SRDF)}
+    # per youBot: arm_base against link 2's two objects (the link, its hub), and links 3 and 5
+    # with two each (link 3 and its hub, link 5 and its gripper)
+    assert collision.n_pairs - with_srdf.n_pairs == 2 * (1 * 2 + 2 * 2)
+    listed = CollisionModel(youbot_pair, disabled=[("mm1_base_link", "mm2_base_link")], srdf=SRDF)
+    assert _links(with_srdf) - _links(listed) == {frozenset(("mm1_base_link", "mm2_base_link"))}
+
+
+def test_a_disabled_pair_naming_an_unknown_link_is_refused(youbot_pair):
+    with pytest.raises(FrameNotFound, match="mm1_arm_link_9") as err:
+        CollisionModel(youbot_pair, disabled=[("mm1_arm_link_9", "mm1_base_link")])
+    assert err.value.name == "mm1_arm_link_9" and "mm1_base_link" in err.value.frames
+
+
+def test_the_srdf_holds_exactly_the_pairs_that_always_collide(collision, youbot_pair):
+    X = youbot_pair.sample(3000, rng=7)
+    always = {frozenset(p.links) for p in collision.always_colliding(X)}
+    assert always == {frozenset(p) for p in read_srdf(SRDF)}
+
+
+def test_links_locked_in_the_world_make_world_pairs():
+    robot = coopik.CooperativeRobot.from_file(PAIR, end_effectors=["mm1_tool"])
+    collision = CollisionModel(robot, srdf=SRDF)
+    kinds = collision.pair_kinds()
+    assert set(kinds) == {WITHIN, WORLD}
+    # mm2's objects are all fixed in the world, so none of their pairs among themselves is checked
+    assert all("mm1_" in p.links[0] or "mm1_" in p.links[1] for p in collision.pairs)
+    assert np.sum(kinds == WORLD) == 100

@@ -1,0 +1,195 @@
+"""A study on a real Dask cluster (``dask scheduler`` + two ``dask worker`` processes, each in its own
+folder), one worker SIGKILLed part-way through: the study still completes, with the numbers of a
+run on one LocalCluster, and the killed worker's job is run again on the other worker."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+distributed = pytest.importorskip("distributed")
+
+from study_support import same_study  # noqa: E402
+
+from coopik import study  # noqa: E402
+
+ARGS = ["--paths", "circular", "--algorithms", "sde", "hybrid", "--runs", "2", "--points", "40"]
+JOBS = 4  # sde and hybrid on the circle, and two SDE runs
+START_TIMEOUT = 40.0  # [s] for the scheduler file and both workers
+STUDY_TIMEOUT = 60.0  # [s] for each study
+
+
+def _dask() -> list[str]:
+    beside = Path(sys.executable).parent / "dask"
+    found = str(beside) if beside.is_file() else shutil.which("dask")
+    if found is None:
+        pytest.skip("the dask command (from the distributed package) is not installed")
+    return [found]
+
+
+def _until(what: str, condition, timeout: float, logs: list[Path], step: float = 0.05):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        value = condition()
+        if value:
+            return value
+        time.sleep(step)
+    raise AssertionError(f"timed out after {timeout:.0f} s waiting for {what}\n" + _tails(logs))
+
+
+def _tails(logs: list[Path]) -> str:
+    out = []
+    for log in logs:
+        text = log.read_text(errors="replace") if log.is_file() else "(no log)"
+        out.append(f"--- {log.name} ---\n" + "\n".join(text.splitlines()[-25:]))
+    return "\n".join(out)
+
+
+def _complete(out: Path) -> int:
+    count = 0
+    for summary in out.rglob("summary.json"):
+        try:
+            count += json.loads(summary.read_text()).get("status") == "complete"
+        except ValueError:
+            pass  # being replaced right now
+    return count
+
+
+def test_a_worker_killed_mid_study_loses_nothing(tmp_path: Path) -> None:
+    dask = _dask()
+    out = tmp_path / "out"
+    procs: dict[str, subprocess.Popen] = {}
+    logs: list[Path] = []
+    monitor = None
+
+    def start(name: str, argv: list[str]) -> None:
+        folder = tmp_path / name
+        folder.mkdir()
+        log = folder / f"{name}.log"
+        logs.append(log)
+        with open(log, "w") as f:  # the child keeps its own descriptor
+            procs[name] = subprocess.Popen(argv, cwd=folder, stdout=f, stderr=subprocess.STDOUT, start_new_session=True)
+
+    try:
+        scheduler_file = tmp_path / "scheduler.json"
+        start(
+            "scheduler",
+            dask
+            + [
+                "scheduler",
+                "--host",
+                "127.0.0.1",
+                "--port",
+                "0",
+                "--no-dashboard",
+                "--scheduler-file",
+                str(scheduler_file),
+            ],
+        )
+        _until(
+            "the scheduler file",
+            lambda: scheduler_file.is_file() and scheduler_file.stat().st_size,
+            START_TIMEOUT,
+            logs,
+        )
+        address = json.loads(scheduler_file.read_text())["address"]
+        for name in ("worker_a", "worker_b"):
+            # no nanny: the process killed below is the worker itself, not a parent that restarts it
+            start(
+                name,
+                dask
+                + [
+                    "worker",
+                    address,
+                    "--name",
+                    name,
+                    "--nthreads",
+                    "1",
+                    "--nworkers",
+                    "1",
+                    "--no-nanny",
+                    "--no-dashboard",
+                    "--local-directory",
+                    str(tmp_path / name / "scratch"),
+                    "--death-timeout",
+                    "30",
+                ],
+            )
+        monitor = distributed.Client(address, timeout=START_TIMEOUT)
+        monitor.wait_for_workers(2, timeout=START_TIMEOUT)
+
+        log = tmp_path / "study.log"
+        logs.append(log)
+        with open(log, "w") as f:
+            run = subprocess.Popen(
+                [
+                    sys.executable,
+                    "-m",
+                    "coopik",
+                    "study",
+                    *ARGS,
+                    "--scheduler",
+                    address,
+                    "--out",
+                    str(out),
+                    "--no-progress",
+                ],
+                cwd=tmp_path,
+                stdout=f,
+                stderr=subprocess.STDOUT,
+            )
+        procs["study"] = run
+        _until("the first job", lambda: _complete(out) >= 1 or run.poll() is not None, STUDY_TIMEOUT, logs)
+        assert run.poll() is None, "the study ended before a worker could be killed\n" + _tails(logs)
+
+        # kill a worker that holds a job: its job must be run again by the other one
+        busy = {addr: keys for addr, keys in monitor.processing().items() if keys}
+        assert busy, "no worker holds a job after the first one finished\n" + _tails(logs)
+        victim_address, lost_keys = next(iter(busy.items()))
+        victim = monitor.scheduler_info(n_workers=-1)["workers"][victim_address]["name"]
+        procs[victim].send_signal(signal.SIGKILL)
+        procs[victim].wait(timeout=10)
+
+        status = run.wait(timeout=STUDY_TIMEOUT)
+        assert status in (0, 1), _tails(logs)  # 1: some SDE point missed the tolerance, listed
+        assert _complete(out) == JOBS
+
+        record = json.loads((out / "study.json").read_text())
+        assert record["failures"] == [] and len(record["outcomes"]) == JOBS
+        assert sorted(o["status"] for o in record["outcomes"]) == ["ran"] * JOBS
+        by_key = {o["key"]: o for o in record["outcomes"]}
+        retried = [by_key[k] for k in lost_keys if k in by_key]
+        assert retried, (lost_keys, list(by_key))
+        assert all(o["worker"] != victim_address for o in retried)  # done by the surviving worker
+        assert record["scheduler"] == address
+
+        # the same numbers as one LocalCluster, and the exit status the command chose for them
+        local = tmp_path / "local"
+        result = study.run_study(
+            paths=["circular"], algorithms=["sde", "hybrid"], runs=2, points=40, workers=2, out=local, progress=False
+        )
+        assert (1 if result.missed else 0) == status and result.failures == [] and result.ran == JOBS
+        assert len(same_study(out, local)) == JOBS
+    finally:
+        if monitor is not None:
+            monitor.close()
+        for proc in procs.values():
+            if proc.poll() is None:
+                try:
+                    os.killpg(proc.pid, signal.SIGTERM)
+                except ProcessLookupError:
+                    pass
+        for proc in procs.values():
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait(timeout=10)

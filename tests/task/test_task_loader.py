@@ -1,0 +1,61 @@
+"""Tests of coopik.task.loader: reading task files (YAML syntax, repeated keys, empty files)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from task_support import BASE, task_error, write
+
+from coopik.exceptions import TaskError, TaskProblem
+from coopik.task import load_task, read_yaml
+
+
+def test_missing_task_file_is_a_task_error_naming_it(tmp_path):
+    with pytest.raises(TaskError, match=r"nope\.yaml: task file not found"):
+        load_task(tmp_path / "nope.yaml")
+
+
+def test_empty_task_file_is_a_task_error(tmp_path):
+    assert "the task file is empty" in task_error(write(tmp_path, "# only a comment\n"))
+
+
+def test_non_mapping_top_level_is_a_task_error(tmp_path):
+    assert "top level must be a mapping" in task_error(write(tmp_path, "- robot\n- task\n"))
+
+
+def test_yaml_syntax_error_gives_the_line(tmp_path):
+    message = task_error(write(tmp_path, BASE.replace("initial: neutral", "initial: [0, 1")))
+    assert "task.yaml, line 6" in message and "YAML syntax error" in message
+
+
+def test_duplicate_key_is_named_with_its_line(tmp_path):
+    assert "line 9: key 'robot' appears twice" in task_error(write(tmp_path, BASE + "robot:\n  model: youbots\n"))
+
+
+def test_duplicate_key_keeps_its_field_and_line_as_data(tmp_path):
+    with pytest.raises(TaskError) as info:
+        load_task(write(tmp_path, BASE.replace("  initial: neutral\n", "  initial: neutral\n  initial: [0]\n")))
+    assert info.value.problems == (TaskProblem("task.initial", 6, "key 'initial' appears twice in the same mapping"),)
+    assert info.value.file == str(tmp_path / "task.yaml")
+
+
+def test_a_file_level_error_names_the_file_and_has_no_field(tmp_path):
+    with pytest.raises(TaskError) as info:
+        read_yaml(tmp_path / "nope.yaml", "study")
+    assert "nope.yaml: study file not found" in str(info.value)
+    assert (info.value.file, info.value.problems) == (str(tmp_path / "nope.yaml"), ())
+
+
+def test_yaml_1_2_floats_without_a_dot_are_numbers(tmp_path):
+    data, root = read_yaml(write(tmp_path, "a: 1e-4\nb: -2E+3\nc: 1.0e-4\n"), "task")
+    assert data == {"a": 1e-4, "b": -2e3, "c": 1e-4}
+    assert root.start_mark.line == 0
+
+
+@pytest.mark.parametrize(
+    "example", sorted((Path(__file__).resolve().parents[2] / "examples" / "tasks").glob("*.yaml")), ids=lambda p: p.name
+)
+def test_every_shipped_example_task_loads(example) -> None:
+    task = load_task(example)
+    assert task.task.path is not None or task.task.object is not None
