@@ -34,6 +34,8 @@ _LAZY = {
     "algorithms": "solvers",
     "make_settings": "solvers",
     "CoopikError": "exceptions",
+    "Problem": "run.problem",
+    "bind": "run.problem",
 }
 _SUBMODULES = (
     "exceptions",
@@ -60,6 +62,7 @@ if TYPE_CHECKING:  # for type checkers and IDEs: the same names, imported eagerl
     from coopik.model.robot import CooperativeRobot
     from coopik.problem.paper_objective import CooperativeIKProblem, ProblemSettings
     from coopik.run.batch import BatchResult, solve_many
+    from coopik.run.problem import Problem, bind
     from coopik.run.ik import IKSolution, solve_ik
     from coopik.run.result import TrackingResult
     from coopik.run.tracking import track_object, track_path
@@ -101,6 +104,8 @@ __all__ = [
     "algorithms",
     "make_settings",
     "CoopikError",
+    "Problem",
+    "bind",
     "exceptions",
     "optimizers",
     "paths",

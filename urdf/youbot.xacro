@@ -90,8 +90,9 @@
     </joint>
   </xacro:macro>
 
-  <!-- parent: the link the base moves in (the world); prefix: e.g. mm1_ -->
-  <xacro:macro name="youbot" params="prefix parent">
+  <!-- parent: the link the base moves in (the world); prefix: e.g. mm1_; heading: bounded (the
+       paper's theta in [-pi, pi]) or continuous (the base turns without bounds, as a real one) -->
+  <xacro:macro name="youbot" params="prefix parent heading:=bounded">
 
     <!-- omnidirectional base: x, y, theta in the world frame -->
     <link name="${prefix}base_x_link"><xacro:light_inertial/></link>
@@ -110,13 +111,27 @@
       <axis xyz="0 1 0"/>
       <limit lower="-2.0" upper="2.0" effort="100" velocity="0.8"/>
     </joint>
-    <joint name="${prefix}base_theta" type="revolute">
-      <parent link="${prefix}base_y_link"/>
-      <child link="${prefix}base_link"/>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <axis xyz="0 0 1"/>
-      <limit lower="${-pi}" upper="${pi}" effort="100" velocity="1.0"/>
-    </joint>
+    <xacro:if value="${heading == 'bounded'}">
+      <joint name="${prefix}base_theta" type="revolute">
+        <parent link="${prefix}base_y_link"/>
+        <child link="${prefix}base_link"/>
+        <origin xyz="0 0 0" rpy="0 0 0"/>
+        <axis xyz="0 0 1"/>
+        <limit lower="${-pi}" upper="${pi}" effort="100" velocity="1.0"/>
+      </joint>
+    </xacro:if>
+    <xacro:if value="${heading == 'continuous'}">
+      <joint name="${prefix}base_theta" type="continuous">
+        <parent link="${prefix}base_y_link"/>
+        <child link="${prefix}base_link"/>
+        <origin xyz="0 0 0" rpy="0 0 0"/>
+        <axis xyz="0 0 1"/>
+        <limit effort="100" velocity="1.0"/>
+      </joint>
+    </xacro:if>
+    <xacro:unless value="${heading in ('bounded', 'continuous')}">
+      <xacro:error message="heading must be bounded or continuous, got '${heading}'"/>
+    </xacro:unless>
 
     <!-- platform frame b on the floor, under the chassis centre -->
     <link name="${prefix}base_link">

@@ -262,15 +262,26 @@ def report(args, job: TrackJob, result, live: Live) -> bool:
     missed = result.failed
     if not missed.size:
         return True
+    jumps = {j["point"]: j for j in result.jumps}
     above = [int(k) for k in missed if result.errors[k].max() >= result.tolerance]
     goals = [int(k) for k in missed if int(k) not in above and _missed_goals(result, k)]
-    outside = [int(k) for k in missed if int(k) not in above and int(k) not in goals]
+    jumped = [int(k) for k in missed if int(k) not in above and int(k) not in goals and int(k) in jumps]
+    outside = [int(k) for k in missed if int(k) not in above and int(k) not in goals and int(k) not in jumps]
     if above:
         print(f"{len(above)} point(s) missed the tolerance {result.tolerance:g} m: {_listed(above)}")
     if goals:
         print(
             f"{len(goals)} point(s) met the tolerance but missed an orientation target "
             f"({result.angle_tolerance:g} rad) or the clearance: {_listed(goals)}"
+        )
+    if jumped:
+        steps = ", ".join(
+            f"{k}: {jumps[k]['joint']} {jumps[k]['step']:.3f} (allowed {jumps[k]['allowed']:g})" for k in jumped[:10]
+        )
+        more = f", and {len(jumped) - 10} more" if len(jumped) > 10 else ""
+        print(
+            f"{len(jumped)} point(s) met their goals but are reached only by a jump (no continuous motion was "
+            f"found there; task.max_step sets the allowed steps): {steps}{more}"
         )
     if outside:
         print(

@@ -7,6 +7,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from coopik._core.caches import cache_for
 from coopik.exceptions import InputError, SettingsError
 from coopik.goals.angles import axis_angles, rotation_angles
 from coopik.goals.settings import (
@@ -39,6 +40,7 @@ class Goals:
     settings: CollisionSettings | None  # the collision settings (None: off)
     rotations: np.ndarray | None = None  # (M, n_ee, 3, 3) the full-rotation targets in the world (NaN where none)
     auto_disabled: tuple[tuple[str, str], ...] = ()  # link pairs of one robot never checked: always closer than c
+    held: bool = False  # directions in a held object's frame: resolved per path, with the object's rotations
 
     @property
     def count(self) -> int:
@@ -143,7 +145,7 @@ def _collision_model(robot, settings: CollisionSettings):
     from coopik.model.shipped import shipped_srdf
 
     srdf = settings.srdf if settings.srdf is not None else shipped_srdf(robot)
-    cache = robot.__dict__.setdefault("_collision_models", {})
+    cache = cache_for(robot, "collision_models")
     key = (None if srdf is None else str(srdf), settings.disabled, float(settings.clearance))
     if key not in cache:
         model = CollisionModel(robot, disabled=settings.disabled, srdf=srdf)

@@ -12,12 +12,15 @@ With their default arguments they follow the reconstruction exactly: with
 
 from __future__ import annotations
 
+import numbers
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Literal
+from typing import Annotated, Literal
 
 import numpy as np
+from pydantic import Field, StrictInt
 
+from coopik.exceptions import InputError
 from coopik.paths import sampling
 from coopik.paths.registry import PathSpec, path_type, register
 from coopik.paths.schema import Count, Pair, PositiveReal, Real
@@ -99,14 +102,16 @@ def circular(
     center: Sequence[float] = (0.6, 0.0),
     radius: float = 0.2,
     z: float = DEFAULT_Z,
+    turns: int = 1,
 ) -> np.ndarray:
-    """The paper's circle: ``[cx + radius cos(2 pi s), cy + radius sin(2 pi s), z]``, counter-clockwise.
+    """The paper's circle: ``[cx + radius cos(2 pi n s), cy + radius sin(2 pi n s), z]``, counter-clockwise.
 
     Args:
         points: M, the number of points (>= 2); the last point repeats the first.
         center: (x, y) of the centre [m].
         radius: radius [m] (> 0).
         z: height [m].
+        turns: n, how many times the path goes around (the paper's: 1).
 
     Returns:
         (M, 3) positions [m].
@@ -115,6 +120,10 @@ def circular(
         InputError: ``points < 2``, a non-positive radius or a non-finite parameter.
     """
     cx, cy, radius, z, phi = _around_centre(points, center, radius, z)
+    if isinstance(turns, bool) or not isinstance(turns, numbers.Integral) or turns < 1:
+        raise InputError(f"turns must be an integer >= 1, got {turns!r}", name="turns")
+    if turns != 1:  # the paper's circle keeps its own numbers
+        phi = phi * turns
     return sampling.stack(cx + radius * np.cos(phi), cy + radius * np.sin(phi), z)
 
 
@@ -206,6 +215,7 @@ class CircularPath(CurvePath):
     type: Literal["circular"]
     center: Pair = [0.6, 0.0]  # [m] (x, y)
     radius: PositiveReal = 0.2  # [m]
+    turns: Annotated[StrictInt, Field(ge=1, le=1000)] = 1  # times around (the paper's: 1)
 
 
 class TrapezoidalPath(CurvePath):

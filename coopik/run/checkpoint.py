@@ -356,6 +356,7 @@ def _resumable(previous: TrackingResult, fresh: TrackingResult, folder: Path) ->
         "joint names": (previous.joint_names, fresh.joint_names),
         "warm_start": (previous.warm_start, fresh.warm_start),
         "robot model": (_named(previous.model), _named(fresh.model)),
+        "step limits": ((previous.continuity or {}).get("max_step"), (fresh.continuity or {}).get("max_step")),
     }
     for name, (old, new) in checks.items():
         if old != new:

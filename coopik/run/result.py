@@ -76,6 +76,11 @@ class TrackingResult:
     goals: dict | None = None  # coopik.goals.Goals.summary(): orientation targets and collision avoidance (None: none)
     orientation_errors: np.ndarray | None = None  # (K, n_ee) [rad] angle off each orientation target (NaN: free)
     clearance: np.ndarray | None = None  # (K,) [m] least distance between the checked collision objects
+    continuity: dict | None = (
+        None  # {"max_step": asked per kind and joint, "allowed": (D,) per variable} [m or rad]; None: not checked
+    )
+    jump_joint: np.ndarray | None = None  # (K,) int: the variable that jumps at each point (-1: none)
+    jump_step: np.ndarray | None = None  # (K,) [m or rad] its step from the point before (0: no jump)
     dropped: int = field(default=0, compare=False)  # points the summary counted but the files did not hold intact
     dropped_note: str = field(default="", compare=False)  # which row was bad and why (when dropped > 0)
     _robot: CooperativeRobot | None = field(default=None, repr=False, compare=False)
@@ -88,6 +93,8 @@ class TrackingResult:
             self.orientation_errors = np.full((k, n), np.nan)
         if self.clearance is None and (self.goals or {}).get("collision") is not None:
             self.clearance = np.full(k, np.nan)
+        if self.continuity is not None and self.jump_joint is None:
+            self.jump_joint, self.jump_step = np.full(k, -1, dtype=np.int64), np.zeros(k)
 
     @property
     def n_points(self) -> int:
@@ -147,6 +154,22 @@ class TrackingResult:
         return np.flatnonzero(self.clearance < (self.asked_clearance or 0.0))
 
     @property
+    def jumps(self) -> list[dict]:
+        """The points reached only by a jump: point, joint, step [m or rad] and the step allowed."""
+        if self.jump_joint is None:
+            return []
+        allowed = (self.continuity or {}).get("allowed") or [float("nan")] * len(self.joint_names)
+        return [
+            {
+                "point": int(k),
+                "joint": self.joint_names[int(self.jump_joint[k])],
+                "step": float(self.jump_step[k]),
+                "allowed": float(allowed[int(self.jump_joint[k])]),
+            }
+            for k in np.flatnonzero(self.jump_joint >= 0)
+        ]
+
+    @property
     def failed(self) -> np.ndarray:
         """Indices (0-based) of the solved points that missed the tolerance."""
         return np.flatnonzero(~self.found)
@@ -171,10 +194,14 @@ class TrackingResult:
         self.in_bounds = np.append(self.in_bounds, np.all((solved.x >= lower) & (solved.x <= upper), axis=1))
         for name in ("motion", "max_step", "time", "generations", "evaluations", "found", "phase"):
             setattr(self, name, np.append(getattr(self, name), getattr(solved, name)))
+        if self.jump_joint is not None:
+            joint = np.full(c, -1, dtype=np.int64) if solved.jump_joint is None else solved.jump_joint
+            step = np.zeros(c) if solved.jump_step is None else solved.jump_step
+            self.jump_joint, self.jump_step = np.append(self.jump_joint, joint), np.append(self.jump_step, step)
 
     def keep_first(self, count: int) -> None:
         """Drop every point after the first ``count`` (what the files hold when a write was cut short)."""
-        for name in _PER_POINT + ("orientation_errors", "clearance"):
+        for name in _PER_POINT + ("orientation_errors", "clearance", "jump_joint", "jump_step"):
             if getattr(self, name) is not None:
                 setattr(self, name, getattr(self, name)[:count])
 
@@ -283,6 +310,9 @@ def _with_goal_figures(summary: dict, result: TrackingResult) -> dict:
     if result.clearance is not None:
         figures["clearance_min"] = _float(result.clearance.min()) if k else None  # [m]
         figures["points_too_close"] = [int(i) for i in result.too_close]
+    if result.continuity is not None:
+        figures["continuity"] = result.continuity  # the steps allowed: read back by load_result
+        figures["jumps"] = result.jumps
     if not figures:
         return summary
     keys = list(summary)

@@ -46,7 +46,9 @@ RUN_FILES = (TRAJECTORY, METRICS, SUMMARY)  # a folder holding any of them holds
 CHECKSUMS = ("trajectory_crc32", "crc32")  # the last two columns of metrics.csv
 
 
-def metric_columns(end_effectors: list[str], *, orientation: bool = False, clearance: bool = False) -> list[str]:
+def metric_columns(
+    end_effectors: list[str], *, orientation: bool = False, clearance: bool = False, jumps: bool = False
+) -> list[str]:
     """The columns of ``metrics.csv`` before its checksums.
 
     Args:
@@ -54,6 +56,8 @@ def metric_columns(end_effectors: list[str], *, orientation: bool = False, clear
         orientation: the run has orientation targets: a column ``orientation_error_<frame>``
             [rad] per end-effector after the positions (``nan`` for a free one).
         clearance: the run has collision avoidance: a column ``clearance`` [m] after them.
+        jumps: the run judges continuity: columns ``jump_joint`` (the index in ``trajectory.csv``'s
+            joints of the variable that jumps, -1: none) and ``jump_step`` [m or rad] after them.
     """
     cols = ["k", "target_x", "target_y", "target_z"]
     cols += [f"error_{e}" for e in end_effectors]
@@ -62,6 +66,8 @@ def metric_columns(end_effectors: list[str], *, orientation: bool = False, clear
         cols += [f"orientation_error_{e}" for e in end_effectors]
     if clearance:
         cols += ["clearance"]
+    if jumps:
+        cols += ["jump_joint", "jump_step"]
     return cols + ["motion", "max_step", "time", "generations", "evaluations", "found", "in_bounds", "phase"]
 
 
@@ -71,6 +77,7 @@ def result_columns(result) -> list[str]:
         result.end_effectors,
         orientation=result.orientation_errors is not None,
         clearance=result.clearance is not None,
+        jumps=result.jump_joint is not None,
     )
 
 
@@ -107,6 +114,8 @@ def rows_text(result, start: int, stop: int) -> tuple[str, str]:
         goals.append(result.orientation_errors[part])  # a free end-effector's NaN is written as nan
     if result.clearance is not None:
         goals.append(result.clearance[part, None])
+    if result.jump_joint is not None:
+        goals.append(np.stack([result.jump_joint[part].astype(float), result.jump_step[part]], axis=1))
     reals = np.concatenate(
         [
             result.path[part],
@@ -242,7 +251,10 @@ def read_run(folder: Path) -> dict[str, Any]:
             )
         # the goals' columns are there when the run had goals: the header says which
         columns = metric_columns(
-            ees, orientation=f"orientation_error_{ees[0]}" in metrics.header, clearance="clearance" in metrics.header
+            ees,
+            orientation=f"orientation_error_{ees[0]}" in metrics.header,
+            clearance="clearance" in metrics.header,
+            jumps="jump_joint" in metrics.header,
         )
         checksummed = metrics.header == columns + list(CHECKSUMS)
         if not checksummed and len(metrics.header) != len(columns):  # without checksums: written before coopik had them
@@ -269,6 +281,9 @@ def read_run(folder: Path) -> dict[str, Any]:
             orientation_errors, g = met[:, g : g + n], g + n
         if "clearance" in columns:
             clearance, g = met[:, g], g + 1
+        jump_joint = jump_step = None
+        if "jump_joint" in columns:
+            jump_joint, jump_step, g = met[:, g].astype(np.int64), met[:, g + 1], g + 2
         return dict(
             path=np.array(s["path"], dtype=float).reshape(-1, 3),
             relative=_relative(s["relative"]),
@@ -296,6 +311,9 @@ def read_run(folder: Path) -> dict[str, Any]:
             goals=s.get("goals"),
             orientation_errors=orientation_errors,
             clearance=clearance,
+            continuity=s.get("continuity"),
+            jump_joint=jump_joint,
+            jump_step=jump_step,
             dropped=count - k,
             dropped_note=""
             if problem is None

@@ -70,6 +70,8 @@ class SolvedPoints:
     positions: np.ndarray | None = None  # (K, n_ee, 3) [m] end-effector positions, when the solver measured them
     orientation_errors: np.ndarray | None = None  # (K, n_ee) [rad] angle off each orientation target (NaN: free)
     clearance: np.ndarray | None = None  # (K,) [m] least distance between the checked collision objects
+    jump_joint: np.ndarray | None = None  # (K,) int: the variable that jumps at each point (-1: none); None: not judged
+    jump_step: np.ndarray | None = None  # (K,) [m or rad] its step from the point before (0: no jump)
 
     @classmethod
     def from_solutions(cls, solutions: Sequence[IKSolution]) -> SolvedPoints:

@@ -14,6 +14,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from coopik._core.caches import cache_for
 from coopik.exceptions import SettingsError
 from coopik.goals.positions import stacked_targets
 from coopik.model.kinematics.compiled import fk_positions
@@ -75,7 +76,7 @@ def _box(robot, margin: float, unbounded_span: float) -> tuple[np.ndarray, np.nd
 
     Kept per robot and settings: rebuilding them costs more than a warm solve.
     """
-    cache = robot.__dict__.setdefault("_local_boxes", {})
+    cache = cache_for(robot, "local_boxes")
     key = (float(margin), float(unbounded_span), robot.lower.tobytes(), robot.upper.tobytes())
     if key not in cache:
         shrink = np.minimum(margin, 0.25 * (robot.upper - robot.lower))
@@ -90,7 +91,7 @@ def local_kernel(robot, tolerance: float, settings: LMSettings, restarts: int | 
 
     Kept per robot, tolerance and settings values: a warm solve costs less than building it.
     """
-    cache = robot.__dict__.setdefault("_local_kernels", {})
+    cache = cache_for(robot, "local_kernels")
     key = (float(tolerance), restarts) + _KERNEL_FIELDS(settings)
     kernel = cache.get(key)
     if kernel is None:
@@ -319,9 +320,10 @@ class LocalSolver(Solver):
         if tree is None:
             return None
         kernel = local_kernel(robot, objective.tolerance, settings)
-        reach = robot.__dict__.get("_local_reach")
+        cached = cache_for(robot, "local_reach")
+        reach = cached.get("reach")
         if reach is None:  # robot.reach() copies its array for the caller: this one is only read
-            reach = robot.__dict__["_local_reach"] = robot.reach()
+            reach = cached["reach"] = robot.reach()
         seed = _seed(rng)
         status, out, found, evaluations, starts, motion, max_step, fun = local_checked(
             target, relative, x_prev, *tree, *kernel[:PLAIN_FIELDS], seed, robot.lower, robot.upper, reach

@@ -69,6 +69,7 @@ class StudyJob:
             "settings": None,
             "objective": None,
             "robot": None,
+            "max_step": False,  # the paper's study judges what the paper judged: the tolerance
         }
 
     def record(self) -> dict:

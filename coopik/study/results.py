@@ -49,7 +49,9 @@ def store_files(folder: Path, files: dict[str, bytes]):
         ResultsError: the folder is locked by another run or cannot be written, or the files
             do not load as one complete, consistent run.
     """
-    from coopik.run.tracking import SUMMARY, TrackingResult, _fsync_folder, _lock_folder
+    from coopik.run.checkpoint import fsync_folder as _fsync_folder
+    from coopik.run.checkpoint import lock_folder as _lock_folder
+    from coopik.run.tracking import SUMMARY, TrackingResult
 
     lock = _lock_folder(folder)  # one run writes a results folder at a time
     try:

@@ -133,6 +133,7 @@ def run_work(work: dict) -> dict:
                     work["seed"],
                     progress=False,
                     objective=work["objective"],
+                    max_step=work.get("max_step"),
                     out=folder,
                     resume=bool(prefix),
                 )

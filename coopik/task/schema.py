@@ -88,6 +88,9 @@ class TaskSpec(Spec):
     # by the settings classes themselves, so that each problem names its entry's field and line.
     orientation: Any = None
     collision: Any = None
+    # false, or {angle: [rad], length: [m], <joint name>: [m or rad]}: the largest step between
+    # consecutive points (coopik.run.continuity); checked against the robot's joints after validation
+    max_step: Any = None
 
 
 class SolverSpec(Spec):
@@ -95,6 +98,7 @@ class SolverSpec(Spec):
 
     algorithm: Annotated[StrictStr, Field(min_length=1)] = "hybrid"  # a name of coopik.algorithms()
     seed: Annotated[StrictInt, Field(ge=0)] = 0  # seed of the run's random generator
+    planner: Literal["multistart", "greedy"] = "multistart"  # how the path is planned (coopik.track_path)
     settings: dict[StrictStr, Any] = {}  # the solver's settings (lm: restarts, ...; sde: population, F, CR, ...)
     objective: dict[StrictStr, Any] = {}  # coopik.problem.paper_objective.ProblemSettings fields (alpha, beta, ...)
 

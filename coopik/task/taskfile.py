@@ -19,9 +19,18 @@ import numpy as np
 import yaml
 from pydantic import PrivateAttr
 
-from coopik.exceptions import BoundsError, CoopikError, FrameNotFound, InputError, JointNotFound, TaskError
+from coopik.exceptions import (
+    BoundsError,
+    CoopikError,
+    FrameNotFound,
+    InputError,
+    JointNotFound,
+    SettingsError,
+    TaskError,
+)
 from coopik.model.shipped import SHIPPED, shipped_model
 from coopik.paths.schema import Spec
+from coopik.run.continuity import step_limits
 from coopik.task import goals
 from coopik.task.errors import Loc, line_of, task_error, validated
 from coopik.task.schema import OutputSpec, RobotSpec, SolverSpec, TaskSpec
@@ -324,7 +333,7 @@ class Task(Spec):
         return goals.collision_settings(self)
 
     def goal_options(self, robot: CooperativeRobot) -> dict[str, Any]:
-        """``orientation`` and ``collision`` as ``coopik.track_path`` takes them, checked against ``robot``.
+        """``orientation``, ``collision``, ``max_step`` and ``planner`` as ``coopik.track_path`` takes them, checked against ``robot``.
 
         Raises:
             TaskError: ``task.collision`` names a link the robot does not have, an SRDF that
@@ -333,7 +342,17 @@ class Task(Spec):
         problems = goals.robot_problems(self, robot)
         if problems:
             raise self._error(*problems[0])
-        return {"orientation": self.orientation_targets(), "collision": self.collision_settings()}
+        max_step = self.task.max_step
+        try:
+            step_limits(robot, max_step)
+        except SettingsError as err:
+            raise self._error(("task", "max_step"), str(err)) from None
+        return {
+            "orientation": self.orientation_targets(),
+            "collision": self.collision_settings(),
+            "max_step": max_step,
+            "planner": self.solver.planner,
+        }
 
     def check(self, robot: CooperativeRobot) -> None:
         """Check everything that depends on the robot (relative count, initial configuration, goals).
