@@ -27,6 +27,8 @@ _LAZY = {
     "TrackingResult": "run.result",
     "track_path": "run.tracking",
     "track_object": "run.tracking",
+    "retime": "run.timing",
+    "TimedMotion": "run.timing",
     "Orientation": "goals",
     "CollisionSettings": "goals",
     "LMSettings": "solvers",
@@ -62,6 +64,7 @@ if TYPE_CHECKING:  # for type checkers and IDEs: the same names, imported eagerl
     from coopik.run.batch import BatchResult, solve_many
     from coopik.run.ik import IKSolution, solve_ik
     from coopik.run.result import TrackingResult
+    from coopik.run.timing import TimedMotion, retime
     from coopik.run.tracking import track_object, track_path
     from coopik.solvers import HybridSettings, LMSettings, algorithms
     from coopik.solvers import make_solver_settings as make_settings
@@ -94,6 +97,8 @@ __all__ = [
     "TrackingResult",
     "track_path",
     "track_object",
+    "retime",
+    "TimedMotion",
     "Orientation",
     "CollisionSettings",
     "LMSettings",

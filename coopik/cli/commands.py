@@ -232,7 +232,9 @@ def _track(args) -> int:
     job = step.check(args)
     live = step.build(args, job)
     result = step.run(args, job, live)
-    return EXIT_OK if step.report(args, job, result, live) else EXIT_MISSED
+    found = step.report(args, job, result, live)
+    step.time_run(args, job, result)
+    return EXIT_OK if found else EXIT_MISSED
 
 
 def _view(args) -> int:

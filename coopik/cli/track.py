@@ -4,7 +4,8 @@
 problem a :class:`~coopik.exceptions.TaskError` naming the file, before anything is written);
 :func:`build` opens the live viewer if asked; :func:`run` tracks the path
 (:func:`coopik.run.tracking.track_path` returns the data); :func:`report` prints it, writes the
-plots and the animation and says whether every point was found (the exit status follows).
+plots and the animation and says whether every point was found (the exit status follows);
+:func:`time_run` times the motion of a task with ``task.timing`` (``motion.csv``).
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ import numpy as np
 from coopik.exceptions import InputError, SettingsError, TaskError
 from coopik.goals.positions import stacked_targets
 
-__all__ = ["TrackJob", "Live", "check", "build", "run", "report", "summary_table"]
+__all__ = ["TrackJob", "Live", "check", "build", "run", "report", "time_run", "summary_table"]
 
 
 @dataclass
@@ -39,6 +40,7 @@ class TrackJob:
     goals: dict = field(default_factory=dict)  # track_path's orientation= and collision= (None: none asked)
     poses: Any = None  # the held object's coopik.poses.ObjectPoses (task.object), else None
     grasps: np.ndarray | None = None  # (n_ee, 3) the grasps in the object frame [m] (task.object)
+    timing: dict | None = None  # coopik.retime's options from task.timing (None: an untimed task)
 
     @property
     def algorithm(self) -> str:
@@ -111,9 +113,9 @@ def check(args) -> TrackJob:
     goals = task.goal_options(robot)
     poses = task.object_poses()
     grasps = None if poses is None else np.array(task.task.object.grasps, dtype=np.float64)
-    return TrackJob(
-        task, robot, path, relative, x0, settings, objective, task.output_dir().resolve(), goals, poses, grasps
-    )
+    out = task.output_dir().resolve()
+    timing = task.timing_options(robot)
+    return TrackJob(task, robot, path, relative, x0, settings, objective, out, goals, poses, grasps, timing)
 
 
 def _has_meshes(robot) -> bool:
@@ -175,6 +177,42 @@ def run(args, job: TrackJob, live: Live):
             return track_path(job.robot, job.path, job.relative, job.x0, *solver, **options)
     except InputError as err:
         raise TaskError(f"{job.task.source}: task: {err}", file=job.task.source) from None
+
+
+def time_run(args, job: TrackJob, result) -> None:
+    """Time a tracked run of a task with ``task.timing``: ``motion.csv``, the points' times, ``timing.png``.
+
+    An untimed task's folder keeps tracking's files exactly; an earlier timed run's
+    ``motion.csv`` and ``timing.png`` in it are removed (they would describe another motion).
+
+    Raises:
+        TaskError: the motion cannot be timed (e.g. a path of zero length), at ``task.timing``.
+    """
+    from coopik.run.timed_run import clear_timing, save_timing
+
+    if job.timing is None:
+        for path in clear_timing(job.out):
+            print(f"note: removed {path.name}, left by an earlier timed run", file=sys.stderr)
+        return
+    from coopik.run.timing import retime
+
+    try:
+        motion = retime(result, **job.timing)
+    except InputError as err:
+        raise TaskError(f"{job.task.source}: task.timing: {err}", file=job.task.source) from None
+    written = [p.name for p in save_timing(job.out, motion)[:1]]
+    if not args.no_plots:
+        from coopik.report.timing_plot import plot_timing
+        from coopik.run.timed_run import TIMING_PLOT
+
+        written.append(plot_timing(motion, job.out / TIMING_PLOT).name)
+    cap = "" if motion.object_speed is None else f", object speed at most {motion.object_speed:g} m/s"
+    counts = motion.summary()["limiting_counts"]
+    top = max(counts, key=counts.get)
+    print(
+        f"timing: {motion.duration:.3f} s{cap}; limited most by {top} ({counts[top]} of "
+        f"{len(motion.limiting)} segments); {', '.join(written)}"
+    )
 
 
 def _listed(points: list[int]) -> str:

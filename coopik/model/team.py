@@ -7,6 +7,11 @@ root stays as it is) or by a planar or floating joint that makes a fixed-base mo
 (``base: planar`` / ``floating``; its decision variables are then the root's x, y, theta, or
 x, y, z, roll, pitch, yaw, relative to the pose). The composed URDF is one model source, so the
 kinematics, the viewer and saved runs treat a team like any robot.
+
+A URDF's planar or floating joint carries no velocity limit Pinocchio reads, and no URDF joint
+an acceleration limit, so a mobile base's limits for timing (:func:`coopik.retime`) are team
+settings: ``base_velocity`` and ``base_acceleration``, each [linear, angular], defaulting to
+:data:`BASE_VELOCITY` and :data:`BASE_ACCELERATION`.
 """
 
 from __future__ import annotations
@@ -21,10 +26,22 @@ import numpy as np
 from coopik.exceptions import ModelError
 from coopik.model.shipped import youbot_xacro_path
 
-__all__ = ["TeamMember", "BASES", "YOUBOT", "compose_team", "youbot_xacro_path"]
+__all__ = [
+    "TeamMember",
+    "BASES",
+    "YOUBOT",
+    "BASE_VELOCITY",
+    "BASE_ACCELERATION",
+    "compose_team",
+    "youbot_xacro_path",
+]
 
 BASES = ("fixed", "planar", "floating")
 YOUBOT = "youbot"  # the model name of the project's single youBot (see coopik.model.shipped)
+# a mobile base's limits when the team gives none: a walking pace and a quarter turn in about
+# 1.5 s, the order of the youBot's own (0.8 m/s, 1 rad/s) and of TIAGo's base (1 m/s)
+BASE_VELOCITY = (0.5, 1.0)  # [m/s, rad/s] linear (x, y, z) and angular (theta, roll, pitch, yaw)
+BASE_ACCELERATION = (1.0, 2.0)  # [m/s^2, rad/s^2] linear and angular
 
 
 @dataclass(frozen=True)
@@ -37,6 +54,8 @@ class TeamMember:
     base: str = "fixed"  # "fixed" keeps the model's root; "planar" or "floating" adds a mobile root joint
     xacro_args: Mapping[str, str] = field(default_factory=dict)  # xacro arguments of the member's file
     package_dirs: Sequence[str] = ()  # folders for its package:// URIs
+    base_velocity: tuple[float, float] = BASE_VELOCITY  # [m/s, rad/s] a mobile base's speed limits, for timing
+    base_acceleration: tuple[float, float] = BASE_ACCELERATION  # [m/s^2, rad/s^2] its acceleration limits
 
     def __post_init__(self):
         if self.base not in BASES:
@@ -49,15 +68,37 @@ class TeamMember:
                 f"team member '{self.prefix or self.model}': pose must be 3 finite numbers [x, y, theta], got {self.pose!r}"
             )
         object.__setattr__(self, "pose", pose)
+        for name in ("base_velocity", "base_acceleration"):
+            limits = tuple(float(v) for v in getattr(self, name))
+            if len(limits) != 2 or not all(np.isfinite(v) and v > 0 for v in limits):
+                raise ModelError(
+                    f"team member '{self.prefix or self.model}': {name} must be 2 positive numbers "
+                    f"[linear, angular], got {getattr(self, name)!r}"
+                )
+            object.__setattr__(self, name, limits)
+        if self.base == "fixed" and (self.base_velocity, self.base_acceleration) != (BASE_VELOCITY, BASE_ACCELERATION):
+            raise ModelError(
+                f"team member '{self.prefix or self.model}': base_velocity and base_acceleration limit the mobile "
+                "base that base: planar or floating adds; this member's base is fixed"
+            )
 
     def to_dict(self) -> dict:
-        """The member as plain data (for saved runs)."""
+        """The member as plain data (for saved runs).
+
+        The base limits are left out when they are the defaults, so a run saved before they
+        existed has the same model record (and resumes).
+        """
         data = asdict(self)
         data["pose"], data["xacro_args"], data["package_dirs"] = (
             list(self.pose),
             dict(self.xacro_args),
             list(self.package_dirs),
         )
+        for name, default in (("base_velocity", BASE_VELOCITY), ("base_acceleration", BASE_ACCELERATION)):
+            if getattr(self, name) == default:
+                del data[name]
+            else:
+                data[name] = list(data[name])
         return data
 
 

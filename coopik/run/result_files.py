@@ -8,7 +8,9 @@ prefix of the points ``summary.json`` counts (k = 0, 1, ... in both files, check
 says where and why it ends. Rows past the summary's count are an unfinished chunk and are
 ignored (see :mod:`coopik.run.checkpoint` for the order of the writes). A run with orientation
 targets or collision avoidance has their columns after the positions (:func:`metric_columns`);
-a run without them writes the columns it wrote before goals existed.
+a run without them writes the columns it wrote before goals existed. A timed run's
+``trajectory.csv`` ends with a column ``t`` [s] (see :mod:`coopik.run.motion_files`), which the
+checksums do not cover; it is read past.
 """
 
 from __future__ import annotations
@@ -32,6 +34,7 @@ __all__ = [
     "SUMMARY",
     "RUN_FILES",
     "CHECKSUMS",
+    "TIME_COLUMN",
     "metric_columns",
     "result_columns",
     "header_line",
@@ -44,6 +47,7 @@ METRICS = "metrics.csv"
 SUMMARY = "summary.json"
 RUN_FILES = (TRAJECTORY, METRICS, SUMMARY)  # a folder holding any of them holds a run
 CHECKSUMS = ("trajectory_crc32", "crc32")  # the last two columns of metrics.csv
+TIME_COLUMN = "t"  # [s] the last column of a timed run's trajectory.csv: when each point is passed
 
 
 def metric_columns(end_effectors: list[str], *, orientation: bool = False, clearance: bool = False) -> list[str]:
@@ -175,6 +179,14 @@ def _read_rows(path: Path, count: int) -> _Rows:
     return _Rows(path, header, rows, end)
 
 
+def _without_times(rows: _Rows, joints: int) -> _Rows:
+    """A timed run's trajectory rows without their last column ``t``: the checksums cover the rest."""
+    if len(rows.header) != 2 + joints or rows.header[-1] != TIME_COLUMN:
+        return rows
+    # a torn row stays one value short of the header, so it is still found
+    return _Rows(rows.path, rows.header[:-1], [(line, fields[:-1]) for line, fields in rows.rows], rows.end)
+
+
 def _consistent_prefix(trajectory: _Rows, metrics: _Rows, count: int, checksummed: bool):
     """The parsed rows of points 0, 1, ... up to the first that is missing, torn or out of place.
 
@@ -234,7 +246,7 @@ def read_run(folder: Path) -> dict[str, Any]:
         joints = [str(j) for j in s["joint_names"]]
         count = int(s["completed"])
         n = len(ees)
-        trajectory = _read_rows(folder / TRAJECTORY, count)
+        trajectory = _without_times(_read_rows(folder / TRAJECTORY, count), len(joints))
         metrics = _read_rows(folder / METRICS, count)
         if len(trajectory.header) != 1 + len(joints):
             raise ResultsError(

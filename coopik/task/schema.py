@@ -13,10 +13,22 @@ from typing import Annotated, Any, Literal
 from pydantic import Field, StrictFloat, StrictInt, StrictStr, field_validator
 
 from coopik import paths
-from coopik.paths.schema import Pair, Spec, Vec3
+from coopik.model.team import BASE_ACCELERATION, BASE_VELOCITY
+from coopik.paths.schema import Pair, PositiveReal, Spec, Vec3
 
-__all__ = ["RobotSpec", "TeamMemberSpec", "ObjectSpec", "TaskSpec", "SolverSpec", "OutputSpec", "AnyPath", "PATH_TYPES"]
+__all__ = [
+    "RobotSpec",
+    "TeamMemberSpec",
+    "ObjectSpec",
+    "TimingSpec",
+    "TaskSpec",
+    "SolverSpec",
+    "OutputSpec",
+    "AnyPath",
+    "PATH_TYPES",
+]
 
+Limits2 = Annotated[list[PositiveReal], Field(min_length=2, max_length=2)]  # [linear, angular]
 AnyPath = paths.spec_union()  # the spec of any registered path type, told apart by `type`
 PATH_TYPES: tuple[str, ...] = paths.path_types()
 
@@ -47,6 +59,9 @@ class TeamMemberSpec(_ModelFiles):
     prefix: StrictStr = ""  # put before every link, joint and frame name of this member
     pose: Vec3 = [0.0, 0.0, 0.0]  # x [m], y [m], theta [rad] of the member's root in the world
     base: Literal["fixed", "planar", "floating"] = "fixed"  # planar / floating: a mobile root for a fixed-base model
+    # the mobile base's limits when the run is timed (task.timing): [linear, angular]
+    base_velocity: Limits2 = list(BASE_VELOCITY)  # [m/s, rad/s]
+    base_acceleration: Limits2 = list(BASE_ACCELERATION)  # [m/s^2, rad/s^2]
 
 
 class RobotSpec(_ModelFiles):
@@ -71,10 +86,24 @@ class ObjectSpec(Spec):
     grasps: Annotated[list[Vec3], Field(min_length=1)]  # [m] in the object frame, one per end-effector, master first
 
 
+class TimingSpec(Spec):
+    """The ``task.timing`` section: time the tracked path within the joints' limits (:func:`coopik.retime`).
+
+    Joint names are checked against the robot's decision variables once it is built
+    (:mod:`coopik.task.timing`).
+    """
+
+    object_speed: PositiveReal | None = None  # [m/s] cap on the master end-effector's (held object's) speed
+    acceleration: dict[StrictStr, PositiveReal] = {}  # [m/s^2 or rad/s^2] per variable; "default": the others
+    velocity: dict[StrictStr, PositiveReal] = {}  # [m/s or rad/s] per variable, replacing the model's limit
+    rate: PositiveReal = 100.0  # [Hz] samples per second of motion.csv
+
+
 class TaskSpec(Spec):
     """The ``task`` section: the master's ``path`` and the ``relative`` vectors, or a held ``object``.
 
-    Optional: ``orientation`` targets and ``collision`` avoidance (see :mod:`coopik.task.goals`).
+    Optional: ``orientation`` targets and ``collision`` avoidance (see :mod:`coopik.task.goals`), and
+    ``timing`` (see :class:`TimingSpec`).
     """
 
     relative: list[Vec3] = []  # [m] p_k* - p_1* in the world frame, one per non-master end-effector
@@ -88,6 +117,7 @@ class TaskSpec(Spec):
     # by the settings classes themselves, so that each problem names its entry's field and line.
     orientation: Any = None
     collision: Any = None
+    timing: TimingSpec | None = None  # time the motion and write motion.csv (None: untimed)
 
 
 class SolverSpec(Spec):

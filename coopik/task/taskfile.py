@@ -22,7 +22,7 @@ from pydantic import PrivateAttr
 from coopik.exceptions import BoundsError, CoopikError, FrameNotFound, InputError, JointNotFound, TaskError
 from coopik.model.shipped import SHIPPED, shipped_model
 from coopik.paths.schema import Spec
-from coopik.task import goals
+from coopik.task import goals, timing
 from coopik.task.errors import Loc, line_of, task_error, validated
 from coopik.task.schema import OutputSpec, RobotSpec, SolverSpec, TaskSpec
 from coopik.task.sizes import run_bytes_per_point, run_size_problem
@@ -159,6 +159,8 @@ class Task(Spec):
                         m.base,
                         m.xacro_args,
                         self._package_dirs(m.package_dirs, ("robot", "team", i, "package_dirs")),
+                        base_velocity=tuple(m.base_velocity),
+                        base_acceleration=tuple(m.base_acceleration),
                     )
                     for i, m in enumerate(spec.team)
                 ]
@@ -335,15 +337,28 @@ class Task(Spec):
             raise self._error(*problems[0])
         return {"orientation": self.orientation_targets(), "collision": self.collision_settings()}
 
-    def check(self, robot: CooperativeRobot) -> None:
-        """Check everything that depends on the robot (relative count, initial configuration, goals).
+    def timing_options(self, robot: CooperativeRobot) -> dict[str, Any] | None:
+        """``task.timing`` as :func:`coopik.retime`'s keyword arguments (None: untimed), checked against ``robot``.
 
         Raises:
-            TaskError: as :meth:`relative_array`, :meth:`initial_x` and :meth:`goal_options`.
+            TaskError: ``task.timing.velocity`` or ``.acceleration`` names an unknown joint.
+        """
+        problems = timing.timing_problems(self, robot)
+        if problems:
+            raise self._error(*problems[0])
+        return timing.timing_options(self)
+
+    def check(self, robot: CooperativeRobot) -> None:
+        """Check everything that depends on the robot (relative count, initial configuration, goals, timing).
+
+        Raises:
+            TaskError: as :meth:`relative_array`, :meth:`initial_x`, :meth:`goal_options` and
+                :meth:`timing_options`.
         """
         self.relative_array(robot)
         self.initial_x(robot)
         self.goal_options(robot)
+        self.timing_options(robot)
 
     # ---- checks at load -------------------------------------------------------------------
 

@@ -1,0 +1,202 @@
+"""Timing a tracked path within the model's limits: :func:`retime` gives a :class:`TimedMotion` (TOPP-RA).
+
+The solved points x(0) ... x(M-1) are joined by one cubic spline in x (toppra's
+``SplineInterpolator``, not-a-knot ends) over one path parameter ``s`` shared by every robot, so
+they stay coordinated. ``s`` is the time each segment would take with every joint at its
+velocity limit, ``s(k+1) - s(k) = max_j |x_j(k+1) - x_j(k)| / v_max_j`` [s], so equal steps of
+``s`` ask equally much of the joints; a point equal to the one before it is the same knot.
+
+TOPP-RA (``toppra.algorithm.TOPPRA``) then finds the fastest time law s(t) from rest to rest
+under toppra's ``JointVelocityConstraint`` (``|x_dot_j| <= v_max_j``) and
+``JointAccelerationConstraint`` (``|x_ddot_j| <= a_max_j``), limits from :mod:`coopik.run.limits`,
+on :data:`SUBDIVISIONS` gridpoints per segment with every solved point among them. A cap on the
+master end-effector's (the held object's) speed [m/s] is a first-order constraint of its own
+(:class:`SpeedCap`, a toppra ``LinearConstraint`` with only an ``x = s_dot^2`` bound): with
+``dp/ds = J(x(s)) x'(s)`` the master's Cartesian velocity per unit ``s`` from its Jacobian, the
+cap is ``s_dot <= object_speed / |dp/ds|`` at each gridpoint.
+
+Between gridpoints the path acceleration is constant (toppra's ``ParametrizeConstAccel``, evaluated
+here on arrays): the motion passes each solved point at a gridpoint's time exactly, and the
+limits hold at the gridpoints (between them only as closely as the grid resolves the path; the
+tests measure it).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from coopik.exceptions import CoopikError, InputError
+from coopik.run.limits import Limits, joint_limits
+from coopik.run.motion import OBJECT_SPEED, TimedMotion
+
+if TYPE_CHECKING:
+    from coopik.run.result import TrackingResult
+
+__all__ = ["TimedMotion", "retime", "SUBDIVISIONS", "OBJECT_SPEED", "STANDING"]
+
+# gridpoints per segment between solved points: toppra keeps the limits at gridpoints, and its
+# cost grows with their count (2: the paper's 200-point circle in a few hundredths of a second)
+SUBDIVISIONS = 2
+STANDING = "standing"  # a segment between two equal points: nothing moves, nothing limits
+_SLOW = 1e-12  # [m per unit s] below this the master stands still and its cap puts no bound on s_dot
+
+
+def _knots(result: TrackingResult, velocity: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The distinct solved points, their path parameter s [s], and each solved point's knot index."""
+    if result.completed < result.n_points:
+        raise InputError(
+            f"the run holds {result.completed} of its {result.n_points} points; time a complete run (resume it first)",
+            name="result",
+        )
+    x = np.asarray(result.x, dtype=float)
+    step = np.abs(np.diff(x, axis=0)) / velocity if x.shape[0] > 1 else np.zeros((0, x.shape[1]))
+    ds = step.max(axis=1) if step.size else np.zeros(0)
+    if not ds.size or not np.any(ds > 0):
+        raise InputError("the path has zero length: every solved point is the same configuration", name="result")
+    moves = ds > 0
+    knot_of_point = np.concatenate([[0], np.cumsum(moves)])
+    return x[np.concatenate([[True], moves])], np.concatenate([[0.0], np.cumsum(ds[moves])]), knot_of_point
+
+
+def _master_speed(robot, path, grid: np.ndarray) -> np.ndarray:
+    """|dp/ds| of the master end-effector at the gridpoints [m per unit s]."""
+    _, _, jac = robot.jacobians(np.ascontiguousarray(path(grid)))
+    return np.linalg.norm(np.einsum("nij,nj->ni", jac[:, 0, :3, :], path(grid, 1)), axis=1)
+
+
+def _speed_cap(robot, speed: float):
+    """A toppra constraint: the master end-effector's speed at most ``speed`` [m/s] at every gridpoint."""
+    from toppra.constraint import LinearConstraint
+
+    class SpeedCap(LinearConstraint):
+        """``s_dot^2 <= (speed / |dp/ds|)^2``: a bound on ``x = s_dot^2`` alone (a first-order constraint)."""
+
+        def __init__(self):
+            super().__init__()
+            self.dof = robot.dof
+
+        def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
+            grid = np.asarray(gridpoints, dtype=float)
+            # the fastest of the gridpoint and the midpoints on either side: s_dot varies between
+            # gridpoints, and so does |dp/ds|; this keeps the cap between them too
+            halves = np.empty(2 * grid.size - 1)
+            halves[0::2], halves[1::2] = grid, 0.5 * (grid[:-1] + grid[1:])
+            fast = _master_speed(robot, path, halves)
+            fast = np.maximum.reduce([fast[0::2], np.append(fast[1::2], 0.0), np.insert(fast[1::2], 0, 0.0)])
+            # kept: the limiting constraint of each segment is named from it
+            self.cap = speed / np.maximum(fast, _SLOW)
+            xbound = np.column_stack([np.zeros(self.cap.size), self.cap**2])
+            return None, None, None, None, None, None, xbound
+
+    return SpeedCap()
+
+
+def _time_law(grid: np.ndarray, sd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Gridpoint times [s] and the constant path acceleration of each interval (toppra's ConstAccel law)."""
+    ds = np.diff(grid)
+    dt = 2.0 * ds / (sd[:-1] + sd[1:])
+    return np.concatenate([[0.0], np.cumsum(dt)]), (sd[1:] ** 2 - sd[:-1] ** 2) / (2.0 * ds)
+
+
+def _sample(path, grid, times, sd, sdd, t: np.ndarray):
+    """Path positions, velocities and accelerations at times ``t`` (exact at the gridpoints' times)."""
+    i = np.clip(np.searchsorted(times, t, side="right") - 1, 0, grid.size - 1)
+    u = np.append(sdd, sdd[-1])[i]  # at the end: the last interval's deceleration (its left limit)
+    dt = t - times[i]
+    s = np.minimum(grid[i] + sd[i] * dt + 0.5 * u * dt**2, grid[-1])
+    v = sd[i] + u * dt
+    d1 = path(s, 1)
+    return path(s), d1 * v[:, None], path(s, 2) * (v**2)[:, None] + d1 * u[:, None]
+
+
+def _limiting(path, grid, sd, sdd, limits: Limits, names: list[str], cap: np.ndarray | None) -> list[str]:
+    """Per segment between knots: the constraint nearest its bound at the segment's gridpoints."""
+    d1, d2 = path(grid, 1), path(grid, 2)
+    u = np.append(sdd, sdd[-1])
+    columns = [
+        np.abs(d1 * sd[:, None]) / limits.velocity,
+        np.abs(d1 * u[:, None] + d2 * (sd**2)[:, None]) / limits.acceleration,
+    ]
+    labels = [f"{n}.velocity" for n in names] + [f"{n}.acceleration" for n in names]
+    if cap is not None:
+        columns.append((sd / cap)[:, None])
+        labels.append(OBJECT_SPEED)
+    ratios = np.concatenate(columns, axis=1)
+    segments = (grid.size - 1) // SUBDIVISIONS
+    return [
+        labels[int(np.argmax(ratios[k * SUBDIVISIONS : (k + 1) * SUBDIVISIONS + 1].max(axis=0)))]
+        for k in range(segments)
+    ]
+
+
+def retime(
+    result: TrackingResult,
+    *,
+    object_speed: float | None = None,
+    acceleration: float | Mapping[str, float] | None = None,
+    rate: float = 100.0,
+    velocity: Mapping[str, float] | None = None,
+) -> TimedMotion:
+    """The fastest motion through a tracked path's solved points within the joints' limits (TOPP-RA).
+
+    Args:
+        result: a complete tracked path (its robot comes from :meth:`TrackingResult.robot`).
+        object_speed: [m/s] a cap on the master end-effector's (the held object's) speed; None: none.
+        acceleration: [m/s^2 or rad/s^2] one limit for every joint without its own, or ``name ->
+            limit`` with an optional ``"default"`` (see :mod:`coopik.run.limits`).
+        rate: [Hz] the sampling rate of the result's samples (every solved point is sampled too).
+        velocity: ``name -> limit`` [m/s or rad/s] replacing the model's velocity limits.
+
+    Returns:
+        The motion from rest at the first point to rest at the last.
+
+    Raises:
+        InputError: a partial run, a path of zero length, or a bad limit, cap or rate.
+    """
+    import toppra as ta
+    import toppra.algorithm as algo
+    import toppra.constraint as constraint
+
+    if not (np.isfinite(rate) and rate > 0):
+        raise InputError(f"rate must be a positive number of samples per second [Hz], got {rate!r}", name="rate")
+    if object_speed is not None and not (np.isfinite(object_speed) and object_speed > 0):
+        raise InputError(f"object_speed must be a positive speed [m/s], got {object_speed!r}", name="object_speed")
+    robot = result.robot()
+    limits = joint_limits(robot, velocity, acceleration)
+    points, s, knot_of_point = _knots(result, limits.velocity)
+    steps = s[:-1, None] + np.diff(s)[:, None] * (np.arange(SUBDIVISIONS) / SUBDIVISIONS)
+    grid = np.append(steps.ravel(), s[-1])  # the knots are every SUBDIVISIONS-th gridpoint, exactly
+    names = list(robot.joint_names)
+    v_max, a_max = limits.velocity, limits.acceleration
+    path = ta.SplineInterpolator(s, points)
+    constraints = [constraint.JointVelocityConstraint(v_max), constraint.JointAccelerationConstraint(a_max)]
+    if object_speed is not None:
+        constraints.append(_speed_cap(robot, object_speed))
+    solver = algo.TOPPRA(
+        constraints,
+        path,
+        gridpoints=grid,
+        parametrizer="ParametrizeConstAccel",
+    )
+    _, sd, _ = solver.compute_parameterization(0.0, 0.0)
+    if sd is None or not np.all(np.isfinite(sd)):
+        raise CoopikError(f"TOPP-RA found no time law for this path ({solver.problem_data.return_code})")
+    sd = np.maximum(sd, 0.0)
+    times, sdd = _time_law(grid, sd)
+    knot_times = times[::SUBDIVISIONS]
+    ticks = np.arange(0.0, times[-1], 1.0 / rate)
+    # a tick within a microsecond of a point's time would be a near-duplicate sample
+    after = np.clip(np.searchsorted(knot_times, ticks), 1, knot_times.size - 1)
+    near = np.minimum(np.abs(ticks - knot_times[after - 1]), np.abs(knot_times[after] - ticks)) < 1e-6
+    t = np.union1d(ticks[~near], knot_times)
+    q, qd, qdd = _sample(path, grid, times, sd, sdd, t)
+    cap = None if object_speed is None else constraints[-1].cap  # [m/s per unit s_dot] at the gridpoints
+    limiting = _limiting(path, grid, sd, sdd, limits, names, cap)
+    # a solved point equal to the one before shares its knot: nothing moves between them
+    per_point = [limiting[a] if b > a else STANDING for a, b in zip(knot_of_point[:-1], knot_of_point[1:])]
+    return TimedMotion(
+        t, q, qd, qdd, names, knot_times[knot_of_point], per_point, limits, object_speed, float(rate), robot.angular
+    )
