@@ -152,6 +152,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--out", default=None, help="output folder (default results/study, or the study file's output.dir)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+    from coopik.cli import export
+
+    export.add_parser(sub)
     return parser
 
 
@@ -172,6 +176,7 @@ def _preload(args) -> None:
         "info": ["coopik.model.robot", "coopik.task", "coopik.solvers", "xacro"],
         "urdf": ["coopik.model.description", "xacro"],
         "study": ["coopik.study", "coopik.run.tracking", "xacro"],
+        "export": ["coopik.run.tracking", "coopik.run.export", "coopik.run.timing", "xacro", "rosbags.rosbag2"],
     }.get(args.command, [])
     for name in names:
         try:
@@ -204,7 +209,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             startup.restore()
         if startup.caught:
             raise KeyboardInterrupt
-        handler = {"track": _track, "view": _view, "info": _info, "urdf": _urdf, "study": _study}[command]
+        handler = {"track": _track, "view": _view, "info": _info, "urdf": _urdf, "study": _study, "export": _export}[
+            command
+        ]
         started = True
         return handler(args)
     except CoopikError as err:
@@ -235,6 +242,13 @@ def _track(args) -> int:
     found = step.report(args, job, result, live)
     step.time_run(args, job, result)
     return EXIT_OK if found else EXIT_MISSED
+
+
+def _export(args) -> int:
+    """``coopik export``: see :mod:`coopik.cli.export`."""
+    from coopik.cli import export
+
+    return export.run(args)
 
 
 def _view(args) -> int:
