@@ -7,18 +7,21 @@ velocity limit, ``s(k+1) - s(k) = max_j |x_j(k+1) - x_j(k)| / v_max_j`` [s], so 
 ``s`` ask equally much of the joints; a point equal to the one before it is the same knot.
 
 TOPP-RA (``toppra.algorithm.TOPPRA``) then finds the fastest time law s(t) from rest to rest
-under toppra's ``JointVelocityConstraint`` (``|x_dot_j| <= v_max_j``) and
-``JointAccelerationConstraint`` (``|x_ddot_j| <= a_max_j``), limits from :mod:`coopik.run.limits`,
-on :data:`SUBDIVISIONS` gridpoints per segment with every solved point among them. A cap on the
-master end-effector's (the held object's) speed [m/s] is a first-order constraint of its own
-(:class:`SpeedCap`, a toppra ``LinearConstraint`` with only an ``x = s_dot^2`` bound): with
-``dp/ds = J(x(s)) x'(s)`` the master's Cartesian velocity per unit ``s`` from its Jacobian, the
-cap is ``s_dot <= object_speed / |dp/ds|`` at each gridpoint.
+under toppra's ``JointAccelerationConstraint`` (``|x_ddot_j| <= a_max_j``) and a first-order
+constraint of coopik's own (a toppra ``LinearConstraint`` giving only bounds on ``s_dot^2``) for
+the speeds, limits from :mod:`coopik.run.limits`, on :data:`SUBDIVISIONS` gridpoints per segment
+with every solved point among them. The speed bound is toppra's ``JointVelocityConstraint``
+(``|x_j'(s)| s_dot <= v_max_j``) taken at each gridpoint and at the midpoints on either side,
+the largest ``|x_j'|`` of the three counting, so that the limits hold between gridpoints too,
+where ``s_dot`` and ``x'(s)`` both change (toppra's own holds them at the gridpoints only, and
+this one includes it). A cap on the master end-effector's (the held object's) speed [m/s] joins
+it: with ``dp/ds = J(x(s)) x'(s)`` the master's Cartesian velocity per unit ``s`` from its
+Jacobian, ``s_dot <= object_speed / |dp/ds|``, at the same three places.
 
 Between gridpoints the path acceleration is constant (toppra's ``ParametrizeConstAccel``, evaluated
-here on arrays): the motion passes each solved point at a gridpoint's time exactly, and the
-limits hold at the gridpoints (between them only as closely as the grid resolves the path; the
-tests measure it).
+here on arrays): the motion passes each solved point at a gridpoint's time exactly. The
+acceleration limits are kept at the gridpoints; between them a joint's acceleration follows
+``x''(s) s_dot^2 + x'(s) s_ddot`` and may drift slightly past its bound (the tests measure it).
 """
 
 from __future__ import annotations
@@ -41,7 +44,7 @@ __all__ = ["TimedMotion", "retime", "SUBDIVISIONS", "OBJECT_SPEED", "STANDING"]
 # cost grows with their count (2: the paper's 200-point circle in a few hundredths of a second)
 SUBDIVISIONS = 2
 STANDING = "standing"  # a segment between two equal points: nothing moves, nothing limits
-_SLOW = 1e-12  # [m per unit s] below this the master stands still and its cap puts no bound on s_dot
+_SLOW = 1e-12  # below this a speed per unit s is none: it puts no bound on s_dot
 
 
 def _knots(result: TrackingResult, velocity: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -62,36 +65,46 @@ def _knots(result: TrackingResult, velocity: np.ndarray) -> tuple[np.ndarray, np
 
 
 def _master_speed(robot, path, grid: np.ndarray) -> np.ndarray:
-    """|dp/ds| of the master end-effector at the gridpoints [m per unit s]."""
+    """|dp/ds| of the master end-effector at ``grid`` [m per unit s]."""
     _, _, jac = robot.jacobians(np.ascontiguousarray(path(grid)))
     return np.linalg.norm(np.einsum("nij,nj->ni", jac[:, 0, :3, :], path(grid, 1)), axis=1)
 
 
-def _speed_cap(robot, speed: float):
-    """A toppra constraint: the master end-effector's speed at most ``speed`` [m/s] at every gridpoint."""
+def _worst_nearby(values: np.ndarray) -> np.ndarray:
+    """Per gridpoint, the largest of ``values`` at it and at the midpoints on either side (values on the half grid)."""
+    mids = values[1::2]
+    return np.maximum.reduce([values[0::2], np.append(mids, 0.0), np.insert(mids, 0, 0.0)])
+
+
+def _speed_bounds(robot, v_max: np.ndarray, object_speed: float | None):
+    """A toppra first-order constraint: joint speeds and the master's speed kept at and between gridpoints.
+
+    Per gridpoint, the largest ``|x_j'| / v_max_j`` (and ``|dp/ds| / object_speed``) at the
+    gridpoint and at the midpoints on either side bounds ``s_dot`` (see the module's notes).
+    """
     from toppra.constraint import LinearConstraint
 
-    class SpeedCap(LinearConstraint):
-        """``s_dot^2 <= (speed / |dp/ds|)^2``: a bound on ``x = s_dot^2`` alone (a first-order constraint)."""
+    class SpeedBounds(LinearConstraint):
+        """``s_dot^2 <= 1 / max(|x_j'| / v_max_j, |dp/ds| / object_speed)^2``: a bound on ``x = s_dot^2`` alone."""
 
         def __init__(self):
             super().__init__()
             self.dof = robot.dof
+            self.cap: np.ndarray | None = None  # [s_dot] the master's bound at each gridpoint, for the report
 
         def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
             grid = np.asarray(gridpoints, dtype=float)
-            # the fastest of the gridpoint and the midpoints on either side: s_dot varies between
-            # gridpoints, and so does |dp/ds|; this keeps the cap between them too
             halves = np.empty(2 * grid.size - 1)
             halves[0::2], halves[1::2] = grid, 0.5 * (grid[:-1] + grid[1:])
-            fast = _master_speed(robot, path, halves)
-            fast = np.maximum.reduce([fast[0::2], np.append(fast[1::2], 0.0), np.insert(fast[1::2], 0, 0.0)])
-            # kept: the limiting constraint of each segment is named from it
-            self.cap = speed / np.maximum(fast, _SLOW)
-            xbound = np.column_stack([np.zeros(self.cap.size), self.cap**2])
+            demand = _worst_nearby((np.abs(path(halves, 1)) / v_max).max(axis=1))  # [1 / s_dot]
+            if object_speed is not None:
+                master = _worst_nearby(_master_speed(robot, path, halves)) / object_speed
+                self.cap = 1.0 / np.maximum(master, _SLOW)
+                demand = np.maximum(demand, master)
+            xbound = np.column_stack([np.zeros(grid.size), 1.0 / np.maximum(demand, _SLOW) ** 2])
             return None, None, None, None, None, None, xbound
 
-    return SpeedCap()
+    return SpeedBounds()
 
 
 def _time_law(grid: np.ndarray, sd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -170,11 +183,9 @@ def retime(
     steps = s[:-1, None] + np.diff(s)[:, None] * (np.arange(SUBDIVISIONS) / SUBDIVISIONS)
     grid = np.append(steps.ravel(), s[-1])  # the knots are every SUBDIVISIONS-th gridpoint, exactly
     names = list(robot.joint_names)
-    v_max, a_max = limits.velocity, limits.acceleration
     path = ta.SplineInterpolator(s, points)
-    constraints = [constraint.JointVelocityConstraint(v_max), constraint.JointAccelerationConstraint(a_max)]
-    if object_speed is not None:
-        constraints.append(_speed_cap(robot, object_speed))
+    speeds = _speed_bounds(robot, limits.velocity, object_speed)
+    constraints = [constraint.JointAccelerationConstraint(limits.acceleration), speeds]
     solver = algo.TOPPRA(
         constraints,
         path,
@@ -193,8 +204,7 @@ def retime(
     near = np.minimum(np.abs(ticks - knot_times[after - 1]), np.abs(knot_times[after] - ticks)) < 1e-6
     t = np.union1d(ticks[~near], knot_times)
     q, qd, qdd = _sample(path, grid, times, sd, sdd, t)
-    cap = None if object_speed is None else constraints[-1].cap  # [m/s per unit s_dot] at the gridpoints
-    limiting = _limiting(path, grid, sd, sdd, limits, names, cap)
+    limiting = _limiting(path, grid, sd, sdd, limits, names, speeds.cap)
     # a solved point equal to the one before shares its knot: nothing moves between them
     per_point = [limiting[a] if b > a else STANDING for a, b in zip(knot_of_point[:-1], knot_of_point[1:])]
     return TimedMotion(
