@@ -172,6 +172,7 @@ def retime(
     import toppra as ta
     import toppra.algorithm as algo
     import toppra.constraint as constraint
+    from threadpoolctl import threadpool_limits
 
     if not (np.isfinite(rate) and rate > 0):
         raise InputError(f"rate must be a positive number of samples per second [Hz], got {rate!r}", name="rate")
@@ -179,34 +180,33 @@ def retime(
         raise InputError(f"object_speed must be a positive speed [m/s], got {object_speed!r}", name="object_speed")
     robot = result.robot()
     limits = joint_limits(robot, velocity, acceleration)
-    points, s, knot_of_point = _knots(result, limits.velocity)
-    steps = s[:-1, None] + np.diff(s)[:, None] * (np.arange(SUBDIVISIONS) / SUBDIVISIONS)
-    grid = np.append(steps.ravel(), s[-1])  # the knots are every SUBDIVISIONS-th gridpoint, exactly
-    names = list(robot.joint_names)
-    path = ta.SplineInterpolator(s, points)
-    speeds = _speed_bounds(robot, limits.velocity, object_speed)
-    constraints = [constraint.JointAccelerationConstraint(limits.acceleration), speeds]
-    solver = algo.TOPPRA(
-        constraints,
-        path,
-        gridpoints=grid,
-        parametrizer="ParametrizeConstAccel",
-    )
-    _, sd, _ = solver.compute_parameterization(0.0, 0.0)
-    if sd is None or not np.all(np.isfinite(sd)):
-        raise CoopikError(f"TOPP-RA found no time law for this path ({solver.problem_data.return_code})")
-    sd = np.maximum(sd, 0.0)
-    times, sdd = _time_law(grid, sd)
-    knot_times = times[::SUBDIVISIONS]
-    ticks = np.arange(0.0, times[-1], 1.0 / rate)
-    # a tick within a microsecond of a point's time would be a near-duplicate sample
-    after = np.clip(np.searchsorted(knot_times, ticks), 1, knot_times.size - 1)
-    near = np.minimum(np.abs(ticks - knot_times[after - 1]), np.abs(knot_times[after] - ticks)) < 1e-6
-    t = np.union1d(ticks[~near], knot_times)
-    q, qd, qdd = _sample(path, grid, times, sd, sdd, t)
-    limiting = _limiting(path, grid, sd, sdd, limits, names, speeds.cap)
-    # a solved point equal to the one before shares its knot: nothing moves between them
-    per_point = [limiting[a] if b > a else STANDING for a, b in zip(knot_of_point[:-1], knot_of_point[1:])]
+    # the spline's banded solve and toppra's per-gridpoint products are small: waking BLAS
+    # threads for them costs more than they save (two to five times the wall time on two busy
+    # cores, measured with benchmarks/bench_timing.py)
+    with threadpool_limits(limits=1, user_api="blas"):
+        points, s, knot_of_point = _knots(result, limits.velocity)
+        steps = s[:-1, None] + np.diff(s)[:, None] * (np.arange(SUBDIVISIONS) / SUBDIVISIONS)
+        grid = np.append(steps.ravel(), s[-1])  # the knots are every SUBDIVISIONS-th gridpoint, exactly
+        names = list(robot.joint_names)
+        path = ta.SplineInterpolator(s, points)
+        speeds = _speed_bounds(robot, limits.velocity, object_speed)
+        constraints = [constraint.JointAccelerationConstraint(limits.acceleration), speeds]
+        solver = algo.TOPPRA(constraints, path, gridpoints=grid, parametrizer="ParametrizeConstAccel")
+        _, sd, _ = solver.compute_parameterization(0.0, 0.0)
+        if sd is None or not np.all(np.isfinite(sd)):
+            raise CoopikError(f"TOPP-RA found no time law for this path ({solver.problem_data.return_code})")
+        sd = np.maximum(sd, 0.0)
+        times, sdd = _time_law(grid, sd)
+        knot_times = times[::SUBDIVISIONS]
+        ticks = np.arange(0.0, times[-1], 1.0 / rate)
+        # a tick within a microsecond of a point's time would be a near-duplicate sample
+        after = np.clip(np.searchsorted(knot_times, ticks), 1, knot_times.size - 1)
+        near = np.minimum(np.abs(ticks - knot_times[after - 1]), np.abs(knot_times[after] - ticks)) < 1e-6
+        t = np.union1d(ticks[~near], knot_times)
+        q, qd, qdd = _sample(path, grid, times, sd, sdd, t)
+        limiting = _limiting(path, grid, sd, sdd, limits, names, speeds.cap)
+        # a solved point equal to the one before shares its knot: nothing moves between them
+        per_point = [limiting[a] if b > a else STANDING for a, b in zip(knot_of_point[:-1], knot_of_point[1:])]
     return TimedMotion(
         t, q, qd, qdd, names, knot_times[knot_of_point], per_point, limits, object_speed, float(rate), robot.angular
     )
