@@ -1,8 +1,9 @@
 """A timed run's results folder: ``motion.csv``, the solved points' times in ``trajectory.csv``, the timing summary.
 
-A timed run's folder holds ``motion.csv`` (:mod:`coopik.run.motion`); its ``trajectory.csv`` gains a last column ``t`` [s], the time each solved point is passed (the
-checksums of ``metrics.csv`` cover the row without it, so the run reads back either way), and
-its ``summary.json`` a ``timing`` entry (:meth:`TimedMotion.summary`). An untimed run's files are
+A timed run's folder holds ``motion.csv`` (:mod:`coopik.run.motion`); its ``trajectory.csv``
+gains a last column ``t`` [s], the time each solved point is passed (the checksums of
+``metrics.csv`` cover the row without it, so the run reads back either way), and its
+``summary.json`` a ``timing`` entry (:meth:`TimedMotion.summary`). An untimed run's files are
 left exactly as tracking wrote them.
 """
 

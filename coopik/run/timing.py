@@ -65,7 +65,7 @@ def _knots(result: TrackingResult, velocity: np.ndarray) -> tuple[np.ndarray, np
 
 
 def _master_speed(robot, path, grid: np.ndarray) -> np.ndarray:
-    """|dp/ds| of the master end-effector at ``grid`` [m per unit s]."""
+    """``|dp/ds|`` of the master end-effector at ``grid`` [m per unit s]."""
     _, _, jac = robot.jacobians(np.ascontiguousarray(path(grid)))
     return np.linalg.norm(np.einsum("nij,nj->ni", jac[:, 0, :3, :], path(grid, 1)), axis=1)
 
