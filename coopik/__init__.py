@@ -28,7 +28,7 @@ _LAZY = {
     "track_path": "run.tracking",
     "track_object": "run.tracking",
     "retime": "run.timing",
-    "TimedMotion": "run.timing",
+    "TimedMotion": "run.motion",
     "Orientation": "goals",
     "CollisionSettings": "goals",
     "LMSettings": "solvers",
@@ -63,8 +63,9 @@ if TYPE_CHECKING:  # for type checkers and IDEs: the same names, imported eagerl
     from coopik.problem.paper_objective import CooperativeIKProblem, ProblemSettings
     from coopik.run.batch import BatchResult, solve_many
     from coopik.run.ik import IKSolution, solve_ik
+    from coopik.run.motion import TimedMotion
     from coopik.run.result import TrackingResult
-    from coopik.run.timing import TimedMotion, retime
+    from coopik.run.timing import retime
     from coopik.run.tracking import track_object, track_path
     from coopik.solvers import HybridSettings, LMSettings, algorithms
     from coopik.solvers import make_solver_settings as make_settings

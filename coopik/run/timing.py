@@ -38,7 +38,7 @@ from coopik.run.motion import OBJECT_SPEED, TimedMotion
 if TYPE_CHECKING:
     from coopik.run.result import TrackingResult
 
-__all__ = ["TimedMotion", "retime", "SUBDIVISIONS", "OBJECT_SPEED", "STANDING"]
+__all__ = ["retime", "SUBDIVISIONS", "STANDING"]
 
 # gridpoints per segment between solved points: toppra keeps the limits at gridpoints, and its
 # cost grows with their count (2: the paper's 200-point circle in a few hundredths of a second)
@@ -156,7 +156,8 @@ def retime(
     """The fastest motion through a tracked path's solved points within the joints' limits (TOPP-RA).
 
     Args:
-        result: a complete tracked path (its robot comes from :meth:`TrackingResult.robot`).
+        result: a complete tracked path (its robot comes from
+            :meth:`~coopik.run.result.TrackingResult.robot`).
         object_speed: [m/s] a cap on the master end-effector's (the held object's) speed; None: none.
         acceleration: [m/s^2 or rad/s^2] one limit for every joint without its own, or ``name ->
             limit`` with an optional ``"default"`` (see :mod:`coopik.run.limits`).
