@@ -209,9 +209,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             startup.restore()
         if startup.caught:
             raise KeyboardInterrupt
-        handler = {"track": _track, "view": _view, "info": _info, "urdf": _urdf, "study": _study, "export": _export}[
-            command
-        ]
+        handlers = {"track": _track, "view": _view, "info": _info, "urdf": _urdf, "study": _study, "export": _export}
+        handler = handlers[command]
         started = True
         return handler(args)
     except CoopikError as err:

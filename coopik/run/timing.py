@@ -27,16 +27,13 @@ acceleration limits are kept at the gridpoints; between them a joint's accelerat
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from coopik.exceptions import CoopikError, InputError
 from coopik.run.limits import Limits, joint_limits
 from coopik.run.motion import OBJECT_SPEED, TimedMotion
-
-if TYPE_CHECKING:
-    from coopik.run.result import TrackingResult
+from coopik.run.result import TrackingResult  # at run time: the API reference links retime's argument to it
 
 __all__ = ["retime", "SUBDIVISIONS", "STANDING"]
 
