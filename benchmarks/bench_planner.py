@@ -68,7 +68,9 @@ def main() -> None:
             f"{int(result.found.sum()):>4}/{args.points} {len(result.jumps):>6}"
         )
     worst = max(ratios)
-    print(f"{'PASS' if worst <= RATIO else 'MISS'} planner / greedy at most {RATIO:g} on every path (worst {worst:.2f})")
+    print(
+        f"{'PASS' if worst <= RATIO else 'MISS'} planner / greedy at most {RATIO:g} on every path (worst {worst:.2f})"
+    )
 
     task = load_task(CARRY)
     poses, grasps = task.object_poses(), np.array(task.task.object.grasps)

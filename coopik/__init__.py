@@ -27,6 +27,8 @@ _LAZY = {
     "TrackingResult": "run.result",
     "track_path": "run.tracking",
     "track_object": "run.tracking",
+    "retime": "run.timing",
+    "TimedMotion": "run.motion",
     "Orientation": "goals",
     "CollisionSettings": "goals",
     "LMSettings": "solvers",
@@ -60,10 +62,12 @@ if TYPE_CHECKING:  # for type checkers and IDEs: the same names, imported eagerl
     from coopik.exceptions import CoopikError
     from coopik.goals import CollisionSettings, Orientation
     from coopik.model.robot import CooperativeRobot
+    from coopik.motion.timing import retime
+    from coopik.motion.trajectory import TimedMotion
     from coopik.problem.paper_objective import CooperativeIKProblem, ProblemSettings
     from coopik.run.batch import BatchResult, solve_many
-    from coopik.run.problem import Problem, bind
     from coopik.run.ik import IKSolution, solve_ik
+    from coopik.run.problem import Problem, bind
     from coopik.run.result import TrackingResult
     from coopik.run.tracking import track_object, track_path
     from coopik.solvers import HybridSettings, LMSettings, algorithms
@@ -97,6 +101,8 @@ __all__ = [
     "TrackingResult",
     "track_path",
     "track_object",
+    "retime",
+    "TimedMotion",
     "Orientation",
     "CollisionSettings",
     "LMSettings",

@@ -28,6 +28,7 @@ LAYERS = [
     ["coopik.problem", "coopik.paper"],
     ["coopik.solvers"],
     ["coopik.run"],
+    ["coopik.motion"],
     ["coopik.report", "coopik.viz"],
     ["coopik.task", "coopik.study"],
     ["coopik.cli", "coopik.__main__"],

@@ -19,7 +19,7 @@ import numpy as np
 from coopik.exceptions import InputError
 from coopik.model.robot import CooperativeRobot
 from coopik.problem.paper_objective import relative_array
-from coopik.run.ik import check_reach, check_target, resolve_objective
+from coopik.run.checks import check_reach, check_target, resolve_objective
 from coopik.solvers import DEFAULT_ALGORITHM, get_solver
 from coopik.solvers.lm import LocalSolver, local_kernel
 from coopik.solvers.lm_loops import local_batch

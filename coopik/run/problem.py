@@ -28,11 +28,11 @@ from coopik.model.robot import CooperativeRobot
 from coopik.problem.paper_objective import ProblemSettings
 from coopik.run.checks import check_reach, check_target, is_plain, resolve_objective
 from coopik.run.continuity import StepLimits, find_jumps, step_limits
+from coopik.run.tracker import PLANNERS, run_tracking
 from coopik.solvers import DEFAULT_ALGORITHM, IKSolution, SolvedPoints, Solver, get_solver
 
 __all__ = ["Problem", "bind", "bound", "PLANNERS"]
 
-PLANNERS = ("multistart", "greedy")  # how a path is planned (see Problem.track)
 
 
 @dataclass(frozen=True, eq=False)
@@ -192,8 +192,6 @@ class Problem:
         (compiled solvers; a population algorithm tracks greedily). ``"greedy"`` tracks
         point by point from x0 only. Either way a jump that remains is reported, not hidden.
         """
-        from coopik.run.tracker import run_tracking
-
         return run_tracking(
             self,
             path,

@@ -40,8 +40,9 @@ from coopik.solvers import IKSolution, SolvedPoints
 if TYPE_CHECKING:
     from coopik.run.problem import Problem
 
-__all__ = ["run_tracking", "solve_points", "FIRST_CHUNK"]
+__all__ = ["run_tracking", "solve_points", "FIRST_CHUNK", "PLANNERS"]
 
+PLANNERS = ("multistart", "greedy")  # how a path is planned (see coopik.run.problem.Problem.track)
 FIRST_CHUNK = 64  # points in the first call of a compiled solver (the calls then grow), so progress shows at once
 
 
@@ -95,8 +96,6 @@ def run_tracking(
     planner: str,
 ) -> TrackingResult:
     """Check the inputs, set up the result (and its folder), then solve the points chunk by chunk."""
-    from coopik.run.problem import PLANNERS
-
     if resume and overwrite:
         raise InputError(
             "resume=True and overwrite=True contradict each other: resume continues the run saved in out, "
