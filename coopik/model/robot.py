@@ -114,7 +114,8 @@ class CooperativeRobot:
         self.angular = self.variables.angular  # (D,) bool: angles [rad]; the others are lengths [m]
         self.lower, self.upper = decision_bounds(self.variables, full_model, self._mimic_full, bounds or {}, origin)
         self._fk = make_backend(self.model, self.frame_ids, self.to_q, backend, self.tangent_map, self.mimic)
-        self._reach: np.ndarray | None = None
+        # every solve checks its targets against it: computed once, with the robot
+        self._reach = reach_bound(self.variables, self.frame_ids, self.lower, self.upper)
         # how to rebuild this robot (set by the file loaders; None for a bare Pinocchio model)
         self.spec: dict | None = None
 
@@ -427,8 +428,6 @@ class CooperativeRobot:
         The sum of every joint offset, prismatic stroke and frame offset along the chain: no
         configuration within the bounds can place the end-effector farther.
         """
-        if self._reach is None:  # every solve checks its targets against it
-            self._reach = reach_bound(self.variables, self.frame_ids, self.lower, self.upper)
         return self._reach.copy()
 
     def frame_names(self) -> list[str]:

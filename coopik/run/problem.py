@@ -34,7 +34,6 @@ from coopik.solvers import DEFAULT_ALGORITHM, IKSolution, SolvedPoints, Solver, 
 __all__ = ["Problem", "bind", "bound", "PLANNERS"]
 
 
-
 @dataclass(frozen=True, eq=False)
 class Problem:
     """A cooperative IK problem with everything but its targets resolved; build it with :func:`bind`."""

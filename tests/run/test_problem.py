@@ -59,8 +59,8 @@ def test_bind_refuses_an_unknown_algorithm_before_any_work(youbot_pair):
 
 
 def test_judge_does_not_find_a_point_with_one_end_effector_on_its_orientation_target_and_one_off_it(youbot_pair):
-    down = coopik.Orientation(axis="z", direction=[0.0, 0.0, -1.0])
-    problem = bind(youbot_pair, orientation=[down, down])
+    facing = [coopik.Orientation(direction=(0.0, -1.0, 0.0)), coopik.Orientation(direction=(0.0, 1.0, 0.0))]
+    problem = bind(youbot_pair, orientation=facing)
     solved = problem.solve(TARGET, paper.RELATIVE, youbot_pair.middle)
     assert solved.found
     from coopik.solvers import SolvedPoints
