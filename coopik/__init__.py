@@ -20,7 +20,7 @@ _LAZY = {
     "CooperativeRobot": "model.robot",
     "CooperativeIKProblem": "problem",
     "ProblemSettings": "problem",
-    "IKSolution": "run.ik",
+    "IKSolution": "solvers",
     "solve_ik": "run.ik",
     "solve_many": "run.batch",
     "BatchResult": "run.batch",
@@ -66,11 +66,11 @@ if TYPE_CHECKING:  # for type checkers and IDEs: the same names, imported eagerl
     from coopik.motion.trajectory import TimedMotion
     from coopik.problem.paper_objective import CooperativeIKProblem, ProblemSettings
     from coopik.run.batch import BatchResult, solve_many
-    from coopik.run.ik import IKSolution, solve_ik
+    from coopik.run.ik import solve_ik
     from coopik.run.problem import Problem, bind
     from coopik.run.result import TrackingResult
     from coopik.run.tracking import track_object, track_path
-    from coopik.solvers import HybridSettings, LMSettings, algorithms
+    from coopik.solvers import HybridSettings, IKSolution, LMSettings, algorithms
     from coopik.solvers import make_solver_settings as make_settings
 
 

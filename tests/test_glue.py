@@ -28,7 +28,7 @@ from coopik import paper
 from coopik.cli import commands as cli
 from coopik.exceptions import ResultsError
 from coopik.optimizers import SDESettings
-from coopik.run.tracking import METRICS, SUMMARY, TRAJECTORY
+from coopik.run.result_files import METRICS, SUMMARY, TRAJECTORY
 
 ARM2_MM1 = 4  # mm1_arm_joint_2, bounds [0, 2.70526] rad
 

@@ -251,7 +251,8 @@ def _export(args) -> int:
 
 
 def _view(args) -> int:
-    from coopik.run.tracking import ResultsWarning, TrackingResult
+    from coopik.exceptions import ResultsWarning
+    from coopik.run.result import TrackingResult
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ResultsWarning)  # said below, on one line

@@ -156,7 +156,8 @@ def run(args, job: TrackJob, live: Live):
             task file).
         ResultsError: the results folder cannot be used (see ``track_path``).
     """
-    from coopik.run.tracking import ResultsWarning, track_object, track_path
+    from coopik.exceptions import ResultsWarning
+    from coopik.run.tracking import track_object, track_path
 
     options = dict(
         progress=not args.no_progress,

@@ -9,7 +9,7 @@ and the part-2 spread), :mod:`~coopik.report.canvas` (figure helpers),
 :mod:`~coopik.report.goal_panels` (its orientation-error and clearance panels) and
 :mod:`~coopik.report.point_series` (how its per-point series are drawn).
 
-Inputs are :class:`~coopik.run.tracking.TrackingResult` objects, or anything with the same
+Inputs are :class:`~coopik.run.result.TrackingResult` objects, or anything with the same
 attributes (``errors``, ``motion``, ``time``, ``x``, ``positions``, ``targets``, ``found``,
 ``generations``, ``joint_names``, ``end_effectors``); the study groups them as
 ``results[algorithm][path]`` (part 1) and ``runs[path] = [result, ...]`` (part 2). The paper's

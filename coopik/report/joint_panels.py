@@ -23,7 +23,7 @@ def groups_of(result: Any, groups: Sequence[JointGroup] | None = None) -> list[J
     """The joint groups to plot ``result`` by.
 
     Args:
-        result: a :class:`~coopik.run.tracking.TrackingResult`, or anything with ``joint_names``
+        result: a :class:`~coopik.run.result.TrackingResult`, or anything with ``joint_names``
             (and, to group by the model, a ``robot()`` method).
         groups: the groups to use; given, they are returned as they are.
 

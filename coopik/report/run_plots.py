@@ -63,7 +63,7 @@ def tracking_figures(result: Any, *, groups: Sequence[JointGroup] | None = None)
     Works for a partial run (the points solved so far; the desired path is drawn whole).
 
     Args:
-        result: a :class:`~coopik.run.tracking.TrackingResult` (or an object with its attributes).
+        result: a :class:`~coopik.run.result.TrackingResult` (or an object with its attributes).
         groups: the joint groups (default: the result's robot's, see
             :func:`coopik.report.joint_panels.groups_of`).
 
@@ -85,7 +85,7 @@ def plot_tracking(
     """The plots of one tracking run (:func:`tracking_figures`), written into its results folder.
 
     Args:
-        result: a :class:`~coopik.run.tracking.TrackingResult`.
+        result: a :class:`~coopik.run.result.TrackingResult`.
         folder: the folder to write into (created if needed).
         dpi: resolution.
         groups: the joint groups (default: the result's robot's).

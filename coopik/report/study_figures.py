@@ -1,6 +1,6 @@
 """The study's figures (the paper's Figs. 6-13): errors, motion and time per algorithm, paths, joints.
 
-Inputs are :class:`~coopik.run.tracking.TrackingResult` objects, or anything with the same
+Inputs are :class:`~coopik.run.result.TrackingResult` objects, or anything with the same
 attributes (``errors``, ``motion``, ``time``, ``x``, ``positions``, ``targets``,
 ``joint_names``, ``end_effectors``), grouped as ``results[algorithm][path]`` (part 1),
 ``{path: result}`` (one algorithm) or ``runs[path] = [result, ...]`` (part 2). The joint

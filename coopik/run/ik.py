@@ -10,11 +10,10 @@ import numpy as np
 
 from coopik.model.robot import CooperativeRobot
 from coopik.problem.paper_objective import ProblemSettings
-from coopik.run.checks import check_reach, check_target, resolve_objective, warm_up
 from coopik.run.problem import bound
-from coopik.solvers import DEFAULT_ALGORITHM, IKSolution, algorithms
+from coopik.solvers import DEFAULT_ALGORITHM, IKSolution
 
-__all__ = ["IKSolution", "solve_ik", "check_reach", "check_target", "resolve_objective", "warm_up", "algorithms"]
+__all__ = ["solve_ik"]
 
 
 def solve_ik(

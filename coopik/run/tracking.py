@@ -4,7 +4,7 @@ Both bind the problem (:func:`coopik.run.problem.bind`) and track it
 (:meth:`~coopik.run.problem.Problem.track`; the machinery is :mod:`coopik.run.tracker`). The
 results and their folder live in :mod:`coopik.run.result` (:class:`TrackingResult`),
 :mod:`coopik.run.result_files` (the rows and their checksums) and :mod:`coopik.run.checkpoint`
-(the lock, the checkpoints, the resume checks); their names are importable from here as well.
+(the lock, the checkpoints, the resume checks).
 """
 
 from __future__ import annotations
@@ -18,29 +18,11 @@ from coopik.exceptions import InputError
 from coopik.model.robot import CooperativeRobot
 from coopik.poses import ObjectPoses, as_grasps, master_and_relative
 from coopik.problem.paper_objective import ProblemSettings
-from coopik.run.checkpoint import CHECKPOINT_INTERVAL, LOCK, model_hash
 from coopik.run.problem import bind
-from coopik.run.result import ResultsWarning, TrackingResult, load_result
-from coopik.run.result_files import CHECKSUMS, METRICS, RUN_FILES, SUMMARY, TRAJECTORY
-from coopik.run.tracker import FIRST_CHUNK
+from coopik.run.result import TrackingResult
 from coopik.solvers import DEFAULT_ALGORITHM, IKSolution
 
-__all__ = [
-    "TrackingResult",
-    "ResultsWarning",
-    "track_path",
-    "track_object",
-    "load_result",
-    "model_hash",
-    "CHECKPOINT_INTERVAL",
-    "FIRST_CHUNK",
-    "TRAJECTORY",
-    "METRICS",
-    "SUMMARY",
-    "RUN_FILES",
-    "CHECKSUMS",
-    "LOCK",
-]
+__all__ = ["track_path", "track_object"]
 
 
 def track_path(

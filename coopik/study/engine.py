@@ -117,7 +117,7 @@ def _bar(total: int, initial: int, enabled: bool):
 
 
 def _prefix(job: Job) -> dict[str, bytes] | None:
-    from coopik.run.tracking import RUN_FILES
+    from coopik.run.result_files import RUN_FILES
 
     folder = Path(job.folder)
     return {name: (folder / name).read_bytes() for name in RUN_FILES if (folder / name).is_file()}

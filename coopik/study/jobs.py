@@ -183,7 +183,7 @@ def job_status(job: Job) -> str:
     objective, or for a study file another robot model) counts as missing, so it is run again
     from scratch.
     """
-    from coopik.run.ik import resolve_objective
+    from coopik.run.checks import resolve_objective
     from coopik.solvers import get_solver
 
     summary = Path(job.folder) / "summary.json"

@@ -43,7 +43,7 @@ def store_files(folder: Path, files: dict[str, bytes]):
     """Write a job's result files into ``folder`` under its lock (``summary.json`` last), then load them back.
 
     Returns:
-        The folder's :class:`~coopik.run.tracking.TrackingResult`.
+        The folder's :class:`~coopik.run.result.TrackingResult`.
 
     Raises:
         ResultsError: the folder is locked by another run or cannot be written, or the files
@@ -51,7 +51,8 @@ def store_files(folder: Path, files: dict[str, bytes]):
     """
     from coopik.run.checkpoint import fsync_folder as _fsync_folder
     from coopik.run.checkpoint import lock_folder as _lock_folder
-    from coopik.run.tracking import SUMMARY, TrackingResult
+    from coopik.run.result import TrackingResult
+    from coopik.run.result_files import SUMMARY
 
     lock = _lock_folder(folder)  # one run writes a results folder at a time
     try:
@@ -168,7 +169,7 @@ def _previous_invocations(out: Path) -> list[dict]:
 
 def load_study(jobs: Sequence[StudyJob]) -> tuple[dict, dict]:
     """The saved results of the study's complete jobs: ``(results[algorithm][path], runs[path])``."""
-    from coopik.run.tracking import TrackingResult
+    from coopik.run.result import TrackingResult
 
     return grouped(jobs, {id(j): TrackingResult.load(j.folder) for j in jobs if job_status(j) == "complete"})
 

@@ -191,7 +191,7 @@ def run_plan(plan: StudyPlan) -> StudyResult:
     Raises:
         CoopikError: the Dask scheduler cannot be reached or has no workers.
     """
-    from coopik.run.tracking import TrackingResult
+    from coopik.run.result import TrackingResult
 
     started = time.strftime("%Y-%m-%dT%H:%M:%S%z")
     start = time.perf_counter()

@@ -36,7 +36,7 @@ def _robot(payload: dict | None = None):
             import pinocchio as pin
 
             from coopik.model.robot import ModelSource
-            from coopik.run.tracking import model_hash
+            from coopik.run.checkpoint import model_hash
 
             # from the URDF text, not the file: a worker need not see the client's files
             source = ModelSource(payload["xml"], payload["origin"], [])
@@ -63,7 +63,7 @@ def robot_payload(robot) -> dict:
     Raises:
         InputError: the robot was not built from a model file or name (there is no URDF to send).
     """
-    from coopik.run.tracking import model_hash
+    from coopik.run.checkpoint import model_hash
 
     if robot.source is None or robot.spec is None:
         raise InputError(
@@ -102,7 +102,8 @@ def run_work(work: dict) -> dict:
         Where it ran (``host``, ``pid``, ``worker``), then ``files`` (name -> bytes) and
         ``wall_time`` [s], or ``error`` (the CoopikError as text).
     """
-    from coopik.run.tracking import RUN_FILES, track_path
+    from coopik.run.result_files import RUN_FILES
+    from coopik.run.tracking import track_path
 
     start = time.perf_counter()
     where = {"host": socket.gethostname(), "pid": os.getpid()}

@@ -103,7 +103,7 @@ def export_html(
     """Write a tracking result's animation to one self-contained HTML file.
 
     Args:
-        result: a :class:`~coopik.run.tracking.TrackingResult` (or anything with ``x`` (M, D),
+        result: a :class:`~coopik.run.result.TrackingResult` (or anything with ``x`` (M, D),
             ``targets`` (M, n_ee, 3), ``positions`` (M, n_ee, 3) and ``robot()``; its
             ``goals``, if any, are drawn too).
         path: the ``.html`` file to write, or a folder (made if missing) to write

@@ -622,9 +622,9 @@ def test_a_results_folder_that_is_a_file_exits_2_and_leaves_the_file_alone(capsy
 
 
 def test_a_ctrl_c_during_the_first_checkpoint_leaves_a_folder_the_next_run_can_use(capsys, tmp_path, monkeypatch):
-    from coopik.run import tracking
+    from coopik.run.checkpoint import ResultWriter
 
-    real, calls = tracking._ResultWriter.write_summary, []
+    real, calls = ResultWriter.write_summary, []
 
     def interrupted_once(self, result):
         if not calls:
@@ -632,7 +632,7 @@ def test_a_ctrl_c_during_the_first_checkpoint_leaves_a_folder_the_next_run_can_u
             raise KeyboardInterrupt
         return real(self, result)
 
-    monkeypatch.setattr(tracking._ResultWriter, "write_summary", interrupted_once)
+    monkeypatch.setattr(ResultWriter, "write_summary", interrupted_once)
     argv = ["track", write(tmp_path, BASE), "--out", tmp_path / "out", *QUIET]
     assert run(capsys, *argv)[0] == 130
     code, _, err = run(capsys, *argv, "--resume")

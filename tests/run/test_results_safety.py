@@ -15,12 +15,12 @@ import numpy as np
 import pytest
 
 import coopik
-import coopik.run.tracking
+import coopik.run.tracker
 from coopik import paper
 from coopik.exceptions import InputError, ResultsError, SettingsError
 from coopik.optimizers import SDESettings, minimize
 from coopik.problem.paper_objective import ProblemSettings
-from coopik.run.tracking import METRICS, SUMMARY, TRAJECTORY
+from coopik.run.result_files import METRICS, SUMMARY, TRAJECTORY
 
 TESTS = Path(__file__).resolve().parents[1]
 SEED = 5
@@ -131,7 +131,7 @@ def test_both_csv_files_and_the_summary_are_fsynced_at_checkpoints_only(youbot_p
         real_fsync(fd)
 
     monkeypatch.setattr(os, "fsync", fsync)
-    monkeypatch.setattr(coopik.run.tracking, "CHECKPOINT_INTERVAL", 1e9)  # checkpoints: at the start and the end
+    monkeypatch.setattr(coopik.run.tracker, "CHECKPOINT_INTERVAL", 1e9)  # checkpoints: at the start and the end
     out = tmp_path / "run"
     path = coopik.paths.circular(200)[:8]
     track(youbot_pair, path, paper.RELATIVE, paper.PART1_X0, rng=SEED, out=out)

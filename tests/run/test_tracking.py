@@ -24,7 +24,7 @@ from tracking_support import (
 import coopik
 from coopik import paper
 from coopik.exceptions import InputError, ResultsError
-from coopik.run.tracking import METRICS, SUMMARY, TRAJECTORY
+from coopik.run.result_files import METRICS, SUMMARY, TRAJECTORY
 
 
 @pytest.fixture(scope="module")

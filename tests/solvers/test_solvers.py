@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 import coopik
+import coopik.run.tracker
 from coopik import paper
 from coopik.exceptions import SettingsError
 from coopik.solvers import PHASES, HybridSettings, LMSettings, LocalSolver, get_solver
@@ -406,7 +407,7 @@ def test_hybrid_tracks_50_points_of_each_paper_path_to_1e_9_with_small_steps(you
 
 
 def test_resumed_hybrid_run_equals_an_uninterrupted_run(youbot_pair, tmp_path, monkeypatch):
-    monkeypatch.setattr(coopik.run.tracking, "FIRST_CHUNK", 2)  # chunks of 2, 4, 8, ... points
+    monkeypatch.setattr(coopik.run.tracker, "FIRST_CHUNK", 2)  # chunks of 2, 4, 8, ... points
     path = coopik.paths.circular(200)[:20]
 
     def track(**kwargs):
