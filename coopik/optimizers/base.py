@@ -26,7 +26,7 @@ from typing import ClassVar
 import numpy as np
 from numba import njit
 
-from coopik._core.memory import available_memory, bytes_text
+from coopik._core import memory
 from coopik.exceptions import SettingsError
 from coopik.optimizers.registry import Optimizer, get
 
@@ -151,14 +151,14 @@ def check_memory(opt: Optimizer, settings: OptimizerSettings, dof: int) -> None:
     need = population + history
     if need < 2**26:
         return
-    available = available_memory()
+    available = memory.available_memory()  # through the module: tests stand in a small machine
     if available is None or need <= available:
         return
     field_name = "population" if population >= history else "max_generations"
     value = n if field_name == "population" else int(settings.max_generations)
     raise SettingsError(
-        f"'{field_name}' {value} for {dof} variables needs about {bytes_text(need)} of memory, "
-        f"more than the {bytes_text(available)} available; choose a smaller {field_name}",
+        f"'{field_name}' {value} for {dof} variables needs about {memory.bytes_text(need)} of memory, "
+        f"more than the {memory.bytes_text(available)} available; choose a smaller {field_name}",
         field=field_name,
     )
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from coopik import paths
+from coopik._core import memory
 from coopik._core.memory import bytes_text
 from coopik.exceptions import CoopikError, SettingsError
 from coopik.task.errors import Loc
@@ -36,7 +36,7 @@ def run_size_problem(task, robot) -> tuple[Loc, str] | None:
     if count is not None:
         need = count * run_bytes_per_point(robot.dof, robot.n_ee)
         # through the package, so that a test can stand in for the system's answer
-        if need >= 2**26 and (available := paths.available_memory()) is not None and need > available:
+        if need >= 2**26 and (available := memory.available_memory()) is not None and need > available:
             return (
                 ("task", "path", "points"),
                 f"a run of {count} points for {robot.dof} variables and {robot.n_ee} end-effectors needs about "

@@ -26,6 +26,7 @@ import pytest
 
 import coopik
 from coopik import paths
+from coopik._core import memory
 from coopik.cli import commands as cli
 from coopik.exceptions import InputError, SettingsError
 from coopik.model.robot import youbots_xacro_path
@@ -296,14 +297,14 @@ def test_absurd_optimizer_sizes_are_settings_errors_naming_field_and_cap(field, 
 
 
 def test_a_population_that_does_not_fit_in_memory_is_refused_before_it_is_drawn(monkeypatch):
-    monkeypatch.setattr(paths, "available_memory", lambda: 50 * 2**20)  # 50 MiB
+    monkeypatch.setattr(memory, "available_memory", lambda: 50 * 2**20)  # 50 MiB
     bounds = (-np.ones(1000), np.ones(1000))
     with pytest.raises(SettingsError, match=r"'population'.*1000 variables.*MiB.*available"):
         minimize(lambda X: (X**2).sum(1), bounds, algorithm="sde", settings=SDESettings(population=100_000), rng=0)
 
 
 def test_a_run_that_does_not_fit_in_memory_is_a_task_error_naming_points(capsys, tmp_path, monkeypatch):
-    monkeypatch.setattr(paths, "available_memory", lambda: 20 * 2**20)  # 20 MiB
+    monkeypatch.setattr(memory, "available_memory", lambda: 20 * 2**20)  # 20 MiB
     task = write(tmp_path, BASE.replace("points: 4", "points: 900000"))
     code, _, err = run(capsys, "track", task, "--out", tmp_path / "out", *QUIET)
     check(code, err, 2, "task.yaml", "task.path.points", "900000", "available")
