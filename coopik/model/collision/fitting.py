@@ -24,7 +24,7 @@ import numpy as np
 from coopik.exceptions import ModelError
 from coopik.model.collision.distance import BOX, CAPSULE
 
-__all__ = ["Primitive", "fit_primitive", "axial_capsule", "row_of"]
+__all__ = ["Primitive", "fit_primitive", "fit_points", "axial_capsule", "row_of"]
 
 _STEPS = 512  # radii tried between the thinnest and the spherical capsule
 
@@ -147,6 +147,27 @@ def _point_capsule(points: np.ndarray) -> Primitive:
     rho = np.linalg.norm(across - base, axis=1)
     lo, hi, radius = axial_capsule(t, rho)
     return Primitive.capsule(base + lo * axis, base + hi * axis, radius)
+
+
+def _point_box(points: np.ndarray) -> Primitive:
+    """The box along the points' principal axes that holds them."""
+    centred = points - points.mean(axis=0)
+    _, _, vt = np.linalg.svd(centred, full_matrices=False)
+    axes = vt.T if np.linalg.det(vt) > 0 else vt.T * np.array([1.0, 1.0, -1.0])
+    local = points @ axes
+    lo, hi = local.min(axis=0), local.max(axis=0)
+    return Primitive.box(axes @ (0.5 * (lo + hi)), axes, 0.5 * (hi - lo))
+
+
+def fit_points(points: np.ndarray) -> Primitive:
+    """The smaller of the principal-axis capsule and box that hold ``points`` (V, 3) [m], hence their convex hull.
+
+    For the meshes of obstacles and held objects (a table, a crate), which a box often holds far
+    more tightly than a capsule; the links keep :func:`fit_primitive`'s capsules.
+    """
+    points = np.asarray(points, dtype=float).reshape(-1, 3)
+    capsule, box = _point_capsule(points), _point_box(points)
+    return box if box.volume < capsule.volume else capsule
 
 
 def fit_primitive(geometry: coal.CollisionGeometry, name: str = "") -> Primitive:

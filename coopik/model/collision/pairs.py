@@ -33,6 +33,7 @@ __all__ = [
     "WITHIN",
     "BETWEEN",
     "WORLD",
+    "OBJECT",
     "CollisionPair",
     "collision_pairs",
     "adjacent_joints",
@@ -42,7 +43,8 @@ __all__ = [
 
 WITHIN = "within"  # both objects on one robot: self-collision
 BETWEEN = "between"  # objects of two robots
-WORLD = "world"  # one object fixed in the world
+WORLD = "world"  # one object fixed in the world (a world link, an obstacle)
+OBJECT = "object"  # the carried object and a link or an obstacle
 
 
 @dataclass(frozen=True)
@@ -52,7 +54,7 @@ class CollisionPair:
     first: int  # index of the first object (the lower one) in the GeometryModel
     second: int  # index of the second object
     links: tuple[str, str]  # their links' names
-    kind: str  # WITHIN, BETWEEN or WORLD
+    kind: str  # WITHIN, BETWEEN, WORLD or OBJECT
 
     @property
     def name(self) -> str:
