@@ -29,6 +29,7 @@ _LAZY = {
     "track_object": "run.tracking",
     "Orientation": "goals",
     "CollisionSettings": "goals",
+    "Obstacle": "model.collision.obstacles",
     "LMSettings": "solvers",
     "HybridSettings": "solvers",
     "algorithms": "solvers",
@@ -57,6 +58,7 @@ if TYPE_CHECKING:  # for type checkers and IDEs: the same names, imported eagerl
     from coopik import exceptions, optimizers, paths, poses, solvers
     from coopik.exceptions import CoopikError
     from coopik.goals import CollisionSettings, Orientation
+    from coopik.model.collision.obstacles import Obstacle
     from coopik.model.robot import CooperativeRobot
     from coopik.problem.paper_objective import CooperativeIKProblem, ProblemSettings
     from coopik.run.batch import BatchResult, solve_many
@@ -96,6 +98,7 @@ __all__ = [
     "track_object",
     "Orientation",
     "CollisionSettings",
+    "Obstacle",
     "LMSettings",
     "HybridSettings",
     "algorithms",

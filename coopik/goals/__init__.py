@@ -6,7 +6,9 @@ The user-facing pieces are two settings classes:
   direction (``axis`` and ``direction``, what a 5-DOF youBot arm can do), or a full rotation
   (``rotation``), given in the world or in the held object's frame.
 - :class:`CollisionSettings`: the least distance [m] every checked pair of collision objects
-  must keep, and which pairs are not checked.
+  must keep, and which pairs are not checked; on by default where the model has collision
+  geometry (:func:`collision_default`), against world obstacles and the carried object's shape
+  too (:class:`coopik.Obstacle`).
 
 :func:`resolve_goals` turns them into :class:`Goals`, what the solvers read: the axis goals
 (a full rotation is two of them, the tool's x and z axes), the world direction of each goal at
@@ -22,7 +24,7 @@ and their checks), :mod:`~coopik.goals.angles` (the orientation errors' angles) 
 """
 
 from coopik.goals.angles import axis_angles, rotation_angles
-from coopik.goals.resolved import Goals, resolve_goals
+from coopik.goals.resolved import Goals, collision_default, has_collision_geometry, resolve_goals
 from coopik.goals.settings import (
     AXES,
     DEFAULT_CLEARANCE,
@@ -41,6 +43,8 @@ __all__ = [
     "CollisionSettings",
     "Goals",
     "resolve_goals",
+    "collision_default",
+    "has_collision_geometry",
     "as_orientations",
     "as_collision",
     "axis_angles",

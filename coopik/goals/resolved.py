@@ -10,6 +10,7 @@ import numpy as np
 from coopik.exceptions import InputError, SettingsError
 from coopik.goals.angles import axis_angles, rotation_angles
 from coopik.goals.settings import (
+    DEFAULT_CLEARANCE,
     ORIENTATION_FRAMES,
     CollisionSettings,
     Orientation,
@@ -19,7 +20,7 @@ from coopik.goals.settings import (
 )
 from coopik.poses.rotations import as_rotations
 
-__all__ = ["Goals", "resolve_goals"]
+__all__ = ["Goals", "resolve_goals", "collision_default", "has_collision_geometry"]
 
 
 @dataclass(eq=False)
@@ -39,6 +40,10 @@ class Goals:
     settings: CollisionSettings | None  # the collision settings (None: off)
     rotations: np.ndarray | None = None  # (M, n_ee, 3, 3) the full-rotation targets in the world (NaN where none)
     auto_disabled: tuple[tuple[str, str], ...] = ()  # link pairs of one robot never checked: always closer than c
+    object_poses: tuple[np.ndarray, np.ndarray] | None = (
+        None  # the held object's rotations (M, 3, 3), origins (M, 3) [m]
+    )
+    note: str = ""  # how collision avoidance was decided, when it was not asked for (collision=None)
 
     @property
     def count(self) -> int:
@@ -55,10 +60,24 @@ class Goals:
         """Whether any end-effector has an orientation target."""
         return self.targets is not None
 
+    @property
+    def moves_object(self) -> bool:
+        """Whether a held object with a shape is a collision body: its placement changes from point to point."""
+        return self.collision is not None and self.collision.held is not None and self.object_poses is not None
+
     def part(self, start: int, stop: int) -> Goals:
         """The goals of path points ``start:stop``."""
         rotations = None if self.rotations is None else self.rotations[start:stop]
-        return replace(self, directions=self.directions[start:stop], rotations=rotations)
+        poses = None if self.object_poses is None else tuple(a[start:stop] for a in self.object_poses)
+        return replace(self, directions=self.directions[start:stop], rotations=rotations, object_poses=poses)
+
+    def collision_arrays(self, k: int = 0):
+        """The collision kernels' arrays at point ``k`` (the held object placed there), or None without collision avoidance."""
+        if self.collision is None:
+            return None
+        if not self.moves_object:
+            return self.collision.arrays
+        return self.collision.arrays_at(self.object_poses[0][k], self.object_poses[1][k])
 
     def chord_tolerances(self, angle_tolerance: float) -> np.ndarray:
         """(G,) the chord ``|d - R a|`` below which each axis goal holds its target within ``angle_tolerance`` [rad].
@@ -108,7 +127,8 @@ class Goals:
                     world_axes = rotations[:, e] @ self.axes[g]
                     errors[:, e] = axis_angles(world_axes, self.directions[: X.shape[0], g])
         if self.collision is not None:
-            clearance, _ = self.collision.clearances(X)
+            poses = None if self.object_poses is None else tuple(a[: X.shape[0]] for a in self.object_poses)
+            clearance, _ = self.collision.clearances(X, poses)
         return errors, clearance
 
     def met(self, orientation_errors, clearance, tolerance: float) -> np.ndarray | bool:
@@ -124,10 +144,14 @@ class Goals:
         """The goals as plain values (``summary.json``'s ``goals``; the viewer draws from it).
 
         ``orientation`` and ``collision`` as asked; ``auto_disabled`` the link pairs left out
-        because they never keep the clearance; ``frames``, ``axes`` and ``directions`` (M, G, 3)
-        the resolved axis goals, unit, in the world.
+        because they never keep the clearance; ``obstacles`` and ``object_shape`` the collision
+        bodies that are not links (task-file entries; the object's in its own frame) and
+        ``grasped_links`` the links not checked against the object; ``collision_note`` how
+        avoidance was decided when it was not asked for; ``frames``, ``axes`` and ``directions``
+        (M, G, 3) the resolved axis goals, unit, in the world.
         """
-        return {
+        model = self.collision
+        out = {
             "orientation": None if self.targets is None else [None if t is None else t.to_dict() for t in self.targets],
             "collision": None if self.settings is None else self.settings.to_dict(),
             "auto_disabled": [list(pair) for pair in self.auto_disabled],
@@ -135,23 +159,78 @@ class Goals:
             "axes": self.axes.tolist(),
             "directions": self.directions.tolist(),
         }
+        if model is not None and (model.obstacles or model.held_shape is not None):
+            out["obstacles"] = [o.to_dict() for o in model.obstacles]
+            out["object_shape"] = None if model.held_shape is None else model.held_shape.to_dict()
+            out["grasped_links"] = model.grasped_links if model.held_shape is not None else []
+        if self.moves_object:  # the viewer draws the shape at these poses
+            import pinocchio as pin
+
+            out["object_poses"] = {
+                "positions": self.object_poses[1].tolist(),
+                "quaternions": [pin.Quaternion(R).coeffs().tolist() for R in self.object_poses[0]],
+            }
+        if self.note:
+            out["collision_note"] = self.note
+        return out
 
 
-def _collision_model(robot, settings: CollisionSettings):
-    """The robot's collision model for ``settings`` and the pairs it left out, built once per robot and settings."""
+def _collision_model(robot, settings: CollisionSettings, obstacles=(), held=None):
+    """The robot's collision model for ``settings`` and the pairs it left out, built once per robot, settings and bodies."""
     from coopik.model.collision import CollisionModel
     from coopik.model.shipped import shipped_srdf
 
     srdf = settings.srdf if settings.srdf is not None else shipped_srdf(robot)
     cache = robot.__dict__.setdefault("_collision_models", {})
-    key = (None if srdf is None else str(srdf), settings.disabled, float(settings.clearance))
+    key = (None if srdf is None else str(srdf), settings.disabled, float(settings.clearance), obstacles, held)
     if key not in cache:
-        model = CollisionModel(robot, disabled=settings.disabled, srdf=srdf)
+        bodies = {"obstacles": obstacles, "held": held}
+        model = CollisionModel(robot, disabled=settings.disabled, srdf=srdf, **bodies)
         always = _always_within(robot, model, settings.clearance)
         if always:  # links of one robot that can never keep the clearance (a hub on its mount)
-            model = CollisionModel(robot, disabled=settings.disabled + always, srdf=srdf)
+            model = CollisionModel(robot, disabled=settings.disabled + always, srdf=srdf, **bodies)
         cache[key] = model, always
     return cache[key]
+
+
+def has_collision_geometry(robot) -> bool:
+    """Whether ``robot`` was loaded from a description whose links have collision geometry."""
+    if getattr(robot, "source", None) is None:
+        return False
+    cache = robot.__dict__
+    if "_has_collision_geometry" not in cache:
+        from coopik.exceptions import ModelError
+        from coopik.model.collision import collision_geometry
+
+        try:
+            cache["_has_collision_geometry"] = len(collision_geometry(robot).geometryObjects) > 0
+        except ModelError:
+            cache["_has_collision_geometry"] = False
+    return cache["_has_collision_geometry"]
+
+
+def collision_default(robot, algorithm: str | None = None) -> tuple[CollisionSettings | None, str]:
+    """What ``collision=None`` means for ``robot`` and ``algorithm``: the settings (None: off) and why.
+
+    On, with the default clearance, where the model has collision geometry and compiled
+    kinematics; off for the paper's population algorithms (:func:`coopik.optimizers.names`),
+    which solve the paper's problem (no collision) unless asked, so that its numbers stay.
+    """
+    from coopik.optimizers import names
+
+    if algorithm is not None and algorithm in names():
+        return None, (
+            f"collision avoidance off: '{algorithm}' is one of the paper's population algorithms, which solve the "
+            "paper's problem unless collision is given"
+        )
+    if not has_collision_geometry(robot):
+        return None, "collision avoidance off: the model has no collision geometry"
+    if robot.tree_arrays is None:
+        return None, "collision avoidance off: the robot runs on the Pinocchio kinematics backend"
+    return CollisionSettings(), (
+        f"collision avoidance on by default (clearance {DEFAULT_CLEARANCE} m): the model has collision geometry; "
+        "collision=False (task: collision: false) turns it off"
+    )
 
 
 _SAMPLES = 1000  # configurations sampled to find a robot's links that never keep the clearance
@@ -183,22 +262,52 @@ def resolve_goals(
     collision=None,
     points: int = 1,
     object_rotations: np.ndarray | None = None,
+    *,
+    obstacles=None,
+    object_shape=None,
+    object_positions: np.ndarray | None = None,
+    algorithm: str | None = None,
 ) -> Goals | None:
     """The :class:`Goals` of a run of ``points`` path points, or None when it asks for neither.
 
     Args:
         robot: the cooperative robot.
         orientation: one :class:`Orientation` (or mapping, or None) per end-effector, or None.
-        collision: :class:`CollisionSettings`, a mapping, True (the defaults) or None/False (off).
+        collision: :class:`CollisionSettings`, a mapping, True (the defaults), False (off) or
+            None: the default of :func:`collision_default` for ``robot`` and ``algorithm`` (on
+            with the defaults whenever obstacles or an object shape are given).
         points: M, the number of path points.
         object_rotations: (M, 3, 3) the held object's rotations, for targets in its frame.
+        obstacles: :class:`~coopik.model.collision.obstacles.Obstacle` objects (or task-file
+            mappings) fixed in the world, checked against every link.
+        object_shape: the held object's shape in its frame (an ``Obstacle``, box, cylinder or
+            mesh), a collision body at every point's pose; needs ``object_rotations`` and
+            ``object_positions``.
+        object_positions: (M, 3) [m] the held object's origins.
+        algorithm: the solver's name, for the default.
 
     Raises:
-        SettingsError: a wrong target or collision setting, or ``frame: object`` without an object.
+        SettingsError: a wrong target or collision setting, ``frame: object`` or an object
+            shape without an object, or obstacles with ``collision=False``.
         InputError: ``object_rotations`` that are not M rotation matrices.
         ModelError: collision avoidance on a robot without collision geometry.
     """
+    from coopik.model.collision.obstacles import as_object_shape, as_obstacles
+
     targets = as_orientations(orientation, robot.n_ee)
+    bodies = as_obstacles(obstacles)
+    held = as_object_shape(object_shape)
+    note = ""
+    if collision is None and (bodies or held is not None):
+        collision = True
+    elif collision is None:
+        collision, note = collision_default(robot, algorithm)
+    elif collision is False and (bodies or held is not None):
+        raise SettingsError(
+            "obstacles and an object shape are collision bodies: they need collision avoidance, "
+            "which collision=False turns off",
+            field="collision",
+        )
     settings = as_collision(collision)
     if targets is None and settings is None:
         return None
@@ -209,6 +318,19 @@ def resolve_goals(
                 f"object_rotations has {object_rotations.shape[0]} rotations for a path of {points} points",
                 name="object_rotations",
             )
+    poses = None
+    if held is not None:
+        if object_rotations is None or object_positions is None:
+            raise SettingsError(
+                "an object shape needs the held object's poses (coopik.track_object, or a task's object:)",
+                field="shape",
+            )
+        positions = np.asarray(object_positions, dtype=float)
+        if positions.shape != (points, 3) or not np.all(np.isfinite(positions)):
+            raise InputError(
+                f"object_positions must be ({points}, 3) finite [m], got {positions.shape}", name="object_positions"
+            )
+        poses = (object_rotations, positions)
     frames, axes, weights, directions = [], [], [], []
     rotations = None
     for e, target in enumerate(targets or []):
@@ -232,7 +354,7 @@ def resolve_goals(
                 rotations = np.full((points, robot.n_ee, 3, 3), np.nan)
             rotations[:, e] = turn @ rotation_matrix(target.rotation, "rotation")
     G = len(frames)
-    model, always = (None, ()) if settings is None else _collision_model(robot, settings)
+    model, always = (None, ()) if settings is None else _collision_model(robot, settings, bodies, held)
     return Goals(
         frames=np.array(frames, dtype=np.int64),
         axes=np.array(axes, dtype=float).reshape(G, 3),
@@ -243,4 +365,6 @@ def resolve_goals(
         settings=settings,
         rotations=rotations,
         auto_disabled=always,
+        object_poses=poses,
+        note=note,
     )

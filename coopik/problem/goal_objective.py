@@ -259,7 +259,7 @@ class GoalProblem(CooperativeIKProblem):
             settings,
             goals.frames,
             goals.axes * goals.weights[:, None],
-            None if goals.collision is None else goals.collision.arrays,
+            goals.collision_arrays(0),
             goals.clearance,
             goals.chord_tolerances((settings or ProblemSettings()).angle_tolerance),
         )

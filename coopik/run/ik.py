@@ -93,6 +93,7 @@ def solve_ik(
     warm_start: bool = False,
     orientation=None,
     collision=None,
+    obstacles=None,
 ) -> IKSolution:
     """Solve the cooperative IK of one point.
 
@@ -112,7 +113,10 @@ def solve_ik(
         orientation: one :class:`~coopik.goals.Orientation` (or None: free) per end-effector, or
             None; the answer's ``orientation_errors`` [rad] say how well they hold.
         collision: collision avoidance (:class:`~coopik.goals.CollisionSettings`, a mapping, True
-            for the defaults, or None: off); the answer's ``clearance`` [m] is its least distance.
+            for the defaults, False: off, or None: on with the defaults where the model has
+            collision geometry, off for the paper's population algorithms); the answer's
+            ``clearance`` [m] is its least distance.
+        obstacles: :class:`coopik.Obstacle` shapes fixed in the world, checked against every link.
 
     Returns:
         The best configuration found; ``found`` is False, honestly, when the tolerance was not met.
@@ -126,7 +130,7 @@ def solve_ik(
     solver.check_robot(robot)
     settings = solver.check_settings(settings)
     objective = resolve_objective(objective, solver)
-    goals = None if orientation is None and collision is None else resolve_goals(robot, orientation, collision)
+    goals = resolve_goals(robot, orientation, collision, obstacles=obstacles, algorithm=algorithm)
     if goals is None and _plain(robot, target, relative, x_prev):
         # a compiled solver checks the values in its own call; a wrong one falls through to the
         # checks below, which say what is wrong

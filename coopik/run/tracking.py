@@ -95,7 +95,10 @@ def track_path(
     on_point: Callable[[int, IKSolution], None] | None = None,
     orientation=None,
     collision=None,
+    obstacles=None,
     object_rotations: np.ndarray | None = None,
+    object_positions: np.ndarray | None = None,
+    object_shape=None,
 ) -> TrackingResult:
     """Track a master path with the cooperative IK, point by point (paper Fig. 4).
 
@@ -126,9 +129,17 @@ def track_path(
         orientation: one :class:`~coopik.goals.Orientation` (or None: free) per end-effector,
             in the world frame, or None; see :mod:`coopik.goals`.
         collision: collision avoidance: a :class:`~coopik.goals.CollisionSettings`, a mapping
-            of its fields, True (clearance 0.02 m) or None (off).
+            of its fields, True (clearance 0.02 m), False (off) or None: on with the defaults
+            where the model has collision geometry, off for the paper's population algorithms
+            (:func:`coopik.goals.collision_default`).
+        obstacles: :class:`coopik.Obstacle` shapes fixed in the world (or task-file mappings),
+            checked against every link.
         object_rotations: (M, 3, 3) the held object's rotation at each point, which orientation
             targets with ``frame="object"`` turn with (:func:`track_object` passes its poses').
+        object_positions: (M, 3) [m] the held object's origin at each point (with ``object_shape``).
+        object_shape: the held object's shape (a box, cylinder or mesh :class:`coopik.Obstacle`
+            placed in the object's frame), a collision body at each point's pose, checked against
+            the obstacles and the links but the grippers (:func:`track_object` passes the poses).
 
     Returns:
         The tracked path. A point that misses the tolerance is kept and reported in
@@ -143,7 +154,17 @@ def track_path(
             ``resume`` nor ``overwrite`` is given, or holds a run that this one cannot resume.
     """
     inputs = _check(robot, path, relative, x0, algorithm, settings, rng, objective, resume=resume, overwrite=overwrite)
-    goals = resolve_goals(robot, orientation, collision, inputs.path.shape[0], object_rotations)
+    goals = resolve_goals(
+        robot,
+        orientation,
+        collision,
+        inputs.path.shape[0],
+        object_rotations,
+        obstacles=obstacles,
+        object_shape=object_shape,
+        object_positions=object_positions,
+        algorithm=inputs.algorithm,
+    )
     if goals is not None:
         inputs = replace(inputs, goals=goals)
     result = _empty_result(robot, inputs, warm_start)
@@ -184,8 +205,8 @@ def track_object(
         rng: as :func:`track_path`.
         progress: as :func:`track_path`.
         **options: the keyword options of :func:`track_path` (``objective``, ``out``,
-            ``orientation``, ``collision``, ...); an orientation target's ``frame: object``
-            turns with the object.
+            ``orientation``, ``collision``, ``obstacles``, ``object_shape``, ...); an orientation
+            target's ``frame: object`` turns with the object, and so does ``object_shape``.
 
     Returns:
         The :class:`TrackingResult`; its ``path`` is the master's grasp point and its
@@ -209,7 +230,17 @@ def track_object(
         )
     path, relative = master_and_relative(poses, grasps)
     return track_path(
-        robot, path, relative, x0, algorithm, settings, rng, progress, object_rotations=poses.rotations, **options
+        robot,
+        path,
+        relative,
+        x0,
+        algorithm,
+        settings,
+        rng,
+        progress,
+        object_rotations=poses.rotations,
+        object_positions=poses.positions,
+        **options,
     )
 
 
@@ -305,7 +336,9 @@ def _run(
     # a slightly infeasible solution (strict_bounds off) must not make the next x_prev invalid
     x_prev = np.clip(result.x[-1], lower, upper) if k else inputs.x0
     bar = None
-    chunk = FIRST_CHUNK if solver.batched else 1
+    # a held object that is a collision body moves its collision row at every point: one point per call
+    batched = solver.batched and not (goals is not None and goals.moves_object)
+    chunk = FIRST_CHUNK if batched else 1
     try:  # from here on the folder is locked: every way out must reach the finally that unlocks it
         warm_up(robot, inputs.algorithm, goals)  # so the first point's time is solving, not compiling
         bar = _progress(M, k, inputs.algorithm, progress)
@@ -323,7 +356,7 @@ def _run(
                 warm_start=warm_start,
                 goals=None if goals is None else goals.part(k, stop),
             )
-            if solver.batched and time.perf_counter() - begin < 0.25 * CHECKPOINT_INTERVAL:
+            if batched and time.perf_counter() - begin < 0.25 * CHECKPOINT_INTERVAL:
                 chunk *= 2  # compiled solvers: fewer, longer calls, so per-call costs stay small
             if goals is not None:  # measured here, whatever solved the points: a point off its goals is not found
                 part = goals.part(k, stop)

@@ -153,7 +153,9 @@ def goal_kernel(kernel: LocalKernel, goals) -> LocalKernel:
         goal_axes=np.ascontiguousarray(goals.axes * goals.weights[:, None]),
     )
     if goals.collision is not None:
-        arrays = goals.collision.arrays
+        arrays = goals.collision_arrays(
+            0
+        )  # a held object's placement at the first point (tracking passes one at a time)
         kernel = kernel._replace(
             obj_ints=arrays.obj_ints,
             obj_reals=arrays.obj_reals,
