@@ -135,6 +135,7 @@ def run_work(work: dict) -> dict:
                     objective=work["objective"],
                     out=folder,
                     resume=bool(prefix),
+                    collision=False,  # a study compares the algorithms on the paper's problem: no collision rows
                 )
             files = {name: (folder / name).read_bytes() for name in RUN_FILES}
     except CoopikError as err:

@@ -1,11 +1,15 @@
-"""A task file's ``task.orientation`` and ``task.collision``: checked at load, resolved to coopik.goals settings.
+"""A task file's goals: ``task.orientation``, ``task.collision``, ``task.obstacles``, ``task.object.shape``.
 
 ``task.orientation`` lists one target (or null, free) per end-effector, master first, each a
 mapping of :class:`coopik.goals.Orientation`'s fields; ``task.collision`` is ``true`` (the
-defaults), ``false``/null (off) or a mapping of :class:`coopik.goals.CollisionSettings`'s fields,
-its ``srdf`` relative to the task file. :func:`goal_problems` lists what is wrong with them as
-``(location, message)`` pairs; :func:`orientation_targets` and :func:`collision_settings` give
-the values ``coopik.track_path`` and ``coopik.track_object`` take.
+defaults), ``false`` (off), absent or null (the default: on where the model has collision
+geometry, off for the paper's population algorithms, :func:`coopik.goals.collision_default`)
+or a mapping of :class:`coopik.goals.CollisionSettings`'s fields, its ``srdf`` relative to the
+task file. ``task.obstacles`` lists shapes fixed in the world and ``task.object.shape`` is the
+held object's (:class:`coopik.Obstacle` entries, mesh files relative to the task file).
+:func:`goal_problems` lists what is wrong with them as ``(location, message)`` pairs;
+:func:`orientation_targets`, :func:`collision_settings`, :func:`obstacles` and
+:func:`object_shape` give the values ``coopik.track_path`` and ``coopik.track_object`` take.
 """
 
 from __future__ import annotations
@@ -19,9 +23,17 @@ import numpy as np
 
 from coopik.exceptions import CoopikError, FrameNotFound, InputError, SettingsError
 from coopik.goals import CollisionSettings, Orientation, as_collision, resolve_goals
+from coopik.model.collision.obstacles import OBJECT_SHAPES, SHAPES, Obstacle
 from coopik.task.errors import Loc
 
-__all__ = ["goal_problems", "robot_problems", "orientation_targets", "collision_settings"]
+__all__ = [
+    "goal_problems",
+    "robot_problems",
+    "orientation_targets",
+    "collision_settings",
+    "obstacles",
+    "object_shape",
+]
 
 _NUMBER_KEYS = ("axis", "direction", "rotation")  # keys whose lists must hold plain numbers
 _COLLISION_FIELDS = ("collision", "clearance", "srdf", "disabled")  # a SettingsError's field that is collision's
@@ -100,6 +112,33 @@ def _collision_problems(raw: Any, folder: Path) -> list[tuple[Loc, str]]:
     return []
 
 
+def _shape_problem(entry: Any, loc: Loc, folder: Path, kinds: tuple[str, ...]) -> list[tuple[Loc, str]]:
+    try:
+        Obstacle.from_dict(entry, folder, kinds)
+    except (SettingsError, InputError) as err:
+        field = getattr(err, "field", None)
+        return [(loc + (tuple(field.split(".")) if field else ()), str(err))]
+    return []
+
+
+def _obstacle_problems(task) -> list[tuple[Loc, str]]:
+    spec, folder = task.task, task.folder
+    problems: list[tuple[Loc, str]] = []
+    raw = spec.obstacles
+    if raw is not None:
+        if not isinstance(raw, list):
+            return [(("task", "obstacles"), f"expected a list of shapes ({', '.join(SHAPES)}) with poses, got {raw!r}")]
+        for i, entry in enumerate(raw):
+            problems += _shape_problem(entry, ("task", "obstacles", i), folder, SHAPES)
+    if spec.object is not None and spec.object.shape is not None:
+        problems += _shape_problem(spec.object.shape, ("task", "object", "shape"), folder, OBJECT_SHAPES)
+    if (raw or (spec.object is not None and spec.object.shape is not None)) and spec.collision is False:
+        problems.append(
+            (("task", "collision"), "obstacles and an object shape need collision avoidance: remove 'collision: false'")
+        )
+    return problems
+
+
 def goal_problems(task) -> list[tuple[Loc, str]]:
     """What is wrong with ``task.orientation`` and ``task.collision`` of a validated task file.
 
@@ -119,6 +158,7 @@ def goal_problems(task) -> list[tuple[Loc, str]]:
             end_effectors = shipped_model(task.robot.model).end_effectors
         problems += _orientation_problems(spec.orientation, len(end_effectors), spec.object is not None)
     problems += _collision_problems(spec.collision, task.folder)
+    problems += _obstacle_problems(task)
     return problems
 
 
@@ -131,9 +171,11 @@ def orientation_targets(task) -> list[Orientation | None] | None:
     return targets if any(t is not None for t in targets) else None
 
 
-def collision_settings(task) -> CollisionSettings | None:
-    """``task.collision`` as :class:`~coopik.goals.CollisionSettings` (its SRDF made absolute), or None (off)."""
+def collision_settings(task) -> CollisionSettings | bool | None:
+    """``task.collision`` as :class:`~coopik.goals.CollisionSettings` (its SRDF made absolute), False (off) or None (the default)."""
     raw = task.task.collision
+    if raw is None or raw is False:
+        return raw
     if isinstance(raw, Mapping):
         values = dict(raw)
         values["disabled"] = tuple(tuple(pair) for pair in values.get("disabled", []))
@@ -141,6 +183,19 @@ def collision_settings(task) -> CollisionSettings | None:
             values["srdf"] = str((task.folder / Path(values["srdf"]).expanduser()).resolve())
         raw = values
     return as_collision(raw)
+
+
+def obstacles(task) -> tuple[Obstacle, ...]:
+    """``task.obstacles`` as :class:`~coopik.Obstacle` shapes (mesh paths made absolute)."""
+    return tuple(Obstacle.from_dict(entry, task.folder) for entry in task.task.obstacles or [])
+
+
+def object_shape(task) -> Obstacle | None:
+    """``task.object.shape`` as an :class:`~coopik.Obstacle` in the object's frame, or None."""
+    spec = task.task.object
+    if spec is None or spec.shape is None:
+        return None
+    return Obstacle.from_dict(spec.shape, task.folder, OBJECT_SHAPES)
 
 
 def robot_problems(task, robot) -> list[tuple[Loc, str]]:
@@ -152,10 +207,21 @@ def robot_problems(task, robot) -> list[tuple[Loc, str]]:
     here: Loc = ("task", "collision")
     settings = collision_settings(task)
     rotations = np.eye(3)[None] if task.task.object is not None else None
+    positions = np.zeros((1, 3)) if task.task.object is not None else None
     try:
-        resolve_goals(robot, orientation_targets(task), settings, 1, rotations)
+        resolve_goals(
+            robot,
+            orientation_targets(task),
+            settings,
+            1,
+            rotations,
+            obstacles=obstacles(task),
+            object_shape=object_shape(task),
+            object_positions=positions,
+            algorithm=task.solver.algorithm,
+        )
     except FrameNotFound as err:
-        pairs = [] if settings is None else list(settings.disabled)
+        pairs = list(settings.disabled) if isinstance(settings, CollisionSettings) else []
         index = next((i for i, pair in enumerate(pairs) if err.name in pair), None)
         return [(here + (("disabled", index) if index is not None else ("disabled",)), str(err))]
     except InputError as err:  # an SRDF file that cannot be parsed

@@ -69,6 +69,9 @@ class ObjectSpec(Spec):
     # "tangent" (its x axis along the path), one heading or one per point [rad], about the world z axis
     yaw: Literal["tangent"] | StrictFloat | StrictInt | list[StrictFloat | StrictInt] = "tangent"
     grasps: Annotated[list[Vec3], Field(min_length=1)]  # [m] in the object frame, one per end-effector, master first
+    # {box: [sx, sy, sz]}, {cylinder: {radius, length}} or {mesh: file, scale}, with a pose in the
+    # object frame: a collision body (coopik.model.collision.obstacles), checked in coopik.task.goals
+    shape: Any = None
 
 
 class TaskSpec(Spec):
@@ -88,6 +91,7 @@ class TaskSpec(Spec):
     # by the settings classes themselves, so that each problem names its entry's field and line.
     orientation: Any = None
     collision: Any = None
+    obstacles: Any = None  # shapes fixed in the world ({box: ..., pose: ...}, ...), checked in coopik.task.goals
 
 
 class SolverSpec(Spec):

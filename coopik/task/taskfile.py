@@ -319,12 +319,12 @@ class Task(Spec):
         """``task.orientation``: one :class:`~coopik.goals.Orientation` (None: free) per end-effector, or None."""
         return goals.orientation_targets(self)
 
-    def collision_settings(self) -> CollisionSettings | None:
-        """``task.collision`` as :class:`~coopik.goals.CollisionSettings` (the SRDF's path absolute), or None: off."""
+    def collision_settings(self) -> CollisionSettings | bool | None:
+        """``task.collision`` as :class:`~coopik.goals.CollisionSettings` (the SRDF's path absolute), False: off, or None: the default."""
         return goals.collision_settings(self)
 
     def goal_options(self, robot: CooperativeRobot) -> dict[str, Any]:
-        """``orientation`` and ``collision`` as ``coopik.track_path`` takes them, checked against ``robot``.
+        """``orientation``, ``collision`` (and ``obstacles``, ``object_shape`` when given) as ``coopik.track_path`` takes them, checked against ``robot``.
 
         Raises:
             TaskError: ``task.collision`` names a link the robot does not have, an SRDF that
@@ -333,7 +333,12 @@ class Task(Spec):
         problems = goals.robot_problems(self, robot)
         if problems:
             raise self._error(*problems[0])
-        return {"orientation": self.orientation_targets(), "collision": self.collision_settings()}
+        options = {"orientation": self.orientation_targets(), "collision": self.collision_settings()}
+        if self.task.obstacles:
+            options["obstacles"] = goals.obstacles(self)
+        if self.task.object is not None and self.task.object.shape is not None:
+            options["object_shape"] = goals.object_shape(self)
+        return options
 
     def check(self, robot: CooperativeRobot) -> None:
         """Check everything that depends on the robot (relative count, initial configuration, goals).

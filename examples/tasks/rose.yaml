@@ -42,6 +42,7 @@ task:
   path:
     type: rose
     points: 200
+  collision: false       # the paper's set-up: no collision avoidance (on by default for models with collision geometry)
 
 solver:
   algorithm: sde

@@ -41,6 +41,7 @@ task:
   path:
     type: sinusoidal
     points: 200
+  collision: false       # the paper's set-up: no collision avoidance (on by default for models with collision geometry)
 
 solver:
   algorithm: sde

@@ -32,6 +32,7 @@ task:
       - [0.75, 0.15, 0.35]
       - [0.45, 0.15, 0.35]
       - [0.60, 0.00, 0.35]
+  collision: false       # the paper's set-up: no collision avoidance (on by default for models with collision geometry)
 
 solver:
   algorithm: sde
