@@ -61,11 +61,15 @@ def cold(robot, algorithm: str, n: int, tolerance: float, seed: int) -> dict:
     lower, upper = robot.bounds
     objective = coopik.ProblemSettings(tolerance=tolerance)
     middle = robot.middle  # computed once: the timed calls measure the solve, not this property
-    coopik.solve_ik(robot, P[0, 0], P[0, 1:] - P[0, 0], middle, algorithm, objective=objective)  # warm-up
+    coopik.solve_ik(
+        robot, P[0, 0], P[0, 1:] - P[0, 0], middle, algorithm, objective=objective, collision=False
+    )  # warm-up
     times, ok, phases = np.empty(n), np.zeros(n, dtype=bool), {}
     for i in range(n):
         start = time.perf_counter()
-        sol = coopik.solve_ik(robot, P[i, 0], P[i, 1:] - P[i, 0], middle, algorithm, rng=i, objective=objective)
+        sol = coopik.solve_ik(
+            robot, P[i, 0], P[i, 1:] - P[i, 0], middle, algorithm, rng=i, objective=objective, collision=False
+        )
         times[i] = time.perf_counter() - start
         errors = np.linalg.norm(robot.positions(sol.x)[0] - P[i], axis=1)
         ok[i] = errors.max() <= tolerance and bool(np.all((sol.x > lower) & (sol.x < upper)))
@@ -86,7 +90,14 @@ def tiago_circle(algorithm: str, tolerance: float | None) -> dict:
     p = robot.positions(x0)[0]
     path = coopik.paths.circular(30, center=(p[0, 0] - 0.05, p[0, 1]), radius=0.05, z=p[0, 2])
     res = coopik.track_path(
-        robot, path, p[1:] - p[0], x0, algorithm, progress=False, objective=coopik.ProblemSettings(tolerance=tolerance)
+        robot,
+        path,
+        p[1:] - p[0],
+        x0,
+        algorithm,
+        progress=False,
+        objective=coopik.ProblemSettings(tolerance=tolerance),
+        collision=False,  # the plain IK's figures, as before collision avoidance was on by default
     )
     return {
         "within": int((res.errors.max(axis=1) <= 1e-6).sum()),

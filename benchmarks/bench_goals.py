@@ -34,11 +34,14 @@ from coopik.goals import Orientation
 BUDGET = 0.1e-3  # [s] the budget per point with collision avoidance
 FACING = paper.RELATIVE[0] / np.linalg.norm(paper.RELATIVE[0])
 SETUPS = {
-    "plain": (paper.RELATIVE, {}),
+    "plain": (paper.RELATIVE, {"collision": False}),
     "collision": (paper.RELATIVE, {"collision": {"clearance": 0.02}}),
     "facing": (
         paper.RELATIVE,
-        {"orientation": [Orientation(direction=tuple(FACING)), Orientation(direction=tuple(-FACING))]},
+        {
+            "orientation": [Orientation(direction=tuple(FACING)), Orientation(direction=tuple(-FACING))],
+            "collision": False,
+        },
     ),
     "short + collision": (0.5 * paper.RELATIVE, {"collision": {"clearance": 0.02}}),
 }

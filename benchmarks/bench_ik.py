@@ -173,7 +173,9 @@ def _warm_up(robot, algorithms) -> None:
     for alg in algorithms:
         settings = make_settings(alg, max_generations=3)
         for warm in (False, True):
-            coopik.solve_ik(robot, target[0], target[1:] - target[0], X0, alg, settings, rng=0, warm_start=warm)
+            coopik.solve_ik(
+                robot, target[0], target[1:] - target[0], X0, alg, settings, rng=0, warm_start=warm, collision=False
+            )
 
 
 def _track(robot, algorithm, path, seed, warm_start):
@@ -188,6 +190,7 @@ def _track(robot, algorithm, path, seed, warm_start):
         algorithm,
         rng=seed,
         progress=False,
+        collision=False,  # the paper's set-up
         warm_start=warm_start,
         on_point=lambda k, sol: stamps.append(time.perf_counter()),
     )
@@ -329,7 +332,14 @@ def part_random(robot, n, seed, warm_start):
     for i in range(n):
         t0 = time.perf_counter()
         sol = coopik.solve_ik(
-            robot, P[i, 0], P[i, 1:] - P[i, 0], robot.middle, "sde", rng=seed + 1 + i, warm_start=warm_start
+            robot,
+            P[i, 0],
+            P[i, 1:] - P[i, 0],
+            robot.middle,
+            "sde",
+            rng=seed + 1 + i,
+            warm_start=warm_start,
+            collision=False,
         )
         wall[i] = time.perf_counter() - t0
         t[i], gens[i], found[i], emax[i] = sol.time, sol.generations, sol.found, sol.errors.max()

@@ -188,6 +188,7 @@ def make_coopik(robot: coopik.CooperativeRobot, algorithm: str, tolerance: float
             algorithm=algorithm,
             rng=next(calls),
             objective=objective,
+            collision=False,  # the peers have no collision avoidance
         )
         return sol.x
 
@@ -228,6 +229,7 @@ def run_track_path(robot, algorithm: str, tolerance: float, path: np.ndarray) ->
         algorithm=algorithm,
         rng=0,
         progress=False,
+        collision=False,
         objective=coopik.ProblemSettings(tolerance=tolerance),
     )
     wall = time.perf_counter() - t0

@@ -21,7 +21,9 @@ __all__ = ["tracked_run", "main"]
 
 def tracked_run(robot: coopik.CooperativeRobot, m: int) -> coopik.TrackingResult:
     """The paper's circular path from its part-1 x0, tracked by the default solver (hybrid)."""
-    return coopik.track_path(robot, coopik.paths.circular(m), paper.RELATIVE, paper.x0(1), rng=1, progress=False)
+    return coopik.track_path(
+        robot, coopik.paths.circular(m), paper.RELATIVE, paper.x0(1), rng=1, progress=False, collision=False
+    )
 
 
 def main(argv: list[str] | None = None) -> None:

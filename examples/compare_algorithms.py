@@ -10,7 +10,7 @@ path = coopik.paths.rose(200)[:20]
 
 print(f"{'algorithm':<10} {'RMS e1 [m]':>11} {'RMS e2 [m]':>11} {'found':>6} {'motion':>8} {'median [ms]':>12}")
 for name in coopik.algorithms():
-    res = coopik.track_path(robot, path, [[0.0, -0.5, 0.0]], x0, algorithm=name, rng=1, progress=False)
+    res = coopik.track_path(robot, path, [[0.0, -0.5, 0.0]], x0, algorithm=name, rng=1, progress=False, collision=False)
     e1, e2 = res.rms
     print(
         f"{name:<10} {e1:>11.2e} {e2:>11.2e} {int(res.found.sum()):>3}/{res.n_points} {res.motion[1:].mean():>8.4f} "
