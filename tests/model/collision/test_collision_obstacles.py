@@ -10,9 +10,8 @@ import trimesh
 
 import coopik
 from coopik.exceptions import SettingsError
-from coopik.model.collision import WORLD, CollisionModel
+from coopik.model.collision import OBJECT, WORLD, CollisionModel
 from coopik.model.collision.obstacles import Obstacle, as_obstacles
-from coopik.model.collision.pairs import OBJECT
 
 N = 40  # random configurations per obstacle kind
 EXACT = (coal.Box, coal.Sphere, coal.Capsule)  # shapes the kernels hold exactly
