@@ -129,7 +129,8 @@ def goal_frames(
     if collision:
         from coopik.goals import resolve_goals
 
-        resolved = resolve_goals(robot, None, collision)
+        # the obstacles of the run count for the closest pair; the held object's shape does not here
+        resolved = resolve_goals(robot, None, collision, obstacles=goals.get("obstacles"))
         model = resolved.collision
         clearance, pair, witness = model.closest_points(X)
         pair_names = [model.pairs[p].name if p >= 0 else "" for p in pair]

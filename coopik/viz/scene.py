@@ -3,15 +3,18 @@
 The scene holds the robots (their URDF visuals, placed by Pinocchio's
 :class:`~pinocchio.visualize.MeshcatVisualizer`), the desired path of every end-effector
 (green line), the path obtained by the solver (blue line), the current targets (green
-spheres) and the held object, drawn as a bar from the master end-effector to each other one.
+spheres) and the held object, drawn as a bar from the master end-effector to each other one
+(and as its collision shape where the run gave one), and the world obstacles of the run.
 A motion becomes one meshcat animation: geometry is sent once, each frame only holds poses.
 """
 
 from __future__ import annotations
 
 import math
+import tempfile
 import warnings
 from collections.abc import Sequence
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -36,6 +39,7 @@ COLORS = {
     "obtained": 0x1F5FD1,  # paths the end-effectors actually followed
     "object": 0x8E44AD,  # the held object (bars between end-effectors)
     "floor": 0xB4B4B4,  # the floor grid
+    "obstacle": 0xC0392B,  # world obstacles (task.obstacles)
 }
 
 ROOT = "coopik"
@@ -45,6 +49,8 @@ TARGETS_NODE = f"{ROOT}/targets"
 OBJECT_NODE = f"{ROOT}/object"
 CAMERA_OBJECT_NODE = "/Cameras/default/rotated/<object>"
 FLOOR_NODE = f"{ROOT}/floor"
+OBSTACLES_NODE = f"{ROOT}/obstacles"
+SHAPE_NODE = f"{ROOT}/object_shape"  # the held object's collision shape, placed at its pose per frame
 
 FLOOR_SPACING = 0.25  # [m] between floor grid lines
 TARGET_RADIUS = 0.025  # [m] big enough to see at room scale, small next to a gripper
@@ -307,8 +313,9 @@ class Scene:
         fps: float,
         placements: np.ndarray,
         goal: GoalFrames | None = None,
+        shape_poses: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> meshcat.animation.Animation:
-        """Per-frame transforms of the robot visuals, target spheres, object bars and goal markers."""
+        """Per-frame transforms of the robot visuals, target spheres, object bars, goal markers and object shape."""
         import pinocchio as pin
 
         anim = import_meshcat().animation.Animation(default_framerate=fps)
@@ -335,7 +342,32 @@ class Scene:
                 bar.set_property("scale", "vector3", scale)
             if goal is not None:
                 self.goal_markers.animate(frame, goal, i)
+            if shape_poses is not None:
+                frame[SHAPE_NODE].set_property("position", "vector3", shape_poses[0][i].tolist())
+                frame[SHAPE_NODE].set_property("quaternion", "quaternion", shape_poses[1][i].tolist())
         return anim
+
+    def draw_bodies(self, goals: dict | None, frames: np.ndarray, start_frame: int):
+        """Draw the run's obstacles and the held object's shape (a run's goals summary); the shape's poses per frame.
+
+        Returns:
+            ``(positions (F, 3), quaternions (F, 4))`` of the object at ``frames``, or None without a shape.
+        """
+        self.vis[OBSTACLES_NODE].delete()
+        self.vis[SHAPE_NODE].delete()
+        if not goals:
+            return None
+        for k, entry in enumerate(goals.get("obstacles") or []):
+            _draw_shape(self.vis[f"{OBSTACLES_NODE}/{k}"], entry, COLORS["obstacle"])
+        shape, poses = goals.get("object_shape"), goals.get("object_poses")
+        if not shape or not poses:
+            return None
+        _draw_shape(self.vis[f"{SHAPE_NODE}/shape"], shape, COLORS["object"], opacity=0.6)
+        positions = np.asarray(poses["positions"], dtype=float)[frames]
+        quaternions = np.asarray(poses["quaternions"], dtype=float)[frames]
+        start = int(np.abs(frames - start_frame).argmin())
+        self.vis[SHAPE_NODE].set_transform(pose_matrix(positions[start], quaternions[start], [1, 1, 1]))
+        return positions, quaternions
 
     def load_motion(
         self,
@@ -370,9 +402,49 @@ class Scene:
         goal = goal_frames(self.robot, goals, X[frames], shown, frames)
         self.goal_markers.draw(goal, int(np.abs(frames - start_frame).argmin()))
         self._set_legend(goal, [] if goal is None or len(X) < 2 else goal_notes(goal, frames))
+        shape_poses = self.draw_bodies(goals, frames, start_frame)
         if len(X) < 2:
             return None
-        return self.animation(X[frames], shown, ee[frames], fps, placements, goal)
+        return self.animation(X[frames], shown, ee[frames], fps, placements, goal, shape_poses)
+
+
+def _draw_shape(node: Any, entry: dict, color: int, opacity: float = 1.0) -> None:
+    """An obstacle's or object's shape (a task-file entry, :meth:`coopik.Obstacle.to_dict`) at its pose under ``node``."""
+    import pinocchio as pin
+
+    g = import_meshcat().geometry
+    material = g.MeshLambertMaterial(color=color, opacity=opacity, transparent=opacity < 1.0)
+    pose = entry.get("pose", {})
+    local = pose_matrix(pose.get("xyz", [0.0, 0.0, 0.0]), pose.get("quaternion", [0, 0, 0, 1]), [1, 1, 1])
+    upright = np.eye(4)  # meshcat's cylinders stand along y, the shapes' along z
+    upright[:3, :3] = pin.rpy.rpyToMatrix(math.pi / 2, 0.0, 0.0)
+    if "box" in entry:
+        node.set_object(g.Box(entry["box"]), material)
+    elif "sphere" in entry:
+        node.set_object(g.Sphere(entry["sphere"]), material)
+    elif "cylinder" in entry or "capsule" in entry:
+        size = entry.get("cylinder") or entry["capsule"]
+        node.set_object(g.Cylinder(size["length"], size["radius"]), material)
+        if "capsule" in entry:
+            for end in (-0.5, 0.5):
+                cap = node[f"cap{end:+}"]
+                cap.set_object(g.Sphere(size["radius"]), material)
+                cap.set_transform(pose_matrix([0.0, end * size["length"], 0.0], [0, 0, 0, 1], [1, 1, 1]))
+        local = local @ upright
+    else:
+        readers = {".stl": g.StlMeshGeometry, ".obj": g.ObjMeshGeometry, ".dae": g.DaeMeshGeometry}
+        reader = readers.get(Path(entry["mesh"]).suffix.lower())
+        if reader is None:  # another format trimesh reads: sent as STL
+            import trimesh
+
+            with tempfile.TemporaryDirectory() as folder:
+                copy = Path(folder) / "mesh.stl"
+                trimesh.load(entry["mesh"], force="mesh").export(copy)
+                node.set_object(g.StlMeshGeometry.from_file(str(copy)), material)
+        else:
+            node.set_object(reader.from_file(entry["mesh"]), material)
+        local = local @ np.diag([*entry.get("scale", [1.0, 1.0, 1.0]), 1.0])
+    node.set_transform(local)
 
 
 def sampled_frames(m: int, max_frames: int | None = MAX_FRAMES) -> np.ndarray:
