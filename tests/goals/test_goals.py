@@ -72,7 +72,7 @@ def test_collision_switches_and_all_free_targets_ask_for_nothing(youbot_pair) ->
     assert as_collision(None) is None and as_collision(False) is None
     assert as_collision(True) == CollisionSettings()
     assert as_collision({"clearance": 0.05}).clearance == 0.05
-    assert resolve_goals(youbot_pair, [None, None], None) is None
+    assert resolve_goals(youbot_pair, [None, None], False) is None
 
 
 def test_a_full_rotation_is_the_tool_x_and_z_axes_along_its_columns(youbot_pair) -> None:

@@ -81,7 +81,7 @@ def test_only_nulls_ask_for_no_orientation(tmp_path):
     "text, expected",
     [
         ("true", CollisionSettings()),
-        ("false", None),
+        ("false", False),
         ("null", None),
         ("{clearance: 0.05}", CollisionSettings(clearance=0.05)),
         (
@@ -227,7 +227,8 @@ def _header(folder: Path) -> list[str]:
 def test_circle_facing_runs_with_its_targets_and_reports_the_orientation_errors(tmp_path, capsys):
     job, result = _track(EXAMPLES / "circle_facing.yaml", tmp_path / "run")
     assert [t.direction for t in job.goals["orientation"]] == [(0.0, -1.0, 0.0), (0.0, 1.0, 0.0)]
-    assert result.completed == 3 and result.orientation_errors.shape == (3, 2) and result.clearance is None
+    assert result.completed == 3 and result.orientation_errors.shape == (3, 2)
+    assert result.clearance.shape == (3,)  # on by default: the youBots have collision geometry
     assert np.isfinite(result.orientation_errors).all()
     assert result.goals["orientation"][1]["direction"] == [0.0, 1.0, 0.0]
     assert {"orientation_error_mm1_tool", "orientation_error_mm2_tool"} <= set(_header(tmp_path / "run"))
