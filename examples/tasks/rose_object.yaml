@@ -7,6 +7,12 @@
 # task.object.grasps  each gripper's point on the bar, in the bar's frame [m], master first:
 #                     the grippers hold its two ends, +-0.25 m on its y axis, so the bar stays
 #                     across the direction of travel. Gripper k's target is p_obj + R_obj g_k.
+# task.object.shape   the bar as a collision body: a box 0.6 m along its y axis (5 cm past each
+#                     grasp), 3 cm square, kept 0.02 m from the bases and arms (not from the
+#                     grippers that hold it nor their wrists; see docs/goals.md).
+#
+# Collision avoidance is on by default (the youBots have collision geometry): the bases no
+# longer pass through each other where the rose turns.
 #
 # Solved with hybrid (the default) to 1e-9 m. `coopik track examples/tasks/rose_object.yaml`
 # writes the results and animation.html, where the bar (purple) turns as it is carried.
@@ -27,6 +33,7 @@ task:
     path: {type: rose, points: 200}
     yaw: tangent
     grasps: [[0.0, 0.25, 0.0], [0.0, -0.25, 0.0]]
+    shape: {box: [0.03, 0.6, 0.03]}
 
 output:
   dir: ../../results/rose_object

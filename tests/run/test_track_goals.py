@@ -47,7 +47,7 @@ def test_approach_axes_stay_horizontal_and_facing_each_other_along_the_whole_cir
 
 def test_the_short_circle_keeps_the_clearance_by_coal_at_every_point(youbot_pair) -> None:
     robot, path = youbot_pair, coopik.paths.circular(200)
-    free = coopik.track_path(robot, path, SHORT, paper.x0(1), progress=False)
+    free = coopik.track_path(robot, path, SHORT, paper.x0(1), progress=False, collision=False)
     model = resolve_goals(robot, None, True).collision
     assert model.clearances(free.x)[0].min() < 0  # without avoidance the bases overlap
     result = coopik.track_path(robot, path, SHORT, paper.x0(1), progress=False, collision={"clearance": 0.02})
@@ -63,8 +63,10 @@ def test_a_clearance_no_configuration_keeps_is_reported_not_found(youbot_pair) -
     relative = np.array([[0.0, -0.01, 0.0]])
     sol = coopik.solve_ik(youbot_pair, target, relative, paper.x0(1), "lm", collision={"clearance": 0.02})
     assert not sol.found and sol.clearance < 0.02
-    plain = coopik.solve_ik(youbot_pair, target, relative, paper.x0(1), "lm")
+    plain = coopik.solve_ik(youbot_pair, target, relative, paper.x0(1), "lm", collision=False)
     assert plain.found and plain.clearance is None
+    default = coopik.solve_ik(youbot_pair, target, relative, paper.x0(1), "lm")  # on by default for lm
+    assert not default.found and default.clearance < 0.02
 
 
 def test_a_full_gripper_rotation_is_reached_exactly(youbot_pair) -> None:
