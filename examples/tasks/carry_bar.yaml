@@ -3,7 +3,9 @@
 # on the bar for each gripper, both grippers' approach axes along the bar (facing each other,
 # turning with it), and no two collision objects closer than 0.02 m.
 #
-# task.object        the bar's path and yaw; grasps in the bar's frame [m], master first.
+# task.object        the bar's path and yaw; grasps in the bar's frame [m], master first;
+#                    shape: the bar as a collision body (0.6 m along its y axis, 3 cm square),
+#                    kept from the bases and arms, not from the grippers holding it.
 # task.orientation   frame: object: the directions are in the bar's frame and turn with it;
 #                    the master's approach axis (tool z) along the bar's -y, towards the other
 #                    grasp, the follower's along +y.
@@ -28,6 +30,7 @@ task:
     path: {type: sinusoidal, points: 200}
     yaw: tangent
     grasps: [[0.0, 0.25, 0.0], [0.0, -0.25, 0.0]]
+    shape: {box: [0.03, 0.6, 0.03]}
   orientation:
     - {axis: z, direction: [0.0, -1.0, 0.0], frame: object}
     - {axis: z, direction: [0.0, 1.0, 0.0], frame: object}
