@@ -170,7 +170,7 @@ def run(args, job: TrackJob, live: Live):
     if job.goals.get("collision") is None and not job.goals.get("obstacles") and not job.goals.get("object_shape"):
         from coopik.goals import collision_default
 
-        print(f"note: {collision_default(job.robot, job.algorithm)[1]}", file=sys.stderr)
+        print(f"note: {collision_default(job.robot, job.algorithm)[1]}")  # stdout: stderr is for problems
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ResultsWarning)  # the report says it, on one line

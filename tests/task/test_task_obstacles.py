@@ -91,3 +91,19 @@ def test_collision_false_is_kept_apart_from_not_given(tmp_path):
     task = load_task(write(tmp_path, BASE + "  collision: false\n"))
     assert task.collision_settings() is False
     assert task.goal_options(task.build_robot())["collision"] is False
+
+
+@pytest.mark.slow
+def test_coopik_track_avoids_collisions_by_default_and_collision_false_turns_it_off(tmp_path, capsys):
+    from coopik.cli import commands as cli
+
+    base = BASE.replace("[[0.0, -0.5, 0.0]]", "[[0.0, -0.3, 0.0]]")  # grippers 0.3 m apart
+    header = {}
+    for name, extra in (("default", ""), ("off", "  collision: false\n")):
+        file = write(tmp_path, base + extra, f"{name}.yaml")
+        out = tmp_path / name
+        cli.main(["track", str(file), "--points", "3", "--out", str(out), "--no-html", "--no-plots", "--no-progress"])
+        header[name] = (out / "metrics.csv").read_text().splitlines()[0].split(",")
+        header[name + " note"] = capsys.readouterr().out
+    assert "clearance" in header["default"] and "clearance" not in header["off"]
+    assert "on by default" in header["default note"] and "note:" not in header["off note"]
