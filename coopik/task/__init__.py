@@ -32,8 +32,8 @@ Sizes are limited before anything is allocated: ``task.path.points`` to
 a run of that many points and that population needs to the memory available.
 
 The package: :mod:`~coopik.task.schema` (the sections), :mod:`~coopik.task.taskfile` (the
-:class:`Task` and what it resolves to), :mod:`~coopik.task.goals` (``task.orientation`` and
-``task.collision``), :mod:`~coopik.task.sizes` (a run against the memory available),
+:class:`Task` and what it resolves to), :mod:`~coopik.task.goals` (``task.orientation``,
+``task.collision``, ``task.obstacles`` and ``task.object.shape``), :mod:`~coopik.task.sizes` (a run against the memory available),
 :mod:`~coopik.task.loader` (reading YAML) and :mod:`~coopik.task.errors` (problems as fields,
 lines and messages). See docs/goals.md for orientation targets and collision avoidance.
 """
