@@ -31,6 +31,7 @@ _LAZY = {
     "TimedMotion": "run.motion",
     "Orientation": "goals",
     "CollisionSettings": "goals",
+    "Obstacle": "model.collision.obstacles",
     "LMSettings": "solvers",
     "HybridSettings": "solvers",
     "algorithms": "solvers",
@@ -61,6 +62,7 @@ if TYPE_CHECKING:  # for type checkers and IDEs: the same names, imported eagerl
     from coopik import exceptions, optimizers, paths, poses, solvers
     from coopik.exceptions import CoopikError
     from coopik.goals import CollisionSettings, Orientation
+    from coopik.model.collision.obstacles import Obstacle
     from coopik.model.robot import CooperativeRobot
     from coopik.motion.timing import retime
     from coopik.motion.trajectory import TimedMotion
@@ -105,6 +107,7 @@ __all__ = [
     "TimedMotion",
     "Orientation",
     "CollisionSettings",
+    "Obstacle",
     "LMSettings",
     "HybridSettings",
     "algorithms",

@@ -29,6 +29,7 @@ def solve_ik(
     warm_start: bool = False,
     orientation=None,
     collision=None,
+    obstacles=None,
 ) -> IKSolution:
     """Solve the cooperative IK of one point.
 
@@ -48,7 +49,10 @@ def solve_ik(
         orientation: one :class:`~coopik.goals.Orientation` (or None: free) per end-effector, or
             None; the answer's ``orientation_errors`` [rad] say how well they hold.
         collision: collision avoidance (:class:`~coopik.goals.CollisionSettings`, a mapping, True
-            for the defaults, or None: off); the answer's ``clearance`` [m] is its least distance.
+            for the defaults, False: off, or None: on with the defaults where the model has
+            collision geometry, off for the paper's population algorithms); the answer's
+            ``clearance`` [m] is its least distance.
+        obstacles: :class:`coopik.Obstacle` shapes fixed in the world, checked against every link.
 
     Returns:
         The best configuration found; ``found`` is False, honestly, when the tolerance was not met.
@@ -58,5 +62,5 @@ def solve_ik(
             target beyond any reach.
         SettingsError: an unknown algorithm or invalid settings.
     """
-    problem = bound(robot, algorithm, settings, objective, orientation, collision)
+    problem = bound(robot, algorithm, settings, objective, orientation, collision, obstacles)
     return problem.solve(target, relative, x_prev, rng=rng, warm_start=warm_start)

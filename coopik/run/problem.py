@@ -45,6 +45,8 @@ class Problem:
     objective: ProblemSettings  # tolerances and the paper objective's settings, resolved for the solver
     orientation: Any = None  # the orientation targets as given (one per end-effector, None: free), or None
     collision: Any = None  # the collision avoidance as given (CollisionSettings, mapping, True), or None: off
+    obstacles: Any = None  # shapes fixed in the world (coopik.Obstacle or task-file mappings), or None
+    object_shape: Any = None  # the held object's shape in its frame, a collision body (None: none)
     goals: Goals | None = None  # the goals of one point (None: positions only)
     steps: StepLimits | None = None  # the largest step of each joint between path points (None: not checked)
 
@@ -58,13 +60,25 @@ class Problem:
         """[rad] the orientation targets' tolerance."""
         return float(self.objective.angle_tolerance)
 
-    def path_goals(self, points: int, object_rotations: np.ndarray | None = None) -> Goals | None:
-        """The goals of a path of ``points`` points (object-frame directions turn with ``object_rotations``)."""
+    def path_goals(
+        self, points: int, object_rotations: np.ndarray | None = None, object_positions: np.ndarray | None = None
+    ) -> Goals | None:
+        """The goals of a path of ``points`` points (a held object's frame and shape follow its poses)."""
         if self.goals is None:
             return None
         if points == 1 and object_rotations is None and not self.goals.held:
             return self.goals
-        return resolve_goals(self.robot, self.orientation, self.collision, points, object_rotations)
+        return resolve_goals(
+            self.robot,
+            self.orientation,
+            self.collision,
+            points,
+            object_rotations,
+            obstacles=self.obstacles,
+            object_shape=self.object_shape,
+            object_positions=object_positions,
+            algorithm=self.algorithm,
+        )
 
     def judge(
         self,
@@ -181,6 +195,7 @@ class Problem:
         overwrite: bool = False,
         on_point: Callable[[int, IKSolution], None] | None = None,
         object_rotations: np.ndarray | None = None,
+        object_positions: np.ndarray | None = None,
         planner: str = "multistart",
     ):
         """Track a master path (see :func:`coopik.track_path` for the arguments and what is raised).
@@ -204,6 +219,7 @@ class Problem:
             overwrite=overwrite,
             on_point=on_point,
             object_rotations=object_rotations,
+            object_positions=object_positions,
             planner=planner,
         )
 
@@ -216,6 +232,8 @@ def bind(
     objective: ProblemSettings | None = None,
     orientation: Any = None,
     collision: Any = None,
+    obstacles: Any = None,
+    object_shape: Any = None,
     max_step: Mapping[str, float] | bool | None = None,
 ) -> Problem:
     """Bind a problem once: resolve the solver, settings, tolerances, goals and step limits.
@@ -227,7 +245,11 @@ def bind(
         objective: the tolerance (None: the solver's default) and the paper objective's settings.
         orientation: one :class:`~coopik.goals.Orientation` (or None: free) per end-effector, or None.
         collision: collision avoidance (:class:`~coopik.goals.CollisionSettings`, a mapping, True
-            for the defaults, or None: off).
+            for the defaults, False: off, or None: on with the defaults where the model has
+            collision geometry, off for the paper's population algorithms).
+        obstacles: :class:`coopik.Obstacle` shapes fixed in the world, checked against every link.
+        object_shape: the held object's shape in its frame (box, cylinder or mesh), a collision
+            body at every tracked point's pose.
         max_step: the largest step between consecutive path points per kind (``angle`` [rad],
             ``length`` [m]) or joint name, over :data:`coopik.run.continuity.DEFAULT_MAX_STEP`;
             None for the defaults, False to check no continuity.
@@ -240,15 +262,23 @@ def bind(
     solver.check_robot(robot)
     settings = solver.check_settings(settings)
     objective = resolve_objective(objective, solver)
-    goals = None
-    if orientation is not None or collision is not None:
-        targets = as_orientations(orientation, robot.n_ee)
-        # directions in the object's frame turn with it: they are resolved per path
-        # (Problem.path_goals); checked here against an object that does not turn
-        held = any(t is not None and t.frame == "object" for t in targets or [])
-        goals = resolve_goals(robot, targets, collision, 1, np.eye(3)[None] if held else None)
-        if held:
-            goals = replace(goals, held=True)
+    targets = as_orientations(orientation, robot.n_ee)
+    # directions in the object's frame and its shape follow its poses: they are resolved per path
+    # (Problem.path_goals); checked here against an object that stands at the origin
+    held = object_shape is not None or any(t is not None and t.frame == "object" for t in targets or [])
+    goals = resolve_goals(
+        robot,
+        targets,
+        collision,
+        1,
+        np.eye(3)[None] if held else None,
+        obstacles=obstacles,
+        object_shape=object_shape,
+        object_positions=np.zeros((1, 3)) if held else None,
+        algorithm=algorithm,
+    )
+    if goals is not None and held:
+        goals = replace(goals, held=True)
     return Problem(
         robot=robot,
         algorithm=algorithm,
@@ -257,6 +287,8 @@ def bind(
         objective=objective,
         orientation=orientation,
         collision=collision,
+        obstacles=obstacles,
+        object_shape=object_shape,
         goals=goals,
         steps=step_limits(robot, max_step),
     )
@@ -281,18 +313,33 @@ def _key(value: Any) -> Any:
     return ("id", id(value))  # anything else: only the same object binds the same problem
 
 
-def bound(robot: CooperativeRobot, algorithm: str, settings: Any, objective: Any, orientation: Any, collision: Any):
+def bound(
+    robot: CooperativeRobot,
+    algorithm: str,
+    settings: Any,
+    objective: Any,
+    orientation: Any,
+    collision: Any,
+    obstacles: Any = None,
+) -> Problem:
     """The problem :func:`bind` gives for these arguments, bound once and kept for equal ones."""
-    if settings is None and objective is None and orientation is None and collision is None:
+    if settings is None and objective is None and orientation is None and collision is None and obstacles is None:
         key = (id(robot), algorithm)  # the common case: no key to build
     else:
         key = (id(robot), algorithm, _key(settings), _key(objective), _key(orientation), _key(collision))
+        key += (_key(obstacles),)
     problem = _BOUND.get(key)
     if problem is not None and problem.robot is robot:
         _BOUND.move_to_end(key)
         return problem
     problem = bind(
-        robot, algorithm=algorithm, settings=settings, objective=objective, orientation=orientation, collision=collision
+        robot,
+        algorithm=algorithm,
+        settings=settings,
+        objective=objective,
+        orientation=orientation,
+        collision=collision,
+        obstacles=obstacles,
     )
     _BOUND[key] = problem
     if len(_BOUND) > _BOUND_SIZE:

@@ -93,6 +93,7 @@ def run_tracking(
     overwrite: bool,
     on_point: Callable[[int, IKSolution], None] | None,
     object_rotations: np.ndarray | None,
+    object_positions: np.ndarray | None,
     planner: str,
 ) -> TrackingResult:
     """Check the inputs, set up the result (and its folder), then solve the points chunk by chunk."""
@@ -117,7 +118,7 @@ def run_tracking(
         x0=x0,
         seed=seed,
         seeds=problem.solver.point_seeds(seed, path.shape[0]),
-        goals=problem.path_goals(path.shape[0], object_rotations),
+        goals=problem.path_goals(path.shape[0], object_rotations, object_positions),
         warm_start=warm_start,
     )
     result = _empty_result(problem, inputs)
@@ -182,7 +183,9 @@ def _run(
     # a slightly infeasible solution (strict_bounds off) must not make the next x_prev invalid
     x_prev = np.clip(result.x[-1], lower, upper) if k else inputs.x0
     bar = None
-    chunk = FIRST_CHUNK if solver.batched else 1
+    # a held object that is a collision body moves its collision row at every point: one point per call
+    batched = solver.batched and not (inputs.goals is not None and inputs.goals.moves_object)
+    chunk = FIRST_CHUNK if batched else 1
     try:  # from here on the folder is locked: every way out must reach the finally that unlocks it
         warm_up(robot, problem.algorithm, inputs.goals)  # so the first point's time is solving, not compiling
         bar = _progress(M, k, problem.algorithm, progress)
@@ -190,7 +193,7 @@ def _run(
             stop = min(M, k + chunk)
             begin = time.perf_counter()
             solved = solve_points(problem, inputs, k, stop, x_prev, result.x[-1] if k else None)
-            if solver.batched and time.perf_counter() - begin < 0.25 * CHECKPOINT_INTERVAL:
+            if batched and time.perf_counter() - begin < 0.25 * CHECKPOINT_INTERVAL:
                 chunk *= 2  # compiled solvers: fewer, longer calls, so per-call costs stay small
             if replan and solved.jump_joint is not None and (solved.jump_joint >= 0).any():
                 replan = False  # once: a jump no start avoids is reported, not searched for again

@@ -43,9 +43,12 @@ def track_path(
     on_point: Callable[[int, IKSolution], None] | None = None,
     orientation=None,
     collision=None,
+    obstacles=None,
     object_rotations: np.ndarray | None = None,
     max_step: Mapping[str, float] | bool | None = None,
     planner: str = "multistart",
+    object_positions: np.ndarray | None = None,
+    object_shape=None,
 ) -> TrackingResult:
     """Track a master path with the cooperative IK, point by point (paper Fig. 4).
 
@@ -76,7 +79,11 @@ def track_path(
         orientation: one :class:`~coopik.goals.Orientation` (or None: free) per end-effector,
             in the world frame, or None; see :mod:`coopik.goals`.
         collision: collision avoidance: a :class:`~coopik.goals.CollisionSettings`, a mapping
-            of its fields, True (clearance 0.02 m) or None (off).
+            of its fields, True (clearance 0.02 m), False (off) or None: on with the defaults
+            where the model has collision geometry, off for the paper's population algorithms
+            (:func:`coopik.goals.collision_default`).
+        obstacles: :class:`coopik.Obstacle` shapes fixed in the world (or task-file mappings),
+            checked against every link.
         object_rotations: (M, 3, 3) the held object's rotation at each point, which orientation
             targets with ``frame="object"`` turn with (:func:`track_object` passes its poses').
         max_step: the largest step a joint may take between consecutive points, per kind
@@ -86,6 +93,10 @@ def track_path(
         planner: ``multistart`` (default: when tracking would jump, other first points are
             tried and the motion that runs longest without a jump is kept; compiled solvers) or
             ``greedy`` (point by point from x0 only).
+        object_positions: (M, 3) [m] the held object's origin at each point (with ``object_shape``).
+        object_shape: the held object's shape (a box, cylinder or mesh :class:`coopik.Obstacle`
+            placed in the object's frame), a collision body at each point's pose, checked against
+            the obstacles and the links but the grippers (:func:`track_object` passes the poses).
 
     Returns:
         The tracked path. A point that misses the tolerance, its goals or continuity is kept and
@@ -107,6 +118,8 @@ def track_path(
         objective=objective,
         orientation=orientation,
         collision=collision,
+        obstacles=obstacles,
+        object_shape=object_shape,
         max_step=max_step,
     )
     return problem.track(
@@ -121,6 +134,7 @@ def track_path(
         overwrite=overwrite,
         on_point=on_point,
         object_rotations=object_rotations,
+        object_positions=object_positions,
         planner=planner,
     )
 
@@ -153,8 +167,8 @@ def track_object(
         rng: as :func:`track_path`.
         progress: as :func:`track_path`.
         **options: the keyword options of :func:`track_path` (``objective``, ``out``,
-            ``orientation``, ``collision``, ...); an orientation target's ``frame: object``
-            turns with the object.
+            ``orientation``, ``collision``, ``obstacles``, ``object_shape``, ...); an orientation
+            target's ``frame: object`` turns with the object, and so does ``object_shape``.
 
     Returns:
         The :class:`TrackingResult`; its ``path`` is the master's grasp point and its
@@ -178,5 +192,15 @@ def track_object(
         )
     path, relative = master_and_relative(poses, grasps)
     return track_path(
-        robot, path, relative, x0, algorithm, settings, rng, progress, object_rotations=poses.rotations, **options
+        robot,
+        path,
+        relative,
+        x0,
+        algorithm,
+        settings,
+        rng,
+        progress,
+        object_rotations=poses.rotations,
+        object_positions=poses.positions,
+        **options,
     )

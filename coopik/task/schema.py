@@ -84,6 +84,9 @@ class ObjectSpec(Spec):
     # "tangent" (its x axis along the path), one heading or one per point [rad], about the world z axis
     yaw: Literal["tangent"] | StrictFloat | StrictInt | list[StrictFloat | StrictInt] = "tangent"
     grasps: Annotated[list[Vec3], Field(min_length=1)]  # [m] in the object frame, one per end-effector, master first
+    # {box: [sx, sy, sz]}, {cylinder: {radius, length}} or {mesh: file, scale}, with a pose in the
+    # object frame: a collision body (coopik.model.collision.obstacles), checked in coopik.task.goals
+    shape: Any = None
 
 
 class TimingSpec(Spec):
@@ -121,6 +124,7 @@ class TaskSpec(Spec):
     # consecutive points (coopik.run.continuity); checked against the robot's joints after validation
     max_step: Any = None
     timing: TimingSpec | None = None  # time the motion and write motion.csv (None: untimed)
+    obstacles: Any = None  # shapes fixed in the world ({box: ..., pose: ...}, ...), checked in coopik.task.goals
 
 
 class SolverSpec(Spec):

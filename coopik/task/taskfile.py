@@ -330,12 +330,12 @@ class Task(Spec):
         """``task.orientation``: one :class:`~coopik.goals.Orientation` (None: free) per end-effector, or None."""
         return goals.orientation_targets(self)
 
-    def collision_settings(self) -> CollisionSettings | None:
-        """``task.collision`` as :class:`~coopik.goals.CollisionSettings` (the SRDF's path absolute), or None: off."""
+    def collision_settings(self) -> CollisionSettings | bool | None:
+        """``task.collision`` as :class:`~coopik.goals.CollisionSettings` (the SRDF's path absolute), False: off, or None: the default."""
         return goals.collision_settings(self)
 
     def goal_options(self, robot: CooperativeRobot) -> dict[str, Any]:
-        """``orientation``, ``collision``, ``max_step`` and ``planner`` as ``coopik.track_path`` takes them, checked against ``robot``.
+        """``orientation``, ``collision``, ``max_step``, ``planner`` (and ``obstacles``, ``object_shape`` when given) as ``coopik.track_path`` takes them, checked against ``robot``.
 
         Raises:
             TaskError: ``task.collision`` names a link the robot does not have, an SRDF that
@@ -349,12 +349,17 @@ class Task(Spec):
             step_limits(robot, max_step)
         except SettingsError as err:
             raise self._error(("task", "max_step"), str(err)) from None
-        return {
+        options = {
             "orientation": self.orientation_targets(),
             "collision": self.collision_settings(),
             "max_step": max_step,
             "planner": self.solver.planner,
         }
+        if self.task.obstacles:
+            options["obstacles"] = goals.obstacles(self)
+        if self.task.object is not None and self.task.object.shape is not None:
+            options["object_shape"] = goals.object_shape(self)
+        return options
 
     def timing_options(self, robot: CooperativeRobot) -> dict[str, Any] | None:
         """``task.timing`` as :func:`coopik.retime`'s keyword arguments (None: untimed), checked against ``robot``.
