@@ -32,3 +32,11 @@ def task_error(file: Path) -> str:
     with pytest.raises(TaskError) as info:
         load_task(file)
     return str(info.value)
+
+
+def alias_bomb(levels: int = 9) -> str:
+    """A 10-line task file ("billion laughs") whose ``task.relative`` expands to 9**levels numbers through aliases."""
+    names = "abcdefghijklmnopqrstuvwxyz"[:levels]
+    anchors = [f"  - &{names[0]} [1, 1, 1, 1, 1, 1, 1, 1, 1]"]
+    anchors += [f"  - &{n} [{', '.join([f'*{p}'] * 9)}]" for p, n in zip(names, names[1:])]
+    return "robot:\n  model: youbots\nlaughs:\n" + "\n".join(anchors) + f"\ntask:\n  relative: *{names[-1]}\n"

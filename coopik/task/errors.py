@@ -10,6 +10,7 @@ message that says what was expected, with the keys allowed where a key is unknow
 
 from __future__ import annotations
 
+import reprlib
 from collections.abc import Callable, Iterable, Mapping
 from typing import Any, TypeVar
 
@@ -19,7 +20,7 @@ from pydantic import BaseModel, ValidationError
 from coopik import paths
 from coopik.exceptions import TaskError, TaskProblem
 
-__all__ = ["Loc", "dotted", "line_of", "task_error", "keys_at", "describe", "validated"]
+__all__ = ["Loc", "dotted", "line_of", "task_error", "keys_at", "describe", "validated", "short"]
 
 Loc = tuple[str | int, ...]  # a location in the file: keys and list indices, outermost first
 Model = TypeVar("Model", bound=BaseModel)
@@ -104,8 +105,16 @@ def keys_at(raw_loc: Loc, root: type[BaseModel]) -> list[str] | None:
     return None
 
 
-def _short(value: Any) -> str:
-    text = repr(value)
+# Bounded in depth and width as well as in length: a value built of YAML aliases can stand for
+# billions of items while taking a few objects, and a plain repr() would write them all out.
+_REPR = reprlib.Repr()
+_REPR.maxlevel, _REPR.maxlist, _REPR.maxtuple, _REPR.maxdict, _REPR.maxset = 3, 4, 4, 4, 4
+_REPR.maxstring = _REPR.maxother = _REPR.maxlong = 40
+
+
+def short(value: Any) -> str:
+    """``value`` as a message quotes it: at most 60 characters, never expanding more than a few items."""
+    text = _REPR.repr(value)
     return text if len(text) <= 60 else text[:57] + "..."
 
 
@@ -131,16 +140,16 @@ def describe(error: Mapping[str, Any], root: type[BaseModel]) -> tuple[Loc, str]
     if kind == "less_than_equal" and loc[-1:] == ("points",):
         return (
             loc,
-            f"must be at most {paths.MAX_POINTS} points (coopik.paths.MAX_POINTS), got {_short(error.get('input'))}",
+            f"must be at most {paths.MAX_POINTS} points (coopik.paths.MAX_POINTS), got {short(error.get('input'))}",
         )
     if kind in ("too_short", "too_long"):
         ctx = error.get("ctx", {})
         bound = "at least" if kind == "too_short" else "at most"
         limit = ctx.get("min_length" if kind == "too_short" else "max_length")
-        return loc, f"expected {bound} {limit} items, got {ctx.get('actual_length')}: {_short(error.get('input'))}"
+        return loc, f"expected {bound} {limit} items, got {ctx.get('actual_length')}: {short(error.get('input'))}"
     if kind in ("model_type", "model_attributes_type", "dict_type"):
-        return loc, f"expected a mapping (key: value), got {_short(error.get('input'))}"
-    return loc, f"{error['msg']}, got {_short(error.get('input'))}"
+        return loc, f"expected a mapping (key: value), got {short(error.get('input'))}"
+    return loc, f"{error['msg']}, got {short(error.get('input'))}"
 
 
 def validated(

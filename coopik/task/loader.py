@@ -13,10 +13,15 @@ from typing import Any
 import yaml
 
 from coopik.exceptions import TaskError, TaskProblem
-from coopik.task.errors import Loc, dotted
+from coopik.task.errors import Loc, dotted, line_of, task_error
 from coopik.task.taskfile import Task, validate
 
-__all__ = ["read_yaml", "load_task"]
+__all__ = ["MAX_ALIAS_NODES", "read_yaml", "load_task"]
+
+# Values a file may reach through YAML aliases (each alias counts every value it stands for).
+# Far above any task's needs; below it sit the files ("billion laughs") whose few lines expand
+# to billions of values, which validation and messages would then walk for minutes.
+MAX_ALIAS_NODES = 100_000
 
 
 def _duplicate_key(node: yaml.Node | None, loc: Loc = (), seen: set[int] | None = None) -> tuple[Loc, int] | None:
@@ -44,6 +49,39 @@ def _duplicate_key(node: yaml.Node | None, loc: Loc = (), seen: set[int] | None 
     return None
 
 
+def _alias_bomb(root: yaml.Node | None) -> Loc | None:
+    """The location where aliases under ``root`` first stand for more than :data:`MAX_ALIAS_NODES` values."""
+    sizes: dict[int, int] = {}  # id(node) -> values it stands for, aliases expanded
+
+    def size(node: yaml.Node) -> int:
+        if id(node) not in sizes:
+            sizes[id(node)] = 0  # a recursive alias counts once, not forever
+            children = node.value if isinstance(node, yaml.SequenceNode) else []
+            if isinstance(node, yaml.MappingNode):
+                children = [n for pair in node.value for n in pair]
+            sizes[id(node)] = 1 + sum(size(child) for child in children)
+        return sizes[id(node)]
+
+    # Each node is entered once; a node met again is an alias and adds all it stands for.
+    seen: set[int] = set()
+    through_aliases = 0
+    stack: list[tuple[yaml.Node, Loc]] = [(root, ())] if root is not None else []
+    while stack:
+        node, loc = stack.pop()
+        if id(node) in seen:
+            through_aliases += size(node)
+            if through_aliases > MAX_ALIAS_NODES:
+                return loc
+            continue
+        seen.add(id(node))
+        if isinstance(node, yaml.SequenceNode):
+            stack.extend((child, loc + (i,)) for i, child in reversed(list(enumerate(node.value))))
+        elif isinstance(node, yaml.MappingNode):
+            for k, v in reversed(node.value):
+                stack.append((v, loc + (k.value if isinstance(k, yaml.ScalarNode) else "<key>",)))
+    return None
+
+
 class _TaskLoader(yaml.SafeLoader):
     """SafeLoader that also reads YAML 1.2 floats such as ``1e-4`` (YAML 1.1 wants ``1.0e-4``)."""
 
@@ -63,8 +101,9 @@ def read_yaml(path: Path, kind: str) -> tuple[Any, yaml.Node | None]:
         kind: what it is, for messages ("task", "study").
 
     Raises:
-        TaskError: the file is missing or unreadable, not YAML (with the line and column), or
-            repeats a key in a mapping (with the key's field and line in ``problems``).
+        TaskError: the file is missing or unreadable, not YAML (with the line and column),
+            holds aliases that expand to more than :data:`MAX_ALIAS_NODES` values, or repeats a
+            key in a mapping (with the key's field and line in ``problems``).
     """
     display = str(path)
     if not path.is_file():
@@ -79,6 +118,14 @@ def read_yaml(path: Path, kind: str) -> tuple[Any, yaml.Node | None]:
     loader = _TaskLoader(text)
     try:
         root = loader.get_single_node()
+        # before construction: the values themselves stay shared, but what walks them later does not
+        bomb = _alias_bomb(root)
+        if bomb is not None:
+            message = (
+                f"YAML aliases here expand to more than {MAX_ALIAS_NODES} values "
+                "(coopik.task.loader.MAX_ALIAS_NODES); write the values out, or raise that cap"
+            )
+            raise task_error(display, [(bomb, line_of(root, bomb), message)])
         data = loader.construct_document(root) if root is not None else None
     except yaml.MarkedYAMLError as err:
         mark = err.problem_mark or err.context_mark

@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from task_support import alias_bomb
 
 import coopik
 from coopik import paths
@@ -170,6 +171,30 @@ def test_a_bad_task_file_exits_2_naming_the_file_and_field(capsys, tmp_path, tex
     check(code, err, 2, *fragments)
     assert len([line for line in err.splitlines() if line.strip()]) == 1 or "problems" in err, err
     assert not out_dir.exists()  # refused before the results folder was made
+
+
+def test_a_yaml_alias_bomb_in_task_relative_exits_2_at_once_in_process(capsys, tmp_path):
+    task = write(tmp_path, alias_bomb())
+    start = time.perf_counter()
+    code, _, err = run(capsys, "track", task, "--out", tmp_path / "out", *QUIET)
+    assert time.perf_counter() - start < 2.0
+    check(code, err, 2, "task.yaml", "MAX_ALIAS_NODES")
+    assert len(err) < 500, err
+
+
+def test_a_yaml_alias_bomb_exits_2_as_fast_as_any_bad_task_file(tmp_path):
+    # the child's imports take seconds on a loaded machine: what the bomb may add to them is < 2 s
+    def elapsed(text: str) -> tuple[float, subprocess.CompletedProcess]:
+        argv = [sys.executable, "-m", "coopik", "track", str(write(tmp_path, text)), "--out", str(tmp_path / "o")]
+        start = time.perf_counter()
+        done = subprocess.run(argv, capture_output=True, text=True, timeout=120)
+        return time.perf_counter() - start, done
+
+    baseline, plain = elapsed(BASE + "robots: {}\n")
+    bombed, done = elapsed(alias_bomb())
+    assert (plain.returncode, done.returncode) == (2, 2), done.stderr
+    assert "Traceback" not in done.stderr and "MAX_ALIAS_NODES" in done.stderr, done.stderr
+    assert bombed < baseline + 2.0, (bombed, baseline)
 
 
 def test_a_task_file_that_is_not_text_exits_2_naming_it(capsys, tmp_path):

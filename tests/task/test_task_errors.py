@@ -2,14 +2,16 @@
 
 from __future__ import annotations
 
+import time
+
 import pytest
 import yaml
-from task_support import BASE, task_error, write
+from task_support import BASE, alias_bomb, task_error, write
 
 from coopik import paths
 from coopik.exceptions import TaskError, TaskProblem
-from coopik.task import PATH_TYPES, load_task
-from coopik.task.errors import dotted, line_of
+from coopik.task import PATH_TYPES, load_task, loader
+from coopik.task.errors import dotted, line_of, short
 from coopik.task.errors import task_error as make_task_error
 
 
@@ -145,3 +147,18 @@ def test_a_goal_problem_is_kept_as_data_with_its_field_and_line(tmp_path):
     assert info.value.problems == (
         TaskProblem("task.collision.clearance", 9, "'clearance' must be a finite number >= 0 [m], got -0.5"),
     )
+
+
+def test_a_message_quoting_an_alias_bomb_is_written_at_once_and_stays_short(tmp_path, monkeypatch):
+    # past the load-time cap, validation quotes values that stand for 9**8 numbers each
+    monkeypatch.setattr(loader, "MAX_ALIAS_NODES", 10**12)
+    start = time.perf_counter()
+    message = task_error(write(tmp_path, alias_bomb()))
+    assert time.perf_counter() - start < 2.0
+    assert "task.relative[0]: expected at most 3 items, got 9" in message
+    assert max(len(line) for line in message.splitlines()) < 200
+
+
+@pytest.mark.parametrize("value", [[[[[[1] * 9] * 9] * 9] * 9] * 9, "x" * 10**6, {i: [i] * 100 for i in range(100)}])
+def test_short_quotes_any_value_in_at_most_60_characters(value):
+    assert len(short(value)) <= 60

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 import pytest
-from task_support import BASE, task_error, write
+from task_support import BASE, alias_bomb, task_error, write
 
 from coopik.exceptions import TaskError, TaskProblem
-from coopik.task import load_task, read_yaml
+from coopik.task import load_task, loader, read_yaml
 
 
 def test_missing_task_file_is_a_task_error_naming_it(tmp_path):
@@ -59,3 +60,33 @@ def test_yaml_1_2_floats_without_a_dot_are_numbers(tmp_path):
 def test_every_shipped_example_task_loads(example) -> None:
     task = load_task(example)
     assert task.task.path is not None or task.task.object is not None
+
+
+def test_aliases_that_expand_past_the_cap_are_refused_at_load_naming_the_cap_and_line(tmp_path):
+    start = time.perf_counter()
+    with pytest.raises(TaskError) as info:
+        read_yaml(write(tmp_path, alias_bomb()), "task")
+    assert time.perf_counter() - start < 2.0
+    (problem,) = info.value.problems
+    assert problem.field.startswith("laughs[") and problem.line is not None
+    assert f"more than {loader.MAX_ALIAS_NODES} values" in problem.message
+    assert "coopik.task.loader.MAX_ALIAS_NODES" in problem.message
+
+
+def test_aliases_within_the_cap_load_as_the_values_they_stand_for(tmp_path):
+    text = BASE.replace("[[0.0, -0.5, 0.0]]", "[&r [0.0, -0.5, 0.0]]").replace(
+        "    type: circular\n", "    type: waypoints\n    waypoints: [[0.5, 0.0, 0.3], &w [0.6, 0.0, 0.3], *w, *w]\n"
+    )
+    task = load_task(write(tmp_path, text))
+    assert task.task.relative == [[0.0, -0.5, 0.0]]
+    assert task.task.path.waypoints[1:] == [[0.6, 0.0, 0.3]] * 3
+
+
+def test_the_alias_cap_is_read_when_a_file_is_loaded_so_raising_it_lets_a_file_through(tmp_path, monkeypatch):
+    file = write(tmp_path, alias_bomb(levels=4))  # 9**4 = 6561 numbers: about 15,700 values through aliases
+    with pytest.raises(TaskError, match="MAX_ALIAS_NODES"):
+        monkeypatch.setattr(loader, "MAX_ALIAS_NODES", 1000)
+        read_yaml(file, "task")
+    monkeypatch.setattr(loader, "MAX_ALIAS_NODES", 20_000)
+    data, _ = read_yaml(file, "task")
+    assert len(data["task"]["relative"]) == 9
