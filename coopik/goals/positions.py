@@ -13,15 +13,53 @@ import numpy as np
 from coopik.exceptions import InputError
 from coopik.model.kinematics.compiled import all_finite
 
-__all__ = ["checked_vector", "relative_array", "relative_for_path", "stacked_targets", "relative_at"]
+__all__ = ["real_array", "checked_vector", "relative_array", "relative_for_path", "stacked_targets", "relative_at"]
+
+
+def _not_real(value) -> str | None:
+    """The first entry of ``value`` that float64 would take silently but is no real number: a bool or a complex."""
+    if isinstance(value, np.ndarray):
+        if value.dtype.kind == "b":
+            return "a bool"
+        if value.dtype.kind == "c":
+            return "a complex number"
+        if value.dtype != object:
+            return None
+        value = value.tolist()
+    if isinstance(value, (list, tuple)):
+        return next((found for v in value if (found := _not_real(v)) is not None), None)
+    if isinstance(value, (bool, np.bool_)):
+        return f"a bool ({value!r})"
+    if isinstance(value, (complex, np.complexfloating)):
+        return f"a complex number ({value!r})"
+    return None
+
+
+def real_array(value, name: str, expected: str) -> np.ndarray:
+    """``value`` as a float64 array, refusing what numpy converts without a word.
+
+    ``True`` would become 1.0 m and ``1+2j`` lose its imaginary part with only a warning.
+
+    Args:
+        value: the numbers, as given.
+        name: the argument, for the message.
+        expected: what it should be, e.g. ``"3 numbers [m]"``.
+
+    Raises:
+        InputError: a bool or complex entry, or something that is not numbers at all.
+    """
+    culprit = _not_real(value)
+    if culprit is not None:
+        raise InputError(f"{name} must be {expected} (real: no bool, no complex), got {culprit}", name=name)
+    try:
+        return np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be {expected}, got {value!r}", name=name) from None
 
 
 def checked_vector(value, shape: tuple[int, ...], name: str) -> np.ndarray:
     """``value`` as a C-contiguous float64 array of ``shape``, or an :class:`InputError` naming ``name``."""
-    try:
-        arr = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be numbers of shape {shape}, got {value!r}") from None
+    arr = real_array(value, name, f"numbers of shape {shape}")
     if arr.shape != shape:
         raise InputError(f"{name} must have shape {shape}, got {arr.shape}")
     if not np.all(np.isfinite(arr)):
@@ -39,10 +77,7 @@ def relative_array(relative, n_ee: int) -> np.ndarray:
         and all_finite(relative)
     ):
         return relative  # already what a solve needs: no copy, no conversion
-    try:
-        arr = np.asarray(relative, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError(f"relative must be numbers of shape ({n_ee - 1}, 3), got {relative!r}") from None
+    arr = real_array(relative, "relative", f"numbers of shape ({n_ee - 1}, 3)")
     if arr.ndim == 1 and arr.size == 3 * (n_ee - 1):
         arr = arr.reshape(n_ee - 1, 3)
     return checked_vector(arr, (n_ee - 1, 3), "relative (one row p_k* - p_1* per non-master end-effector)")
@@ -56,12 +91,9 @@ def relative_for_path(relative, n_ee: int, points: int) -> np.ndarray:
     """
     if np.ndim(relative) != 3:
         return relative_array(relative, n_ee)
-    try:
-        arr = np.ascontiguousarray(relative, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError(
-            f"relative must be numbers of shape ({n_ee - 1}, 3) or ({points}, {n_ee - 1}, 3)", name="relative"
-        ) from None
+    arr = np.ascontiguousarray(
+        real_array(relative, "relative", f"numbers of shape ({n_ee - 1}, 3) or ({points}, {n_ee - 1}, 3)")
+    )
     if arr.shape != (points, n_ee - 1, 3):
         raise InputError(
             f"relative per point must have shape ({points}, {n_ee - 1}, 3) (one row p_k* - p_1* per "

@@ -17,15 +17,20 @@ from dataclasses import dataclass
 import numpy as np
 
 from coopik.exceptions import InputError
+from coopik.goals.positions import real_array
 from coopik.model.robot import CooperativeRobot
+from coopik.paths import MAX_POINTS
 from coopik.problem.paper_objective import relative_array
 from coopik.run.ik import check_reach, check_target, resolve_objective
 from coopik.solvers import DEFAULT_ALGORITHM, get_solver
 from coopik.solvers.lm import LocalSolver, local_kernel
 from coopik.solvers.lm_loops import local_batch
 
-__all__ = ["BatchResult", "solve_many"]
+__all__ = ["MAX_TARGETS", "BatchResult", "check_workers", "solve_many"]
 
+# As many targets as a path has points at most (coopik.paths.MAX_POINTS): the checks alone of
+# more would run for minutes before the first solve.
+MAX_TARGETS = MAX_POINTS
 _SLICE = 64  # targets per compiled call of the local solvers: small enough to balance the threads
 
 
@@ -47,8 +52,21 @@ class BatchResult:
         return self.x.shape[0] / self.time / self.workers if self.time > 0 else float("inf")
 
 
+def check_workers(workers) -> int | None:
+    """``workers`` (threads or processes) as given, if it is None or an integer >= 1.
+
+    Raises:
+        InputError: a bool, a float (even 2.0), text, or an integer below 1.
+    """
+    if workers is None:
+        return None
+    if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
+        raise InputError(f"workers must be an integer >= 1 (or None: one per CPU), got {workers!r}", name="workers")
+    return int(workers)
+
+
 def _per_target(value, N: int, shape: tuple[int, ...], name: str) -> np.ndarray:
-    arr = np.asarray(value, dtype=np.float64)
+    arr = real_array(value, name, f"numbers of shape {shape} or ({N}, {', '.join(map(str, shape))})")
     if arr.shape == shape:
         arr = np.broadcast_to(arr, (N,) + shape)
     if arr.shape != (N,) + shape:
@@ -82,26 +100,32 @@ def solve_many(
         rng: seed or Generator; target i gets its own seed drawn from it, so the answers do not
             depend on ``workers``.
         objective: tolerance and objective settings (None: the solver's defaults).
-        workers: threads (default: the CPU count).
+        workers: threads, an integer >= 1 (default: the CPU count).
 
     Returns:
         The answers as arrays (:class:`BatchResult`).
+
+    Raises:
+        InputError: more than :data:`MAX_TARGETS` targets, bool or complex entries, wrong shapes,
+            NaN, ``x_prev`` outside the bounds, a target out of reach, or a bad ``workers``.
     """
     solver = get_solver(algorithm)
     solver.check_robot(robot)
     settings = solver.check_settings(settings)
     objective = resolve_objective(objective, solver)
-    try:
-        targets = np.asarray(targets, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError("targets must be numbers of shape (N, 3)") from None
+    workers = check_workers(workers)
+    count = len(targets) if hasattr(targets, "__len__") else None  # before any conversion walks them
+    if count is not None and count > MAX_TARGETS:
+        raise InputError(_too_many(count), name="targets")
+    targets = real_array(targets, "targets", "numbers of shape (N, 3)")
     if targets.ndim != 2 or targets.shape[1] != 3 or targets.shape[0] < 1:
-        raise InputError(f"targets must have shape (N, 3) with N >= 1, got {targets.shape}")
+        raise InputError(f"targets must have shape (N, 3) with N >= 1, got {targets.shape}", name="targets")
+    if targets.shape[0] > MAX_TARGETS:
+        raise InputError(_too_many(targets.shape[0]), name="targets")
     N, n_ee, D = targets.shape[0], robot.n_ee, robot.dof
-    for i, t in enumerate(targets):
-        if not np.isfinite(t).all():
-            raise InputError(f"target {i} is not finite: {t.tolist()}")
-    rel = np.asarray(relative, dtype=np.float64)
+    for i in np.flatnonzero(~np.isfinite(targets).all(axis=1))[:1]:
+        raise InputError(f"target {i} is not finite: {targets[i].tolist()}", name="targets")
+    rel = real_array(relative, "relative", f"numbers of shape ({n_ee - 1}, 3) or ({N}, {n_ee - 1}, 3)")
     rel = _per_target(relative_array(rel, n_ee) if rel.ndim < 3 else rel, N, (n_ee - 1, 3), "relative")
     X0 = _per_target(x_prev, N, (D,), "x_prev")
     for i in np.flatnonzero(~robot.in_bounds(X0))[:1]:
@@ -114,7 +138,7 @@ def solve_many(
             check_reach(robot, full[i])
         except InputError as err:
             raise InputError(f"target {i}: {err}") from None
-    workers = max(1, min(int(workers or os.cpu_count() or 1), N))
+    workers = min(workers or os.cpu_count() or 1, N)
     seeds = solver.point_seeds(_base_seed(rng), N)
     start = time.perf_counter()
     if isinstance(solver, LocalSolver) and robot.tree_arrays is not None:
@@ -125,6 +149,13 @@ def solve_many(
         result = _per_point(robot, solver, targets, rel, X0, objective, settings, seeds, workers)
     result.time = time.perf_counter() - start
     return result
+
+
+def _too_many(count: int) -> str:
+    return (
+        f"at most {MAX_TARGETS} targets per call (coopik.run.batch.MAX_TARGETS), got {count}; "
+        "solve them in batches, or raise that cap"
+    )
 
 
 def _base_seed(rng) -> int:

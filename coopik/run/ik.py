@@ -6,6 +6,7 @@ import numpy as np
 
 from coopik.exceptions import InputError, SettingsError
 from coopik.goals import resolve_goals
+from coopik.goals.positions import real_array
 from coopik.model.kinematics.compiled import all_finite, within_reach
 from coopik.model.robot import CooperativeRobot
 from coopik.problem.paper_objective import ProblemSettings, relative_array
@@ -33,10 +34,7 @@ def check_target(target) -> np.ndarray:
     if isinstance(target, np.ndarray) and target.shape == (3,) and target.dtype == np.float64:
         if all_finite(target.reshape(1, 3)):
             return target
-    try:
-        arr = np.asarray(target, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError(f"target must be 3 numbers [m], got {target!r}") from None
+    arr = real_array(target, "target", "3 numbers [m]")
     if arr.shape != (3,):
         raise InputError(f"target must have shape (3,), got {arr.shape}")
     if not np.isfinite(arr).all():

@@ -21,10 +21,11 @@ from coopik.study.jobs import Job
 from coopik.study.results import store_files
 from coopik.study.worker import run_work
 
-__all__ = ["RETRIES", "CONNECT_TIMEOUT", "WORKER_WAIT", "check_engine", "execute"]
+__all__ = ["RETRIES", "CONNECT_TIMEOUT", "WORKER_WAIT", "SCHEMES", "check_engine", "scheduler_host_port", "execute"]
 
 RETRIES = 2  # a job that raises (other than a CoopikError, which would only raise again) is run again this often
-CONNECT_TIMEOUT = 30.0  # [s] to reach a scheduler given by --scheduler
+CONNECT_TIMEOUT = 10.0  # [s] to reach a scheduler given by --scheduler
+SCHEMES = ("tcp", "tls", "ws", "wss", "ucx")  # Dask's address schemes a scheduler on another machine can have
 WORKER_WAIT = 120.0  # [s] for a first worker to join that scheduler
 
 
@@ -34,17 +35,67 @@ def check_engine(workers, scheduler) -> None:
     Raises:
         InputError: naming the argument at fault.
     """
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
-        raise InputError(f"workers must be an integer >= 1, got {workers!r}", name="workers")
-    if scheduler is not None and (not isinstance(scheduler, str) or not scheduler.strip()):
-        raise InputError(
-            f"scheduler must be a Dask scheduler address such as tcp://host:8786, got {scheduler!r}", name="scheduler"
-        )
+    from coopik.run.batch import check_workers  # here: planning a study imports the solvers anyway
+
+    check_workers(workers)
+    if scheduler is not None:
+        scheduler_host_port(scheduler)
     if scheduler is not None and workers is not None:
         raise InputError(
             "workers sizes the LocalCluster, and a scheduler brings its own workers: give one of them",
             name="scheduler",
         )
+
+
+def scheduler_host_port(scheduler: Any) -> tuple[str, str, int]:
+    """``(scheme, host, port)`` of a Dask scheduler's address such as ``tcp://10.0.0.5:8786`` (no scheme: tcp).
+
+    Raises:
+        InputError: the address is not text, names another scheme (an ``http://`` address is a
+            dashboard, not a scheduler) or has no host and port.
+    """
+    example = "such as tcp://10.0.0.5:8786"
+    if not isinstance(scheduler, str) or not scheduler.strip():
+        raise InputError(f"scheduler must be a Dask scheduler address {example}, got {scheduler!r}", name="scheduler")
+    scheme, sep, rest = scheduler.strip().rpartition("://")
+    scheme = scheme if sep else "tcp"
+    if scheme not in SCHEMES:
+        hint = " (an http:// address is a dashboard; the scheduler listens on tcp://, port 8786 by default)"
+        raise InputError(
+            f"scheduler {scheduler!r}: unknown scheme {scheme!r}; expected one of {', '.join(SCHEMES)}"
+            + (hint if scheme.startswith("http") else ""),
+            name="scheduler",
+        )
+    host, _, port = rest.rpartition(":")
+    if not host or not port.isdigit() or not 0 < int(port) < 65536:
+        raise InputError(
+            f"scheduler {scheduler!r}: expected {scheme}://HOST:PORT with a port in 1..65535, {example}",
+            name="scheduler",
+        )
+    return scheme, host.strip("[]"), int(port)
+
+
+def _reachable(scheduler: str) -> None:
+    """Refuse a TCP scheduler that does not answer within :data:`CONNECT_TIMEOUT`, before Dask tries it.
+
+    A failed ``distributed.Client`` lingers and, at exit, prints a traceback of its own close
+    timing out; a plain connection tells the same without leaving one behind.
+    """
+    import socket
+
+    scheme, host, port = scheduler_host_port(scheduler)
+    if scheme != "tcp":
+        return
+    try:
+        with socket.create_connection((host, port), timeout=CONNECT_TIMEOUT):
+            pass
+    except OSError as err:
+        reason = "no answer" if isinstance(err, TimeoutError) else (err.strerror or str(err))
+        raise InputError(
+            f"cannot reach the Dask scheduler at {scheduler} within {CONNECT_TIMEOUT:.0f} s ({reason}); "
+            "is it running, and is the address the scheduler's (tcp://HOST:8786 by default)?",
+            name="scheduler",
+        ) from None
 
 
 class _Engine:
@@ -57,10 +108,15 @@ class _Engine:
 
         self.cluster = self.client = self._config = None
         if scheduler:
+            _reachable(scheduler)
             try:
                 self.client = Client(scheduler, timeout=CONNECT_TIMEOUT)
             except (OSError, TimeoutError) as err:
                 raise InputError(f"cannot reach the Dask scheduler at {scheduler}: {err}", name="scheduler") from None
+            except (TypeError, ValueError) as err:  # e.g. tls:// without a security configuration
+                raise InputError(
+                    f"cannot connect to the Dask scheduler at {scheduler}: {err}", name="scheduler"
+                ) from None
             try:
                 self.client.wait_for_workers(1, timeout=WORKER_WAIT)
             except TimeoutError:

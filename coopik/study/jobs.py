@@ -26,6 +26,8 @@ __all__ = [
     "StudyJob",
     "GridJob",
     "Job",
+    "MAX_JOBS",
+    "too_many_jobs",
     "study_jobs",
     "job_status",
 ]
@@ -34,6 +36,19 @@ STUDY_PATHS: tuple[str, ...] = paper.PATHS
 # the paper's four, and the default solver beside them (its own column in Table 2)
 PART1_ALGORITHMS: tuple[str, ...] = ("sde", "cfpso", "fpa", "kabc", "hybrid")
 PART2_ALGORITHM = "sde"
+# Jobs a study may have: each is a tracked run in a folder of its own, and the plan lists them
+# all before the first runs; the paper's study has 40.
+MAX_JOBS = 10_000
+
+
+def too_many_jobs(count: int, how: str) -> str | None:
+    """Why a study of ``count`` jobs (``how``: the product that gives it) is refused, or None within :data:`MAX_JOBS`."""
+    if count <= MAX_JOBS:
+        return None
+    return (
+        f"{how} = {count} jobs, more than the {MAX_JOBS} a study may have (coopik.study.jobs.MAX_JOBS); "
+        "split the study, or raise that cap"
+    )
 
 
 @dataclass(frozen=True)

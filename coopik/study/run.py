@@ -19,7 +19,15 @@ from typing import Any
 
 from coopik.exceptions import CoopikError, InputError, ResultsError
 from coopik.study.engine import check_engine, execute
-from coopik.study.jobs import PART1_ALGORITHMS, PART2_ALGORITHM, STUDY_PATHS, Job, job_status, study_jobs
+from coopik.study.jobs import (
+    PART1_ALGORITHMS,
+    PART2_ALGORITHM,
+    STUDY_PATHS,
+    Job,
+    job_status,
+    study_jobs,
+    too_many_jobs,
+)
 from coopik.study.reports import Report, grid_report, paper_report
 from coopik.study.results import result_row, write_results_csv, write_study_record
 from coopik.study.study_file import load_study_file, study_file_jobs
@@ -110,6 +118,11 @@ def _check_inputs(paths, algorithms, runs, points, workers, scheduler=None) -> N
         raise InputError(f"runs must be an integer >= 0, got {runs!r}", name="runs")
     _points(points)
     check_engine(workers, scheduler)
+    problem = too_many_jobs(
+        len(paths) * (len(algorithms) + runs), f"{len(paths)} paths x ({len(algorithms)} + {runs} runs)"
+    )
+    if problem is not None:
+        raise InputError(problem, name="runs")
     if not paths:
         raise InputError("no paths to run", name="paths")
     if not algorithms and not runs:

@@ -18,12 +18,13 @@ The file's keys::
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
 from coopik.exceptions import InputError, SettingsError, TaskError
-from coopik.study.jobs import GridJob
+from coopik.study.jobs import GridJob, too_many_jobs
 from coopik.study.worker import robot_payload
 
 __all__ = ["StudyFile", "load_study_file", "study_file_jobs"]
@@ -96,6 +97,8 @@ _SCALARS = (bool, int, float, str)
 
 def _describe(error: dict, schema) -> tuple[tuple, str]:
     """A pydantic error as (location in the file, message)."""
+    from coopik.task.errors import short
+
     loc = tuple(error["loc"])
     kind = error["type"]
     if kind == "extra_forbidden":
@@ -107,8 +110,7 @@ def _describe(error: dict, schema) -> tuple[tuple, str]:
         return loc, f"unknown key {loc[-1]!r}{hint}"
     if kind == "missing":
         return loc, f"required key {loc[-1]!r} is missing"
-    text = repr(error.get("input"))
-    text = text if len(text) <= 60 else text[:57] + "..."
+    text = short(error.get("input"))  # bounded: a value of YAML aliases can stand for billions of items
     if kind in ("model_type", "model_attributes_type", "dict_type"):
         return loc, f"expected a mapping (key: value), got {text}"
     return loc, f"{error['msg']}, got {text}"
@@ -127,7 +129,7 @@ def load_study_file(path: str | Path) -> StudyFile:
     """
     from coopik.solvers import get_solver, make_solver_settings
     from coopik.task import load_task, read_yaml
-    from coopik.task.errors import validated
+    from coopik.task.errors import short, validated
 
     path = Path(path)
     display = str(path)
@@ -175,11 +177,12 @@ def load_study_file(path: str | Path) -> StudyFile:
         for j, value in enumerate(values):
             loc = ("settings", name, j) if many else ("settings", name)
             if not isinstance(value, _SCALARS):
-                raise study.error(loc, f"expected a number, text or true/false, got {value!r}")
+                raise study.error(loc, f"expected a number, text or true/false, got {short(value)}")
             if any(type(v) is type(value) and v == value for v in values[:j]):
                 raise study.error(loc, f"{value!r} is listed twice: its jobs would share a folder")
         study.settings[name] = values
 
+    _check_grid_size(study)
     # every setting must exist, and every value be valid, for every algorithm it is combined with
     for task_i, task in enumerate(study.tasks):
         for algorithm in study.algorithms or [task.solver.algorithm]:
@@ -203,10 +206,29 @@ def load_study_file(path: str | Path) -> StudyFile:
     return study
 
 
+def _check_grid_size(study: StudyFile) -> None:
+    """Refuse a grid of more than :data:`~coopik.study.jobs.MAX_JOBS` jobs, at its longest axis."""
+    from coopik.task.errors import dotted
+
+    axes = {
+        ("tasks",): len(study.tasks),
+        ("algorithms",): len(study.algorithms or [None]),
+        **{("settings", name): len(values) for name, values in study.settings.items()},
+        ("seeds",): len(study.seeds or [None]),
+    }
+    count = math.prod(axes.values())
+    how = " x ".join(f"{n} {dotted(loc)}" for loc, n in axes.items())
+    problem = too_many_jobs(count, how)
+    if problem is not None:
+        raise study.error(max(axes, key=axes.get), problem)
+
+
 def _study_seeds(study: StudyFile, seeds: Any) -> list[int] | None:
+    from coopik.task.errors import short
+
     def integer(value, loc) -> int:
         if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-            raise study.error(loc, f"expected an integer >= 0, got {value!r}")
+            raise study.error(loc, f"expected an integer >= 0, got {short(value)}")
         return value
 
     if seeds is None:
@@ -231,8 +253,11 @@ def _study_seeds(study: StudyFile, seeds: Any) -> list[int] | None:
         count = integer(seeds["count"], ("seeds", "count"))
         if count < 1:
             raise study.error(("seeds", "count"), "expected an integer >= 1, got 0")
+        problem = too_many_jobs(count, f"{count} seeds")  # before the list of them is made
+        if problem is not None:
+            raise study.error(("seeds", "count"), problem)
         return list(range(first, first + count))
-    raise study.error(("seeds",), f"expected a list of seeds or {{first: S, count: N}}, got {seeds!r}")
+    raise study.error(("seeds",), f"expected a list of seeds or {{first: S, count: N}}, got {short(seeds)}")
 
 
 def _task_settings(task, algorithm: str) -> dict:

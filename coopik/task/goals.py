@@ -19,7 +19,7 @@ import numpy as np
 
 from coopik.exceptions import CoopikError, FrameNotFound, InputError, SettingsError
 from coopik.goals import CollisionSettings, Orientation, as_collision, resolve_goals
-from coopik.task.errors import Loc
+from coopik.task.errors import Loc, short
 
 __all__ = ["goal_problems", "robot_problems", "orientation_targets", "collision_settings"]
 
@@ -45,7 +45,7 @@ def _non_number(value: Any, loc: Loc) -> tuple[Loc, Any] | None:
 def _orientation_problems(raw: Any, n_ee: int, has_object: bool) -> list[tuple[Loc, str]]:
     here: Loc = ("task", "orientation")
     if not isinstance(raw, list):
-        return [(here, f"expected a list of one target (or null, free) per end-effector ({n_ee}), got {raw!r}")]
+        return [(here, f"expected a list of one target (or null, free) per end-effector ({n_ee}), got {short(raw)}")]
     if len(raw) != n_ee:
         return [
             (
@@ -59,7 +59,7 @@ def _orientation_problems(raw: Any, n_ee: int, has_object: bool) -> list[tuple[L
         if entry is None:
             continue
         if not isinstance(entry, Mapping):
-            problems.append((loc, f"expected a mapping (axis and direction, or rotation) or null, got {entry!r}"))
+            problems.append((loc, f"expected a mapping (axis and direction, or rotation) or null, got {short(entry)}"))
             continue
         lists = [key for key in _NUMBER_KEYS if isinstance(entry.get(key), list)]
         bad = next((found for key in lists if (found := _non_number(entry[key], loc + (key,))) is not None), None)
@@ -81,18 +81,22 @@ def _collision_problems(raw: Any, folder: Path) -> list[tuple[Loc, str]]:
     if isinstance(raw, Mapping):
         disabled = raw.get("disabled", [])
         if not isinstance(disabled, list):
-            return [(here + ("disabled",), f"expected a list of [link_a, link_b] pairs, got {disabled!r}")]
+            return [(here + ("disabled",), f"expected a list of [link_a, link_b] pairs, got {short(disabled)}")]
         for i, pair in enumerate(disabled):
             if not (isinstance(pair, list) and len(pair) == 2 and all(isinstance(n, str) for n in pair)):
-                return [(here + ("disabled", i), f"expected a pair of link names [link_a, link_b], got {pair!r}")]
+                return [(here + ("disabled", i), f"expected a pair of link names [link_a, link_b], got {short(pair)}")]
         srdf = raw.get("srdf")
         if srdf is not None:
             if not isinstance(srdf, str):
-                return [(here + ("srdf",), f"expected an SRDF file path (relative to the task file), got {srdf!r}")]
+                return [
+                    (here + ("srdf",), f"expected an SRDF file path (relative to the task file), got {short(srdf)}")
+                ]
             if not (folder / Path(srdf).expanduser()).is_file():
                 return [(here + ("srdf",), f"SRDF file not found: {folder / Path(srdf).expanduser()}")]
     elif raw is not None and not isinstance(raw, bool):
-        return [(here, f"expected true (the defaults), false or a mapping of clearance, srdf, disabled; got {raw!r}")]
+        return [
+            (here, f"expected true (the defaults), false or a mapping of clearance, srdf, disabled; got {short(raw)}")
+        ]
     try:  # the SRDF was found relative to the task file above
         as_collision({**raw, "srdf": None} if isinstance(raw, Mapping) else raw)
     except SettingsError as err:

@@ -23,7 +23,7 @@ from coopik.exceptions import BoundsError, CoopikError, FrameNotFound, InputErro
 from coopik.model.shipped import SHIPPED, shipped_model
 from coopik.paths.schema import Spec
 from coopik.task import goals
-from coopik.task.errors import Loc, line_of, task_error, validated
+from coopik.task.errors import Loc, line_of, short, task_error, validated
 from coopik.task.schema import OutputSpec, RobotSpec, SolverSpec, TaskSpec
 from coopik.task.sizes import run_bytes_per_point, run_size_problem
 
@@ -415,7 +415,7 @@ class Task(Spec):
         expected = "'neutral', a list of numbers (one per decision variable) or a mapping joint name -> number"
         if isinstance(init, str):
             if init != "neutral":
-                raise self._error(("task", "initial"), f"expected {expected}, got {init!r}")
+                raise self._error(("task", "initial"), f"expected {expected}, got {short(init)}")
             return init
         if isinstance(init, list):
             return [self._initial_number(v, ("task", "initial", i)) for i, v in enumerate(init)]
@@ -426,11 +426,11 @@ class Task(Spec):
                     raise self._error(("task", "initial", name), f"joint names must be text, got {name!r}")
                 out[name] = self._initial_number(value, ("task", "initial", name))
             return out
-        raise self._error(("task", "initial"), f"expected {expected}, got {init!r}")
+        raise self._error(("task", "initial"), f"expected {expected}, got {short(init)}")
 
     def _initial_number(self, value: Any, loc: Loc) -> float:
         if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
-            raise self._error(loc, f"expected a finite number [m or rad], got {value!r}")
+            raise self._error(loc, f"expected a finite number [m or rad], got {short(value)}")
         return float(value)
 
 

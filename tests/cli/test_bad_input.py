@@ -14,6 +14,7 @@ from __future__ import annotations
 import re
 import shutil
 import signal
+import socket
 import stat
 import subprocess
 import sys
@@ -435,6 +436,44 @@ def test_bad_track_arguments_exit_2_naming_the_flag_or_field(capsys, tmp_path, e
 def test_missing_or_wrong_files_and_commands_exit_2(capsys, tmp_path, argv, fragments):
     code, _, err = run(capsys, *[a.format(tmp=tmp_path) for a in argv])
     check(code, err, 2, *fragments)
+
+
+STUDY = ["study", "--paths", "rose", "--algorithms", "sde", "--runs", "0", "--points", "3", "--no-progress"]
+
+
+@pytest.mark.parametrize(
+    "extra, fragments",
+    [
+        (["--scheduler", "foo:bar:baz"], ["scheduler 'foo:bar:baz'", "tcp://HOST:PORT"]),
+        (["--scheduler", "http://127.0.0.1:8787"], ["unknown scheme 'http'", "dashboard"]),
+        (["--workers", "0"], ["workers must be an integer >= 1", "got 0"]),
+        (["--workers", "-1"], ["workers must be an integer >= 1", "got -1"]),
+        (["--workers", "1.7"], ["--workers", "1.7"]),
+        (["--runs", "100000000"], ["coopik.study.jobs.MAX_JOBS"]),
+    ],
+    ids=["malformed-scheduler", "http-scheduler", "workers-0", "workers-negative", "workers-float", "runs-1e8"],
+)
+def test_bad_study_arguments_exit_2_naming_the_flag(capsys, tmp_path, extra, fragments):
+    code, _, err = run(capsys, *STUDY, "--out", tmp_path / "s", *extra)
+    check(code, err, 2, *fragments)
+    assert not (tmp_path / "s").exists()
+
+
+def test_an_unreachable_scheduler_exits_2_in_one_line_within_the_connect_timeout(tmp_path):
+    from coopik.study.engine import CONNECT_TIMEOUT
+
+    with socket.socket() as s:  # a loopback port nothing listens on
+        s.bind(("127.0.0.1", 0))
+        address = f"tcp://127.0.0.1:{s.getsockname()[1]}"
+    argv = [sys.executable, "-m", "coopik", *STUDY, "--out", str(tmp_path / "s"), "--scheduler", address]
+    start = time.perf_counter()
+    done = subprocess.run(argv, capture_output=True, text=True, timeout=120)
+    assert time.perf_counter() - start < CONNECT_TIMEOUT + 30  # the imports and the plan take the rest
+    assert done.returncode == 2, done.stderr
+    # nothing after the message: no Dask client left to print its own traceback at exit
+    assert "Traceback" not in done.stderr and "Exception ignored" not in done.stderr, done.stderr
+    lines = [line for line in done.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and address in lines[0] and f"within {CONNECT_TIMEOUT:.0f} s" in lines[0], done.stderr
 
 
 # ---- resume: a saved run is never lost or mixed -------------------------------------------------------

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pytest
 
 import coopik
 from coopik.exceptions import InputError
+from coopik.run import batch
 
 
 @pytest.fixture(scope="module")
@@ -75,9 +78,40 @@ def test_a_population_algorithm_solves_a_batch_too(youbot_pair):
         (dict(targets=np.array([[30.0, 0.0, 0.3]])), "target 0"),
         (dict(x_prev=np.zeros(5)), "x_prev"),
         (dict(relative=np.zeros((2, 2, 3))), "relative"),
+        (dict(targets=np.array([[True, False, True]])), r"targets must be .*got a bool"),
+        (dict(targets=[[0.6, True, 0.35]]), r"targets must be .*got a bool \(True\)"),
+        (dict(targets=np.array([[0.6, 0.0, 0.35]], dtype=complex)), r"targets must be .*got a complex number"),
+        (dict(relative=[[0.0, -0.5j, 0.0]]), r"relative must be .*got a complex number"),
     ],
 )
 def test_bad_batches_raise_input_errors_naming_the_argument(youbot_pair, bad, match):
     args = dict(targets=np.array([[0.6, 0.0, 0.35]]), relative=[[0.0, -0.5, 0.0]], x_prev=youbot_pair.middle) | bad
     with pytest.raises(InputError, match=match):
         coopik.solve_many(youbot_pair, args["targets"], args["relative"], args["x_prev"])
+
+
+@pytest.mark.parametrize("workers", [0, -1, True, 1.7, 2.0, "2"])
+def test_a_workers_count_that_is_not_an_integer_of_at_least_1_is_refused(youbot_pair, workers):
+    with pytest.raises(InputError, match=r"workers must be an integer >= 1") as caught:
+        coopik.solve_many(youbot_pair, [[0.6, 0.0, 0.35]], [[0.0, -0.5, 0.0]], youbot_pair.middle, workers=workers)
+    assert caught.value.name == "workers"
+
+
+def test_ten_billion_targets_are_refused_at_once_naming_the_cap(youbot_pair):
+    targets = np.broadcast_to(np.array([0.6, 0.0, 0.35]), (10**10, 3))  # no memory: one row seen 10^10 times
+    start = time.perf_counter()
+    with pytest.raises(
+        InputError, match=r"at most 1000000 targets per call \(coopik.run.batch.MAX_TARGETS\), got 10000000000"
+    ):
+        coopik.solve_many(youbot_pair, targets, [[0.0, -0.5, 0.0]], youbot_pair.middle)
+    assert time.perf_counter() - start < 2.0
+
+
+def test_the_target_cap_is_read_at_each_call_and_the_cap_itself_is_accepted(youbot_pair, cold, monkeypatch):
+    monkeypatch.setattr(batch, "MAX_TARGETS", 3)
+    targets, relative = cold
+    assert coopik.solve_many(youbot_pair, targets[:3], relative[:3], youbot_pair.middle, "lm").found.all()
+    with pytest.raises(InputError, match="MAX_TARGETS"):
+        coopik.solve_many(youbot_pair, targets[:4], relative[:4], youbot_pair.middle, "lm")
+    with pytest.raises(InputError, match="MAX_TARGETS"):  # a list is counted before numpy walks it
+        coopik.solve_many(youbot_pair, targets[:4].tolist(), relative[:4], youbot_pair.middle, "lm")

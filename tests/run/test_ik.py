@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -80,6 +82,29 @@ def test_another_seed_gives_a_population_algorithm_another_x(youbot_pair, algori
 def test_nan_target_raises_input_error(youbot_pair):
     with pytest.raises(InputError, match="target"):
         coopik.solve_ik(youbot_pair, [np.nan, 0.0, 0.35], paper.RELATIVE, paper.PART1_X0)
+
+
+@pytest.mark.parametrize(
+    "target, culprit",
+    [
+        ([True, 0.0, 0.35], "a bool (True)"),
+        (np.array([True, False, True]), "a bool"),
+        ([0.6, 0.0, 0.35 + 0.1j], "a complex number ((0.35+0.1j))"),
+        (np.array([0.6, 0.0, 0.35], dtype=np.complex128), "a complex number"),
+    ],
+    ids=["bool-in-list", "bool-array", "complex-in-list", "complex-array-with-zero-imaginary-part"],
+)
+def test_a_bool_or_complex_target_is_refused_not_converted(youbot_pair, target, culprit):
+    with pytest.raises(
+        InputError, match=re.escape(f"target must be 3 numbers [m] (real: no bool, no complex), got {culprit}")
+    ):
+        coopik.solve_ik(youbot_pair, target, paper.RELATIVE, paper.PART1_X0, "lm")
+
+
+def test_a_bool_or_complex_relative_is_refused_not_converted(youbot_pair):
+    for relative in ([[0.0, True, 0.0]], [[0.0, -0.5 + 0j, 0.0]]):
+        with pytest.raises(InputError, match=r"relative must be .*real: no bool, no complex"):
+            coopik.solve_ik(youbot_pair, [0.6, 0.0, 0.35], relative, paper.PART1_X0, "lm")
 
 
 def test_target_20m_away_raises_input_error_mentioning_reach(youbot_pair):

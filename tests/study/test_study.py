@@ -9,7 +9,10 @@ from __future__ import annotations
 import csv
 import dataclasses
 import json
+import re
 import shutil
+import socket
+import time
 from pathlib import Path
 
 import numpy as np
@@ -19,7 +22,7 @@ from study_support import same_run
 import coopik
 from coopik import paper, study
 from coopik.cli.commands import main
-from coopik.exceptions import CoopikError
+from coopik.exceptions import CoopikError, InputError
 
 PATHS = ["sinusoidal", "rose"]
 BASELINE = "cfpso" if "cfpso" in coopik.optimizers.names() else "de"
@@ -187,9 +190,21 @@ def test_jobs_order_and_folders(tmp_path: Path) -> None:
         {"runs": -1},
         {"points": 1},
         {"workers": 0},
+        {"workers": -1},
+        {"workers": True},
+        {"workers": 1.7},
+        {"workers": 2.0},
+        {"workers": "2"},
         {"workers": None, "scheduler": ""},
         {"workers": 2, "scheduler": "tcp://127.0.0.1:8786"},
+        {"workers": None, "scheduler": "foo:bar:baz"},
+        {"workers": None, "scheduler": "http://127.0.0.1:8786"},
+        {"workers": None, "scheduler": "tcp://127.0.0.1"},
+        {"workers": None, "scheduler": "tcp://127.0.0.1:0"},
+        {"workers": None, "scheduler": "tcp://:8786"},
+        {"runs": 10**8},
     ],
+    ids=lambda kwargs: ",".join(f"{k}={v!r}" for k, v in kwargs.items()),
 )
 def test_bad_input_is_refused_before_any_work(kwargs, tmp_path: Path) -> None:
     args = {
@@ -256,3 +271,46 @@ def test_a_partial_job_is_resumed_to_the_uninterrupted_numbers(tiny, tmp_path: P
     assert study.job_status(job) == "complete"
     same_run(folder, out / "part2" / "rose" / "run_02")
     assert np.array_equal(coopik.TrackingResult.load(folder).time[:keep], full.time[:keep])  # the saved points kept
+
+
+@pytest.mark.parametrize(
+    "address, words",
+    [
+        ("foo:bar:baz", "expected tcp://HOST:PORT"),
+        (
+            "http://127.0.0.1:8787",
+            "unknown scheme 'http'; expected one of tcp, tls, ws, wss, ucx (an http:// address is a dashboard",
+        ),
+        ("tcp://127.0.0.1:99999", "with a port in 1..65535"),
+    ],
+)
+def test_a_malformed_scheduler_address_is_an_input_error_saying_what_is_expected(address, words) -> None:
+    with pytest.raises(InputError, match=re.escape(words)) as caught:
+        study.engine.check_engine(None, address)
+    assert caught.value.name == "scheduler"
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_an_unreachable_scheduler_is_refused_within_the_connect_timeout_saying_so(tmp_path: Path) -> None:
+    address = f"tcp://127.0.0.1:{_free_port()}"  # loopback, nothing listening
+    plan = study.plan_study(
+        paths=["rose"], algorithms=["sde"], runs=0, points=3, out=tmp_path / "s", progress=False, scheduler=address
+    )
+    start = time.perf_counter()
+    with pytest.raises(InputError) as caught:
+        study.run_plan(plan)
+    assert time.perf_counter() - start < study.engine.CONNECT_TIMEOUT + 5
+    message = str(caught.value)
+    assert address in message and f"within {study.engine.CONNECT_TIMEOUT:.0f} s" in message, message
+    assert caught.value.name == "scheduler"
+
+
+def test_the_paper_study_refuses_more_jobs_than_the_cap_naming_it(tmp_path: Path) -> None:
+    with pytest.raises(InputError, match=r"4 paths x \(5 \+ 10000 runs\) = 40020 jobs, .*coopik.study.jobs.MAX_JOBS"):
+        study.plan_study(runs=10_000, points=3, out=tmp_path / "s")
+    assert not (tmp_path / "s").exists()

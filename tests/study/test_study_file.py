@@ -113,6 +113,18 @@ def test_the_shipped_sweep_is_a_valid_grid(tmp_path: Path) -> None:
         ("tasks: [tasks/circular.yaml]\nseeds: [1, 1]\n", "line 2: seeds[1]", "seed 1 is listed twice"),
         ("tasks: [tasks/circular.yaml]\nseeds: {first: 1}\n", "line 2: seeds", "'count' is missing"),
         ("tasks: [tasks/circular.yaml]\npoints: 1\n", "line 2: points", "greater than or equal to 2"),
+        # absurd grids: refused at their longest axis, naming the cap, before any list of jobs is made
+        (
+            "tasks: [tasks/circular.yaml]\nseeds: {count: 100000000}\n",
+            "line 2: seeds.count",
+            "100000000 seeds = 100000000 jobs, more than the 10000 a study may have (coopik.study.jobs.MAX_JOBS)",
+        ),
+        (
+            "tasks: [tasks/circular.yaml]\nseeds: {count: 200}\nsettings:\n  F: [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]\n"
+            "  CR: [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9]\n",
+            "line 2: seeds",
+            "1 tasks x 1 algorithms x 6 settings.F x 9 settings.CR x 200 seeds = 10800 jobs",
+        ),
     ],
 )
 def test_a_bad_study_file_names_its_line_and_field(text: str, where: str, words: str, tmp_path: Path) -> None:
@@ -128,3 +140,11 @@ def test_study_file_refuses_the_paper_study_options(tmp_path: Path, capsys) -> N
     assert main(["study", str(file), "--runs", "3"]) == 2
     assert "--runs: not with a study file" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
+
+
+def test_the_job_cap_is_read_when_a_study_file_is_loaded(tmp_path: Path, monkeypatch) -> None:
+    file = _study_file(tmp_path, "tasks: [tasks/circular.yaml]\nseeds: {count: 3}\n")
+    assert len(study.load_study_file(file).seeds) == 3
+    monkeypatch.setattr(study.jobs, "MAX_JOBS", 2)
+    with pytest.raises(TaskError, match=r"seeds.count: 3 seeds = 3 jobs, more than the 2"):
+        study.load_study_file(file)
