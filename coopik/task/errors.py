@@ -147,6 +147,8 @@ def describe(error: Mapping[str, Any], root: type[BaseModel]) -> tuple[Loc, str]
         bound = "at least" if kind == "too_short" else "at most"
         limit = ctx.get("min_length" if kind == "too_short" else "max_length")
         return loc, f"expected {bound} {limit} items, got {ctx.get('actual_length')}: {short(error.get('input'))}"
+    if kind == "value_error":  # a validator of the schema's own: its message says what was expected
+        return loc, f"{error['ctx']['error']}, got {short(error.get('input'))}"
     if kind in ("model_type", "model_attributes_type", "dict_type"):
         return loc, f"expected a mapping (key: value), got {short(error.get('input'))}"
     return loc, f"{error['msg']}, got {short(error.get('input'))}"

@@ -7,6 +7,7 @@ section refuses unknown keys (see :class:`coopik.paths.schema.Spec`).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Annotated, Any, Literal
 
@@ -14,6 +15,7 @@ from pydantic import Field, StrictFloat, StrictInt, StrictStr, field_validator
 
 from coopik import paths
 from coopik.paths.schema import Pair, Spec, Vec3
+from coopik.task.errors import short
 
 __all__ = ["RobotSpec", "TeamMemberSpec", "ObjectSpec", "TaskSpec", "SolverSpec", "OutputSpec", "AnyPath", "PATH_TYPES"]
 
@@ -28,6 +30,33 @@ def _xacro_text(value: Any) -> Any:
             k: (str(v).lower() if isinstance(v, bool) else str(v) if isinstance(v, (int, float)) else v)
             for k, v in value.items()
         }
+    return value
+
+
+def _yaw(value: Any) -> Any:
+    # One message for a wrong yaw: the union below would report one problem per branch of it.
+    def heading(v: Any) -> bool:
+        return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+    if value == "tangent" or heading(value):
+        return value
+    expected = (
+        "'tangent' (the object's x axis along the path), one heading [rad] or a list of one heading per point [rad]"
+    )
+    if isinstance(value, list):
+        bad = next((i for i, v in enumerate(value) if not heading(v)), None)
+        if bad is None:
+            return value
+        raise ValueError(f"expected {expected}; item {bad} is {short(value[bad])}, not a finite number")
+    raise ValueError(f"expected {expected}")
+
+
+def _output_dir(value: Any) -> Any:
+    if isinstance(value, str) and not value.strip():
+        raise ValueError(
+            "an empty folder would put the results among the task file's own files; give a folder "
+            "(relative to the task file), or leave output.dir out for results/<task name>"
+        )
     return value
 
 
@@ -70,6 +99,8 @@ class ObjectSpec(Spec):
     yaw: Literal["tangent"] | StrictFloat | StrictInt | list[StrictFloat | StrictInt] = "tangent"
     grasps: Annotated[list[Vec3], Field(min_length=1)]  # [m] in the object frame, one per end-effector, master first
 
+    _yaw = field_validator("yaw", mode="before")(classmethod(lambda cls, v: _yaw(v)))
+
 
 class TaskSpec(Spec):
     """The ``task`` section: the master's ``path`` and the ``relative`` vectors, or a held ``object``.
@@ -103,3 +134,5 @@ class OutputSpec(Spec):
     """The ``output`` section."""
 
     dir: StrictStr | None = None  # results folder relative to the task file; None: results/<task name>
+
+    _dir = field_validator("dir", mode="before")(classmethod(lambda cls, v: _output_dir(v)))

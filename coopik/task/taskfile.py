@@ -270,17 +270,19 @@ class Task(Spec):
         ``neutral`` is the model's neutral configuration (clipped into the bounds); a mapping sets
         the named joints and leaves the others neutral. Also checks ``task.relative`` against the
         robot's end-effectors, and that a run of ``task.path.points`` points (and of the solver's
-        population) fits in the memory available.
+        population) fits in the memory available, and that the solver can run on the robot.
 
         Raises:
             TaskError: a wrong relative count, an unknown joint name, a wrong vector length or a
-                value outside ``robot.bounds`` (each names its field), or a run too large for the
-                memory available (``task.path.points``, ``solver.settings``).
+                value outside ``robot.bounds`` (each names its field), a run too large for the
+                memory available (``task.path.points``, ``solver.settings``), or a population
+                algorithm on a joint without bounds (``robot.bounds``, naming the joints).
         """
         self.relative_array(robot)
         problem = run_size_problem(self, robot)
         if problem is not None:
             raise self._error(*problem)
+        self._check_solver_bounds(robot)
         init = self.task.initial
         lower, upper = robot.bounds
         x = robot.neutral
@@ -344,6 +346,26 @@ class Task(Spec):
         self.relative_array(robot)
         self.initial_x(robot)
         self.goal_options(robot)
+
+    def _check_solver_bounds(self, robot: CooperativeRobot) -> None:
+        # A population algorithm draws within the bounds; the solver's own error names no file.
+        from coopik.solvers import get_solver
+
+        try:
+            solver = get_solver(self.solver.algorithm)
+        except CoopikError:
+            return  # an unknown algorithm is reported at solver.algorithm by its own check
+        unbounded = robot.unbounded()
+        try:
+            solver.check_robot(robot)
+        except BoundsError:
+            example = ", ".join(f"{name}: [-3.0, 3.0]" for name in unbounded[:2])
+            raise self._error(
+                ("robot", "bounds"),
+                f"solver.algorithm {solver.name!r} draws its population within the bounds, and "
+                f"{', '.join(unbounded)} have none: give each one under robot.bounds (e.g. {{{example}}}), "
+                "or use solver.algorithm hybrid or lm, which need none",
+            ) from None
 
     # ---- checks at load -------------------------------------------------------------------
 

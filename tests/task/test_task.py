@@ -262,3 +262,20 @@ def test_waypoints_that_cannot_be_resampled_name_task_path_waypoints(tmp_path):
     with pytest.raises(TaskError, match=r"line 8: task\.path\.waypoints: the waypoints all coincide") as info:
         task.path_points()
     assert info.value.problems[0].field == "task.path.waypoints"
+
+
+def test_a_population_algorithm_on_joints_without_bounds_names_the_file_the_joints_and_the_fix(tmp_path):
+    example = Path(__file__).resolve().parents[2] / "examples" / "tasks" / "planar_bases.yaml"
+    text = example.read_text().replace("../models/", f"{example.parent.parent}/models/") + "solver: {algorithm: sde}\n"
+    task = load_task(write(tmp_path, text))
+    robot = task.build_robot()
+    with pytest.raises(TaskError) as caught:
+        task.initial_x(robot)
+    (problem,) = caught.value.problems
+    assert caught.value.file == str(tmp_path / "task.yaml") and problem.field == "robot.bounds"
+    assert problem.line == text.splitlines().index("robot:") + 1
+    assert "solver.algorithm 'sde' draws its population within the bounds" in problem.message
+    assert "r1_base:x, r1_base:y, r1_base:theta, r2_base:x" in problem.message
+    assert "give each one under robot.bounds" in problem.message and "hybrid or lm" in problem.message
+    # the default solver needs no bounds: the same file with hybrid is fine
+    task.with_overrides(algorithm="hybrid").initial_x(robot)
