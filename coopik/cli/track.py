@@ -108,7 +108,11 @@ def check(args) -> TrackJob:
     _in_task(task, "solver.algorithm", lambda: get_solver(task.solver.algorithm))
     settings = _in_task(task, "solver.settings", lambda: _settings_for(task, written.solver.algorithm))
     objective = _in_task(task, "solver.objective", lambda: ProblemSettings.from_dict(task.solver.objective))
-    goals = task.goal_options(robot)
+    with warnings.catch_warnings(record=True) as caught:  # e.g. no collision geometry: one line, not a Python warning
+        warnings.simplefilter("always", UserWarning)
+        goals = task.goal_options(robot)
+    for warning in caught:
+        print(f"coopik track: note: {task.source}: {warning.message}", file=sys.stderr)
     poses = task.object_poses()
     grasps = None if poses is None else np.array(task.task.object.grasps, dtype=np.float64)
     return TrackJob(
@@ -191,7 +195,10 @@ def _goal_rows(result) -> list[str]:
             rows.append(
                 f"{name:<20} {'free':>15} {'':>15}" if np.isnan(rms) else f"{name:<20} {rms:>15.3e} {top:>15.3e}"
             )
-    if result.clearance is not None and result.completed:
+    if result.clearance is not None and result.completed and np.isposinf(result.clearance).all():
+        # no pair was checked: "least inf m" would read as far from every collision
+        rows.append("clearance: no collision geometry (or every pair disabled): nothing checked")
+    elif result.clearance is not None and result.completed:
         rows.append(
             f"clearance: least {np.nanmin(result.clearance):.4f} m (asked {result.asked_clearance:g} m); "
             f"{result.too_close.size} point(s) closer"
@@ -204,6 +211,16 @@ def _missed_goals(result, k: int) -> bool:
     errors = None if result.orientation_errors is None else result.orientation_errors[k]
     off = errors is not None and bool(np.any(errors[~np.isnan(errors)] >= result.angle_tolerance))
     return off or bool(np.isin(k, result.too_close))
+
+
+def _steps(result) -> str:
+    """The largest joint step between consecutive solved points, and apart from it the move from x0 to the first."""
+    # max_step[0] is the move from x0, which may be a long way from the path: not a step along it
+    if not result.completed:
+        return "no point solved"
+    between = np.abs(np.diff(result.x[: result.completed], axis=0))
+    largest = f"largest joint step between points {between.max():.4f}" if between.size else "one point: no step"
+    return largest + f" (from x0 to point 0: {result.max_step[0]:.4f})"
 
 
 def summary_table(result) -> str:
@@ -224,7 +241,7 @@ def summary_table(result) -> str:
     rows.append(f"answers by phase: {phases}")
     rows.append(
         f"motion ||x(k) - x(k-1)||: mean {result.motion.mean():.4f}, max {result.motion.max():.4f}; "
-        f"largest joint step {result.max_step.max():.4f}"
+        + _steps(result)
     )
     rows.append(
         f"time per point: median {np.median(result.time) * 1e3:.2f} ms, mean {result.time.mean() * 1e3:.2f} ms; "

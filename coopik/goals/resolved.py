@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -19,7 +20,9 @@ from coopik.goals.settings import (
 )
 from coopik.poses.rotations import as_rotations
 
-__all__ = ["Goals", "resolve_goals"]
+__all__ = ["NOTHING_CHECKED", "Goals", "resolve_goals", "nothing_checked_reason"]
+
+NOTHING_CHECKED = "nothing checked"  # how a run with collision avoidance but no pair to check says so
 
 
 @dataclass(eq=False)
@@ -151,7 +154,19 @@ def _collision_model(robot, settings: CollisionSettings):
         if always:  # links of one robot that can never keep the clearance (a hub on its mount)
             model = CollisionModel(robot, disabled=settings.disabled + always, srdf=srdf)
         cache[key] = model, always
+        reason = nothing_checked_reason(model)
+        if reason is not None:  # once per robot and settings: the clearance alone would read inf m
+            warnings.warn(f"collision avoidance asked for, but {reason}: {NOTHING_CHECKED}", UserWarning, stacklevel=3)
     return cache[key]
+
+
+def nothing_checked_reason(model) -> str | None:
+    """Why the collision ``model`` checks no pair (its clearance is then inf), or None when it checks some."""
+    if model.n_pairs:
+        return None
+    if not model.objects:
+        return "the robot has no collision geometry"
+    return "every pair of its collision objects is disabled or adjacent"
 
 
 _SAMPLES = 1000  # configurations sampled to find a robot's links that never keep the clearance

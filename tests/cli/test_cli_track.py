@@ -80,3 +80,27 @@ def test_only_a_model_with_mesh_files_needs_the_mesh_reader():
     primitives = SimpleNamespace(source=SimpleNamespace(xml="<robot><link><visual><geometry><meshes_of_nothing/>"))
     assert cli_track._has_meshes(with_meshes) and not cli_track._has_meshes(primitives)
     assert not cli_track._has_meshes(SimpleNamespace(source=None))
+
+
+def test_the_largest_joint_step_is_between_consecutive_points_and_the_move_from_x0_is_apart():
+    result = hand_built(4)
+    result.x[:] = [[0.0, 0.0], [0.1, -0.3], [0.2, -0.2], [0.25, -0.2]]  # steps 0.3, 0.1, 0.05
+    result.max_step[:] = [5.0, 0.3, 0.1, 0.05]  # the first is the move from a far x0
+    text = cli_track.summary_table(result)
+    assert "largest joint step between points 0.3000 (from x0 to point 0: 5.0000)" in text
+
+
+def test_a_run_with_collision_avoidance_on_a_model_without_geometry_says_nothing_is_checked(capsys, tmp_path):
+    text = (EXAMPLES / "planar_bases.yaml").read_text().replace("../models/", f"{EXAMPLES.parent}/models/")
+    text = text.replace(
+        "  path: {type: circular, points: 200}\n", "  path: {type: circular, points: 3}\n  collision: true\n"
+    )
+    task = tmp_path / "task.yaml"
+    task.write_text(text)
+    code = cli.main(["track", str(task), "--out", str(tmp_path / "run"), "--no-progress", "--no-plots", "--no-html"])
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    assert "clearance: no collision geometry (or every pair disabled): nothing checked" in out
+    assert "least inf" not in out
+    note = f"coopik track: note: {task}: collision avoidance asked for, but the robot has no collision geometry"
+    assert err.strip().startswith(note) and "Warning" not in err, err

@@ -187,3 +187,27 @@ def test_the_pairs_left_out_automatically_are_in_the_summary(youbot_pair) -> Non
     summary = resolve_goals(youbot_pair, None, {"clearance": 0.05}).summary()
     assert ["mm1_base_link", "mm1_arm_link_2"] in summary["auto_disabled"]
     assert resolve_goals(youbot_pair, None, True).summary()["auto_disabled"] == []
+
+
+def test_collision_avoidance_on_a_robot_without_collision_geometry_warns_that_nothing_is_checked() -> None:
+    from pathlib import Path
+
+    xacro = Path(__file__).resolve().parents[2] / "examples" / "models" / "planar_pair.urdf.xacro"
+    robot = coopik.CooperativeRobot.from_file(xacro, ["r1_tool", "r2_tool"], xacro_args={"base_type": "planar"})
+    with pytest.warns(
+        UserWarning, match="collision avoidance asked for, but the robot has no collision geometry: nothing checked"
+    ):
+        goals = resolve_goals(robot, collision=CollisionSettings(clearance=0.02))
+    assert goals.collision.n_pairs == 0
+    _, clearance = goals.measure(robot, robot.middle[None])
+    assert np.isposinf(clearance).all()  # what the summary must not print as "least inf m"
+
+
+def test_a_robot_with_collision_geometry_gives_no_nothing_checked_warning(youbot_pair) -> None:
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", UserWarning)
+        goals = resolve_goals(youbot_pair, collision=CollisionSettings(clearance=0.021))
+    assert goals.collision.n_pairs > 0
+
