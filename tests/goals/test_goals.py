@@ -211,3 +211,12 @@ def test_a_robot_with_collision_geometry_gives_no_nothing_checked_warning(youbot
         goals = resolve_goals(youbot_pair, collision=CollisionSettings(clearance=0.021))
     assert goals.collision.n_pairs > 0
 
+
+def test_a_point_with_one_end_effector_on_its_orientation_target_and_another_off_it_is_not_met(youbot_pair) -> None:
+    down = Orientation(axis="z", direction=(0.0, 0.0, -1.0))
+    goals = resolve_goals(youbot_pair, orientation=[down, down], points=4)
+    tolerance = 1e-3  # [rad]
+    errors = np.array([[0.0, 0.0], [0.0, 0.5], [0.5, 0.0], [0.5, 0.5]])  # on/on, on/off, off/on, off/off
+    np.testing.assert_array_equal(goals.met(errors, None, tolerance), [True, False, False, False])
+    free = resolve_goals(youbot_pair, orientation=[down, None], points=2)
+    np.testing.assert_array_equal(free.met(np.array([[0.0, np.nan], [0.5, np.nan]]), None, tolerance), [True, False])

@@ -115,3 +115,23 @@ def test_the_target_cap_is_read_at_each_call_and_the_cap_itself_is_accepted(youb
         coopik.solve_many(youbot_pair, targets[:4], relative[:4], youbot_pair.middle, "lm")
     with pytest.raises(InputError, match="MAX_TARGETS"):  # a list is counted before numpy walks it
         coopik.solve_many(youbot_pair, targets[:4].tolist(), relative[:4], youbot_pair.middle, "lm")
+
+
+def test_each_target_keeps_its_own_seeds_answer_in_whatever_thread_slice_it_falls(youbot_pair, cold):
+    # 100 targets: slices of 64 with one thread, 50 with two, 34 with three; and a 70-target prefix.
+    # Five reach steps per start: most targets restart, from points drawn with their own seed.
+    targets, relative = cold[0][:100], cold[1][:100]
+    settings = coopik.make_settings("lm", max_iterations=5)
+
+    def batch(n: int, workers: int):
+        return coopik.solve_many(
+            youbot_pair, targets[:n], relative[:n], youbot_pair.middle, "lm", settings, workers=workers
+        )
+
+    runs = {w: batch(100, w) for w in (1, 2, 3)}
+    assert (runs[1].phase == "restart").sum() >= 50 and runs[1].found.sum() >= 50
+    for w in (2, 3):
+        np.testing.assert_array_equal(runs[w].x, runs[1].x)
+        np.testing.assert_array_equal(runs[w].evaluations, runs[1].evaluations)
+    np.testing.assert_array_equal(batch(70, 2).x, runs[1].x[:70])  # target i's seed is the batch seed's i-th
+    np.testing.assert_array_equal(batch(1, 1).x[0], runs[2].x[0])  # the first target alone

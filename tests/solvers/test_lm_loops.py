@@ -110,3 +110,18 @@ def test_axis_goals_hold_both_approach_axes_horizontal_and_facing_each_other_alo
     angle = np.arctan2(np.linalg.norm(np.cross(axes, goals), axis=2), (axes * goals).sum(axis=2))
     assert angle.max() < 1e-9  # [rad]
     assert robot.in_bounds(X).all()
+
+
+def test_the_clearance_row_is_one_sided_so_a_point_far_from_collision_solves_bit_identically(youbot_pair) -> None:
+    # the paper's circle from its part-1 start keeps the two youBots apart (0.04 m at the first
+    # point): the row and its Jacobian stay zero, so the steps are those of a solve without it
+    target = coopik.paths.circular(200)[0]
+    plain = coopik.solve_ik(youbot_pair, target, paper.RELATIVE, paper.PART1_X0, "lm")
+    asked = 0.01  # [m]
+    guarded = coopik.solve_ik(
+        youbot_pair, target, paper.RELATIVE, paper.PART1_X0, "lm", collision=coopik.CollisionSettings(clearance=asked)
+    )
+    assert guarded.clearance > 3 * asked
+    assert plain.found and guarded.found
+    np.testing.assert_array_equal(guarded.x, plain.x)
+    assert guarded.evaluations == plain.evaluations

@@ -146,6 +146,17 @@ WRONG = [
     ("  collision: {clerance: 0.02}\n", "task.collision.clerance", "unknown collision key"),
     ("  collision: 0.02\n", "task.collision", "expected true"),
     ("  collision: {disabled: [[mm1_base_link]]}\n", "task.collision.disabled[0]", "pair of link names"),
+    # a malformed entry after good ones is named at its own index, with its own line
+    (
+        "  collision:\n    disabled:\n      - [mm1_base_link, mm2_base_link]\n      - [mm1_base_link, 3]\n",
+        "task.collision.disabled[1]",
+        "got ['mm1_base_link', 3]",
+    ),
+    (
+        "  collision: {disabled: [[mm1_base_link, mm2_base_link], [a, b], [mm1_base_link, mm2_base_link, c]]}\n",
+        "task.collision.disabled[2]",
+        "pair of link names",
+    ),
     ("  collision: {disabled: mm1_base_link}\n", "task.collision.disabled", "list of"),
     ("  collision: {srdf: missing.srdf}\n", "task.collision.srdf", "SRDF file not found"),
 ]
@@ -260,3 +271,9 @@ def test_a_held_object_task_with_targets_in_its_frame_is_tracked_with_the_object
     # the goal's world direction is turned with the object: its -y axis in the world
     directions = np.array(result.goals["directions"])[:, 0]
     np.testing.assert_allclose(directions, -job.poses.rotations[:, :, 1], atol=1e-12)
+
+
+def test_a_malformed_disabled_entry_is_refused_on_its_own_line(tmp_path):
+    goals = "  collision:\n    disabled:\n      - [mm1_base_link, mm2_base_link]\n      - mm1_arm_link_1\n"
+    (problem,) = _problems(tmp_path, goals).problems
+    assert (problem.field, problem.line) == ("task.collision.disabled[1]", 12)

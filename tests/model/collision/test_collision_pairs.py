@@ -104,3 +104,38 @@ def test_links_locked_in_the_world_make_world_pairs():
     # mm2's objects are all fixed in the world, so none of their pairs among themselves is checked
     assert all("mm1_" in p.links[0] or "mm1_" in p.links[1] for p in collision.pairs)
     assert np.sum(kinds == WORLD) == 100
+
+
+_CHAIN = """<robot name="chain">
+  <link name="base"/>
+  {links}
+  {joints}
+</robot>"""
+
+
+def _chain_urdf(folder: Path, with_geometry: dict[str, bool]) -> Path:
+    """A chain base -> l1 -> l2 -> l3 -> l4 of revolute joints j1..j4; links boxes where ``with_geometry`` says."""
+    box = '<collision><geometry><box size="0.05 0.05 0.05"/></geometry></collision>'
+    links = "\n  ".join(f'<link name="{n}">{box if g else ""}</link>' for n, g in with_geometry.items())
+    names = ["base", *with_geometry]
+    joints = "\n  ".join(
+        f'<joint name="j{i}" type="revolute"><parent link="{names[i - 1]}"/><child link="{names[i]}"/>'
+        f'<origin xyz="0 0 0.3"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>'
+        for i in range(1, len(names))
+    )
+    file = folder / "chain.urdf"
+    file.write_text(_CHAIN.format(links=links, joints=joints))
+    return file
+
+
+def test_links_separated_only_by_a_joint_without_geometry_count_as_adjacent(tmp_path):
+    # l2 has no geometry: l1 and l3 touch at the joints between them, as l3 and l4 do; l1 and l4 do not
+    urdf = _chain_urdf(tmp_path, {"l1": True, "l2": False, "l3": True, "l4": True})
+    robot = coopik.CooperativeRobot.from_file(urdf, ["l4"])
+    assert _links(CollisionModel(robot)) == {frozenset(("l1", "l4"))}
+
+
+def test_links_two_joints_apart_with_geometry_between_them_are_checked(tmp_path):
+    urdf = _chain_urdf(tmp_path, {"l1": True, "l2": True, "l3": True, "l4": True})
+    robot = coopik.CooperativeRobot.from_file(urdf, ["l4"])
+    assert _links(CollisionModel(robot)) == {frozenset(p) for p in (("l1", "l3"), ("l1", "l4"), ("l2", "l4"))}
