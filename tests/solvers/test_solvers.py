@@ -452,3 +452,69 @@ def test_resumed_hybrid_run_equals_an_uninterrupted_run(youbot_pair, tmp_path, m
 def test_invalid_local_settings_raise_settings_error_naming_the_field(make, field):
     with pytest.raises(SettingsError, match=field):
         make()
+
+
+def _asked_points(robot, x_start, x_prev, targets, kernel, seed) -> list[tuple[int, np.ndarray]]:
+    """Every configuration the lm state machine asks for, with the start it belongs to (1-based)."""
+    from coopik.solvers.lm_kernels import DONE, local_ask, local_state, local_tell
+
+    D, m = robot.dof, 3 * targets.shape[0]
+    state = local_state(D, m, np.clip(x_start, kernel.lower, kernel.upper))
+    asked = []
+    while state[0][0] != DONE:
+        xt = local_ask(state, kernel, x_prev)
+        if state[0][0] == DONE:
+            break
+        asked.append((max(int(state[0][3]), 1), xt.copy()))
+        pos, _, jac = robot.jacobians(xt)
+        residual = np.ascontiguousarray((targets - pos[0]).ravel())
+        local_tell(state, kernel, x_prev, seed, residual, np.ascontiguousarray(jac[0][:, :3, :].reshape(m, D)))
+    return asked
+
+
+def test_restarts_are_drawn_around_x_prev_even_when_the_stalled_start_was_far_from_it(youbot_pair):
+    from coopik.solvers.lm import local_kernel
+
+    robot = youbot_pair
+    x_prev = paper.x0(1)
+    x_far = robot.sample(1, np.random.default_rng(5))[0]  # the first start: far from x_prev
+    target = coopik.paths.circular(200)[0]
+    targets = np.ascontiguousarray(np.vstack([target, target + paper.RELATIVE]))
+    # one reach step per start: the far start stalls; then one restart, perturbed by 1e-3 of each range
+    kernel = local_kernel(robot, 1e-9, LMSettings(max_iterations=1, restarts=1, near_restarts=1, near_scale=1e-3))
+    asked = _asked_points(robot, x_far, x_prev, targets, kernel, seed=7)
+    first = [x for start, x in asked if start == 1]
+    restart = next(x for start, x in asked if start == 2)  # the restart's starting point
+    stalled = first[-1]
+    spread = np.abs(restart - x_prev) / kernel.span
+    assert spread.max() < 6e-3  # within six standard deviations of x_prev, in every variable
+    assert np.abs(stalled - x_prev).max() > 0.5  # and the stall was far from there
+    assert np.linalg.norm(restart - x_prev) < 0.01 * np.linalg.norm(restart - stalled)
+
+
+def test_a_step_crossing_a_lower_bound_pins_that_variable_on_it_and_the_others_still_meet_the_target(youbot_pair):
+    from coopik.model.robot import youbots_xacro_path
+
+    target = coopik.paths.circular(200)[0]
+    x_prev = paper.x0(1)
+    free = coopik.solve_ik(youbot_pair, target, paper.RELATIVE, x_prev, "lm")
+    j = youbot_pair.joint_names.index("mm1_arm_joint_2")
+    assert free.x[j] < x_prev[j] - 0.05  # the unbounded answer moves this joint down by 0.08 rad
+    bound = 0.5 * (x_prev[j] + free.x[j])  # a lower bound half-way: the step toward it crosses it
+    upper = float(youbot_pair.bounds[1][j])
+    robot = coopik.CooperativeRobot.from_file(
+        youbots_xacro_path(), list(youbot_pair.end_effectors), bounds={"mm1_arm_joint_2": (bound, upper)}
+    )
+    pinned = coopik.solve_ik(robot, target, paper.RELATIVE, x_prev, "lm")
+    margin = LMSettings().margin
+    assert pinned.found and pinned.errors.max() < 1e-9  # [m]: the target met exactly, the joint on its bound
+    assert pinned.x[j] == pytest.approx(bound + margin, abs=1e-12)
+    assert robot.in_bounds(pinned.x)[0]
+    # what clipping the free answer afterwards would give misses the target by millimetres
+    clipped = free.x.copy()
+    clipped[j] = bound
+    full = np.vstack([target, target + paper.RELATIVE])
+    assert np.linalg.norm(robot.positions(clipped)[0] - full, axis=1).max() > 1e-3
+    # the other variables moved to compensate: not the free answer with one joint changed
+    others = np.arange(robot.dof) != j
+    assert np.abs(pinned.x[others] - free.x[others]).max() > 1e-3
