@@ -172,3 +172,23 @@ def test_coopik_info_on_a_team_task_lists_every_members_decision_variables(capsy
     assert cli_main(["info", str(TASKS / "three_youbots.yaml")]) == 0
     out = capsys.readouterr().out
     assert "decision variables (D = 24)" in out and "mm3_arm_joint_5" in out
+
+
+def test_team_prefixing_renames_the_joints_that_mimic_tags_name_so_each_members_fingers_follow_its_own_leader():
+    from coopik.model.mimic import mimic_relations
+
+    gripper = str(Path(__file__).resolve().parents[1] / "data" / "mimic_gripper.urdf")
+    members = [TeamMember(gripper, "a_"), TeamMember(gripper, "b_", (0.0, 1.0, 0.0))]
+    robot = coopik.CooperativeRobot.team(members, ["a_tip_left", "b_tip_left"])
+    relations = mimic_relations(robot.source.xml)
+    assert relations["a_finger_right"] == ("a_finger_left", -1.0, 0.01)
+    assert relations["b_finger_right"] == ("b_finger_left", -1.0, 0.01)
+    assert relations["b_finger_right_distal"][0] == "b_finger_right"
+    # the followers are no decision variables, and each follows its own member's leader
+    assert "a_finger_left" in robot.joint_names and "a_finger_right" not in robot.joint_names
+    x = robot.middle.copy()
+    x[robot.joint_names.index("a_finger_left")] = 0.02
+    x[robot.joint_names.index("b_finger_left")] = 0.03
+    q, full = robot.full_q(x), robot.full_model
+    right = {p: q[full.joints[full.getJointId(f"{p}finger_right")].idx_q] for p in ("a_", "b_")}
+    assert right == pytest.approx({"a_": -0.02 + 0.01, "b_": -0.03 + 0.01}, abs=1e-15)

@@ -336,3 +336,27 @@ def test_a_folder_written_before_checksums_and_model_hashes_loads_but_is_not_res
         track(
             youbot_pair, circle10[:SIX], paper.RELATIVE, paper.PART1_X0, rng=SEED, progress=False, out=out, resume=True
         )
+
+
+def test_a_tracked_point_rescued_by_the_global_search_is_labelled_global(youbot_pair):
+    # two reach steps and no restart: the first point, 0.24 m of base travel from x0, is out of the
+    # local solver's reach and falls to the global search; the rest follow from their neighbours
+    local = dict(restarts=0, max_iterations=2)
+    path = coopik.paths.circular(20)
+    x0 = paper.x0(1)
+    res = coopik.track_path(
+        youbot_pair,
+        path,
+        paper.RELATIVE,
+        x0,
+        "hybrid",
+        coopik.make_settings("hybrid", global_rounds=1, **local),
+        progress=False,
+    )
+    assert res.found.all() and (res.phase == "global").sum() >= 1
+    lm = coopik.make_settings("lm", **local)
+    for k, phase in enumerate(res.phase):
+        x_prev = x0 if k == 0 else res.x[k - 1]
+        alone = coopik.solve_ik(youbot_pair, path[k], paper.RELATIVE, x_prev, "lm", lm)
+        # no restarts: lm alone reaches a point from its first start ("local") or the global search did
+        assert phase == ("local" if alone.found else "global"), (k, phase)
