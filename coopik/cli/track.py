@@ -240,8 +240,7 @@ def summary_table(result) -> str:
     phases = ", ".join(f"{p} {n}" for p, n in result.summary()["phases"].items() if n)
     rows.append(f"answers by phase: {phases}")
     rows.append(
-        f"motion ||x(k) - x(k-1)||: mean {result.motion.mean():.4f}, max {result.motion.max():.4f}; "
-        + _steps(result)
+        f"motion ||x(k) - x(k-1)||: mean {result.motion.mean():.4f}, max {result.motion.max():.4f}; " + _steps(result)
     )
     rows.append(
         f"time per point: median {np.median(result.time) * 1e3:.2f} ms, mean {result.time.mean() * 1e3:.2f} ms; "

@@ -102,8 +102,9 @@ def _writable(out: Path) -> None:
 
 
 def _points(points: Any) -> None:
-    if isinstance(points, bool) or not isinstance(points, int) or points < 2:
-        raise InputError(f"points must be an integer >= 2, got {points!r}", name="points")
+    from coopik.paths.sampling import count
+
+    count(points, "points")  # an integer in [2, coopik.paths.MAX_POINTS]
 
 
 def _check_inputs(paths, algorithms, runs, points, workers, scheduler=None) -> None:

@@ -37,7 +37,9 @@ def _study_models():
         return _MODELS
     from typing import Annotated
 
-    from pydantic import BaseModel, ConfigDict, Field, StrictInt, StrictStr
+    from pydantic import BaseModel, ConfigDict, Field, StrictStr
+
+    from coopik.paths.schema import Count
 
     class _Spec(BaseModel):
         # every section forbids unknown keys: a misspelt key fails loudly instead of being ignored
@@ -56,7 +58,7 @@ def _study_models():
         # checked after validation, so that errors point at the item's line (a union reports every branch)
         seeds: Any = None
         settings: dict[StrictStr, Any] = {}
-        points: Annotated[StrictInt, Field(ge=2)] | None = None
+        points: Count | None = None  # at most coopik.paths.MAX_POINTS
         output: StudyOutputSpec = StudyOutputSpec()
 
     _MODELS = StudyFileSpec
@@ -95,27 +97,6 @@ class StudyFile:
 _SCALARS = (bool, int, float, str)
 
 
-def _describe(error: dict, schema) -> tuple[tuple, str]:
-    """A pydantic error as (location in the file, message)."""
-    from coopik.task.errors import short
-
-    loc = tuple(error["loc"])
-    kind = error["type"]
-    if kind == "extra_forbidden":
-        model = schema
-        for elem in loc[:-1]:
-            model = model.model_fields[elem].annotation if elem in getattr(model, "model_fields", {}) else None
-        allowed = list(getattr(model, "model_fields", {}))
-        hint = f"; allowed keys here: {', '.join(allowed)}" if allowed else ""
-        return loc, f"unknown key {loc[-1]!r}{hint}"
-    if kind == "missing":
-        return loc, f"required key {loc[-1]!r} is missing"
-    text = short(error.get("input"))  # bounded: a value of YAML aliases can stand for billions of items
-    if kind in ("model_type", "model_attributes_type", "dict_type"):
-        return loc, f"expected a mapping (key: value), got {text}"
-    return loc, f"{error['msg']}, got {text}"
-
-
 def load_study_file(path: str | Path) -> StudyFile:
     """Read and validate a YAML study file, and load its task files.
 
@@ -134,7 +115,7 @@ def load_study_file(path: str | Path) -> StudyFile:
     path = Path(path)
     display = str(path)
     data, root = read_yaml(path, "study")
-    spec = validated(_study_models(), data, display, root, _describe)
+    spec = validated(_study_models(), data, display, root)
 
     folder = path.absolute().parent
     output = folder / Path(spec.output.dir).expanduser() if spec.output.dir else folder / "results" / path.stem

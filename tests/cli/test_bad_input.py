@@ -450,8 +450,17 @@ STUDY = ["study", "--paths", "rose", "--algorithms", "sde", "--runs", "0", "--po
         (["--workers", "-1"], ["workers must be an integer >= 1", "got -1"]),
         (["--workers", "1.7"], ["--workers", "1.7"]),
         (["--runs", "100000000"], ["coopik.study.jobs.MAX_JOBS"]),
+        (["--points", "1000000000000"], ["points must be at most 1000000 (coopik.paths.MAX_POINTS)"]),
     ],
-    ids=["malformed-scheduler", "http-scheduler", "workers-0", "workers-negative", "workers-float", "runs-1e8"],
+    ids=[
+        "malformed-scheduler",
+        "http-scheduler",
+        "workers-0",
+        "workers-negative",
+        "workers-float",
+        "runs-1e8",
+        "points-1e12",
+    ],
 )
 def test_bad_study_arguments_exit_2_naming_the_flag(capsys, tmp_path, extra, fragments):
     code, _, err = run(capsys, *STUDY, "--out", tmp_path / "s", *extra)

@@ -203,6 +203,8 @@ def test_jobs_order_and_folders(tmp_path: Path) -> None:
         {"workers": None, "scheduler": "tcp://127.0.0.1:0"},
         {"workers": None, "scheduler": "tcp://:8786"},
         {"runs": 10**8},
+        {"points": 10**12},
+        {"points": 2.5},
     ],
     ids=lambda kwargs: ",".join(f"{k}={v!r}" for k, v in kwargs.items()),
 )

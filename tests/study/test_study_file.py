@@ -113,6 +113,11 @@ def test_the_shipped_sweep_is_a_valid_grid(tmp_path: Path) -> None:
         ("tasks: [tasks/circular.yaml]\nseeds: [1, 1]\n", "line 2: seeds[1]", "seed 1 is listed twice"),
         ("tasks: [tasks/circular.yaml]\nseeds: {first: 1}\n", "line 2: seeds", "'count' is missing"),
         ("tasks: [tasks/circular.yaml]\npoints: 1\n", "line 2: points", "greater than or equal to 2"),
+        (
+            "tasks: [tasks/circular.yaml]\npoints: 1000000000000\n",
+            "line 2: points",
+            "must be at most 1000000 points (coopik.paths.MAX_POINTS), got 1000000000000",
+        ),
         # absurd grids: refused at their longest axis, naming the cap, before any list of jobs is made
         (
             "tasks: [tasks/circular.yaml]\nseeds: {count: 100000000}\n",
