@@ -193,3 +193,53 @@ def test_a_worker_killed_mid_study_loses_nothing(tmp_path: Path) -> None:
             except subprocess.TimeoutExpired:
                 os.killpg(proc.pid, signal.SIGKILL)
                 proc.wait(timeout=10)
+
+
+@pytest.mark.slow
+def test_a_worker_of_the_default_local_cluster_killed_mid_job_has_its_job_run_again(
+    tmp_path: Path, monkeypatch
+) -> None:
+    import threading
+
+    from coopik.study import engine as study_engine
+
+    engines = []
+    original = study_engine._Engine.__init__
+
+    def capture(self, *args, **kwargs):  # the study's own LocalCluster, to find a busy worker in it
+        original(self, *args, **kwargs)
+        engines.append(self)
+
+    monkeypatch.setattr(study_engine._Engine, "__init__", capture)
+    plan = study.plan_study(
+        paths=["circular"], algorithms=["sde"], runs=1, points=40, workers=2, out=tmp_path / "s", progress=False
+    )
+    assert plan.scheduler is None and plan.workers == 2  # the default engine: a LocalCluster
+    outcome: dict = {}
+    runner = threading.Thread(target=lambda: outcome.update(result=study.run_plan(plan)), daemon=True)
+    runner.start()
+
+    def busy_worker():
+        if not engines or not runner.is_alive():
+            return None
+        return next(((a, keys) for a, keys in engines[0].client.processing().items() if keys), None)
+
+    deadline = time.monotonic() + START_TIMEOUT
+    found = None
+    while found is None and time.monotonic() < deadline and runner.is_alive():
+        found = busy_worker()
+        time.sleep(0.05)
+    assert found is not None, "no worker of the LocalCluster took a job"
+    victim, lost = found
+    pid = engines[0].client.run(os.getpid, workers=[victim])[victim]
+    time.sleep(0.5)  # inside the job: past its start-up
+    os.kill(pid, signal.SIGKILL)
+    runner.join(timeout=STUDY_TIMEOUT * 2)
+    assert not runner.is_alive(), "the study did not finish after its worker was killed"
+    result = outcome["result"]
+    assert result.failures == [] and result.ran == 2
+    record = json.loads((tmp_path / "s" / "study.json").read_text())
+    by_key = {o["key"]: o for o in record["outcomes"]}
+    assert [k for k in lost if k in by_key], (lost, list(by_key))
+    assert all(by_key[k]["pid"] != pid for k in lost if k in by_key)  # run again by a live worker
+    assert _complete(tmp_path / "s") == 2

@@ -153,3 +153,20 @@ def test_the_job_cap_is_read_when_a_study_file_is_loaded(tmp_path: Path, monkeyp
     monkeypatch.setattr(study.jobs, "MAX_JOBS", 2)
     with pytest.raises(TaskError, match=r"seeds.count: 3 seeds = 3 jobs, more than the 2"):
         study.load_study_file(file)
+
+
+def test_coopik_study_exits_1_listing_the_jobs_whose_points_missed_the_tolerance(tmp_path: Path, capsys) -> None:
+    # one generation of a population of 5: sde cannot reach 1e-4 m on the circle's first points
+    file = _study_file(
+        tmp_path,
+        "tasks: [tasks/circular.yaml]\nalgorithms: [sde]\nseeds: [1]\n"
+        "settings: {population: 5, max_generations: 1}\npoints: 3\noutput: {dir: out}\n",
+    )
+    code = main(["study", str(file), "--no-progress", "--workers", "1"])
+    err = capsys.readouterr().err
+    assert code == 1, err
+    assert "that missed the tolerance: " in err and "circular" in err, err
+    assert "Traceback" not in err
+    with open(tmp_path / "out" / "results.csv") as f:
+        (row,) = list(csv.DictReader(f))
+    assert int(row["found"]) < 3  # the exit status says what the saved results say
