@@ -26,7 +26,8 @@ default; unknown keys are rejected)::
 with the file, the line and the dotted field (``task.path.type``) of every problem, also kept
 as the error's ``problems``.
 
-Sizes are limited before anything is allocated: ``task.path.points`` to
+Sizes are limited before anything is allocated: what YAML aliases expand to, to
+:data:`coopik.task.loader.MAX_ALIAS_NODES` values, ``task.path.points`` to
 :data:`coopik.paths.MAX_POINTS`, a population and ``max_generations`` to the caps of
 :mod:`coopik.optimizers.base`, and, once the robot is known (:meth:`Task.initial_x`), the memory
 a run of that many points and that population needs to the memory available.
