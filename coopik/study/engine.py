@@ -76,7 +76,7 @@ def scheduler_host_port(scheduler: Any) -> tuple[str, str, int]:
 
 
 def _reachable(scheduler: str) -> None:
-    """Refuse a TCP scheduler that does not answer within :data:`CONNECT_TIMEOUT`, before Dask tries it.
+    """Refuse a scheduler that does not answer within :data:`CONNECT_TIMEOUT`, before Dask tries it.
 
     A failed ``distributed.Client`` lingers and, at exit, prints a traceback of its own close
     timing out; a plain connection tells the same without leaving one behind.
@@ -84,7 +84,7 @@ def _reachable(scheduler: str) -> None:
     import socket
 
     scheme, host, port = scheduler_host_port(scheduler)
-    if scheme != "tcp":
+    if scheme == "ucx":  # every other scheme (tls, ws, wss) runs over a TCP connection
         return
     try:
         with socket.create_connection((host, port), timeout=CONNECT_TIMEOUT):

@@ -298,8 +298,9 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-def test_an_unreachable_scheduler_is_refused_within_the_connect_timeout_saying_so(tmp_path: Path) -> None:
-    address = f"tcp://127.0.0.1:{_free_port()}"  # loopback, nothing listening
+@pytest.mark.parametrize("scheme", ["tcp", "ws"])
+def test_an_unreachable_scheduler_is_refused_within_the_connect_timeout_saying_so(tmp_path: Path, scheme) -> None:
+    address = f"{scheme}://127.0.0.1:{_free_port()}"  # loopback, nothing listening
     plan = study.plan_study(
         paths=["rose"], algorithms=["sde"], runs=0, points=3, out=tmp_path / "s", progress=False, scheduler=address
     )
