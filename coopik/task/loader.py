@@ -16,12 +16,13 @@ from coopik.exceptions import TaskError, TaskProblem
 from coopik.task.errors import Loc, dotted, line_of, task_error
 from coopik.task.taskfile import Task, validate
 
-__all__ = ["MAX_ALIAS_NODES", "read_yaml", "load_task"]
+__all__ = ["MAX_ALIAS_NODES", "MAX_DEPTH", "read_yaml", "load_task"]
 
 # Values a file may reach through YAML aliases (each alias counts every value it stands for).
 # Far above any task's needs; below it sit the files ("billion laughs") whose few lines expand
 # to billions of values, which validation and messages would then walk for minutes.
 MAX_ALIAS_NODES = 100_000
+MAX_DEPTH = 100  # lists and mappings inside each other: a task needs 4 levels, and Python's stack ends near 300
 
 
 def _duplicate_key(node: yaml.Node | None, loc: Loc = (), seen: set[int] | None = None) -> tuple[Loc, int] | None:
@@ -49,11 +50,15 @@ def _duplicate_key(node: yaml.Node | None, loc: Loc = (), seen: set[int] | None 
     return None
 
 
-def _alias_bomb(root: yaml.Node | None) -> Loc | None:
-    """The location where aliases under ``root`` first stand for more than :data:`MAX_ALIAS_NODES` values."""
+def _size_problem(root: yaml.Node | None) -> tuple[Loc, str] | None:
+    """Where and why the nodes under ``root`` are too large to walk, or None.
+
+    Too large: nested deeper than :data:`MAX_DEPTH`, or standing for more than
+    :data:`MAX_ALIAS_NODES` values through aliases.
+    """
     sizes: dict[int, int] = {}  # id(node) -> values it stands for, aliases expanded
 
-    def size(node: yaml.Node) -> int:
+    def size(node: yaml.Node) -> int:  # recursion as deep as the node's subtree: MAX_DEPTH at most
         if id(node) not in sizes:
             sizes[id(node)] = 0  # a recursive alias counts once, not forever
             children = node.value if isinstance(node, yaml.SequenceNode) else []
@@ -62,7 +67,7 @@ def _alias_bomb(root: yaml.Node | None) -> Loc | None:
             sizes[id(node)] = 1 + sum(size(child) for child in children)
         return sizes[id(node)]
 
-    # Each node is entered once; a node met again is an alias and adds all it stands for.
+    # Each node is entered once, in the file's order; a node met again is an alias and adds all it stands for.
     seen: set[int] = set()
     through_aliases = 0
     stack: list[tuple[yaml.Node, Loc]] = [(root, ())] if root is not None else []
@@ -71,9 +76,14 @@ def _alias_bomb(root: yaml.Node | None) -> Loc | None:
         if id(node) in seen:
             through_aliases += size(node)
             if through_aliases > MAX_ALIAS_NODES:
-                return loc
+                return loc, (
+                    f"YAML aliases here expand to more than {MAX_ALIAS_NODES} values "
+                    "(coopik.task.loader.MAX_ALIAS_NODES); write the values out, or raise that cap"
+                )
             continue
         seen.add(id(node))
+        if len(loc) > MAX_DEPTH:
+            return loc[:4], f"values nested more than {MAX_DEPTH} levels deep (coopik.task.loader.MAX_DEPTH)"
         if isinstance(node, yaml.SequenceNode):
             stack.extend((child, loc + (i,)) for i, child in reversed(list(enumerate(node.value))))
         elif isinstance(node, yaml.MappingNode):
@@ -102,8 +112,9 @@ def read_yaml(path: Path, kind: str) -> tuple[Any, yaml.Node | None]:
 
     Raises:
         TaskError: the file is missing or unreadable, not YAML (with the line and column),
-            holds aliases that expand to more than :data:`MAX_ALIAS_NODES` values, or repeats a
-            key in a mapping (with the key's field and line in ``problems``).
+            nests values deeper than :data:`MAX_DEPTH`, holds aliases that expand to more than
+            :data:`MAX_ALIAS_NODES` values, or repeats a key in a mapping (with the key's field
+            and line in ``problems``).
     """
     display = str(path)
     if not path.is_file():
@@ -119,14 +130,15 @@ def read_yaml(path: Path, kind: str) -> tuple[Any, yaml.Node | None]:
     try:
         root = loader.get_single_node()
         # before construction: the values themselves stay shared, but what walks them later does not
-        bomb = _alias_bomb(root)
-        if bomb is not None:
-            message = (
-                f"YAML aliases here expand to more than {MAX_ALIAS_NODES} values "
-                "(coopik.task.loader.MAX_ALIAS_NODES); write the values out, or raise that cap"
-            )
-            raise task_error(display, [(bomb, line_of(root, bomb), message)])
+        problem = _size_problem(root)
+        if problem is not None:
+            loc, message = problem
+            raise task_error(display, [(loc, line_of(root, loc), message)])
         data = loader.construct_document(root) if root is not None else None
+    except RecursionError:  # PyYAML composes nested nodes recursively: a few hundred levels end it
+        raise TaskError(
+            f"{display}: values nested more than {MAX_DEPTH} levels deep (coopik.task.loader.MAX_DEPTH)", file=display
+        ) from None
     except yaml.MarkedYAMLError as err:
         mark = err.problem_mark or err.context_mark
         line = f", line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""

@@ -145,6 +145,7 @@ YAML_CASES = [
     ),
     ("end-effectors-missing", BASE.replace("model: youbots", "model: tiago_dual"), ["robot.end_effectors", "required"]),
     ("xacro-args-list", BASE.replace("model: youbots", "model: youbots\n  xacro_args: [a, b]"), ["robot.xacro_args"]),
+    ("nested-3000-deep", BASE.replace("[[0.0, -0.5, 0.0]]", "[" * 3000 + "]" * 3000), ["task.yaml", "MAX_DEPTH"]),
     # absurd sizes: refused with the limit named, before anything is allocated
     ("points-1e12", BASE.replace("points: 4", "points: 1000000000000"), ["task.path.points", f"{paths.MAX_POINTS}"]),
     (

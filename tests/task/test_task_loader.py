@@ -90,3 +90,19 @@ def test_the_alias_cap_is_read_when_a_file_is_loaded_so_raising_it_lets_a_file_t
     monkeypatch.setattr(loader, "MAX_ALIAS_NODES", 20_000)
     data, _ = read_yaml(file, "task")
     assert len(data["task"]["relative"]) == 9
+
+
+@pytest.mark.parametrize("depth", [150, 3000])  # past the cap; past where PyYAML's recursion ends
+def test_values_nested_past_the_depth_cap_are_a_task_error_not_a_recursion_error(tmp_path, depth):
+    text = BASE.replace("[[0.0, -0.5, 0.0]]", "[" * depth + "]" * depth)
+    with pytest.raises(TaskError, match=rf"values nested more than {loader.MAX_DEPTH} levels deep") as info:
+        read_yaml(write(tmp_path, text), "task")
+    assert "coopik.task.loader.MAX_DEPTH" in str(info.value)
+
+
+def test_a_task_nested_as_deep_as_the_cap_allows_is_read(tmp_path):
+    data, _ = read_yaml(write(tmp_path, "a: " + "[" * 99 + "]" * 99 + "\n"), "task")
+    value, depth = data["a"], 1
+    while value:
+        value, depth = value[0], depth + 1
+    assert depth == 99
