@@ -323,7 +323,9 @@ def test_absurd_optimizer_sizes_are_settings_errors_naming_field_and_cap(field, 
 
 
 def test_a_population_that_does_not_fit_in_memory_is_refused_before_it_is_drawn(monkeypatch):
-    monkeypatch.setattr(paths, "available_memory", lambda: 50 * 2**20)  # 50 MiB
+    # where check_memory reads it: patching coopik.paths's name let a 100,000 x 1,000 population
+    # be drawn (3.4 GB, minutes) on a machine that has the memory
+    monkeypatch.setattr(optimizers_base, "available_memory", lambda: 50 * 2**20)  # 50 MiB
     bounds = (-np.ones(1000), np.ones(1000))
     with pytest.raises(SettingsError, match=r"'population'.*1000 variables.*MiB.*available"):
         minimize(lambda X: (X**2).sum(1), bounds, algorithm="sde", settings=SDESettings(population=100_000), rng=0)
