@@ -184,6 +184,7 @@ def test_a_yaml_alias_bomb_in_task_relative_exits_2_at_once_in_process(capsys, t
     assert len(err) < 500, err
 
 
+@pytest.mark.slow
 def test_a_yaml_alias_bomb_exits_2_as_fast_as_any_bad_task_file(tmp_path):
     # the child's imports take seconds on a loaded machine: what the bomb may add to them is < 2 s
     def elapsed(text: str) -> tuple[float, subprocess.CompletedProcess]:
@@ -471,6 +472,7 @@ def test_bad_study_arguments_exit_2_naming_the_flag(capsys, tmp_path, extra, fra
     assert not (tmp_path / "s").exists()
 
 
+@pytest.mark.slow
 def test_an_unreachable_scheduler_exits_2_in_one_line_within_the_connect_timeout(tmp_path):
     from coopik.study.engine import CONNECT_TIMEOUT
 

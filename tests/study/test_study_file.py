@@ -155,6 +155,7 @@ def test_the_job_cap_is_read_when_a_study_file_is_loaded(tmp_path: Path, monkeyp
         study.load_study_file(file)
 
 
+@pytest.mark.slow
 def test_coopik_study_exits_1_listing_the_jobs_whose_points_missed_the_tolerance(tmp_path: Path, capsys) -> None:
     # one generation of a population of 5: sde cannot reach 1e-4 m on the circle's first points
     file = _study_file(
