@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -21,7 +22,16 @@ from coopik.goals.settings import (
 )
 from coopik.poses.rotations import as_rotations
 
-__all__ = ["Goals", "resolve_goals", "collision_default", "has_collision_geometry"]
+__all__ = [
+    "NOTHING_CHECKED",
+    "Goals",
+    "resolve_goals",
+    "collision_default",
+    "has_collision_geometry",
+    "nothing_checked_reason",
+]
+
+NOTHING_CHECKED = "nothing checked"  # how a run with collision avoidance but no pair to check says so
 
 
 @dataclass(eq=False)
@@ -192,6 +202,9 @@ def _collision_model(robot, settings: CollisionSettings, obstacles=(), held=None
         if always:  # links of one robot that can never keep the clearance (a hub on its mount)
             model = CollisionModel(robot, disabled=settings.disabled + always, srdf=srdf, **bodies)
         cache[key] = model, always
+        reason = nothing_checked_reason(model)
+        if reason is not None:  # once per robot and settings: the clearance alone would read inf m
+            warnings.warn(f"collision avoidance asked for, but {reason}: {NOTHING_CHECKED}", UserWarning, stacklevel=3)
     return cache[key]
 
 
@@ -199,7 +212,7 @@ def has_collision_geometry(robot) -> bool:
     """Whether ``robot`` was loaded from a description whose links have collision geometry."""
     if getattr(robot, "source", None) is None:
         return False
-    cache = robot.__dict__
+    cache = cache_for(robot, "collision_geometry")
     if "_has_collision_geometry" not in cache:
         from coopik.exceptions import ModelError
         from coopik.model.collision import collision_geometry
@@ -233,6 +246,15 @@ def collision_default(robot, algorithm: str | None = None) -> tuple[CollisionSet
         f"collision avoidance on by default (clearance {DEFAULT_CLEARANCE} m): the model has collision geometry; "
         "collision=False (task: collision: false) turns it off"
     )
+
+
+def nothing_checked_reason(model) -> str | None:
+    """Why the collision ``model`` checks no pair (its clearance is then inf), or None when it checks some."""
+    if model.n_pairs:
+        return None
+    if not model.objects:
+        return "the robot has no collision geometry"
+    return "every pair of its collision objects is disabled or adjacent"
 
 
 _SAMPLES = 1000  # configurations sampled to find a robot's links that never keep the clearance

@@ -32,7 +32,7 @@ from coopik.model.shipped import SHIPPED, shipped_model
 from coopik.paths.schema import Spec
 from coopik.run.continuity import step_limits
 from coopik.task import goals, timing
-from coopik.task.errors import Loc, line_of, task_error, validated
+from coopik.task.errors import Loc, line_of, short, task_error, validated
 from coopik.task.schema import OutputSpec, RobotSpec, SolverSpec, TaskSpec
 from coopik.task.sizes import run_bytes_per_point, run_size_problem
 
@@ -281,17 +281,19 @@ class Task(Spec):
         ``neutral`` is the model's neutral configuration (clipped into the bounds); a mapping sets
         the named joints and leaves the others neutral. Also checks ``task.relative`` against the
         robot's end-effectors, and that a run of ``task.path.points`` points (and of the solver's
-        population) fits in the memory available.
+        population) fits in the memory available, and that the solver can run on the robot.
 
         Raises:
             TaskError: a wrong relative count, an unknown joint name, a wrong vector length or a
-                value outside ``robot.bounds`` (each names its field), or a run too large for the
-                memory available (``task.path.points``, ``solver.settings``).
+                value outside ``robot.bounds`` (each names its field), a run too large for the
+                memory available (``task.path.points``, ``solver.settings``), or a population
+                algorithm on a joint without bounds (``robot.bounds``, naming the joints).
         """
         self.relative_array(robot)
         problem = run_size_problem(self, robot)
         if problem is not None:
             raise self._error(*problem)
+        self._check_solver_bounds(robot)
         init = self.task.initial
         lower, upper = robot.bounds
         x = robot.neutral
@@ -384,6 +386,26 @@ class Task(Spec):
         self.goal_options(robot)
         self.timing_options(robot)
 
+    def _check_solver_bounds(self, robot: CooperativeRobot) -> None:
+        # A population algorithm draws within the bounds; the solver's own error names no file.
+        from coopik.solvers import get_solver
+
+        try:
+            solver = get_solver(self.solver.algorithm)
+        except CoopikError:
+            return  # an unknown algorithm is reported at solver.algorithm by its own check
+        unbounded = robot.unbounded()
+        try:
+            solver.check_robot(robot)
+        except BoundsError:
+            example = ", ".join(f"{name}: [-3.0, 3.0]" for name in unbounded[:2])
+            raise self._error(
+                ("robot", "bounds"),
+                f"solver.algorithm {solver.name!r} draws its population within the bounds, and "
+                f"{', '.join(unbounded)} have none: give each one under robot.bounds (e.g. {{{example}}}), "
+                "or use solver.algorithm hybrid or lm, which need none",
+            ) from None
+
     # ---- checks at load -------------------------------------------------------------------
 
     def _error(self, loc: Loc, message: str) -> TaskError:
@@ -454,7 +476,7 @@ class Task(Spec):
         expected = "'neutral', a list of numbers (one per decision variable) or a mapping joint name -> number"
         if isinstance(init, str):
             if init != "neutral":
-                raise self._error(("task", "initial"), f"expected {expected}, got {init!r}")
+                raise self._error(("task", "initial"), f"expected {expected}, got {short(init)}")
             return init
         if isinstance(init, list):
             return [self._initial_number(v, ("task", "initial", i)) for i, v in enumerate(init)]
@@ -465,11 +487,11 @@ class Task(Spec):
                     raise self._error(("task", "initial", name), f"joint names must be text, got {name!r}")
                 out[name] = self._initial_number(value, ("task", "initial", name))
             return out
-        raise self._error(("task", "initial"), f"expected {expected}, got {init!r}")
+        raise self._error(("task", "initial"), f"expected {expected}, got {short(init)}")
 
     def _initial_number(self, value: Any, loc: Loc) -> float:
         if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
-            raise self._error(loc, f"expected a finite number [m or rad], got {value!r}")
+            raise self._error(loc, f"expected a finite number [m or rad], got {short(value)}")
         return float(value)
 
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 import re
 import shutil
 import signal
+import socket
 import stat
 import subprocess
 import sys
@@ -23,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from task_support import alias_bomb
 
 import coopik
 from coopik import paths
@@ -144,6 +146,7 @@ YAML_CASES = [
     ),
     ("end-effectors-missing", BASE.replace("model: youbots", "model: tiago_dual"), ["robot.end_effectors", "required"]),
     ("xacro-args-list", BASE.replace("model: youbots", "model: youbots\n  xacro_args: [a, b]"), ["robot.xacro_args"]),
+    ("nested-3000-deep", BASE.replace("[[0.0, -0.5, 0.0]]", "[" * 3000 + "]" * 3000), ["task.yaml", "MAX_DEPTH"]),
     # absurd sizes: refused with the limit named, before anything is allocated
     ("points-1e12", BASE.replace("points: 4", "points: 1000000000000"), ["task.path.points", f"{paths.MAX_POINTS}"]),
     (
@@ -171,6 +174,31 @@ def test_a_bad_task_file_exits_2_naming_the_file_and_field(capsys, tmp_path, tex
     check(code, err, 2, *fragments)
     assert len([line for line in err.splitlines() if line.strip()]) == 1 or "problems" in err, err
     assert not out_dir.exists()  # refused before the results folder was made
+
+
+def test_a_yaml_alias_bomb_in_task_relative_exits_2_at_once_in_process(capsys, tmp_path):
+    task = write(tmp_path, alias_bomb())
+    start = time.perf_counter()
+    code, _, err = run(capsys, "track", task, "--out", tmp_path / "out", *QUIET)
+    assert time.perf_counter() - start < 2.0
+    check(code, err, 2, "task.yaml", "MAX_ALIAS_NODES")
+    assert len(err) < 500, err
+
+
+@pytest.mark.slow
+def test_a_yaml_alias_bomb_exits_2_as_fast_as_any_bad_task_file(tmp_path):
+    # the child's imports take seconds on a loaded machine: what the bomb may add to them is < 2 s
+    def elapsed(text: str) -> tuple[float, subprocess.CompletedProcess]:
+        argv = [sys.executable, "-m", "coopik", "track", str(write(tmp_path, text)), "--out", str(tmp_path / "o")]
+        start = time.perf_counter()
+        done = subprocess.run(argv, capture_output=True, text=True, timeout=120)
+        return time.perf_counter() - start, done
+
+    baseline, plain = elapsed(BASE + "robots: {}\n")
+    bombed, done = elapsed(alias_bomb())
+    assert (plain.returncode, done.returncode) == (2, 2), done.stderr
+    assert "Traceback" not in done.stderr and "MAX_ALIAS_NODES" in done.stderr, done.stderr
+    assert bombed < baseline + 2.0, (bombed, baseline)
 
 
 def test_a_task_file_that_is_not_text_exits_2_naming_it(capsys, tmp_path):
@@ -411,6 +439,54 @@ def test_bad_track_arguments_exit_2_naming_the_flag_or_field(capsys, tmp_path, e
 def test_missing_or_wrong_files_and_commands_exit_2(capsys, tmp_path, argv, fragments):
     code, _, err = run(capsys, *[a.format(tmp=tmp_path) for a in argv])
     check(code, err, 2, *fragments)
+
+
+STUDY = ["study", "--paths", "rose", "--algorithms", "sde", "--runs", "0", "--points", "3", "--no-progress"]
+
+
+@pytest.mark.parametrize(
+    "extra, fragments",
+    [
+        (["--scheduler", "foo:bar:baz"], ["scheduler 'foo:bar:baz'", "tcp://HOST:PORT"]),
+        (["--scheduler", "http://127.0.0.1:8787"], ["unknown scheme 'http'", "dashboard"]),
+        (["--workers", "0"], ["workers must be an integer >= 1", "got 0"]),
+        (["--workers", "-1"], ["workers must be an integer >= 1", "got -1"]),
+        (["--workers", "1.7"], ["--workers", "1.7"]),
+        (["--runs", "100000000"], ["coopik.study.jobs.MAX_JOBS"]),
+        (["--points", "1000000000000"], ["points must be at most 1000000 (coopik.paths.MAX_POINTS)"]),
+    ],
+    ids=[
+        "malformed-scheduler",
+        "http-scheduler",
+        "workers-0",
+        "workers-negative",
+        "workers-float",
+        "runs-1e8",
+        "points-1e12",
+    ],
+)
+def test_bad_study_arguments_exit_2_naming_the_flag(capsys, tmp_path, extra, fragments):
+    code, _, err = run(capsys, *STUDY, "--out", tmp_path / "s", *extra)
+    check(code, err, 2, *fragments)
+    assert not (tmp_path / "s").exists()
+
+
+@pytest.mark.slow
+def test_an_unreachable_scheduler_exits_2_in_one_line_within_the_connect_timeout(tmp_path):
+    from coopik.study.engine import CONNECT_TIMEOUT
+
+    with socket.socket() as s:  # a loopback port nothing listens on
+        s.bind(("127.0.0.1", 0))
+        address = f"tcp://127.0.0.1:{s.getsockname()[1]}"
+    argv = [sys.executable, "-m", "coopik", *STUDY, "--out", str(tmp_path / "s"), "--scheduler", address]
+    start = time.perf_counter()
+    done = subprocess.run(argv, capture_output=True, text=True, timeout=120)
+    assert time.perf_counter() - start < CONNECT_TIMEOUT + 30  # the imports and the plan take the rest
+    assert done.returncode == 2, done.stderr
+    # nothing after the message: no Dask client left to print its own traceback at exit
+    assert "Traceback" not in done.stderr and "Exception ignored" not in done.stderr, done.stderr
+    lines = [line for line in done.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and address in lines[0] and f"within {CONNECT_TIMEOUT:.0f} s" in lines[0], done.stderr
 
 
 # ---- resume: a saved run is never lost or mixed -------------------------------------------------------
