@@ -2,8 +2,10 @@
 
 numba invalidates a cached function only when the function's own file changes, but coopik's
 compiled drivers call kernels from other files (the objective, the FK). So the cache lives in
-a folder named after a hash of every source file that holds kernels: any edit to them starts a
-new cache, and a stale kernel can never be loaded. ``NUMBA_CACHE_DIR``, if set, is respected.
+a folder named after a hash of the compiled code's source in every file that holds kernels
+(:func:`fingerprint`): any edit to a kernel starts a new cache, and a stale kernel can never be
+loaded, while an edit to a docstring, a comment or the pure-Python code beside the kernels
+keeps it. ``NUMBA_CACHE_DIR``, if set, is respected.
 
 Importing this module configures numba (:func:`configure`), so a kernel package imports it
 before it defines any kernel.
@@ -11,46 +13,188 @@ before it defines any kernel.
 
 from __future__ import annotations
 
+import ast
 import hashlib
 import os
 import tempfile
 from pathlib import Path
 
-__all__ = ["configure"]
+__all__ = ["configure", "fingerprint", "cache_folder"]
 
 
-# the files that hold compiled kernels, and registry.py, through which the compiled loop finds
-# an algorithm's functions while it compiles (an edit anywhere else keeps the cache)
+# the files that may hold compiled kernels (those without any are left out of the hash)
 _KERNEL_SOURCES = (
     "model/kinematics/*.py",
     "problem/*.py",
     "optimizers/*.py",
     "solvers/*.py",
-    "_core/registry.py",
     "model/collision/*.py",
 )
+# pure Python that decides what compiles, run while numba types a driver (the compiled loop finds
+# an algorithm's functions through the registries): hashed whole, but for docstrings
+_COMPILE_TIME_SOURCES = ("_core/registry.py", "optimizers/registry.py")
+
+# decorators that make a function compiled code, or code that runs while numba compiles
+_KERNEL_DECORATORS = frozenset(
+    {
+        "njit",
+        "jit",
+        "generated_jit",
+        "overload",
+        "overload_method",
+        "overload_attribute",
+        "intrinsic",
+        "register_jitable",
+        "vectorize",
+        "guvectorize",
+        "cfunc",
+        "lower_builtin",
+    }
+)
+_DEFINITIONS = (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)
 
 
-def _fingerprint(package: Path) -> str:
+def _decorator_name(node: ast.expr) -> str:
+    if isinstance(node, ast.Call):
+        node = node.func
+    if isinstance(node, ast.Attribute):
+        return node.attr
+    return node.id if isinstance(node, ast.Name) else ""
+
+
+def _is_kernel(statement: ast.stmt) -> bool:
+    return isinstance(statement, (ast.FunctionDef, ast.AsyncFunctionDef)) and any(
+        _decorator_name(d) in _KERNEL_DECORATORS for d in statement.decorator_list
+    )
+
+
+def _is_layout(statement: ast.stmt) -> bool:
+    """A NamedTuple class: the kernels read its fields by position and type."""
+    return isinstance(statement, ast.ClassDef) and any(_decorator_name(b) == "NamedTuple" for b in statement.bases)
+
+
+def _is_all(statement: ast.stmt) -> bool:
+    return isinstance(statement, ast.Assign) and any(
+        isinstance(t, ast.Name) and t.id == "__all__" for t in statement.targets
+    )
+
+
+def _strip_docstrings(tree: ast.AST) -> ast.AST:
+    """``tree`` without its string statements (docstrings, in every body); it is modified."""
+    for node in ast.walk(tree):
+        body = getattr(node, "body", None)
+        if not isinstance(body, list):
+            continue
+        kept = [s for s in body if not (isinstance(s, ast.Expr) and isinstance(s.value, ast.Constant))]
+        node.body = kept or [ast.Pass()]
+    return tree
+
+
+def _names(statements: list[ast.stmt]) -> set[str]:
+    return {n.id for s in statements for n in ast.walk(s) if isinstance(n, ast.Name)}
+
+
+def _compiled_part(tree: ast.Module) -> list[ast.stmt]:
+    """The statements of a module that compiled code depends on; none when it holds no kernel.
+
+    The kernels, the NamedTuple layouts and every module-level statement but a definition (the
+    imports, the constants the kernels freeze in, the registrations), then, transitively, each
+    function or class of the module they name (such as pure Python an ``@overload`` runs while
+    typing). A function or class nothing of that names is pure Python, left out.
+    """
+    body = tree.body
+    if not any(_is_kernel(s) for s in body):
+        return []
+    definitions = {s.name: s for s in body if isinstance(s, _DEFINITIONS)}
+    kept = {
+        i
+        for i, s in enumerate(body)
+        if not _is_all(s) and (not isinstance(s, _DEFINITIONS) or _is_kernel(s) or _is_layout(s))
+    }
+    index = {id(s): i for i, s in enumerate(body)}
+    names = _names([body[i] for i in kept])
+    while True:
+        more = {index[id(definitions[n])] for n in names if n in definitions} - kept
+        if not more:
+            break
+        kept |= more
+        names |= _names([body[i] for i in more])
+    return [body[i] for i in sorted(kept)]
+
+
+def _sources(package: Path) -> tuple[list[Path], list[Path]]:
+    """(the files that may hold kernels, the compile-time files) of ``package``."""
+    kernel_files = sorted({p for pattern in _KERNEL_SOURCES for p in package.glob(pattern)})
+    return kernel_files, [package / name for name in _COMPILE_TIME_SOURCES]
+
+
+def fingerprint(package: Path) -> str:
+    """A hash of the compiled code's source in the kernel files of ``package`` (the ``coopik`` folder).
+
+    Each file's AST without docstrings (comments and layout never reach it): its kernels, the
+    NamedTuple layouts they read, its module-level statements, and the functions and classes
+    those name; the compile-time registries whole.
+    """
     digest = hashlib.sha256()
-    for path in sorted(p for pattern in _KERNEL_SOURCES for p in package.glob(pattern)):
-        digest.update(str(path.relative_to(package)).encode())
-        digest.update(path.read_bytes())
+    kernel_files, compile_time = _sources(package)
+    for path in kernel_files + compile_time:
+        tree = _strip_docstrings(ast.parse(path.read_bytes(), filename=str(path)))
+        statements = tree.body if path in compile_time else _compiled_part(tree)
+        if not statements:
+            continue
+        digest.update(path.relative_to(package).as_posix().encode())
+        for statement in statements:
+            digest.update(ast.dump(statement).encode())
     return digest.hexdigest()[:16]
+
+
+def _remembered_fingerprint(package: Path, base: Path) -> str:
+    """:func:`fingerprint`, remembered in ``base`` for the files' sizes and modification times.
+
+    Parsing the files costs a few hundred milliseconds, every run; their ``stat`` costs none.
+    """
+    stamp = hashlib.sha256()
+    for path in sum(_sources(package), []):
+        info = path.stat()
+        stamp.update(f"{path}:{info.st_mtime_ns}:{info.st_size};".encode())
+    memo = base / "fingerprints" / stamp.hexdigest()[:32]
+    try:
+        return memo.read_text()
+    except OSError:
+        pass
+    value = fingerprint(package)
+    try:
+        memo.parent.mkdir(parents=True, exist_ok=True)
+        partial = memo.with_suffix(f".{os.getpid()}")  # renamed into place: a concurrent run never reads half
+        partial.write_text(value)
+        os.replace(partial, memo)
+    except OSError:
+        pass
+    return value
+
+
+def cache_folder() -> Path:
+    """The folder numba caches coopik's kernels in (``NUMBA_CACHE_DIR`` if set)."""
+    import numba
+
+    if not _configured:
+        configure()
+    return Path(numba.config.CACHE_DIR)
 
 
 _configured = False
 
 
 def configure() -> None:
-    """Point numba's cache at a folder keyed by coopik's sources (before any kernel is defined; once)."""
+    """Point numba's cache at a folder keyed by coopik's kernels (before any kernel is defined; once)."""
     global _configured
     if _configured or os.environ.get("NUMBA_CACHE_DIR"):
+        _configured = True
         return
     _configured = True
     package = Path(__file__).resolve().parents[1]
     base = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "coopik" / "numba"
-    folder = base / _fingerprint(package)
+    folder = base / _remembered_fingerprint(package, base)
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError:

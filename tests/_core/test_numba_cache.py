@@ -1,0 +1,76 @@
+"""The numba cache folder's key: the compiled code's source, not its docstrings or the Python beside it."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+from coopik._core import numba_cache
+
+PACKAGE = Path(numba_cache.__file__).resolve().parents[1]
+
+
+@pytest.fixture
+def package(tmp_path: Path) -> Path:
+    """A copy of the ``coopik`` folder that a test may edit."""
+    copy = tmp_path / "coopik"
+    shutil.copytree(PACKAGE, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    return copy
+
+
+def _edit(path: Path, old: str, new: str) -> None:
+    text = path.read_text()
+    assert text.count(old) == 1, f"{old!r} is not once in {path.name}"
+    path.write_text(text.replace(old, new))
+
+
+def test_editing_docstrings_comments_and_pure_python_in_lm_keeps_the_key(package: Path):
+    before = numba_cache.fingerprint(package)
+    lm = package / "solvers" / "lm.py"
+    _edit(lm, '"""``lm``: the compiled,', '"""``lm``: the (edited) compiled,')
+    _edit(lm, "def _seed(rng) -> int:\n", "def _seed(rng) -> int:\n    rng = rng  # an edit of pure Python\n")
+    kernels = package / "solvers" / "lm_kernels.py"
+    _edit(
+        kernels, '"""Whether the solve of ``state`` has ended', '"""Whether (edited) the solve of ``state`` has ended'
+    )
+    _edit(kernels, "    ints[:] = 0\n", "    ints[:] = 0  # an added comment\n\n")
+    loops = package / "solvers" / "lm_loops.py"
+    loops.write_text(loops.read_text() + "\n\ndef unused_helper(a: int) -> int:\n    return a + 1\n")
+    assert numba_cache.fingerprint(package) == before
+
+
+@pytest.mark.parametrize(
+    ("file", "old", "new"),
+    [
+        ("solvers/lm_kernels.py", "reals[_MU] = max(1.0, reals[_MU] * 0.1)", "reals[_MU] = max(1.0, reals[_MU] * 0.2)"),
+        ("solvers/lm_kernels.py", "_MU_MAX = 1e10", "_MU_MAX = 1e11"),  # a constant a kernel freezes in
+        ("solvers/lm_loops.py", "from coopik.model.kinematics.jacobian import frame_jacobian", "frame_jacobian = None"),
+        ("model/kinematics/jacobian.py", "def frame_jacobian(", "def frame_jacobian_renamed("),
+        ("_core/registry.py", "class Registry", "class Registry2"),  # what the compiled loop looks algorithms up in
+    ],
+    ids=["kernel body", "kernel constant", "kernel import", "callee in another file", "compile-time registry"],
+)
+def test_editing_compiled_code_changes_the_key(package: Path, file: str, old: str, new: str):
+    before = numba_cache.fingerprint(package)
+    _edit(package / file, old, new)
+    assert numba_cache.fingerprint(package) != before
+
+
+def test_a_pure_python_function_an_overload_calls_while_typing_is_part_of_the_key(package: Path):
+    # objective.py's @overload bodies call _registered(kernel) to choose what compiles
+    before = numba_cache.fingerprint(package)
+    _edit(
+        package / "optimizers" / "objective.py", "def _registered(", "def _registered(*_args):\n    pass\n\n\ndef _old("
+    )
+    assert numba_cache.fingerprint(package) != before
+
+
+def test_the_remembered_key_follows_an_edit(package: Path, tmp_path: Path):
+    base = tmp_path / "cache"
+    first = numba_cache._remembered_fingerprint(package, base)
+    assert first == numba_cache.fingerprint(package)
+    assert numba_cache._remembered_fingerprint(package, base) == first  # read back from base
+    _edit(package / "solvers" / "lm_kernels.py", "_MU_MAX = 1e10", "_MU_MAX = 1e100")
+    assert numba_cache._remembered_fingerprint(package, base) == numba_cache.fingerprint(package) != first
