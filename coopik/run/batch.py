@@ -22,7 +22,7 @@ from coopik.problem.paper_objective import relative_array
 from coopik.run.ik import check_reach, check_target, resolve_objective
 from coopik.solvers import DEFAULT_ALGORITHM, get_solver
 from coopik.solvers.lm import LocalSolver, local_kernel
-from coopik.solvers.lm_loops import local_batch
+from coopik.solvers.lm_loops import local_batch, specialised
 
 __all__ = ["BatchResult", "solve_many"]
 
@@ -136,6 +136,7 @@ def _base_seed(rng) -> int:
 def _local(robot, solver: LocalSolver, full, X0, objective, settings, seeds, workers) -> BatchResult:
     N, D = X0.shape
     kernel = local_kernel(robot, objective.tolerance, settings)
+    compiled = specialised(kernel)  # positions only: the goal rows do not compile
     X = np.empty((N, D))
     found = np.zeros(N, dtype=np.bool_)
     evaluations = np.zeros(N, dtype=np.int64)
@@ -148,7 +149,7 @@ def _local(robot, solver: LocalSolver, full, X0, objective, settings, seeds, wor
 
     def run(a: int) -> None:
         b = min(a + size, N)
-        local_batch(full[a:b], X0[a:b], tree, kernel, seeds[a:b], X[a:b], found[a:b], evaluations[a:b], starts[a:b])
+        local_batch(full[a:b], X0[a:b], tree, compiled, seeds[a:b], X[a:b], found[a:b], evaluations[a:b], starts[a:b])
 
     def rescue(i: int):  # hybrid's global search of a target no local start reached (compiled, GIL released)
         return solver.rescue(robot, X0[i], full[i], int(seeds[i]), kernel, settings)

@@ -20,7 +20,7 @@ from coopik.model.kinematics.compiled import fk_positions
 from coopik.problem.paper_objective import ProblemSettings
 from coopik.solvers.base import IKSolution, SolvedPoints, Solver
 from coopik.solvers.lm_kernels import DONE, PLAIN_FIELDS, LocalKernel, local_ask, local_result, local_state, local_tell
-from coopik.solvers.lm_loops import CHECKED, local_checked, local_run, local_track
+from coopik.solvers.lm_loops import CHECKED, local_checked, local_run, local_track, specialised
 
 __all__ = [
     "LMSettings",
@@ -203,10 +203,12 @@ def _python_run(robot, x_start, x_prev, targets, kernel, seed):
 def _python_track(robot):
     """:func:`~coopik.solvers.lm_kernels.local_track`'s contract on Pinocchio's kinematics."""
 
-    def track(targets, x_prev, tree, kernel, seeds, X, evaluations, starts):
+    def track(targets, x_prev, tree, kernel, seeds, X, evaluations, starts, cost):
         prev = x_prev
         for k in range(targets.shape[0]):
+            begin = time.perf_counter()
             X[k], found, evaluations[k], starts[k] = _python_run(robot, prev, prev, targets[k], kernel, int(seeds[k]))
+            cost[k] = time.perf_counter() - begin
             if not found:
                 return k
             prev = X[k]
@@ -220,7 +222,7 @@ def run_local(robot, x_start, x_prev, targets, kernel, seed) -> tuple[np.ndarray
     tree = robot.tree_arrays
     if tree is None:
         return _python_run(robot, x_start, x_prev, targets, kernel, seed)
-    return local_run(x_start, x_prev, targets, tree, kernel, seed)
+    return local_run(x_start, x_prev, targets, tree, specialised(kernel), seed)
 
 
 def point_solution(
@@ -409,31 +411,31 @@ def track_local(robot, path, relative, x_prev, kernel, seeds, tolerance, rescue,
     ``(x, found, evaluations, generations)`` or None. ``goals``: the points'
     :class:`~coopik.goals.Goals` (``kernel`` carries their rows, see :func:`goal_kernel`).
 
-    The time of the points solved inside one compiled call is that call's time shared out in
-    proportion to each point's kinematics evaluations (a rescued point has its own time).
+    Each point's time is the call's wall time shared out by the point's own cost, the CPU
+    cycles of its solve counted in the compiled loop, so the chunk's Python (typing the call,
+    measuring the answers) is shared in proportion; a rescued point adds its rescue's time.
     """
+    start = time.perf_counter()
     K, D = path.shape[0], robot.dof
     targets = goal_targets(np.ascontiguousarray(stacked_targets(path, relative)), goals, slice(None))
     X = np.empty((K, D))
     evaluations = np.zeros(K, dtype=np.int64)
     starts = np.zeros(K, dtype=np.int64)
     generations = np.zeros(K, dtype=np.int64)
-    times = np.zeros(K)
+    cost = np.zeros(K)  # each point's own cycles in the compiled loop (seconds in the Python one)
+    rescue_time = np.zeros(K)  # [s]
     phase = np.full(K, "local", dtype="<U7")
     found = np.ones(K, dtype=bool)
     tree = robot.tree_arrays
+    track, data = (local_track, specialised(kernel)) if tree is not None else (_python_track(robot), kernel)
     k, prev = 0, np.ascontiguousarray(x_prev, dtype=float)
     while k < K:
-        begin = time.perf_counter()
-        track = local_track if tree is not None else _python_track(robot)
-        stop = k + track(targets[k:], prev, tree, kernel, seeds[k:], X[k:], evaluations[k:], starts[k:])
+        stop = k + track(targets[k:], prev, tree, data, seeds[k:], X[k:], evaluations[k:], starts[k:], cost[k:])
         solved = min(stop + 1, K) if stop < K else K  # the missed point's attempt is in X too
-        span = evaluations[k:solved]
-        times[k:solved] = (time.perf_counter() - begin) * span / max(int(span.sum()), 1)
         if stop < K:
             begin = time.perf_counter()
             rescued = rescue(prev if stop == k else X[stop - 1], targets[stop], int(seeds[stop]))
-            times[stop] += time.perf_counter() - begin
+            rescue_time[stop] = time.perf_counter() - begin
             found[stop] = False
             if rescued is not None:
                 x, found[stop], more, generations[stop] = rescued
@@ -449,6 +451,7 @@ def track_local(robot, path, relative, x_prev, kernel, seeds, tolerance, rescue,
     steps = np.abs(X - np.vstack([x_prev[None], np.clip(X[:-1], robot.lower, robot.upper)]))
     found &= errors.max(axis=1) < tolerance
     found &= robot.in_bounds(X)
+    times = _shared(time.perf_counter() - start - rescue_time.sum(), cost, evaluations) + rescue_time
     return SolvedPoints(
         x=X,
         errors=errors,
@@ -462,3 +465,9 @@ def track_local(robot, path, relative, x_prev, kernel, seeds, tolerance, rescue,
         phase=phase,
         positions=positions,
     )
+
+
+def _shared(elapsed: float, cost: np.ndarray, evaluations: np.ndarray) -> np.ndarray:
+    """``elapsed`` [s] shared out over the points by their own ``cost`` (by evaluations where none was counted)."""
+    weights = cost if cost.sum() > 0 else evaluations + 1.0
+    return elapsed * weights / weights.sum()

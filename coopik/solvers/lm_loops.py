@@ -2,6 +2,12 @@
 
 Each driver feeds the ask/tell state machine of :mod:`coopik.solvers.lm_kernels` with the
 residual and Jacobian of the compiled kinematics, reusing one workspace for every point.
+
+The axis rows and the clearance row compile only for a task that has them: a kernel from
+:func:`specialised` holds ``None`` for the goals a task lacks, and numba prunes every
+``... is None`` branch of an argument before it types the function, so one driver source
+compiles a positions-only variant without the rows' code (the clearance row alone is most of
+the compile time).
 """
 
 from __future__ import annotations
@@ -15,6 +21,7 @@ from coopik.model.collision.clearance import lane_clearance
 from coopik.model.kinematics.compiled import block_buffers, frame_position, frame_rotation, placements
 from coopik.model.kinematics.jacobian import frame_jacobian
 from coopik.model.kinematics.tree import TreeArrays
+from coopik.solvers.kernel_clock import cycles
 from coopik.solvers.lm_kernels import (
     LocalKernel,
     local_ask,
@@ -26,6 +33,7 @@ from coopik.solvers.lm_kernels import (
 )
 
 __all__ = [
+    "specialised",
     "local_residual",
     "local_run",
     "local_point",
@@ -44,6 +52,20 @@ __all__ = [
 CHECKED, BAD_TARGET, BAD_RELATIVE, BAD_X_PREV, OUT_OF_BOUNDS, OUT_OF_REACH = range(6)
 
 
+def specialised(kernel: LocalKernel) -> LocalKernel:
+    """``kernel`` as the compiled drivers take it: None for the axis goals or collision pairs it lacks.
+
+    Each driver then compiles (once, cached) for the rows a task uses: a positions-only task
+    never compiles the axis rows or the clearance row. The drivers also take a kernel with
+    empty goal arrays, compiling every row.
+    """
+    if kernel.goal_frames is not None and kernel.goal_frames.shape[0] == 0:
+        kernel = kernel._replace(goal_frames=None, goal_axes=None)
+    if kernel.pairs is not None and kernel.pairs.shape[0] == 0:
+        kernel = kernel._replace(obj_ints=None, obj_reals=None, pairs=None)
+    return kernel
+
+
 @njit(cache=True, nogil=True)
 def local_residual(xt, targets, tree, buffers, rt, Jt, kernel):
     """The residual and its Jacobian at ``xt``, compiled.
@@ -54,12 +76,18 @@ def local_residual(xt, targets, tree, buffers, rt, Jt, kernel):
     tool axis, whose Jacobian column j is ``w_j x a_g`` (w_j: the frame's angular Jacobian); with
     collision pairs the last row is the clearance's shortfall (:func:`_clearance_row`).
     """
+    _residual(xt, targets, tree, buffers, rt, Jt, kernel, kernel.goal_frames, kernel.pairs)
+
+
+@njit(cache=True, nogil=True)
+def _residual(xt, targets, tree, buffers, rt, Jt, kernel, goal_frames, pairs):
+    """:func:`local_residual`, with the kernel's goal fields as arguments: a None one prunes its rows."""
     ji, jf, fi, ff = tree
     R, P, c, s, J6, Rf, near = buffers
     D, n_ee = xt.shape[0], fi.shape[0]
     # a spin joint turns the tool's other axes and the objects on its link, not the tool's position;
     # the flag is a constant in each call, so that the positions-only pass compiles without the branch
-    if kernel.goal_frames.shape[0] == 0 and kernel.pairs.shape[0] == 0:
+    if (goal_frames is None or goal_frames.shape[0] == 0) and (pairs is None or pairs.shape[0] == 0):
         placements(xt.reshape(1, D), ji, jf, True, R, P, c, s)
     else:
         placements(xt.reshape(1, D), ji, jf, False, R, P, c, s)
@@ -72,11 +100,13 @@ def local_residual(xt, targets, tree, buffers, rt, Jt, kernel):
         for a in range(3):
             for j in range(D):
                 Jt[3 * e + a, j] = J6[a, j]
-        for g in range(kernel.goal_frames.shape[0]):
-            if kernel.goal_frames[g] == e:  # the frame's Jacobian is in J6 already
-                _axis_rows(g, n_ee, e, kernel.goal_axes[g], targets, fi, ff, R, J6, Rf, rt, Jt)
-    if kernel.pairs.shape[0]:
-        _clearance_row(ji, jf, R, P, near, kernel, rt, Jt)
+        if goal_frames is not None:
+            for g in range(goal_frames.shape[0]):
+                if goal_frames[g] == e:  # the frame's Jacobian is in J6 already
+                    _axis_rows(g, n_ee, e, kernel.goal_axes[g], targets, fi, ff, R, J6, Rf, rt, Jt)
+    if pairs is not None:
+        if pairs.shape[0]:
+            _clearance_row(ji, jf, R, P, near, kernel, rt, Jt)
 
 
 @njit(cache=True, nogil=True)
@@ -145,20 +175,36 @@ def _workspace(tree, D, rows, x_start, kernel):
 
     ``rows``: the targets' rows (positions, then axis goals); with collision pairs one row more.
     """
-    n_pairs, n_obj = kernel.pairs.shape[0], kernel.obj_ints.shape[0]
-    m = 3 * rows + (1 if n_pairs else 0)
+    near = _near_buffers(kernel.obj_ints, kernel.pairs, D)
+    m = 3 * rows + _clearance_rows(kernel.pairs)
     R, P, c, s = block_buffers(tree[0].shape[0], 1)
-    near = (
+    buffers = (R, P, c, s, np.empty((6, D)), np.empty((3, 3)), near)
+    return local_state(D, m, x_start), buffers, np.empty(m), np.empty((m, D))
+
+
+@njit(cache=True, nogil=True)
+def _clearance_rows(pairs):
+    """1 with collision pairs (the clearance row), else 0."""
+    if pairs is None:
+        return 0
+    return 1 if pairs.shape[0] else 0
+
+
+@njit(cache=True, nogil=True)
+def _near_buffers(obj_ints, pairs, D):
+    """The clearance row's scratch (:func:`_clearance_row`), or None without collision pairs."""
+    if pairs is None:
+        return None
+    n_obj = obj_ints.shape[0]
+    return (
         np.empty((n_obj, 15)),
         np.empty((n_obj, 5)),
-        np.empty(n_pairs),
+        np.empty(pairs.shape[0]),
         np.empty(9),
         np.empty(9),
         np.empty(D),
         np.full(1, -1, dtype=np.int64),
     )
-    buffers = (R, P, c, s, np.empty((6, D)), np.empty((3, 3)), near)
-    return local_state(D, m, x_start), buffers, np.empty(m), np.empty((m, D))
 
 
 @njit(cache=True, nogil=True)
@@ -284,7 +330,7 @@ def local_checked(
     are arrays and numbers (call them as ``local_checked(target, relative, x_prev, *tree,
     *kernel[:PLAIN_FIELDS], seed, lower, upper, reach)``), because numba types a named tuple
     from Python far more slowly than an array. A plain solve has no goals: the kernel's goal
-    fields are left out (each argument costs its typing) and are empty here.
+    fields are left out (each argument costs its typing) and are None here (:func:`specialised`).
 
     Args:
         target: (3,) master target [m].
@@ -333,11 +379,11 @@ def local_checked(
         near_restarts,
         near_scale,
         damping,
-        np.zeros(0, dtype=np.int64),
-        np.zeros((0, 3)),
-        np.zeros((0, 2), dtype=np.int64),
-        np.zeros((0, 15)),
-        np.zeros((0, 2), dtype=np.int64),
+        None,
+        None,
+        None,
+        None,
+        None,
         -math.inf,
     )
     x, found, evaluations, starts, errors, motion, max_step, fun = local_point(
@@ -349,15 +395,18 @@ def local_checked(
 
 
 @njit(cache=True, nogil=True)
-def local_track(targets, x_prev, tree, kernel, seeds, X, evaluations, starts):
+def local_track(targets, x_prev, tree, kernel, seeds, X, evaluations, starts, cost):
     """Solve the points ``targets`` (M, n_ee, 3) in order, each from the previous solution.
 
-    Writes the solutions into ``X`` (M, D), the kinematics evaluations and the starts used per
-    point; stops at the first point no start reaches (its closest attempt is in ``X``).
+    Writes the solutions into ``X`` (M, D), and per point the kinematics evaluations, the
+    starts used and the CPU cycles its solve took (read back to back: they add up to the call's
+    time in the kernel; all 0 on a CPU without a cycle counter); stops at the first point no
+    start reaches (its closest attempt and its cost are written too).
 
     Returns:
         The number of points solved before the first miss (M when all were reached).
     """
+    begin = cycles()
     workspace = _workspace(tree, x_prev.shape[0], targets.shape[1], x_prev, kernel)
     prev = x_prev.copy()
     for k in range(targets.shape[0]):
@@ -365,6 +414,9 @@ def local_track(targets, x_prev, tree, kernel, seeds, X, evaluations, starts):
         X[k] = x
         evaluations[k] = evals
         starts[k] = used
+        end = cycles()
+        cost[k] = end - begin
+        begin = end
         if not found:
             return k
         prev[:] = x

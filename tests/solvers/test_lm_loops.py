@@ -102,7 +102,8 @@ def test_axis_goals_hold_both_approach_axes_horizontal_and_facing_each_other_alo
     targets = np.ascontiguousarray(np.concatenate([path[:, None], path[:, None] + paper.RELATIVE, goals], axis=1))
     X = np.empty((200, robot.dof))
     evaluations, starts = np.zeros(200, dtype=np.int64), np.zeros(200, dtype=np.int64)
-    solved = local_track(targets, paper.x0(1), robot.tree_arrays, kernel, np.arange(200), X, evaluations, starts)
+    cost = np.zeros(200)
+    solved = local_track(targets, paper.x0(1), robot.tree_arrays, kernel, np.arange(200), X, evaluations, starts, cost)
     assert solved == 200
     pos, rot, _ = robot.jacobians(X)
     assert np.linalg.norm(pos - targets[:, :2], axis=2).max() < 1e-9
