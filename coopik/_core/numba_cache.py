@@ -15,11 +15,13 @@ from __future__ import annotations
 
 import ast
 import hashlib
+import json
 import os
 import tempfile
+from collections.abc import Iterable
 from pathlib import Path
 
-__all__ = ["configure", "fingerprint", "cache_folder"]
+__all__ = ["configure", "fingerprint", "cache_folder", "indexed", "recorded", "compile_record", "remember_compile"]
 
 
 # the files that may hold compiled kernels (those without any are left out of the hash)
@@ -180,6 +182,70 @@ def cache_folder() -> Path:
     if not _configured:
         configure()
     return Path(numba.config.CACHE_DIR)
+
+
+def indexed(dispatchers: Iterable) -> bool:
+    """Whether the cache holds an index file for each of the compiled functions ``dispatchers``.
+
+    Cheap (a ``stat`` each), so that a command can say before it starts that it will compile.
+    """
+    for dispatcher in dispatchers:
+        index = getattr(getattr(getattr(dispatcher, "_cache", None), "_cache_file", None), "_index_path", None)
+        if index is None or not os.path.exists(index):
+            return False
+    return True
+
+
+def recorded(run: str) -> bool:
+    """Whether :func:`remember_compile` recorded ``run`` in this cache folder.
+
+    ``run`` names a set of specialisations (such as ``"hybrid+collision"``): an index file does
+    not say which of its function's specialisations it holds.
+    """
+    return run in _records().get("compiled", [])
+
+
+def compile_record(run: str) -> float | None:
+    """The seconds the last compile of ``run`` took on this machine (under any cache key), or None."""
+    seconds = _records(shared=True).get("seconds", {}).get(run)
+    return float(seconds) if isinstance(seconds, (int, float)) else None
+
+
+def remember_compile(run: str, seconds: float | None) -> None:
+    """Record that ``run`` is compiled in the cache, and how long its compile took [s] (None: not timed)."""
+    here = _records()
+    here["compiled"] = sorted(set(here.get("compiled", [])) | {run})
+    _write_records(here)
+    if seconds is not None:
+        shared = _records(shared=True)
+        shared.setdefault("seconds", {})[run] = round(float(seconds), 1)
+        _write_records(shared, shared=True)
+
+
+def _records_path(shared: bool = False) -> Path:
+    """The record of this cache folder, or (``shared``) the one beside every cache key's folder."""
+    folder = cache_folder()
+    if shared and not os.environ.get("NUMBA_CACHE_DIR"):  # a folder of the user's own: keep to it
+        folder = folder.parent
+    return folder / ("compile-times.json" if shared else "compiled.json")
+
+
+def _records(shared: bool = False) -> dict:
+    try:
+        data = json.loads(_records_path(shared).read_text())
+    except (OSError, ValueError):
+        return {}
+    return data if isinstance(data, dict) else {}
+
+
+def _write_records(data: dict, shared: bool = False) -> None:
+    path = _records_path(shared)
+    try:
+        partial = path.with_suffix(f".{os.getpid()}")
+        partial.write_text(json.dumps(data, indent=1, sort_keys=True))
+        os.replace(partial, path)
+    except OSError:  # a read-only cache: the message is then only less precise
+        pass
 
 
 _configured = False

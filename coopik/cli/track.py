@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import re
 import sys
+import time
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -168,13 +169,71 @@ def run(args, job: TrackJob, live: Live):
     )
     solver = (job.algorithm, job.settings, job.task.solver.seed)
     try:
+        compiling = _compile_first(job)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ResultsWarning)  # the report says it, on one line
             if job.poses is not None:  # a held object: its rotations turn the targets given in its frame
-                return track_object(job.robot, job.poses, job.grasps, job.x0, *solver, **options)
-            return track_path(job.robot, job.path, job.relative, job.x0, *solver, **options)
+                result = track_object(job.robot, job.poses, job.grasps, job.x0, *solver, **options)
+            else:
+                result = track_path(job.robot, job.path, job.relative, job.x0, *solver, **options)
     except InputError as err:
         raise TaskError(f"{job.task.source}: task: {err}", file=job.task.source) from None
+    _compiled(job, compiling)
+    return result
+
+
+# [s] a first compile on two cores when this machine has none on record (measured: see README)
+_FIRST_COMPILE = {"local": 30.0, "global": 12.0}
+
+
+def _compile_key(job: TrackJob) -> str:
+    """What a run compiles: its algorithm and the goal rows its kernels specialise for."""
+    return "+".join([job.algorithm, *(name for name, value in sorted(job.goals.items()) if value is not None)])
+
+
+def _entry_points(job: TrackJob) -> tuple[list, float]:
+    """(the compiled drivers the solver's warm-up compiles, the seconds that takes when none is on record)."""
+    from coopik.optimizers.registry import get
+    from coopik.solvers import LocalSolver, get_solver, lm_loops
+
+    if not isinstance(get_solver(job.algorithm), LocalSolver):
+        return [get(job.algorithm).drive], _FIRST_COMPILE["global"]
+    entries = [lm_loops.local_track, lm_loops.local_run, lm_loops.local_checked]
+    rescue = getattr(job.settings, "global_algorithm", None)  # hybrid's global search
+    if rescue is None:
+        return entries, _FIRST_COMPILE["local"]
+    return entries + [get(rescue).drive], _FIRST_COMPILE["local"] + _FIRST_COMPILE["global"]
+
+
+def _compile_first(job: TrackJob) -> tuple[float, bool] | None:
+    """Say so when the kernels of the run are not in numba's cache yet, and compile them before the bar.
+
+    Returns:
+        None when everything was cached, else (when the compile began, by ``time.perf_counter``;
+        whether the drivers themselves were missing, so that the time is a compile's).
+    """
+    from coopik._core import numba_cache
+    from coopik.run.ik import warm_up
+
+    entries, default = _entry_points(job)
+    key = _compile_key(job)
+    missing = not numba_cache.indexed(entries)
+    if not missing and numba_cache.recorded(key):
+        return None
+    seconds = numba_cache.compile_record(key) or default
+    print(f"compiling the solver's kernels once (about {seconds:.0f} s; cached afterwards)...", flush=True)
+    begin = time.perf_counter()
+    warm_up(job.robot, job.algorithm)  # the goals' rows compile in track_path's own warm-up
+    return begin, missing
+
+
+def _compiled(job: TrackJob, compiling: tuple[float, bool] | None) -> None:
+    """Record a finished compile, with its time (the run's: compile and milliseconds of solving) when timed."""
+    if compiling is not None:
+        from coopik._core import numba_cache
+
+        begin, timed = compiling
+        numba_cache.remember_compile(_compile_key(job), time.perf_counter() - begin if timed else None)
 
 
 def _listed(points: list[int]) -> str:

@@ -74,3 +74,40 @@ def test_the_remembered_key_follows_an_edit(package: Path, tmp_path: Path):
     assert numba_cache._remembered_fingerprint(package, base) == first  # read back from base
     _edit(package / "solvers" / "lm_kernels.py", "_MU_MAX = 1e10", "_MU_MAX = 1e100")
     assert numba_cache._remembered_fingerprint(package, base) == numba_cache.fingerprint(package) != first
+
+
+def _add_one(x):
+    return x + 1
+
+
+@pytest.fixture
+def cache_dir(tmp_path: Path, monkeypatch) -> Path:
+    """numba's cache folder pointed at an empty one, as ``NUMBA_CACHE_DIR`` would."""
+    import numba
+
+    folder = tmp_path / "numba"
+    folder.mkdir()
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(folder))
+    monkeypatch.setattr(numba.config, "CACHE_DIR", str(folder))
+    return folder
+
+
+def test_indexed_says_whether_a_compiled_function_is_in_the_cache(cache_dir: Path):
+    from numba import njit
+
+    compiled = njit(cache=True)(_add_one)  # decorated now: its cache lives in cache_dir
+    assert not numba_cache.indexed([compiled])
+    assert compiled(1) == 2
+    assert numba_cache.indexed([compiled])
+    assert not numba_cache.indexed([compiled, _add_one])  # a plain function has no cache
+
+
+def test_a_remembered_compile_is_recorded_with_its_time(cache_dir: Path):
+    assert not numba_cache.recorded("hybrid") and numba_cache.compile_record("hybrid") is None
+    numba_cache.remember_compile("hybrid", 41.26)
+    numba_cache.remember_compile("hybrid+collision", None)  # compiled, but not timed
+    assert numba_cache.recorded("hybrid") and numba_cache.recorded("hybrid+collision")
+    assert not numba_cache.recorded("lm")
+    assert numba_cache.compile_record("hybrid") == 41.3
+    assert numba_cache.compile_record("hybrid+collision") is None
+    assert sorted(p.name for p in cache_dir.iterdir()) == ["compile-times.json", "compiled.json"]
