@@ -182,8 +182,9 @@ def run(args, job: TrackJob, live: Live):
     return result
 
 
-# [s] a first compile on two cores when this machine has none on record (measured: see README)
-_FIRST_COMPILE = {"local": 30.0, "global": 12.0}
+# [s] a first compile when this machine has none on record: the CPU time of lm's three drivers and of
+# sde's on the project's 2-core machine (36 + 2 + 7 s and 10 s, split by driver); a busy machine takes longer
+_FIRST_COMPILE = {"local": 45.0, "global": 10.0}
 
 
 def _compile_key(job: TrackJob) -> str:

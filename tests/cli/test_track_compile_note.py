@@ -1,0 +1,58 @@
+"""``coopik track`` says when it will compile, with the time the last compile of the same run took."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numba
+import pytest
+
+from coopik._core import numba_cache
+from coopik.cli import track as step
+from coopik.solvers import make_solver_settings
+
+
+@pytest.fixture
+def cache_dir(tmp_path, monkeypatch):
+    """An empty numba cache folder, and a warm-up that records its calls instead of compiling."""
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(numba.config, "CACHE_DIR", str(tmp_path))
+    calls = []
+    monkeypatch.setattr("coopik.run.ik.warm_up", lambda robot, algorithm, goals=None: calls.append(algorithm))
+    return calls
+
+
+def _job(algorithm: str, collision=None):
+    return SimpleNamespace(
+        algorithm=algorithm,
+        settings=make_solver_settings(algorithm),
+        goals={"orientation": None, "collision": collision},
+        robot=None,
+    )
+
+
+def test_a_cold_run_says_it_compiles_with_the_default_then_the_recorded_time(cache_dir, capsys, monkeypatch):
+    monkeypatch.setattr(numba_cache, "indexed", lambda dispatchers: False)  # the drivers are not cached
+    job = _job("hybrid")
+    compiling = step._compile_first(job)
+    assert compiling is not None and cache_dir == ["hybrid"]
+    expected = step._FIRST_COMPILE["local"] + step._FIRST_COMPILE["global"]
+    assert (
+        capsys.readouterr().out
+        == f"compiling the solver's kernels once (about {expected:.0f} s; cached afterwards)...\n"
+    )
+    step._compiled(job, (compiling[0] - 73.0, True))  # as if the compile had taken 73 s
+    assert numba_cache.compile_record("hybrid") == pytest.approx(73.0, abs=0.2)
+    # still not cached (say, the cache was cleared): the next run says so again, with the record
+    step._compile_first(job)
+    assert "(about 73 s; cached afterwards)" in capsys.readouterr().out
+
+
+def test_a_cached_run_says_nothing_and_compiles_nothing_before_the_bar(cache_dir, capsys, monkeypatch):
+    monkeypatch.setattr(numba_cache, "indexed", lambda dispatchers: True)
+    numba_cache.remember_compile("lm", None)
+    assert step._compile_first(_job("lm")) is None
+    assert capsys.readouterr().out == "" and cache_dir == []
+    # the same solver with a clearance row: another specialisation, not compiled yet
+    assert step._compile_first(_job("lm", collision=object())) is not None
+    assert "compiling the solver's kernels once" in capsys.readouterr().out
