@@ -248,19 +248,70 @@ def _write_records(data: dict, shared: bool = False) -> None:
         pass
 
 
+_key: str | None = None  # the cache folder's key, once configured
+_kernel_files: frozenset[str] = frozenset()  # the files it covers
+
+
+def _locator_class():
+    """The numba cache locator of coopik's kernel files, whose source stamp is the folder's key.
+
+    numba stamps a cached function with a hash of its own file's bytes, so a docstring edit in
+    a kernel file would recompile that file's functions; the key covers every kernel's code
+    instead, across files. Other files keep numba's own locators.
+    """
+    from numba.core.caching import UserProvidedCacheLocator
+
+    class KeyedCacheLocator(UserProvidedCacheLocator):
+        def get_source_stamp(self):
+            return _key
+
+        def get_disambiguator(self):
+            # numba names the index file after the function's line too: an edit above it would
+            # lose its cache; its qualified name is unique in its file, and the key covers the rest
+            return "k"
+
+        @classmethod
+        def from_function(cls, py_func, py_file):
+            if _key is None or str(Path(py_file).resolve()) not in _kernel_files:
+                return None
+            return super().from_function(py_func, py_file)
+
+    return KeyedCacheLocator
+
+
+KeyedCacheLocator = None  # the class, set by configure() (numba imports it by this name)
+
+_NUMBA_LOCATORS = "UserProvidedCacheLocator,InTreeCacheLocator,UserWideCacheLocator,IPythonCacheLocator,ZipCacheLocator"
+
 _configured = False
+
+
+def _use_keyed_locator(package: Path, key: str) -> None:
+    """Stamp coopik's cached kernels with ``key`` (unless ``NUMBA_CACHE_LOCATOR_CLASSES`` says otherwise)."""
+    global _key, _kernel_files, KeyedCacheLocator
+    import numba
+
+    if getattr(numba.config, "CACHE_LOCATOR_CLASSES", "x"):  # set by the user, or a numba without it
+        return
+    _key = key
+    _kernel_files = frozenset(str(p.resolve()) for p in _sources(package)[0])
+    KeyedCacheLocator = _locator_class()
+    numba.config.CACHE_LOCATOR_CLASSES = f"{__name__}.KeyedCacheLocator,{_NUMBA_LOCATORS}"
 
 
 def configure() -> None:
     """Point numba's cache at a folder keyed by coopik's kernels (before any kernel is defined; once)."""
     global _configured
-    if _configured or os.environ.get("NUMBA_CACHE_DIR"):
-        _configured = True
+    if _configured:
         return
     _configured = True
     package = Path(__file__).resolve().parents[1]
     base = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "coopik" / "numba"
-    folder = base / _remembered_fingerprint(package, base)
+    key = _remembered_fingerprint(package, base)
+    _use_keyed_locator(package, key)
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        return
+    folder = base / key
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError:

@@ -111,3 +111,48 @@ def test_a_remembered_compile_is_recorded_with_its_time(cache_dir: Path):
     assert numba_cache.compile_record("hybrid") == 41.3
     assert numba_cache.compile_record("hybrid+collision") is None
     assert sorted(p.name for p in cache_dir.iterdir()) == ["compile-times.json", "compiled.json"]
+
+
+_LOAD_DOT = """
+import numpy as np
+import coopik.model.collision.vectors as v
+assert v.__file__.startswith({root!r}), v.__file__
+assert v.dot(np.ones(3), np.ones(3)) == 3.0
+print(sum(v.dot.stats.cache_hits.values()), sum(v.dot.stats.cache_misses.values()))
+"""
+
+
+@pytest.mark.slow
+def test_a_kernel_files_docstring_and_line_shifts_keep_its_cached_code(package: Path, tmp_path: Path):
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, PYTHONPATH=str(package.parent), XDG_CACHE_HOME=str(tmp_path / "xdg"))
+    env.pop("NUMBA_CACHE_DIR", None)
+    env.pop("NUMBA_CACHE_LOCATOR_CLASSES", None)
+
+    def hits_and_misses() -> str:
+        run = subprocess.run(  # from tmp_path: the copy, not the checkout, is the coopik imported
+            [sys.executable, "-c", _LOAD_DOT.format(root=str(package))],
+            env=env,
+            cwd=tmp_path,
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
+        assert run.returncode == 0, run.stderr
+        return run.stdout.split()
+
+    assert hits_and_misses() == ["0", "1"]  # compiled
+    assert hits_and_misses() == ["1", "0"]  # loaded
+    vectors = package / "model" / "collision" / "vectors.py"
+    # numba alone stamps the file's bytes and names the cache after the line: both change here
+    _edit(
+        vectors,
+        '"""``a . b``."""',
+        '"""``a . b``, the dot product\n\n    (an edited docstring, two lines more).\n    """',
+    )
+    assert hits_and_misses() == ["1", "0"]  # loaded from the cache
+    _edit(vectors, "return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]", "return b[0] * a[0] + a[1] * b[1] + a[2] * b[2]")
+    assert hits_and_misses() == ["0", "1"]  # a kernel edit: compiled again
