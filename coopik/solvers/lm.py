@@ -378,13 +378,14 @@ class LocalSolver(Solver):
         self, robot, path, relative, x_prev, objective, settings, seeds, *, warm_start=False, goals=None
     ) -> SolvedPoints:
         """Track ``path`` in the compiled local loop, rescuing what it misses (see :meth:`Solver.track`)."""
+        start = time.perf_counter()
         goals = _local_goals(goals, objective)
         kernel = goal_kernel(local_kernel(robot, objective.tolerance, settings), goals)
 
         def rescue(prev, targets, seed):
             return self.rescue(robot, prev, targets, seed, kernel, settings)
 
-        return track_local(robot, path, relative, x_prev, kernel, seeds, objective.tolerance, rescue, goals)
+        return track_local(robot, path, relative, x_prev, kernel, seeds, objective.tolerance, rescue, goals, start)
 
     def rescue(self, robot, x_prev, targets, seed, kernel, settings):
         """What runs where no local start reaches a point.
@@ -404,7 +405,9 @@ class LocalSolver(Solver):
         track_local(robot, p[:1], p[1:] - p[0], x, kernel, self.point_seeds(0, 1), 1e-3, lambda *args: None)
 
 
-def track_local(robot, path, relative, x_prev, kernel, seeds, tolerance, rescue, goals=None) -> SolvedPoints:
+def track_local(
+    robot, path, relative, x_prev, kernel, seeds, tolerance, rescue, goals=None, start=None
+) -> SolvedPoints:
     """Track ``path`` with the compiled local loop, handing what it misses to ``rescue``.
 
     ``rescue(x_prev, targets, seed)`` solves a point no local start reached and returns
@@ -414,8 +417,10 @@ def track_local(robot, path, relative, x_prev, kernel, seeds, tolerance, rescue,
     Each point's time is the call's wall time shared out by the point's own cost, the CPU
     cycles of its solve counted in the compiled loop, so the chunk's Python (typing the call,
     measuring the answers) is shared in proportion; a rescued point adds its rescue's time.
+    ``start``: when the caller began the solve (``time.perf_counter()``; default: now), so that
+    its preparation counts too.
     """
-    start = time.perf_counter()
+    start = time.perf_counter() if start is None else start
     K, D = path.shape[0], robot.dof
     targets = goal_targets(np.ascontiguousarray(stacked_targets(path, relative)), goals, slice(None))
     X = np.empty((K, D))
@@ -451,14 +456,15 @@ def track_local(robot, path, relative, x_prev, kernel, seeds, tolerance, rescue,
     steps = np.abs(X - np.vstack([x_prev[None], np.clip(X[:-1], robot.lower, robot.upper)]))
     found &= errors.max(axis=1) < tolerance
     found &= robot.in_bounds(X)
+    motion, max_step, fun = np.sqrt((steps**2).sum(axis=1)), steps.max(axis=1), 0.5 * (errors**2).sum(axis=1)
     times = _shared(time.perf_counter() - start - rescue_time.sum(), cost, evaluations) + rescue_time
     return SolvedPoints(
         x=X,
         errors=errors,
-        motion=np.sqrt((steps**2).sum(axis=1)),
-        max_step=steps.max(axis=1),
+        motion=motion,
+        max_step=max_step,
         found=found,
-        fun=0.5 * (errors**2).sum(axis=1),
+        fun=fun,
         generations=generations,
         evaluations=evaluations,
         time=times,
