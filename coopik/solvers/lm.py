@@ -21,7 +21,7 @@ from coopik.model.kinematics.compiled import fk_positions
 from coopik.problem.paper_objective import ProblemSettings
 from coopik.solvers.base import IKSolution, SolvedPoints, Solver
 from coopik.solvers.lm_kernels import DONE, PLAIN_FIELDS, LocalKernel, local_ask, local_result, local_state, local_tell
-from coopik.solvers.lm_loops import CHECKED, local_checked, local_run, local_track
+from coopik.solvers.lm_loops import CHECKED, local_checked, local_run, local_track, specialised
 
 __all__ = [
     "LMSettings",
@@ -206,10 +206,12 @@ def _python_run(robot, x_start, x_prev, targets, kernel, seed):
 def _python_track(robot):
     """:func:`~coopik.solvers.lm_kernels.local_track`'s contract on Pinocchio's kinematics."""
 
-    def track(targets, x_prev, tree, kernel, seeds, X, evaluations, starts):
+    def track(targets, x_prev, tree, kernel, seeds, X, evaluations, starts, cost):
         prev = x_prev
         for k in range(targets.shape[0]):
+            begin = time.perf_counter()
             X[k], found, evaluations[k], starts[k] = _python_run(robot, prev, prev, targets[k], kernel, int(seeds[k]))
+            cost[k] = time.perf_counter() - begin
             if not found:
                 return k
             prev = X[k]
@@ -223,7 +225,7 @@ def run_local(robot, x_start, x_prev, targets, kernel, seed) -> tuple[np.ndarray
     tree = robot.tree_arrays
     if tree is None:
         return _python_run(robot, x_start, x_prev, targets, kernel, seed)
-    return local_run(x_start, x_prev, targets, tree, kernel, seed)
+    return local_run(x_start, x_prev, targets, tree, specialised(kernel), seed)
 
 
 def point_solution(
@@ -380,13 +382,14 @@ class LocalSolver(Solver):
         self, robot, path, relative, x_prev, objective, settings, seeds, *, warm_start=False, goals=None
     ) -> SolvedPoints:
         """Track ``path`` in the compiled local loop, rescuing what it misses (see :meth:`Solver.track`)."""
+        start = time.perf_counter()
         goals = _local_goals(goals, objective)
         kernel = goal_kernel(local_kernel(robot, objective.tolerance, settings), goals)
 
         def rescue(prev, targets, seed):
             return self.rescue(robot, prev, targets, seed, kernel, settings)
 
-        return track_local(robot, path, relative, x_prev, kernel, seeds, objective.tolerance, rescue, goals)
+        return track_local(robot, path, relative, x_prev, kernel, seeds, objective.tolerance, rescue, goals, start)
 
     def rescue(self, robot, x_prev, targets, seed, kernel, settings):
         """What runs where no local start reaches a point.
@@ -406,38 +409,42 @@ class LocalSolver(Solver):
         track_local(robot, p[:1], p[1:] - p[0], x, kernel, self.point_seeds(0, 1), 1e-3, lambda *args: None)
 
 
-def track_local(robot, path, relative, x_prev, kernel, seeds, tolerance, rescue, goals=None) -> SolvedPoints:
+def track_local(
+    robot, path, relative, x_prev, kernel, seeds, tolerance, rescue, goals=None, start=None
+) -> SolvedPoints:
     """Track ``path`` with the compiled local loop, handing what it misses to ``rescue``.
 
     ``rescue(x_prev, targets, seed)`` solves a point no local start reached and returns
     ``(x, found, evaluations, generations)`` or None. ``goals``: the points'
     :class:`~coopik.goals.Goals` (``kernel`` carries their rows, see :func:`goal_kernel`).
 
-    The time of the points solved inside one compiled call is that call's time shared out in
-    proportion to each point's kinematics evaluations (a rescued point has its own time).
+    Each point's time is the call's wall time shared out by the point's own cost, the CPU
+    cycles of its solve counted in the compiled loop, so the chunk's Python (typing the call,
+    measuring the answers) is shared in proportion; a rescued point adds its rescue's time.
+    ``start``: when the caller began the solve (``time.perf_counter()``; default: now), so that
+    its preparation counts too.
     """
+    start = time.perf_counter() if start is None else start
     K, D = path.shape[0], robot.dof
     targets = goal_targets(np.ascontiguousarray(stacked_targets(path, relative)), goals, slice(None))
     X = np.empty((K, D))
     evaluations = np.zeros(K, dtype=np.int64)
     starts = np.zeros(K, dtype=np.int64)
     generations = np.zeros(K, dtype=np.int64)
-    times = np.zeros(K)
+    cost = np.zeros(K)  # each point's own cycles in the compiled loop (seconds in the Python one)
+    rescue_time = np.zeros(K)  # [s]
     phase = np.full(K, "local", dtype="<U7")
     found = np.ones(K, dtype=bool)
     tree = robot.tree_arrays
+    track, data = (local_track, specialised(kernel)) if tree is not None else (_python_track(robot), kernel)
     k, prev = 0, np.ascontiguousarray(x_prev, dtype=float)
     while k < K:
-        begin = time.perf_counter()
-        track = local_track if tree is not None else _python_track(robot)
-        stop = k + track(targets[k:], prev, tree, kernel, seeds[k:], X[k:], evaluations[k:], starts[k:])
+        stop = k + track(targets[k:], prev, tree, data, seeds[k:], X[k:], evaluations[k:], starts[k:], cost[k:])
         solved = min(stop + 1, K) if stop < K else K  # the missed point's attempt is in X too
-        span = evaluations[k:solved]
-        times[k:solved] = (time.perf_counter() - begin) * span / max(int(span.sum()), 1)
         if stop < K:
             begin = time.perf_counter()
             rescued = rescue(prev if stop == k else X[stop - 1], targets[stop], int(seeds[stop]))
-            times[stop] += time.perf_counter() - begin
+            rescue_time[stop] = time.perf_counter() - begin
             found[stop] = False
             if rescued is not None:
                 x, found[stop], more, generations[stop] = rescued
@@ -453,16 +460,24 @@ def track_local(robot, path, relative, x_prev, kernel, seeds, tolerance, rescue,
     steps = np.abs(X - np.vstack([x_prev[None], np.clip(X[:-1], robot.lower, robot.upper)]))
     found &= errors.max(axis=1) < tolerance
     found &= robot.in_bounds(X)
+    motion, max_step, fun = np.sqrt((steps**2).sum(axis=1)), steps.max(axis=1), 0.5 * (errors**2).sum(axis=1)
+    times = _shared(time.perf_counter() - start - rescue_time.sum(), cost, evaluations) + rescue_time
     return SolvedPoints(
         x=X,
         errors=errors,
-        motion=np.sqrt((steps**2).sum(axis=1)),
-        max_step=steps.max(axis=1),
+        motion=motion,
+        max_step=max_step,
         found=found,
-        fun=0.5 * (errors**2).sum(axis=1),
+        fun=fun,
         generations=generations,
         evaluations=evaluations,
         time=times,
         phase=phase,
         positions=positions,
     )
+
+
+def _shared(elapsed: float, cost: np.ndarray, evaluations: np.ndarray) -> np.ndarray:
+    """``elapsed`` [s] shared out over the points by their own ``cost`` (by evaluations where none was counted)."""
+    weights = cost if cost.sum() > 0 else evaluations + 1.0
+    return elapsed * weights / weights.sum()
