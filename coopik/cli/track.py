@@ -225,7 +225,7 @@ def _compile_first(job: TrackJob) -> tuple[float, bool] | None:
         whether the drivers themselves were missing, so that the time is a compile's).
     """
     from coopik._core import numba_cache
-    from coopik.run.ik import warm_up
+    from coopik.run.checks import warm_up
 
     entries, default = _entry_points(job)
     key = _compile_key(job)

@@ -117,6 +117,8 @@ class ObjectSpec(Spec):
     # object frame: a collision body (coopik.model.collision.obstacles), checked in coopik.task.goals
     shape: Any = None
 
+    _yaw = field_validator("yaw", mode="before")(classmethod(lambda cls, v: _yaw(v)))
+
 
 class TimingSpec(Spec):
     """The ``task.timing`` section: time the tracked path within the joints' limits (:func:`coopik.retime`).
@@ -129,8 +131,6 @@ class TimingSpec(Spec):
     acceleration: dict[StrictStr, PositiveReal] = {}  # [m/s^2 or rad/s^2] per variable; "default": the others
     velocity: dict[StrictStr, PositiveReal] = {}  # [m/s or rad/s] per variable, replacing the model's limit
     rate: PositiveReal = 100.0  # [Hz] samples per second of motion.csv
-
-    _yaw = field_validator("yaw", mode="before")(classmethod(lambda cls, v: _yaw(v)))
 
 
 class TaskSpec(Spec):
