@@ -14,7 +14,8 @@ The modules, from the bottom up (each imports only those above it):
 * ``codec``: meshcat imported lazily, commands packed as msgpack with typed arrays.
 * ``page``: the self-contained HTML page replaying commands in meshcat's inlined viewer.
 * ``recording``: the meshcat "window" that records a scene instead of sending it.
-* ``meshes``: mesh files simplified for display (:func:`simplify_mesh`, :func:`display_mesh`).
+* ``meshes``: mesh files of any format simplified for display, within a triangle budget
+  (:func:`simplify_mesh`, :func:`display_mesh`, :func:`display_meshes`).
 * ``visuals``: the robots' visual geometry as drawn, unreadable meshes as grey boxes.
 * ``poses``: placements of the markers (unit cylinders spanning two points).
 * ``goal_markers``: a run's goals over its motion: orientation arrows, the clearance line.
@@ -29,7 +30,15 @@ pulls in zmq, IPython and Pillow).
 
 from coopik.exceptions import VizError
 from coopik.viz.export import animation_html, export_html
-from coopik.viz.meshes import DISPLAY_MESH_MAX_FACES, DISPLAY_MESH_TOLERANCE, display_mesh, simplify_mesh
+from coopik.viz.meshes import (
+    DISPLAY_MESH_MAX_FACES,
+    DISPLAY_MESH_TOLERANCE,
+    DISPLAY_TOTAL_FACES,
+    DisplayMesh,
+    display_mesh,
+    display_meshes,
+    simplify_mesh,
+)
 from coopik.viz.page import read_scene
 from coopik.viz.recording import offline_visualizer
 from coopik.viz.scene import COLORS, MAX_FRAMES, sampled_frames
@@ -49,8 +58,11 @@ __all__ = [
     "sampled_frames",
     "DISPLAY_MESH_MAX_FACES",
     "DISPLAY_MESH_TOLERANCE",
+    "DISPLAY_TOTAL_FACES",
+    "DisplayMesh",
     "PLACEHOLDER_RGBA",
     "PLACEHOLDER_SIZE",
     "display_mesh",
+    "display_meshes",
     "simplify_mesh",
 ]

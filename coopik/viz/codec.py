@@ -19,6 +19,7 @@ import numpy as np
 __all__ = [
     "FLOAT32_EXT",
     "SHARED_GEOMETRY",
+    "UINT8_EXT",
     "UINT16_EXT",
     "UINT32_EXT",
     "expand_shared",
@@ -30,10 +31,11 @@ __all__ = [
 
 # msgpack extension codes that meshcat's decoder (msgpack-lite) turns into JS typed arrays.
 FLOAT32_EXT = 0x17
+UINT8_EXT = 0x12
 UINT16_EXT = 0x14
 UINT32_EXT = 0x16
 _TYPED_ARRAYS = {
-    0x12: np.uint8,
+    UINT8_EXT: np.uint8,
     UINT16_EXT: np.uint16,
     0x15: np.int32,
     UINT32_EXT: np.uint32,

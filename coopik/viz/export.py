@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import math
 import os
+import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -48,6 +50,7 @@ def animation_html(
     title: str = "coopik animation",
     max_frames: int | None = MAX_FRAMES,
     goals: dict | None = None,
+    progress: Callable[[str], None] | None = None,
 ) -> str:
     """A self-contained HTML page animating a joint trajectory (no server needed).
 
@@ -67,6 +70,8 @@ def animation_html(
         goals: the run's goals (``TrackingResult.goals``): arrows of the directions asked and
             the tool axes reached, the closest pair's line and the clearance per frame; None
             draws none.
+        progress: called with a short note of each step (each mesh file read, the animation,
+            the page), for a progress line.
 
     Returns:
         The HTML text (meshcat's viewer script inlined).
@@ -76,9 +81,12 @@ def animation_html(
     """
     X, targets, obtained = motion_inputs(robot, X, targets, obtained, fps)
     start = _check_start(start_frame, len(X))
+    step = progress or (lambda note: None)
     vis = offline_visualizer()
-    scene = Scene(robot, vis)
+    scene = Scene(robot, vis, progress=lambda name: step(f"mesh {name}"))
+    step(f"animating {min(len(X), max_frames or len(X))} frames")
     anim = scene.load_motion(X, targets, obtained, fps, start or 0, max_frames, goals)
+    step("packing the page")
     if anim is not None:
         # Infinity packs as a msgpack float and becomes JS Infinity: THREE.LoopRepeat forever.
         vis.set_animation(anim, play=start is None, repetitions=math.inf if loop else 1)
@@ -99,8 +107,12 @@ def export_html(
     start_frame: int | None = None,
     loop: bool = True,
     max_frames: int | None = MAX_FRAMES,
+    progress: bool = True,
 ) -> Path:
     """Write a tracking result's animation to one self-contained HTML file.
+
+    Building the page of a robot with many meshes takes seconds (reading and simplifying
+    them); ``progress`` shows a line on stderr meanwhile, gone once the file is written.
 
     Args:
         result: a :class:`~coopik.run.tracking.TrackingResult` (or anything with ``x`` (M, D),
@@ -113,6 +125,7 @@ def export_html(
         start_frame: open paused at this frame (None: play on load).
         loop: repeat the animation forever.
         max_frames: animate at most this many path points (None: every point).
+        progress: show the progress line.
 
     Returns:
         The path written.
@@ -127,24 +140,38 @@ def export_html(
         robot = result.robot()
     if getattr(result, "x", None) is None:
         raise InputError("the result has no joint trajectory x (M, D)", name="result")
-    obtained = getattr(result, "positions", None)
-    html = animation_html(
-        robot,
-        result.x,
-        getattr(result, "targets", None),
-        obtained,
-        fps,
-        start_frame=start_frame,
-        loop=loop,
-        max_frames=max_frames,
-        goals=getattr(result, "goals", None),
-    )
+    from tqdm.auto import tqdm
+
     out = Path(path)
     if out.is_dir() or out.suffix.lower() not in (".html", ".htm"):
         out = out / "animation.html"
-    try:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(html, encoding="utf-8")
-    except OSError as err:
-        raise VizError(f"cannot write {out}: {err}") from None
+    with tqdm(
+        desc=f"writing {out.name}",
+        bar_format="{desc} [{elapsed}]",
+        file=sys.stderr,
+        disable=not progress,
+        leave=False,
+    ) as bar:
+
+        def note(text: str) -> None:
+            bar.set_description_str(f"writing {out.name}: {text}")
+
+        html = animation_html(
+            robot,
+            result.x,
+            getattr(result, "targets", None),
+            getattr(result, "positions", None),
+            fps,
+            start_frame=start_frame,
+            loop=loop,
+            max_frames=max_frames,
+            goals=getattr(result, "goals", None),
+            progress=note,
+        )
+        note(f"{len(html) / 1e6:.1f} MB")
+        try:
+            out.parent.mkdir(parents=True, exist_ok=True)
+            out.write_text(html, encoding="utf-8")
+        except OSError as err:
+            raise VizError(f"cannot write {out}: {err}") from None
     return out

@@ -1,39 +1,60 @@
 """Robot mesh files simplified for display, and the meshcat geometry that carries them.
 
-Triangle-mesh files (STL, OBJ, PLY) are drawn from a copy simplified by vertex clustering
-within :data:`DISPLAY_MESH_TOLERANCE` (the IK never uses it), sent as Float32 vertices and
-Uint16/Uint32 faces.
+Every mesh file trimesh reads (STL, OBJ, PLY, and COLLADA ``.dae`` through pycollada) is drawn
+from a copy simplified in two steps: vertex clustering within :data:`DISPLAY_MESH_TOLERANCE`
+(details smaller than that go), then quadric decimation (fast-simplification) down to
+:data:`DISPLAY_MESH_MAX_FACES` per file and :data:`DISPLAY_TOTAL_FACES` for the whole scene, so
+that a page stays a few megabytes whatever the robot (baxter's COLLADA meshes alone are 26 MB).
+The IK never uses these copies. They are sent as Float32 vertices and Uint16/Uint32 faces; a
+COLLADA file's own colours ride along as one Uint8 colour per vertex.
 """
 
 from __future__ import annotations
 
+import math
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from coopik.viz.codec import FLOAT32_EXT, UINT16_EXT, UINT32_EXT, import_meshcat
+from coopik.viz.codec import FLOAT32_EXT, UINT8_EXT, UINT16_EXT, UINT32_EXT, import_meshcat
 
 __all__ = [
     "DISPLAY_MESH_MAX_FACES",
     "DISPLAY_MESH_TOLERANCE",
+    "DISPLAY_TOTAL_FACES",
+    "DisplayMesh",
     "display_mesh",
+    "display_meshes",
     "mesh_geometry_class",
     "simplify_mesh",
 ]
 
-#: [m] Largest displacement of a mesh vertex by the display simplification (per axis, after
-#: the URDF's mesh scale): a 1.5 m robot drawn 1000 px high moves by at most 2 px.
+#: [m] Largest displacement of a mesh vertex by the clustering step (per axis, after the URDF's
+#: mesh scale): a 1.5 m robot drawn 1000 px high moves by at most 2 px.
 DISPLAY_MESH_TOLERANCE = 0.003
-#: A mesh still above this many triangles at :data:`DISPLAY_MESH_TOLERANCE` is simplified
-#: further (scanned or CAD meshes of a million triangles would otherwise stay huge).
+#: A mesh file is drawn with at most this many triangles (scanned or CAD meshes of a million
+#: triangles would otherwise stay huge).
 DISPLAY_MESH_MAX_FACES = 20_000
-# Formats drawn from a simplified copy (trimesh reads them); others (.dae, with its own
-# materials) go to meshcat as the file, as Pinocchio sends them.
-_SIMPLIFIED_FORMATS = (".stl", ".obj", ".ply")
+#: All the distinct meshes of a scene together are drawn with at most this many triangles:
+#: about 2 MB of page, which headless Chromium's software renderer draws in a few seconds.
+DISPLAY_TOTAL_FACES = 120_000
+# Formats whose own colours are drawn (as the file is, by three.js's COLLADA loader, when
+# Pinocchio sends the file); other formats take the URDF's colour.
+_COLOURED_FORMATS = (".dae",)
+
+
+@dataclass(frozen=True)
+class DisplayMesh:
+    """The display copy of a mesh file, in the file's own units (the URDF scale not applied)."""
+
+    vertices: np.ndarray  # (N, 3) float32 positions, in the file's units (metres for COLLADA)
+    faces: np.ndarray  # (M, 3) int64 vertex indices
+    colors: np.ndarray | None = None  # (N, 3) uint8 RGB per vertex, or None: the URDF's colour
 
 
 def _weld(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -86,20 +107,39 @@ def _cluster(vertices: np.ndarray, faces: np.ndarray, cell: np.ndarray) -> tuple
     return merged[used], f.reshape(-1, 3)
 
 
+def _decimate(vertices: np.ndarray, faces: np.ndarray, max_faces: int) -> tuple[np.ndarray, np.ndarray]:
+    """Quadric edge-collapse decimation (fast-simplification) to at most ``max_faces`` triangles."""
+    if len(faces) <= max_faces:
+        return vertices, faces
+    import fast_simplification
+
+    target = max(int(max_faces), 4)
+    v, f = fast_simplification.simplify(
+        np.ascontiguousarray(vertices, dtype=np.float32),
+        np.ascontiguousarray(faces, dtype=np.int64),
+        target_reduction=1.0 - target / len(faces),
+    )
+    # The collapse count is aimed at, not guaranteed: a second pass trims any excess.
+    if len(f) > target:
+        v, f = fast_simplification.simplify(v, f, target_reduction=1.0 - target / len(f))
+    return np.asarray(v, dtype=float), np.asarray(f, dtype=np.int64)
+
+
 def simplify_mesh(
     vertices: np.ndarray,
     faces: np.ndarray,
     tolerance: float | Sequence[float] = DISPLAY_MESH_TOLERANCE,
     max_faces: int = DISPLAY_MESH_MAX_FACES,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """A triangle mesh simplified for display, within ``tolerance`` of the original.
+    """A triangle mesh simplified for display: clustered within ``tolerance``, then decimated.
 
     Args:
         vertices: (N, 3) positions (a triangle soup is welded first).
         faces: (M, 3) vertex indices.
-        tolerance: largest vertex displacement along each axis, in the vertices' units (a
-            number, or one per axis); small parts move by at most 2 % of their size.
-        max_faces: coarsen further (by steps of 1.5) while more triangles than this remain.
+        tolerance: largest vertex displacement along each axis by the clustering, in the
+            vertices' units (a number, or one per axis); small parts move by at most 2 % of
+            their size.
+        max_faces: quadric decimation then leaves at most this many triangles.
 
     Returns:
         ``(vertices (N', 3) float32, faces (M', 3) int64)``.
@@ -111,57 +151,144 @@ def simplify_mesh(
     v, f = _weld(v, f)
     extent = np.ptp(v, axis=0)
     cell = np.minimum(np.broadcast_to(np.asarray(tolerance, dtype=float), (3,)), 0.02 * float(np.linalg.norm(extent)))
-    if not np.all(cell > 0):
-        return v.astype(np.float32), f
-    out = _cluster(v, f, cell)
-    while len(out[1]) > max_faces:
-        cell = cell * 1.5
-        out = _cluster(v, f, cell)
-    return out[0].astype(np.float32), out[1]
+    if np.all(cell > 0):
+        v, f = _cluster(v, f, cell)
+    v, f = _decimate(v, f, max_faces)
+    return v.astype(np.float32), f
+
+
+def _file_parts(path: str) -> list[tuple[np.ndarray, np.ndarray, np.ndarray | None]]:
+    """A mesh file's parts, placed by the file's own scene graph: ``(vertices, faces, rgb or None)``.
+
+    A COLLADA file's parts keep their material colour (RGB, 0-255); other formats have one
+    part and no colour of their own.
+    """
+    import trimesh
+
+    scene = trimesh.load(path, force="scene", process=False)
+    coloured = Path(path).suffix.lower() in _COLOURED_FORMATS
+    parts = []
+    for mesh in scene.dump(concatenate=False):
+        if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
+            continue
+        rgb = None
+        if coloured:
+            material = getattr(mesh.visual, "material", None)
+            if material is not None:
+                rgb = np.asarray(material.main_color, dtype=np.uint8)[:3]
+            elif mesh.visual.kind == "face":
+                rgb = np.asarray(mesh.visual.face_colors, dtype=float)[:, :3].mean(axis=0).astype(np.uint8)
+        parts.append((np.asarray(mesh.vertices, dtype=float), np.asarray(mesh.faces, dtype=np.int64), rgb))
+    if not parts:
+        raise ValueError("no triangles")
+    return parts
 
 
 @lru_cache(maxsize=256)
-def _simplified_file(
+def _clustered_file(
     path: str, stamp: tuple[int, int], tolerance: tuple[float, float, float]
-) -> tuple[np.ndarray, np.ndarray]:
-    """The simplified mesh of a file (cached per file version, ``stamp``: mtime and size)."""
-    import trimesh
+) -> list[tuple[np.ndarray, np.ndarray, np.ndarray | None]]:
+    """A file's parts clustered within ``tolerance`` (cached per file version, ``stamp``: mtime and size)."""
+    parts = []
+    for vertices, faces, rgb in _file_parts(path):
+        v, f = simplify_mesh(vertices, faces, tolerance, max_faces=len(faces))
+        if len(f):
+            parts.append((v, f, rgb))
+    if not parts:
+        raise ValueError("no triangles left")
+    return parts
 
-    mesh = trimesh.load(path, force="mesh", process=False)
-    if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
-        raise ValueError("no triangles")
-    vertices, faces = simplify_mesh(np.asarray(mesh.vertices), np.asarray(mesh.faces), tolerance)
-    vertices.setflags(write=False)
-    faces.setflags(write=False)
-    return vertices, faces
+
+def _budget(counts: Sequence[int], total: int) -> list[int]:
+    """Triangles for each of ``counts`` when they must add up to ``total`` at most (shares by size)."""
+    have = sum(counts)
+    if have <= total:
+        return list(counts)
+    return [min(n, max(4, math.floor(total * n / have))) for n in counts]
 
 
-def display_mesh(
-    path: str | os.PathLike, scale: Sequence[float] = (1.0, 1.0, 1.0)
-) -> tuple[np.ndarray, np.ndarray] | None:
-    """The display copy of a mesh file: ``(vertices (N, 3) float32, faces (M, 3))``, unscaled.
+def _joined(parts: Sequence[tuple[np.ndarray, np.ndarray, np.ndarray | None]], max_faces: int) -> DisplayMesh:
+    """The parts decimated to ``max_faces`` triangles in all, as one mesh (vertex colours if any part has one)."""
+    budgets = _budget([len(f) for _, f, _ in parts], max_faces)
+    vertices, faces, colors, offset = [], [], [], 0
+    for (v, f, rgb), budget in zip(parts, budgets):
+        v, f = _decimate(v, f, budget)
+        vertices.append(v)
+        faces.append(f + offset)
+        colors.append(np.broadcast_to(rgb if rgb is not None else np.uint8(255), (len(v), 3)))
+        offset += len(v)
+    has_colour = any(rgb is not None for _, _, rgb in parts)
+    mesh = DisplayMesh(
+        np.concatenate(vertices).astype(np.float32),
+        np.concatenate(faces),
+        np.concatenate(colors).astype(np.uint8) if has_colour else None,
+    )
+    for a in (mesh.vertices, mesh.faces, mesh.colors):
+        if a is not None:
+            a.setflags(write=False)
+    return mesh
 
-    ``scale`` is the URDF's mesh scale (the viewer applies it): the simplification stays within
-    :data:`DISPLAY_MESH_TOLERANCE` metres once scaled. None for a format drawn as the file
-    (``.dae``) or a file trimesh cannot read.
-    """
+
+def _clustered(path: str | os.PathLike, scale: Sequence[float]) -> list | None:
+    """The clustered parts of a mesh file at the URDF ``scale``, or None if it cannot be read."""
     path = os.fspath(path)
-    if Path(path).suffix.lower() not in _SIMPLIFIED_FORMATS:
-        return None
     try:
         st = os.stat(path)
         scale = np.abs(np.asarray(scale, dtype=float).reshape(3))
         tolerance = tuple(float(DISPLAY_MESH_TOLERANCE / s) if s > 0 else DISPLAY_MESH_TOLERANCE for s in scale)
-        return _simplified_file(path, (st.st_mtime_ns, st.st_size), tolerance)
-    except Exception:  # noqa: BLE001 - Pinocchio's own loader gets its chance
+        return _clustered_file(path, (st.st_mtime_ns, st.st_size), tolerance)
+    except Exception:  # noqa: BLE001 - trimesh raises anything; Pinocchio's own loader gets its chance
         return None
+
+
+def display_mesh(
+    path: str | os.PathLike, scale: Sequence[float] = (1.0, 1.0, 1.0), max_faces: int = DISPLAY_MESH_MAX_FACES
+) -> DisplayMesh | None:
+    """The display copy of one mesh file, at most ``max_faces`` triangles, unscaled.
+
+    ``scale`` is the URDF's mesh scale (the viewer applies it): the clustering stays within
+    :data:`DISPLAY_MESH_TOLERANCE` metres once scaled. None for a file trimesh cannot read.
+    """
+    parts = _clustered(path, scale)
+    return None if parts is None else _joined(parts, min(int(max_faces), DISPLAY_MESH_MAX_FACES))
+
+
+def display_meshes(
+    files: Iterable[tuple[str, Sequence[float]]],
+    total_faces: int = DISPLAY_TOTAL_FACES,
+    progress: Callable[[str], None] | None = None,
+) -> dict[tuple[str, tuple[float, ...]], DisplayMesh | None]:
+    """The display copies of a scene's mesh files, at most ``total_faces`` triangles together.
+
+    Each distinct file is counted once (the page sends it once, however many links use it);
+    each gets at most :data:`DISPLAY_MESH_MAX_FACES`, and a share of ``total_faces`` in
+    proportion to its clustered size when they would exceed it together.
+
+    Args:
+        files: ``(path, URDF scale)`` of the meshes to draw (repeats are fine).
+        total_faces: the scene's triangle budget.
+        progress: called with each file's name once it is read (a progress line).
+
+    Returns:
+        ``{(path, scale): DisplayMesh}``, None for a file trimesh cannot read.
+    """
+    keys = list(dict.fromkeys((os.fspath(p), tuple(float(s) for s in scale)) for p, scale in files))
+    clustered = {}
+    for path, scale in keys:
+        clustered[path, scale] = _clustered(path, scale)
+        if progress is not None:
+            progress(Path(path).name)
+    readable = [k for k in keys if clustered[k] is not None]
+    counts = [min(sum(len(f) for _, f, _ in clustered[k]), DISPLAY_MESH_MAX_FACES) for k in readable]
+    budgets = dict(zip(readable, _budget(counts, int(total_faces))))
+    return {k: None if clustered[k] is None else _joined(clustered[k], budgets[k]) for k in keys}
 
 
 @lru_cache(maxsize=1)
 def mesh_geometry_class() -> type:
-    """Meshcat's geometry of an indexed mesh: Float32 positions, Uint16 (or Uint32) faces.
+    """Meshcat's geometry of a :class:`DisplayMesh`: Float32 positions, Uint16/Uint32 faces.
 
-    No normals are sent: the material is flat-shaded (the look of the STL files, one normal
+    A mesh with colours of its own sends them as normalised Uint8 RGB per vertex. No normals are sent: the material is flat-shaded (the look of the STL files, one normal
     per triangle), three.js working them out on the GPU.
     """
     import umsgpack
@@ -169,25 +296,35 @@ def mesh_geometry_class() -> type:
     mg = import_meshcat().geometry
 
     class IndexedMeshGeometry(mg.Geometry):
-        def __init__(self, vertices: np.ndarray, faces: np.ndarray):
+        def __init__(self, mesh: DisplayMesh):
             super().__init__()
-            self.small = len(vertices) <= np.iinfo(np.uint16).max
-            self.vertices = np.ascontiguousarray(vertices, dtype=np.float32).reshape(-1, 3)
-            self.faces = np.ascontiguousarray(faces, dtype=np.uint16 if self.small else np.uint32).reshape(-1, 3)
+            self.small = len(mesh.vertices) <= np.iinfo(np.uint16).max
+            self.vertices = np.ascontiguousarray(mesh.vertices, dtype=np.float32).reshape(-1, 3)
+            self.faces = np.ascontiguousarray(mesh.faces, dtype=np.uint16 if self.small else np.uint32).reshape(-1, 3)
+            self.colors = None if mesh.colors is None else np.ascontiguousarray(mesh.colors, dtype=np.uint8)
 
         def lower(self, object_data: Any) -> dict:
+            attributes = {
+                "position": {
+                    "itemSize": 3,
+                    "type": "Float32Array",
+                    "array": umsgpack.Ext(FLOAT32_EXT, self.vertices.tobytes()),
+                    "normalized": False,
+                }
+            }
+            if self.colors is not None:
+                # three.js reads normalised bytes as colours in [0, 1]
+                attributes["color"] = {
+                    "itemSize": 3,
+                    "type": "Uint8Array",
+                    "array": umsgpack.Ext(UINT8_EXT, self.colors.tobytes()),
+                    "normalized": True,
+                }
             return {
                 "uuid": self.uuid,
                 "type": "BufferGeometry",
                 "data": {
-                    "attributes": {
-                        "position": {
-                            "itemSize": 3,
-                            "type": "Float32Array",
-                            "array": umsgpack.Ext(FLOAT32_EXT, self.vertices.tobytes()),
-                            "normalized": False,
-                        }
-                    },
+                    "attributes": attributes,
                     "index": {
                         "itemSize": 1,
                         "type": "Uint16Array" if self.small else "Uint32Array",

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -19,9 +19,10 @@ import numpy as np
 from coopik.exceptions import InputError
 from coopik.viz.codec import import_meshcat
 from coopik.viz.goal_markers import GoalFrames, GoalMarkers, goal_frames, goal_legend, goal_notes
+from coopik.viz.meshes import display_meshes
 from coopik.viz.poses import bar_pose, pose_matrix
 from coopik.viz.recording import SceneRecorder
-from coopik.viz.visuals import visual_model, visualizer_class
+from coopik.viz.visuals import mesh_files, visual_model, visualizer_class
 
 if TYPE_CHECKING:
     import meshcat
@@ -128,7 +129,8 @@ def _mirror_rotation(scale: Sequence[float]) -> np.ndarray:
 class Scene:
     """The robots and markers drawn into one meshcat visualizer (live or recording)."""
 
-    def __init__(self, robot: CooperativeRobot, vis: meshcat.Visualizer):
+    def __init__(self, robot: CooperativeRobot, vis: meshcat.Visualizer, progress: Callable[[str], None] | None = None):
+        """Draw ``robot`` into ``vis``; ``progress`` is called with each mesh file's name once read."""
         import pinocchio as pin
 
         import_meshcat()
@@ -138,6 +140,7 @@ class Scene:
         self.data = self.model.createData()
         self.gdata = self.geom.createData()
         self.pin_viz = visualizer_class()(self.model, None, self.geom)
+        self.pin_viz.display_meshes = display_meshes(mesh_files(self.geom), progress=progress)
         self.pin_viz.initViewer(viewer=vis)
         with warnings.catch_warnings():
             # Pinocchio warns per geometry it cannot draw; the rest of the robot still shows.

@@ -16,19 +16,23 @@ from typing import TYPE_CHECKING, Any
 
 from coopik.exceptions import ModelError
 from coopik.viz.codec import import_meshcat
-from coopik.viz.meshes import display_mesh, mesh_geometry_class
+from coopik.viz.meshes import DisplayMesh, display_mesh, mesh_geometry_class
 
 if TYPE_CHECKING:
     from coopik.model.robot import CooperativeRobot
 
-__all__ = ["PLACEHOLDER_RGBA", "PLACEHOLDER_SIZE", "visual_model", "visualizer_class"]
+__all__ = ["PLACEHOLDER_RGBA", "PLACEHOLDER_SIZE", "mesh_files", "visual_model", "visualizer_class"]
 
 PLACEHOLDER_SIZE = 0.05  # [m] edge of the grey box drawn for a mesh file that cannot be read
 PLACEHOLDER_RGBA = (0.55, 0.55, 0.55, 1.0)
 
 
-def _material(geometry_object: Any, color: Sequence[float] | None = None) -> Any:
-    """The Phong material Pinocchio's visualizer gives a geometry (URDF colour), flat-shaded."""
+def _material(geometry_object: Any, color: Sequence[float] | None = None, vertex_colors: bool = False) -> Any:
+    """The Phong material Pinocchio's visualizer gives a geometry (URDF colour), flat-shaded.
+
+    With ``vertex_colors`` the mesh's own colours (a COLLADA file's) stand instead of the
+    URDF's, as when three.js loads the file itself; its transparency still applies.
+    """
     import pinocchio as pin
 
     mg = import_meshcat().geometry
@@ -37,8 +41,8 @@ def _material(geometry_object: Any, color: Sequence[float] | None = None) -> Any
         return int(rgba[0] * 255) * 256**2 + int(rgba[1] * 255) * 256 + int(rgba[2] * 255)
 
     rgba = geometry_object.meshColor if color is None else color
-    material = mg.MeshPhongMaterial(flatShading=True)
-    material.color = hex_color(rgba)
+    material = mg.MeshPhongMaterial(flatShading=True, vertexColors=vertex_colors)
+    material.color = 0xFFFFFF if vertex_colors else hex_color(rgba)
     if float(rgba[3]) != 1.0:
         material.transparent = True
         material.opacity = float(rgba[3])
@@ -75,23 +79,42 @@ def _meshcat_visualizer() -> type:
 
 @lru_cache(maxsize=1)
 def visualizer_class() -> type:
-    """Pinocchio's MeshcatVisualizer, drawing triangle-mesh files from their display copy."""
+    """Pinocchio's MeshcatVisualizer, drawing mesh files from their display copy.
+
+    Its ``display_meshes`` attribute, ``{(path, scale): DisplayMesh}``
+    (:func:`~coopik.viz.meshes.display_meshes`), holds the copies made for the whole scene at
+    once, within its triangle budget; a mesh not in it is simplified on its own.
+    """
     import pinocchio as pin
 
     MeshcatVisualizer = _meshcat_visualizer()  # noqa: N806 (a class)
 
     class DisplayMeshVisualizer(MeshcatVisualizer):
+        display_meshes: dict[tuple[str, tuple[float, ...]], DisplayMesh | None] = {}
+
         def loadViewerGeometryObject(self, geometry_object, geometry_type, color=None):  # noqa: N802
             mesh = None
-            if geometry_type == pin.GeometryType.VISUAL and getattr(geometry_object, "meshPath", ""):
-                mesh = display_mesh(geometry_object.meshPath, geometry_object.meshScale)
+            path = getattr(geometry_object, "meshPath", "")
+            if geometry_type == pin.GeometryType.VISUAL and path:
+                key = (path, tuple(float(s) for s in geometry_object.meshScale))
+                mesh = self.display_meshes[key] if key in self.display_meshes else display_mesh(*key)
             if mesh is None:
                 return super().loadViewerGeometryObject(geometry_object, geometry_type, color)
             mg = import_meshcat().geometry
             node = self.viewer[self.getViewerNodeName(geometry_object, geometry_type)]
-            node.set_object(mg.Mesh(mesh_geometry_class()(*mesh), _material(geometry_object, color)))
+            material = _material(geometry_object, color, vertex_colors=mesh.colors is not None)
+            node.set_object(mg.Mesh(mesh_geometry_class()(mesh), material))
 
     return DisplayMeshVisualizer
+
+
+def mesh_files(geom: Any) -> list[tuple[str, tuple[float, ...]]]:
+    """``(path, URDF scale)`` of every visual of a Pinocchio geometry model drawn from a mesh file."""
+    return [
+        (g.meshPath, tuple(float(s) for s in g.meshScale))
+        for g in geom.geometryObjects
+        if g.meshPath and Path(g.meshPath).is_file()
+    ]
 
 
 def _ros_dirs() -> list[str]:

@@ -5,8 +5,16 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 
+import coopik
 from coopik import viz
+
+
+@pytest.fixture(scope="module")
+def panda_visuals():
+    """Panda's visual geometry: COLLADA meshes, as Pinocchio (assimp) loads them."""
+    return coopik.CooperativeRobot.from_example_robot_data("panda", ["panda_hand_tcp"]).visual_model()[1]
 
 
 def test_display_meshes_keep_their_place_and_size(tiago_visuals, tmp_path):
@@ -18,21 +26,67 @@ def test_display_meshes_keep_their_place_and_size(tiago_visuals, tmp_path):
         if Path(g.meshPath).suffix != ".stl":
             continue
         original = trimesh.load(g.meshPath, force="mesh", process=False)
-        vertices, faces = viz.display_mesh(g.meshPath, g.meshScale)
+        mesh = viz.display_mesh(g.meshPath, g.meshScale)
         scale = np.abs(g.meshScale)
         lo, hi = original.vertices.min(axis=0), original.vertices.max(axis=0)
-        for a, b in ((vertices.min(axis=0), lo), (vertices.max(axis=0), hi)):
+        for a, b in ((mesh.vertices.min(axis=0), lo), (mesh.vertices.max(axis=0), hi)):
             assert np.all(np.abs(a - b) * scale <= viz.DISPLAY_MESH_TOLERANCE), g.meshPath
-        assert faces.max() < len(vertices)
-        before, after = before + len(original.faces), after + len(faces)
+        assert mesh.faces.max() < len(mesh.vertices)
+        assert mesh.colors is None  # an STL file takes the URDF's colour
+        before, after = before + len(original.faces), after + len(mesh.faces)
     assert after < 0.5 * before, f"{after} triangles left of {before}"
 
     # A mesh in millimetres (URDF scale 0.001): simplified within 3 mm once scaled, not 3 um.
     ball = trimesh.creation.icosphere(subdivisions=5, radius=50.0)  # 20480 triangles, 2 mm edges
     ball.export(tmp_path / "ball_mm.stl")
-    vertices, faces = viz.display_mesh(tmp_path / "ball_mm.stl", [0.001] * 3)
-    assert 500 < len(faces) < 0.5 * len(ball.faces)
-    assert np.allclose(vertices.min(axis=0), -50.0, atol=3.0) and np.allclose(vertices.max(axis=0), 50.0, atol=3.0)
-    radii = np.linalg.norm(vertices, axis=1)
+    mesh = viz.display_mesh(tmp_path / "ball_mm.stl", [0.001] * 3)
+    assert 500 < len(mesh.faces) < 0.5 * len(ball.faces)
+    assert np.allclose(mesh.vertices.min(axis=0), -50.0, atol=3.0)
+    assert np.allclose(mesh.vertices.max(axis=0), 50.0, atol=3.0)
+    radii = np.linalg.norm(mesh.vertices, axis=1)
     assert np.all(np.abs(radii - 50.0) < 3.0 * np.sqrt(3))
     assert viz.display_mesh(tmp_path / "missing.stl") is None
+
+
+def test_decimation_meets_the_face_budget_and_keeps_the_shape():
+    import trimesh
+
+    ball = trimesh.creation.icosphere(subdivisions=5, radius=0.1)  # 20480 triangles
+    vertices, faces = viz.simplify_mesh(ball.vertices, ball.faces, tolerance=1e-6, max_faces=1000)
+    assert 500 <= len(faces) <= 1000
+    assert faces.max() < len(vertices) and vertices.dtype == np.float32
+    radii = np.linalg.norm(vertices, axis=1)
+    assert np.all(np.abs(radii - 0.1) < 0.01), f"radii in [{radii.min():.4f}, {radii.max():.4f}]"
+
+
+def test_collada_meshes_are_simplified_in_place_with_their_colours(panda_visuals):
+    files = [g for g in panda_visuals.geometryObjects if Path(g.meshPath).suffix == ".dae"]
+    assert len(files) >= 10
+    for g in files:
+        mesh = viz.display_mesh(g.meshPath, g.meshScale)
+        assert mesh is not None, g.meshPath
+        # Where Pinocchio (assimp) puts the file's triangles: same units and axes, same box.
+        g.geometry.computeLocalAABB()
+        box = g.geometry.aabb_local
+        scale = np.asarray(g.meshScale)
+        assert np.allclose(mesh.vertices.min(axis=0) * scale, box.min_, atol=viz.DISPLAY_MESH_TOLERANCE), g.name
+        assert np.allclose(mesh.vertices.max(axis=0) * scale, box.max_, atol=viz.DISPLAY_MESH_TOLERANCE), g.name
+        assert len(mesh.faces) <= viz.DISPLAY_MESH_MAX_FACES
+        assert mesh.colors is not None and mesh.colors.shape == (len(mesh.vertices), 3)
+    # The panda's links are white with dark joint caps: the file's own colours, not one grey.
+    colours = np.concatenate([viz.display_mesh(g.meshPath, g.meshScale).colors for g in files])
+    assert colours.max() >= 240 and colours.min() <= 80
+
+
+def test_a_scene_of_meshes_stays_within_its_triangle_budget(panda_visuals):
+    files = [(g.meshPath, g.meshScale) for g in panda_visuals.geometryObjects if g.meshPath.endswith(".dae")]
+    alone = viz.display_meshes(files)
+    budget = 30_000
+    shared = viz.display_meshes(files + files[:3], total_faces=budget)  # repeats count once
+    assert set(shared) == set(alone) and len(shared) == len(set(p for p, _ in files))
+    have = sum(len(m.faces) for m in alone.values())
+    assert have > budget, "the panda alone should need more than the budget for this test to mean anything"
+    total = sum(len(m.faces) for m in shared.values())
+    assert 0.8 * budget <= total <= budget
+    for key, mesh in shared.items():  # shares in proportion to size: the big links give most
+        assert len(mesh.faces) <= len(alone[key].faces)
