@@ -157,6 +157,21 @@ def simplify_mesh(
     return v.astype(np.float32), f
 
 
+def _part_colour(visual: Any) -> np.ndarray | None:
+    """One RGB colour (0-255) for a part: its material's, or the mean of its face or vertex colours.
+
+    None for a part without colours of its own (trimesh then reports its default grey).
+    """
+    material = getattr(visual, "material", None)
+    if material is not None:
+        return np.asarray(material.main_color, dtype=np.uint8)[:3]
+    kind = getattr(visual, "kind", None)
+    if kind in ("face", "vertex"):
+        colours = visual.face_colors if kind == "face" else visual.vertex_colors
+        return np.asarray(colours, dtype=float)[:, :3].mean(axis=0).round().astype(np.uint8)
+    return None
+
+
 def _file_parts(path: str) -> list[tuple[np.ndarray, np.ndarray, np.ndarray | None]]:
     """A mesh file's parts, placed by the file's own scene graph: ``(vertices, faces, rgb or None)``.
 
@@ -171,13 +186,7 @@ def _file_parts(path: str) -> list[tuple[np.ndarray, np.ndarray, np.ndarray | No
     for mesh in scene.dump(concatenate=False):
         if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
             continue
-        rgb = None
-        if coloured:
-            material = getattr(mesh.visual, "material", None)
-            if material is not None:
-                rgb = np.asarray(material.main_color, dtype=np.uint8)[:3]
-            elif mesh.visual.kind == "face":
-                rgb = np.asarray(mesh.visual.face_colors, dtype=float)[:, :3].mean(axis=0).astype(np.uint8)
+        rgb = _part_colour(mesh.visual) if coloured else None
         parts.append((np.asarray(mesh.vertices, dtype=float), np.asarray(mesh.faces, dtype=np.int64), rgb))
     if not parts:
         raise ValueError("no triangles")

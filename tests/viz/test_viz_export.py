@@ -206,3 +206,12 @@ def test_animation_keeps_mirrored_meshes_in_place(tiago_visuals, tiago_page):
         shown[:3, 3] = tracks[path, ".position"]
         assert np.allclose(shown, M, atol=1e-5), g.name
     assert mirrored >= 10
+
+
+def test_export_shows_a_progress_line_on_stderr_unless_asked_not_to(youbot_pair, tmp_path, capsys):
+    run = smooth_run(youbot_pair, 5)
+    viz.export_html(run, tmp_path / "shown.html")
+    err = capsys.readouterr().err
+    assert "writing shown.html" in err and "animating 5 frames" in err and "MB" in err
+    viz.export_html(run, tmp_path / "quiet.html", progress=False)
+    assert capsys.readouterr().err == ""
