@@ -4,8 +4,8 @@ A recording meshcat "window" keeps the scene's commands, and the page inlines me
 script and replays them. Geometry is sent once; the animation only holds per-frame poses (as
 Float32Arrays), and each distinct mesh is held once however many links use it: a 200-point
 youBot run takes about 1.3 MB, a 200-point tiago_dual run about 2.6 MB (12.5 MB before the
-meshes were simplified and shared). Open a page at a given frame with
-``animation.html#frame=K`` (paused there).
+meshes were simplified and shared). Open a page at path point K with ``animation.html#frame=K``
+(paused there; a long motion whose animation leaves points out opens at the one nearest K).
 """
 
 from __future__ import annotations
@@ -92,9 +92,8 @@ def animation_html(
         vis.set_animation(anim, play=start is None, repetitions=math.inf if loop else 1)
     if start is None:
         return vis.window.get_scene(start_time=None, title=title)
-    # the animation frame nearest the start point (frames are path points when none are left out)
-    frames = sampled_frames(len(X), max_frames)
-    shown = int(np.abs(frames - start).argmin())
+    # the start point's animation frame (the same index when no point is left out)
+    shown = int(np.searchsorted(sampled_frames(len(X), max_frames, keep=start), start))
     return vis.window.get_scene(start_time=shown / fps, title=title)
 
 

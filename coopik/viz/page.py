@@ -53,7 +53,13 @@ def _notes_script(notes: Sequence[str], fps: float) -> str:
 
 
 def replay_page(
-    commands: Sequence[dict], *, start_time: float | None, title: str, legend: str = "", notes: Sequence[str] = ()
+    commands: Sequence[dict],
+    *,
+    start_time: float | None,
+    title: str,
+    legend: str = "",
+    notes: Sequence[str] = (),
+    points: Sequence[int] | None = None,
 ) -> str:
     """One HTML page replaying ``commands`` in meshcat's inlined viewer.
 
@@ -68,9 +74,13 @@ def replay_page(
         legend: HTML shown in a box at the bottom left; empty for none.
         notes: HTML of one line per animation frame, shown in the legend's box for the frame
             the animation is at; empty for none.
+        points: the path point each animation frame shows (increasing), when the animation
+            leaves points out: ``#frame=K`` then opens at the frame of the point nearest K.
+            None: frame k is point k.
     """
     blobs = ",\n".join(json.dumps(pack(c)) for c in share_geometries(commands))  # base64: nothing to escape
     start = "null" if start_time is None else repr(float(start_time))
+    shown_points = "null" if points is None else json.dumps([int(k) for k in points])
     fps = next((a["clip"]["fps"] for c in commands if c["type"] == "set_animation" for a in c["animations"]), 0)
     legend_box = f'<div id="coopik-legend">\n{legend}\n</div>' if legend else ""
     if notes:
@@ -127,7 +137,19 @@ var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
   var start = {start};
   var fps = {fps};
   var match = /(?:^|[#&?])frame=(\\d+)/.exec(window.location.hash + "&" + window.location.search.slice(1));
-  if (match && fps > 0) start = parseInt(match[1], 10) / fps;
+  var points = {shown_points};
+  if (match && fps > 0) {{
+    var frame = parseInt(match[1], 10);
+    if (points !== null) {{
+      // the animation frame of the path point nearest the one asked for
+      var best = 0;
+      for (var f = 1; f < points.length; f++) {{
+        if (Math.abs(points[f] - frame) < Math.abs(points[best] - frame)) best = f;
+      }}
+      frame = best;
+    }}
+    start = frame / fps;
+  }}
   var animator = viewer.animator;
   if (start !== null && animator.actions.length > 0) {{
     // Actions only apply once played: play, seek, then pause, so the scrubber works from here.

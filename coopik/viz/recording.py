@@ -41,6 +41,8 @@ class SceneRecorder:
     Attributes:
         legend: HTML of the legend the page shows (set by a coopik scene drawn into it).
         notes: HTML of one line per animation frame, shown above the legend as it plays.
+        points: the path point each animation frame shows, when the animation leaves points
+            out (None: frame k is point k); ``#frame=K`` in the page's URL means point K.
     """
 
     web_url = None
@@ -50,6 +52,7 @@ class SceneRecorder:
         self.animation: dict | None = None
         self.legend = ""
         self.notes: list[str] = []
+        self.points: list[int] | None = None
 
     def send(self, command: Any) -> None:
         """Keep a meshcat command (what a window would send to its server)."""
@@ -90,7 +93,14 @@ class SceneRecorder:
 
     def get_scene(self, start_time: float | None = None, title: str = "meshcat") -> str:
         """The page showing the scene, paused at ``start_time`` [s] of the animation if given."""
-        return replay_page(self.commands(), start_time=start_time, title=title, legend=self.legend, notes=self.notes)
+        return replay_page(
+            self.commands(),
+            start_time=start_time,
+            title=title,
+            legend=self.legend,
+            notes=self.notes,
+            points=self.points,
+        )
 
     def open(self) -> SceneRecorder:
         """Refuse: there is no server page to open."""

@@ -354,13 +354,15 @@ class Scene:
 
         ``targets`` may run past ``X`` (a run stopped part way): the whole desired path is
         drawn, the target spheres follow the points solved. A motion of more than
-        ``max_frames`` points animates the points :func:`sampled_frames` picks (the paths are
-        drawn whole). ``goals`` (a run's :meth:`~coopik.goals.Goals.summary`) adds the
+        ``max_frames`` points animates the points :func:`sampled_frames` picks, ``start_frame``
+        among them (the paths are drawn whole). ``goals`` (a run's :meth:`~coopik.goals.Goals.summary`) adds the
         orientation arrows and the clearance line (:mod:`~coopik.viz.goal_markers`).
         """
         ee = self.robot.positions(X)
         obtained = ee if obtained is None else obtained
-        frames = sampled_frames(len(X), max_frames)
+        frames = sampled_frames(len(X), max_frames, keep=start_frame)
+        if self._recorder is not None:
+            self._recorder.points = None if len(frames) == len(X) else frames.tolist()
         placements = self.placements(X[frames])
         self.draw_paths("desired", targets)
         self.draw_paths("obtained", obtained)
@@ -371,23 +373,27 @@ class Scene:
         self.frame_camera(placements, ee if targets is None else np.concatenate([ee, targets]), force=True)
         shown = None if targets is None else targets[: len(X)][frames]
         goal = goal_frames(self.robot, goals, X[frames], shown, frames)
-        self.goal_markers.draw(goal, int(np.abs(frames - start_frame).argmin()))
+        self.goal_markers.draw(goal, int(np.searchsorted(frames, start_frame)))
         self._set_legend(goal, [] if goal is None or len(X) < 2 else goal_notes(goal, frames))
         if len(X) < 2:
             return None
         return self.animation(X[frames], shown, ee[frames], fps, placements, goal)
 
 
-def sampled_frames(m: int, max_frames: int | None = MAX_FRAMES) -> np.ndarray:
-    """The indices of the path points an animation of ``m`` points shows.
+def sampled_frames(m: int, max_frames: int | None = MAX_FRAMES, keep: int | None = None) -> np.ndarray:
+    """The indices of the path points an animation of ``m`` points shows, in increasing order.
 
     All of them, or ``max_frames`` spread evenly from the first to the last: a browser replays a
     few hundred frames smoothly, while tens of thousands make a page of tens of megabytes that
-    takes minutes to build.
+    takes minutes to build. ``keep`` (the point a page opens at) is always one of them: it takes
+    the place of the sample nearest it, which lies between the same neighbours.
     """
     if max_frames is None or m <= max_frames:
         return np.arange(m)
-    return np.unique(np.linspace(0, m - 1, max(int(max_frames), 2)).round().astype(int))
+    frames = np.unique(np.linspace(0, m - 1, max(int(max_frames), 2)).round().astype(int))
+    if keep is not None and 0 <= keep < m:
+        frames[np.abs(frames - keep).argmin()] = keep
+    return frames
 
 
 def motion_inputs(

@@ -123,11 +123,13 @@ class Viewer:
         return self._vis
 
     def static_html(self, start_frame: int | None = None) -> str:
-        """The current scene (and animation, if any) as a self-contained page."""
+        """The current scene (and animation, if any) as a self-contained page, paused at path point ``start_frame``."""
         start = None
         anim = self._recorder.animation
         if start_frame is not None and anim is not None and anim["animations"]:
-            start = int(start_frame) / anim["animations"][0]["clip"]["fps"]
+            points = self._recorder.points  # a long motion's animation leaves points out
+            k = int(start_frame) if points is None else int(np.abs(np.asarray(points) - int(start_frame)).argmin())
+            start = k / anim["animations"][0]["clip"]["fps"]
         return self._recorder.get_scene(start_time=start)
 
     def server_html(self) -> str:

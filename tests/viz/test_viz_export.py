@@ -215,3 +215,44 @@ def test_export_shows_a_progress_line_on_stderr_unless_asked_not_to(youbot_pair,
     assert "writing shown.html" in err and "animating 5 frames" in err and "MB" in err
     viz.export_html(run, tmp_path / "quiet.html", progress=False)
     assert capsys.readouterr().err == ""
+
+
+LONG_POINTS = 1000  # more than viz.MAX_FRAMES: the animation leaves points out
+LONG_START = 437  # not one of the evenly spread samples
+
+
+def test_long_path_export_opens_at_its_start_point_with_markers_at_the_sampled_points(youbot_pair):
+    import re
+
+    run = smooth_run(youbot_pair, LONG_POINTS)
+    fps = 20.0
+    frames = viz.sampled_frames(LONG_POINTS, viz.MAX_FRAMES, keep=LONG_START)
+    even = viz.sampled_frames(LONG_POINTS, viz.MAX_FRAMES)
+    assert LONG_START not in even and LONG_START in frames and len(frames) == len(even) == viz.MAX_FRAMES
+    assert np.all(np.diff(frames) > 0)
+
+    html = viz.animation_html(youbot_pair, run.x, run.targets, run.positions, fps, start_frame=LONG_START)
+    commands = viz.read_scene(html)
+    animation = commands[-1]["animations"]
+    tracks = {(a["path"], t["name"]): t for a in animation for t in a["clip"]["tracks"]}
+    # The page opens paused at the animation frame that shows point 437 itself.
+    shown = int(np.flatnonzero(frames == LONG_START)[0])
+    start = float(re.search(r"var start = ([0-9.eE+-]+|null);", html).group(1))
+    assert start == pytest.approx(shown / fps)
+    # Target spheres: placed at point 437 before the animation plays, and at each sampled
+    # point's targets frame by frame (not at the first 300 points').
+    for e, name in enumerate(youbot_pair.end_effectors):
+        path = f"/meshcat/coopik/targets/{name}"
+        static = next(c for c in commands if c["type"] == "set_transform" and c["path"] == path)
+        assert np.allclose(np.array(static["matrix"]).reshape(4, 4).T[:3, 3], run.targets[LONG_START, e])
+        track = tracks[path, ".position"]
+        values = np.asarray(track["values"]).reshape(len(frames), 3)
+        assert track["times"].shape == (len(frames),)
+        assert np.allclose(values, run.targets[frames, e], atol=1e-6)
+        assert np.allclose(values[shown], run.targets[LONG_START, e], atol=1e-6)
+    # The held bar at each sampled frame spans the end-effectors' obtained positions.
+    bar = np.asarray(tracks["/meshcat/coopik/object/mm2_tool", ".position"]["values"]).reshape(len(frames), 3)
+    assert np.allclose(bar, 0.5 * (run.positions[frames, 0] + run.positions[frames, 1]), atol=1e-6)
+    # #frame=K in the URL means path point K: the page knows which point each frame shows.
+    points = re.search(r"var points = (\[[0-9, ]*\]|null);", html).group(1)
+    assert [int(k) for k in points.strip("[]").split(",")] == frames.tolist()
