@@ -14,11 +14,25 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-__all__ = ["LOG_FLOOR", "save_figure", "grid", "positive", "boxes", "legend_patch", "solved_targets"]
+__all__ = [
+    "LOG_FLOOR",
+    "FLOOR_LABEL",
+    "save_figure",
+    "grid",
+    "positive",
+    "floor_line",
+    "plain_ticks",
+    "legend_outside",
+    "boxes",
+    "legend_patch",
+    "solved_targets",
+]
 
 # Log axes cannot show zero; an exact zero (e.g. an error of a point solved to machine
 # precision) is drawn at this floor instead of being dropped.
 LOG_FLOOR = 1e-12
+#: The legend entry of the line :func:`floor_line` draws, so that a reader knows.
+FLOOR_LABEL = f"values below {LOG_FLOOR:g} drawn at {LOG_FLOOR:g}"
 
 
 def save_figure(fig: Figure, file: str | Path, dpi: float) -> Path:
@@ -38,6 +52,47 @@ def grid(n: int, max_cols: int = 2) -> tuple[int, int]:
 def positive(values: Any) -> np.ndarray:
     """``values`` flattened, with everything below :data:`LOG_FLOOR` raised to it (for log axes)."""
     return np.maximum(np.asarray(values, dtype=float).ravel(), LOG_FLOOR)
+
+
+def floor_line(ax: Any, values: Any) -> bool:
+    """A labelled line at :data:`LOG_FLOOR` if any of ``values`` lies below it (and is drawn there).
+
+    Returns:
+        Whether the line was drawn.
+    """
+    values = np.asarray(values, dtype=float).ravel()
+    below = bool(np.any(values[~np.isnan(values)] < LOG_FLOOR))
+    if below:
+        ax.axhline(LOG_FLOOR, color="0.55", linestyle="-.", linewidth=0.9, label=FLOOR_LABEL, zorder=1)
+    return below
+
+
+def plain_ticks(ax: Any, min_span: float | None = None) -> None:
+    """Tick labels that read as they are: no offset ("1e-13+3.5e-1") and no multiplier on a linear axis.
+
+    Args:
+        ax: the axes, drawn (its data limits set).
+        min_span: a y range narrower than this (a series constant to 1e-13) is widened to it
+            around its middle, so that the ticks need few digits; None keeps the limits.
+    """
+    from matplotlib.ticker import ScalarFormatter
+
+    for axis in (ax.xaxis, ax.yaxis):
+        formatter = axis.get_major_formatter()
+        if isinstance(formatter, ScalarFormatter):
+            formatter.set_useOffset(False)
+            formatter.set_scientific(False)
+    if min_span is not None and ax.get_yscale() == "linear":
+        lo, hi = ax.get_ylim()
+        if hi - lo < min_span:
+            middle = 0.5 * (lo + hi)
+            ax.set_ylim(middle - 0.5 * min_span, middle + 0.5 * min_span)
+
+
+def legend_outside(ax: Any, **kwargs: Any) -> Any:
+    """The axes' legend to the right of its data area, top-aligned (the figure leaves room for it)."""
+    kwargs.setdefault("fontsize", "small")
+    return ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, **kwargs)
 
 
 def boxes(ax: Any, data: list[np.ndarray], positions: list[float], colors: list[str], width: float = 0.6) -> None:

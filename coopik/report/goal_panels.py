@@ -1,5 +1,7 @@
 """The goal panels of a run's error plot: orientation error per end-effector and clearance, vs k.
 
+The figure gives each panel its legend (outside the data); a panel only labels its lines.
+
 A run with orientation targets (``result.orientation_errors``, (K, n_ee) [rad], NaN for a free
 end-effector) gets an orientation-error panel on a log scale, like the position errors; one
 with collision avoidance (``result.clearance``, (K,) [m]) a clearance panel, with the asked
@@ -12,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from coopik.report.canvas import positive
+from coopik.report.canvas import floor_line, positive
 from coopik.report.point_series import series
 from coopik.report.style import ee_color
 
@@ -42,12 +44,14 @@ def draw_orientation_errors(ax: Any, result: Any, k: np.ndarray, style: dict) ->
         if np.isnan(column).all():  # no target on this end-effector
             free.append(name)
             continue
-        series(ax, "semilogy", k, positive(column), style, color=ee_color(e), label=f"e{e + 1} ({name})")
+        series(ax, "semilogy", k, positive(column), style, color=ee_color(e), label=f"e{e} ({name})")
     tolerance = getattr(result, "angle_tolerance", None)
     if tolerance:
         ax.axhline(float(tolerance), color="gray", linestyle=":", label="tolerance")
+    floor_line(ax, errors[: k.size])
     ax.set_ylabel("orientation error [rad]")
-    ax.legend(fontsize="small", loc="best", title=f"free: {', '.join(free)}" if free else None, title_fontsize="small")
+    if free:  # the figure's legend (outside the data) lists the lines; the free ones have none
+        ax.plot([], [], " ", label=f"free: {', '.join(free)}")
 
 
 def draw_clearance(ax: Any, result: Any, k: np.ndarray, style: dict) -> None:
@@ -61,4 +65,3 @@ def draw_clearance(ax: Any, result: Any, k: np.ndarray, style: dict) -> None:
         if below.any():
             ax.scatter(k[below], clearance[below], **_TOO_CLOSE, label=f"too close ({int(below.sum())})")
     ax.set_ylabel("clearance [m]")
-    ax.legend(fontsize="small", loc="best")

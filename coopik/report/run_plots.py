@@ -15,12 +15,12 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from coopik.exceptions import InputError
-from coopik.model.joint_groups import JointGroup, by_robot
-from coopik.report.canvas import positive, save_figure
+from coopik.model.joint_groups import JointGroup
+from coopik.report.canvas import floor_line, legend_outside, plain_ticks, positive, save_figure
 from coopik.report.goal_panels import CLEARANCE, ORIENTATION, draw_clearance, draw_orientation_errors, goal_panels
-from coopik.report.joint_panels import draw_joints, groups_of
+from coopik.report.joint_panels import draw_joints, joint_panels
 from coopik.report.point_series import MARKED_POINTS, per_point, series
-from coopik.report.style import algorithm_label, ee_color
+from coopik.report.style import algorithm_label, ee_color, time_note
 
 __all__ = ["MARKED_POINTS", "TRACKING_FILES", "tracking_figures", "plot_tracking"]
 
@@ -32,6 +32,9 @@ _DESIRED = {"color": "black", "linewidth": 2.5, "alpha": 0.25}  # the desired pa
 _PER_POINT = ("x", "errors", "positions", "motion", "time")
 _GOAL_PANEL_HEIGHT = 2.1  # [in] the errors figure grows by this per goal panel (orientation, clearance)
 _GOAL_HEADINGS = {ORIENTATION: "orientation error", CLEARANCE: "clearance"}
+# [m or rad] a linear axis spans at least this much: a height or a joint held constant to 1e-13
+# reads 0.345 ... 0.355, not an offset of 1e-13
+_MIN_SPAN = 0.01
 
 
 def _check(result: Any) -> None:
@@ -103,56 +106,69 @@ def plot_tracking(
 def _paths_figure(result: Any, title: str) -> Figure:
     obtained = np.asarray(result.positions, dtype=float)
     full = np.asarray(result.targets, dtype=float)
-    k = np.arange(1, obtained.shape[0] + 1)
+    k = np.arange(obtained.shape[0])  # points counted from 0, as in the CSV files and the CLI
     fig = Figure(figsize=(11, 4.2))
-    fig.subplots_adjust(left=0.07, right=0.98, bottom=0.12, top=0.86, wspace=0.22)
+    fig.subplots_adjust(left=0.07, right=0.80, bottom=0.12, top=0.86, wspace=0.25)
     ax_xy, ax_z = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
     for e, name in enumerate(result.end_effectors):
         color = ee_color(e)
         ax_xy.plot(full[:, e, 0], full[:, e, 1], "-", **_DESIRED)
         dots = per_point(len(k), line=False)
         series(ax_xy, "plot", obtained[:, e, 0], obtained[:, e, 1], dots, color=color, label=f"{name} obtained")
-        ax_z.plot(np.arange(1, len(full) + 1), full[:, e, 2], "-", **_DESIRED)
-        series(ax_z, "plot", k, obtained[:, e, 2], dots, color=color, label=name)
+        ax_z.plot(np.arange(len(full)), full[:, e, 2], "-", **_DESIRED)
+        series(ax_z, "plot", k, obtained[:, e, 2], dots, color=color)
     ax_xy.plot([], [], "-", **_DESIRED, label="desired")
     ax_xy.set_aspect("equal", adjustable="datalim")
     ax_xy.set(xlabel="x [m]", ylabel="y [m]", title="end-effector paths (x–y)")
-    ax_z.set(xlabel="k", ylabel="z [m]", title="height")
-    ax_xy.legend(fontsize="small")
+    ax_z.set(xlabel="point k", ylabel="z [m]", title="height")
+    # one legend for both panels (same colours), beside them
+    fig.legend(*ax_xy.get_legend_handles_labels(), loc="upper left", bbox_to_anchor=(0.81, 0.86), fontsize="small")
     for ax in (ax_xy, ax_z):
         ax.grid(True, alpha=0.3)
+    plain_ticks(ax_xy)
+    plain_ticks(ax_z, min_span=_MIN_SPAN)
     fig.suptitle(f"{title}: desired and obtained paths")
     return fig
 
 
 def _errors_figure(result: Any, title: str) -> Figure:
     errors = np.asarray(result.errors, dtype=float)
-    k = np.arange(1, errors.shape[0] + 1)
+    k = np.arange(errors.shape[0])  # points counted from 0, as in the CSV files and the CLI
     goals = goal_panels(result)
-    height = 7.0 + _GOAL_PANEL_HEIGHT * len(goals)
-    fig = Figure(figsize=(9, height))
-    fig.subplots_adjust(left=0.1, right=0.97, bottom=0.56 / height, top=1 - 0.56 / height, hspace=0.25)
+    height = 7.6 + _GOAL_PANEL_HEIGHT * len(goals)
+    fig = Figure(figsize=(10.5, height))
+    fig.subplots_adjust(left=0.09, right=0.74, bottom=0.56 / height, top=1 - 0.56 / height, hspace=0.38)
     rows = 3 + len(goals)
     axes = [fig.add_subplot(rows, 1, i + 1) for i in range(rows)]
     style = per_point(len(k), line=True)
     for e, name in enumerate(result.end_effectors):
-        series(axes[0], "semilogy", k, positive(errors[:, e]), style, color=ee_color(e), label=f"e{e + 1} ({name})")
+        series(axes[0], "semilogy", k, positive(errors[:, e]), style, color=ee_color(e), label=f"e{e} ({name})")
     tol = getattr(result, "tolerance", None)
     if tol:
         axes[0].axhline(float(tol), color="gray", linestyle=":", label="tolerance")
+    floor_line(axes[0], errors)
     _mark_phases(axes[0], k, errors.max(axis=1), getattr(result, "phase", None))
     axes[0].set_ylabel("position error [m]")
-    axes[0].legend(fontsize="small", loc="best")
     for ax, panel in zip(axes[1:], goals):
         (draw_orientation_errors if panel == ORIENTATION else draw_clearance)(ax, result, k, style)
     ax_motion, ax_time = axes[-2:]
-    series(ax_motion, "semilogy", k, positive(result.motion), style, color="tab:gray")
-    ax_motion.set_ylabel("||x(k) − x(k−1)||")
+    motion = np.asarray(result.motion, dtype=float)
+    series(ax_motion, "semilogy", k, positive(motion), style, color="tab:gray", label="‖x(k) − x(k−1)‖")
+    floor_line(ax_motion, motion)
+    # x holds metres (base positions) and radians (angles): the step is one norm over both
+    ax_motion.set_ylabel("joint motion\n[m and rad, one norm]")
+    algorithm = str(getattr(result, "algorithm", ""))
     series(ax_time, "plot", k, np.asarray(result.time, dtype=float) * 1e3, style, color="tab:green")
-    ax_time.set_ylabel("solve time [ms]")
-    ax_time.set_xlabel("k")
+    ax_time.set_ylabel("time per point [ms]")
+    note = time_note(algorithm)
+    if note:
+        ax_time.set_title(f"{algorithm_label(algorithm)}: not measured per point; {note}", fontsize="small", loc="left")
+    ax_time.set_xlabel("point k")
     for ax in axes:
         ax.grid(True, alpha=0.3)
+        plain_ticks(ax)
+        if ax.get_legend_handles_labels()[0]:
+            legend_outside(ax)
     heading = ", ".join(["position error" if goals else "error", *(_GOAL_HEADINGS[panel] for panel in goals)])
     fig.suptitle(f"{title}: {heading}, motion and time per point")
     return fig
@@ -182,19 +198,32 @@ def _mark_phases(ax: Any, k: np.ndarray, worst: np.ndarray, phase: Any) -> None:
 
 
 def _joints_figure(result: Any, title: str, groups: Sequence[JointGroup] | None) -> Figure:
-    robots = by_robot(groups_of(result, groups))
+    robots = joint_panels(result, groups)
+    names = list(result.joint_names)
     x = np.asarray(result.x, dtype=float)
-    rows, cols = max(len(parts) for parts in robots), len(robots)
-    fig = Figure(figsize=(5.6 * cols, 2.8 * rows + 0.5))
-    fig.subplots_adjust(left=0.09 / cols, right=0.98, bottom=0.1, top=0.88, wspace=0.18, hspace=0.2)
-    for c, parts in enumerate(robots):
-        axes = [fig.add_subplot(rows, cols, p * cols + c + 1) for p in range(len(parts))]
-        for ax, group in zip(axes, parts):
-            draw_joints(ax, x, group)
-            ax.set_ylabel(group.title)
+    rows, cols = max(len(panels) for panels in robots), len(robots)
+    # each column: its axes [in], then its legend (the model's joint names) in the room to their right
+    left, axes_width, legend_width = 0.85, 3.7, 1.75
+    width = cols * (left + axes_width + legend_width)
+    height = 2.3 * rows + 0.8
+    fig = Figure(figsize=(width, height))
+    fig.subplots_adjust(
+        left=left / width,
+        right=1 - legend_width / width,
+        bottom=0.55 / height,
+        top=1 - 0.75 / height,
+        wspace=(legend_width + left) / axes_width,
+        hspace=0.32,
+    )
+    for c, panels in enumerate(robots):
+        axes = [fig.add_subplot(rows, cols, p * cols + c + 1) for p in range(len(panels))]
+        for ax, panel in zip(axes, panels):
+            draw_joints(ax, x, panel.group, columns=panel.columns, names=names)
+            ax.set_ylabel(panel.title)
             ax.grid(True, alpha=0.3)
-            ax.legend(fontsize="x-small", loc="upper right", ncols=5)
-        axes[0].set_title(parts[0].robot)
-        axes[-1].set_xlabel("k")
+            plain_ticks(ax, min_span=_MIN_SPAN)
+            legend_outside(ax, fontsize="x-small")
+        axes[0].set_title(panels[0].group.robot)
+        axes[-1].set_xlabel("point k")
     fig.suptitle(f"{title}: joint motion")
     return fig

@@ -22,6 +22,8 @@ __all__ = [
     "algorithms_of",
     "paths_of",
     "path_label",
+    "SHARED_TIME_ALGORITHMS",
+    "time_note",
 ]
 
 ALGORITHM_LABELS: dict[str, str] = {
@@ -43,6 +45,10 @@ _ALGORITHM_COLORS = {
     "hybrid": "tab:brown",
     "lm": "tab:olive",
 }
+#: Algorithms whose per-point ``time`` is not measured per point: their compiled loop solves a
+#: chunk of points per call, and each call's wall time is shared out over its points by their
+#: iteration counts (a 200-point run has as many distinct values as chunks).
+SHARED_TIME_ALGORITHMS = ("lm", "hybrid")
 _EE_COLORS = ("tab:blue", "tab:red", "tab:green", "tab:purple")
 
 Results = Mapping[str, Mapping[str, Any]]  # results[algorithm][path]
@@ -83,3 +89,10 @@ def paths_of(results: Results) -> list[str]:
 def path_label(path: str) -> str:
     """A path's name, numbered as in the paper's captions for the paper's four (``1 sinusoidal``)."""
     return f"{paper.PATHS.index(path) + 1} {path}" if path in paper.PATHS else path
+
+
+def time_note(algorithm: str) -> str:
+    """What a run's per-point ``time`` is when it is not a per-point measurement; ``""`` when it is."""
+    if algorithm in SHARED_TIME_ALGORITHMS:
+        return "each compiled chunk's wall time shared out by iteration counts"
+    return ""
