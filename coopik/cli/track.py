@@ -226,8 +226,12 @@ def summary_table(result) -> str:
         f"motion ||x(k) - x(k-1)||: mean {result.motion.mean():.4f}, max {result.motion.max():.4f}; "
         f"largest joint step {result.max_step.max():.4f}"
     )
+    from coopik.report.style import time_note  # the plots' label of the same figure
+
+    note = time_note(str(result.algorithm))
     rows.append(
-        f"time per point: median {np.median(result.time) * 1e3:.2f} ms, mean {result.time.mean() * 1e3:.2f} ms; "
+        f"time per point{f' (not measured per point: {note})' if note else ''}: "
+        f"median {np.median(result.time) * 1e3:.2f} ms, mean {result.time.mean() * 1e3:.2f} ms; "
         f"total {result.time.sum():.2f} s; mean generations {result.generations.mean():.0f}, "
         f"evaluations {result.evaluations.mean():.1f}"
     )

@@ -50,6 +50,15 @@ def test_the_summary_table_lists_each_end_effector_and_the_counts():
     assert "points found: 2/4 (tolerance 0.0001 m)" in text and "answers by phase: local 4" in text
 
 
+def test_the_summary_table_says_lm_and_hybrid_times_are_shared_out_not_measured():
+    result = hand_built(4)  # algorithm lm
+    line = next(r for r in cli_track.summary_table(result).splitlines() if r.startswith("time per point"))
+    assert "not measured per point: each compiled chunk's wall time shared out by iteration counts" in line
+    result.algorithm = "sde"
+    line = next(r for r in cli_track.summary_table(result).splitlines() if r.startswith("time per point"))
+    assert line.startswith("time per point: median")
+
+
 def test_report_says_whether_every_point_was_found_and_lists_those_that_were_not(capsys, tmp_path):
     args = SimpleNamespace(no_plots=True, no_html=True)
     job = SimpleNamespace(out=tmp_path)
