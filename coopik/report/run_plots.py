@@ -18,7 +18,7 @@ from coopik.exceptions import InputError
 from coopik.model.joint_groups import JointGroup
 from coopik.report.canvas import floor_line, legend_outside, plain_ticks, positive, save_figure
 from coopik.report.goal_panels import CLEARANCE, ORIENTATION, draw_clearance, draw_orientation_errors, goal_panels
-from coopik.report.joint_panels import draw_joints, joint_panels
+from coopik.report.joint_panels import JointPanel, draw_joints, joint_panels
 from coopik.report.point_series import MARKED_POINTS, per_point, series
 from coopik.report.style import algorithm_label, ee_color, time_note
 
@@ -30,7 +30,7 @@ TRACKING_FILES = ("tracking_paths.png", "tracking_errors.png", "tracking_joints.
 _PHASE_MARKERS = {"restart": ("o", "tab:orange", "restart"), "global": ("D", "tab:red", "global search")}
 _DESIRED = {"color": "black", "linewidth": 2.5, "alpha": 0.25}  # the desired path, drawn under the obtained
 _PER_POINT = ("x", "errors", "positions", "motion", "time")
-_GOAL_PANEL_HEIGHT = 2.1  # [in] the errors figure grows by this per goal panel (orientation, clearance)
+_GOAL_PANEL_HEIGHT = 2.1  # [in] the errors figure grows by this per goal or motion panel
 _GOAL_HEADINGS = {ORIENTATION: "orientation error", CLEARANCE: "clearance"}
 # [m or rad] a linear axis spans at least this much: a height or a joint held constant to 1e-13
 # reads 0.345 ... 0.355, not an offset of 1e-13
@@ -78,7 +78,12 @@ def tracking_figures(result: Any, *, groups: Sequence[JointGroup] | None = None)
     """
     _check(result)
     title = algorithm_label(str(getattr(result, "algorithm", "")))
-    figures = [_paths_figure(result, title), _errors_figure(result, title), _joints_figure(result, title, groups)]
+    panels = joint_panels(result, groups)
+    figures = [
+        _paths_figure(result, title),
+        _errors_figure(result, title, panels),
+        _joints_figure(result, title, panels),
+    ]
     return dict(zip(TRACKING_FILES, figures))
 
 
@@ -131,14 +136,39 @@ def _paths_figure(result: Any, title: str) -> Figure:
     return fig
 
 
-def _errors_figure(result: Any, title: str) -> Figure:
+def _motion_parts(result: Any, panels: Sequence[Sequence[JointPanel]]) -> list[tuple[str, np.ndarray]]:
+    """``(axis label, step per point)`` of the motion panels: the lengths' step [m] and the angles' [rad].
+
+    The step of a unit is the norm of ``x(k) - x(k-1)`` over that unit's variables (the point
+    before the first is ``result.x0``; without it the first point's step is not drawn), so the
+    squares of the parts add up to the ``motion`` column's. A result whose variables' units are
+    not all known keeps that one mixed norm.
+    """
+    units = {c: panel.unit for robot in panels for panel in robot for c in panel.columns}
+    motion = np.asarray(result.motion, dtype=float)
+    x = np.asarray(result.x, dtype=float)
+    if len(units) != x.shape[1] or "" in units.values():
+        return [("joint motion\n[m and rad, one norm]", motion)]
+    x0 = getattr(result, "x0", None)
+    first = np.full((1, x.shape[1]), np.nan) if x0 is None else np.asarray(x0, dtype=float).reshape(1, -1)
+    step = np.diff(np.concatenate([first, x]), axis=0)
+    parts = []
+    for unit, what in (("m", "lengths"), ("rad", "angles")):
+        columns = [c for c, u in units.items() if u == unit]
+        if columns:
+            parts.append((f"step of the {what} [{unit}]", np.linalg.norm(step[:, columns], axis=1)))
+    return parts
+
+
+def _errors_figure(result: Any, title: str, panels: Sequence[Sequence[JointPanel]]) -> Figure:
     errors = np.asarray(result.errors, dtype=float)
     k = np.arange(errors.shape[0])  # points counted from 0, as in the CSV files and the CLI
     goals = goal_panels(result)
-    height = 7.6 + _GOAL_PANEL_HEIGHT * len(goals)
+    motions = _motion_parts(result, panels)
+    height = 5.5 + _GOAL_PANEL_HEIGHT * (len(goals) + len(motions))
     fig = Figure(figsize=(10.5, height))
     fig.subplots_adjust(left=0.09, right=0.74, bottom=0.56 / height, top=1 - 0.56 / height, hspace=0.38)
-    rows = 3 + len(goals)
+    rows = 2 + len(goals) + len(motions)
     axes = [fig.add_subplot(rows, 1, i + 1) for i in range(rows)]
     style = per_point(len(k), line=True)
     for e, name in enumerate(result.end_effectors):
@@ -151,12 +181,11 @@ def _errors_figure(result: Any, title: str) -> Figure:
     axes[0].set_ylabel("position error [m]")
     for ax, panel in zip(axes[1:], goals):
         (draw_orientation_errors if panel == ORIENTATION else draw_clearance)(ax, result, k, style)
-    ax_motion, ax_time = axes[-2:]
-    motion = np.asarray(result.motion, dtype=float)
-    series(ax_motion, "semilogy", k, positive(motion), style, color="tab:gray", label="‖x(k) − x(k−1)‖")
-    floor_line(ax_motion, motion)
-    # x holds metres (base positions) and radians (angles): the step is one norm over both
-    ax_motion.set_ylabel("joint motion\n[m and rad, one norm]")
+    for ax, (label, motion) in zip(axes[1 + len(goals) :], motions):
+        series(ax, "semilogy", k, positive(motion), style, color="tab:gray")
+        floor_line(ax, motion)
+        ax.set_ylabel(label)
+    ax_time = axes[-1]
     algorithm = str(getattr(result, "algorithm", ""))
     series(ax_time, "plot", k, np.asarray(result.time, dtype=float) * 1e3, style, color="tab:green")
     ax_time.set_ylabel("time per point [ms]")
@@ -197,8 +226,7 @@ def _mark_phases(ax: Any, k: np.ndarray, worst: np.ndarray, phase: Any) -> None:
             )
 
 
-def _joints_figure(result: Any, title: str, groups: Sequence[JointGroup] | None) -> Figure:
-    robots = joint_panels(result, groups)
+def _joints_figure(result: Any, title: str, robots: Sequence[Sequence[JointPanel]]) -> Figure:
     names = list(result.joint_names)
     x = np.asarray(result.x, dtype=float)
     rows, cols = max(len(panels) for panels in robots), len(robots)

@@ -113,3 +113,21 @@ def test_lm_and_hybrid_times_are_labelled_as_shared_out(algorithm, shared):
     title = ax_time.get_title(loc="left")
     assert ("shared out by iteration counts" in title) is shared and ("not measured per point" in title) is shared
     np.testing.assert_allclose(ax_time.get_lines()[0].get_ydata(), result.time * 1e3)  # the column as it is
+
+
+def test_motion_is_drawn_in_metres_and_radians_apart_adding_up_to_the_motion_column(youbot_pair):
+    result = precise(youbot_pair)
+    result.x0 = result.x[0] - 0.01
+    result.motion = np.linalg.norm(np.diff(np.vstack([result.x0, result.x]), axis=0), axis=1)
+    axes = report.tracking_figures(result)["tracking_errors.png"].axes
+    lengths, angles = (
+        next(ax for ax in axes if ax.get_ylabel() == label)
+        for label in ("step of the lengths [m]", "step of the angles [rad]")
+    )
+    m = np.asarray(lengths.get_lines()[0].get_ydata())
+    rad = np.asarray(angles.get_lines()[0].get_ydata())
+    np.testing.assert_allclose(np.hypot(m, rad), result.motion, rtol=1e-12)
+    np.testing.assert_allclose(m[0], 0.01 * np.sqrt(4), rtol=1e-12)  # the two bases' x and y
+    # without the robot, the variables' units are unknown: the one mixed norm, said to be one
+    axes = report.tracking_figures(fake_result(m=30))["tracking_errors.png"].axes
+    assert [ax.get_ylabel() for ax in axes].count("joint motion\n[m and rad, one norm]") == 1
