@@ -18,7 +18,7 @@ from matplotlib.figure import Figure
 
 from coopik import paper
 from coopik.model.joint_groups import JointGroup, by_robot
-from coopik.report.canvas import boxes, grid, legend_patch, positive, save_figure, solved_targets
+from coopik.report.canvas import boxes, grid, legend_patch, plain_ticks, positive, save_figure, solved_targets
 from coopik.report.joint_panels import draw_joints, groups_of
 from coopik.report.style import (
     Results,
@@ -172,6 +172,7 @@ def plot_paths_xy(results_by_path: Mapping[str, Any], file: str | Path, *, title
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
         ax.grid(True, alpha=0.3)
+        plain_ticks(ax)
         if i == 0:
             ax.legend(fontsize="small", loc="best")
     fig.suptitle(title or "Desired and obtained end-effector paths (x–y)")
@@ -263,6 +264,7 @@ def plot_joints(
         for ax, group in zip(axes, parts):
             draw_joints(ax, x, group)
             ax.grid(True, alpha=0.3)
+            plain_ticks(ax, min_span=0.01)  # [m or rad] a joint held still reads plainly
             if c == 0:
                 ax.set_ylabel(group.title)
             if c == cols - 1:
@@ -298,6 +300,7 @@ def plot_runs_overlay(
             for n, result in enumerate(runs[path]):
                 draw_joints(ax, np.asarray(result.x, dtype=float), group, alpha=0.35, linewidth=0.6, label=n == 0)
             ax.grid(True, alpha=0.3)
+            plain_ticks(ax, min_span=0.01)  # [m or rad] a joint held still reads plainly
             if r_i == 0:
                 ax.set_title(f"{group.robot} {group.title}", fontsize="medium")
                 ax.legend(fontsize="xx-small", loc="best", ncols=2)

@@ -352,3 +352,21 @@ def test_a_long_run_draws_its_per_point_series_as_lines_and_a_short_one_as_dots(
         errors = report.tracking_figures(hand_built(points))["tracking_errors.png"]
         lines = [line for ax in errors.axes for line in ax.get_lines() if len(line.get_xdata()) == points]
         assert lines and {line.get_marker() for line in lines} == {marker}, points
+
+
+def test_study_path_and_joint_figures_show_no_offset_on_their_axes(youbot_pair, tmp_path: Path, drawn) -> None:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    still = {p: fake_result(m=20, seed=i) for i, p in enumerate(PATHS)}
+    for r in still.values():
+        r.x[:, :] = 0.25 + 1e-14 * np.arange(20)[:, None]  # every joint held still to 1e-13
+        r.positions[:, :, 1] = 0.1 + 1e-13 * np.arange(20)[:, None]
+    report.plot_joints(still, tmp_path / "joints.png", groups=joint_groups(youbot_pair))
+    report.plot_runs_overlay({p: [r] for p, r in still.items()}, tmp_path / "overlay.png")
+    report.plot_paths_xy(still, tmp_path / "xy.png")
+    assert len(drawn) == 3
+    for fig, file in drawn:
+        FigureCanvasAgg(fig).draw()
+        for ax in fig.axes:
+            for axis in (ax.xaxis, ax.yaxis):
+                assert axis.get_major_formatter().get_offset() == "", file.name
