@@ -5,7 +5,7 @@ script and replays them. Geometry is sent once; the animation only holds per-fra
 Float32Arrays), and each distinct mesh is held once however many links use it: a 200-point
 youBot run takes about 1.3 MB, a 200-point tiago_dual run about 2.7 MB (12.5 MB before the
 meshes were simplified and shared), baxter and a panda + UR5 team, whose meshes are COLLADA
-files, about 3.3 MB each (41.5 and 24 MB when those files went into the page whole). Open a page at path point K with ``animation.html#frame=K``
+files, about 2.3 MB each (41.5 and 24 MB when those files went into the page whole). Open a page at path point K with ``animation.html#frame=K``
 (paused there; a long motion whose animation leaves points out opens at the one nearest K).
 """
 

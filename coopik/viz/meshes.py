@@ -41,8 +41,9 @@ DISPLAY_MESH_TOLERANCE = 0.003
 #: triangles would otherwise stay huge).
 DISPLAY_MESH_MAX_FACES = 20_000
 #: All the distinct meshes of a scene together are drawn with at most this many triangles:
-#: about 2 MB of page, which headless Chromium's software renderer draws in a few seconds.
-DISPLAY_TOTAL_FACES = 120_000
+#: about 1.2 MB of page. baxter, drawn from 120,000, looked the same and took headless
+#: Chromium's software renderer twice as long.
+DISPLAY_TOTAL_FACES = 60_000
 # Formats whose own colours are drawn (as the file is, by three.js's COLLADA loader, when
 # Pinocchio sends the file); other formats take the URDF's colour.
 _COLOURED_FORMATS = (".dae",)
@@ -114,14 +115,17 @@ def _decimate(vertices: np.ndarray, faces: np.ndarray, max_faces: int) -> tuple[
     import fast_simplification
 
     target = max(int(max_faces), 4)
-    v, f = fast_simplification.simplify(
-        np.ascontiguousarray(vertices, dtype=np.float32),
-        np.ascontiguousarray(faces, dtype=np.int64),
-        target_reduction=1.0 - target / len(faces),
-    )
-    # The collapse count is aimed at, not guaranteed: a second pass trims any excess.
-    if len(f) > target:
-        v, f = fast_simplification.simplify(v, f, target_reduction=1.0 - target / len(f))
+    v = np.ascontiguousarray(vertices, dtype=np.float32)
+    f = np.ascontiguousarray(faces, dtype=np.int64)
+    # The collapse count is aimed at, not guaranteed (small parts with open borders stop short):
+    # aim lower on each further pass, and stop when a pass no longer removes anything.
+    for aim in (1.0, 0.9, 0.7, 0.5):
+        if len(f) <= target:
+            break
+        before = len(f)
+        v, f = fast_simplification.simplify(v, f, target_reduction=1.0 - aim * target / len(f))
+        if len(f) >= before:
+            break
     return np.asarray(v, dtype=float), np.asarray(f, dtype=np.int64)
 
 
@@ -290,7 +294,13 @@ def display_meshes(
     readable = [k for k in keys if clustered[k] is not None]
     counts = [min(sum(len(f) for _, f, _ in clustered[k]), DISPLAY_MESH_MAX_FACES) for k in readable]
     budgets = dict(zip(readable, _budget(counts, int(total_faces))))
-    return {k: None if clustered[k] is None else _joined(clustered[k], budgets[k]) for k in keys}
+    meshes = {k: None if clustered[k] is None else _joined(clustered[k], budgets[k]) for k in keys}
+    # Small parts with open borders stop short of their share: the largest mesh gives up the excess.
+    excess = sum(len(meshes[k].faces) for k in readable) - int(total_faces)
+    if excess > 0:
+        largest = max(readable, key=lambda k: len(meshes[k].faces))
+        meshes[largest] = _joined(clustered[largest], max(len(meshes[largest].faces) - excess, 4))
+    return meshes
 
 
 @lru_cache(maxsize=1)
