@@ -255,7 +255,8 @@ def report(args, job: TrackJob, result, live: Live) -> bool:
     if not args.no_html:
         from coopik.viz import export_html
 
-        print(f"animation: {export_html(result, job.out / 'animation.html')}")
+        page = export_html(result, job.out / "animation.html", progress=not getattr(args, "no_progress", False))
+        print(f"animation: {page}")
     if live.viewer is not None:
         live.viewer.animate(result.x, result.targets, result.positions)
         print(f"meshcat: {live.viewer.url} plays the whole motion; press Enter to quit")

@@ -89,3 +89,13 @@ def test_only_a_model_with_mesh_files_needs_the_mesh_reader():
     primitives = SimpleNamespace(source=SimpleNamespace(xml="<robot><link><visual><geometry><meshes_of_nothing/>"))
     assert cli_track._has_meshes(with_meshes) and not cli_track._has_meshes(primitives)
     assert not cli_track._has_meshes(SimpleNamespace(source=None))
+
+
+@pytest.mark.parametrize("quiet", [False, True])
+def test_track_shows_the_html_progress_line_unless_no_progress(quiet, tmp_path, capsys):
+    argv = ["track", str(EXAMPLES / "circular.yaml"), "--points", "3", "--algorithm", "lm"]
+    argv += ["--out", str(tmp_path / "run"), "--no-plots", *(["--no-progress"] if quiet else [])]
+    assert cli.main(argv) == 0
+    err = capsys.readouterr().err
+    assert ("writing animation.html" in err) is not quiet
+    assert (tmp_path / "run" / "animation.html").is_file()
