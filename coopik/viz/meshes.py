@@ -109,7 +109,7 @@ def _cluster(vertices: np.ndarray, faces: np.ndarray, cell: np.ndarray) -> tuple
 
 
 def _decimate(vertices: np.ndarray, faces: np.ndarray, max_faces: int) -> tuple[np.ndarray, np.ndarray]:
-    """Quadric edge-collapse decimation (fast-simplification) to at most ``max_faces`` triangles."""
+    """Quadric edge-collapse decimation (fast-simplification) down to ``max_faces`` triangles, as near as it gets."""
     if len(faces) <= max_faces:
         return vertices, faces
     import fast_simplification
