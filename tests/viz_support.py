@@ -51,8 +51,11 @@ def require_chromium() -> str:
     return chromium
 
 
-def screenshots(chromium: str, pages: dict[str, Path], folder: Path) -> dict[str, np.ndarray]:
-    """Render every page headless (in parallel) and return the screenshots as (H, W, 3) arrays."""
+def screenshots(chromium: str, pages: dict[str, Path | str], folder: Path) -> dict[str, np.ndarray]:
+    """Render every page headless (in parallel) and return the screenshots as (H, W, 3) arrays.
+
+    A page is a file, or a URL (a file's URI with a ``#frame=K`` fragment, say).
+    """
     from PIL import Image
 
     procs = {}
@@ -64,7 +67,7 @@ def screenshots(chromium: str, pages: dict[str, Path], folder: Path) -> dict[str
             f"--window-size={WINDOW[0]},{WINDOW[1]}",
             "--virtual-time-budget=4000",
             f"--screenshot={folder / f'{name}.png'}",
-            page.resolve().as_uri(),
+            page.resolve().as_uri() if isinstance(page, Path) else page,
         ]
         procs[name] = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     shots = {}

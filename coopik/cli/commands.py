@@ -246,7 +246,9 @@ def _view(args) -> int:
     if args.html:
         from coopik.viz import export_html
 
-        print(f"animation: {export_html(result, Path(args.html), fps=args.fps)}")
+        # `view` has no --no-progress: the export's progress line shows at a terminal only
+        page = export_html(result, Path(args.html), fps=args.fps, progress=sys.stderr.isatty())
+        print(f"animation: {page}")
         return EXIT_OK
     from coopik.viz import Viewer, play_live
 

@@ -256,3 +256,25 @@ def test_long_path_export_opens_at_its_start_point_with_markers_at_the_sampled_p
     # #frame=K in the URL means path point K: the page knows which point each frame shows.
     points = re.search(r"var points = (\[[0-9, ]*\]|null);", html).group(1)
     assert [int(k) for k in points.strip("[]").split(",")] == frames.tolist()
+
+
+@pytest.mark.slow
+def test_frame_in_the_url_opens_a_long_motion_at_that_path_point(youbot_pair, tmp_path):
+    chromium = require_chromium()
+    run = smooth_run(youbot_pair, LONG_POINTS)
+    opened = viz.export_html(run, tmp_path / "opened.html", start_frame=LONG_START, progress=False)
+    playing = viz.export_html(run, tmp_path / "playing.html", progress=False)
+    shots = screenshots(
+        chromium,
+        {
+            "opened": opened,
+            "url": f"{playing.resolve().as_uri()}#frame={LONG_START}",
+            "first": f"{playing.resolve().as_uri()}#frame=0",
+        },
+        tmp_path,
+    )
+    # #frame=437 shows what start_frame=437 shows (point 437, not animation frame 437 of 300),
+    # and not what point 0 shows.
+    same = (np.abs(shots["url"] - shots["opened"]).max(axis=-1) > 40).mean()
+    other = (np.abs(shots["first"] - shots["opened"]).max(axis=-1) > 40).mean()
+    assert same < 0.002 and other > 0.02, f"pixels differing: {same:.4f} from start_frame, {other:.4f} from point 0"
