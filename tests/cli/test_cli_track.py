@@ -93,7 +93,7 @@ def test_only_a_model_with_mesh_files_needs_the_mesh_reader():
 
 @pytest.mark.parametrize("quiet", [False, True])
 def test_track_shows_the_html_progress_line_unless_no_progress(quiet, tmp_path, capsys):
-    argv = ["track", str(EXAMPLES / "circular.yaml"), "--points", "3", "--algorithm", "lm"]
+    argv = ["track", str(EXAMPLES / "precise_circle.yaml"), "--points", "20"]  # small steps: no jump
     argv += ["--out", str(tmp_path / "run"), "--no-plots", *(["--no-progress"] if quiet else [])]
     assert cli.main(argv) == 0
     err = capsys.readouterr().err
