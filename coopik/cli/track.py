@@ -345,8 +345,12 @@ def summary_table(result) -> str:
     rows.append(
         f"motion ||x(k) - x(k-1)||: mean {result.motion.mean():.4f}, max {result.motion.max():.4f}; " + _steps(result)
     )
+    from coopik.report.style import time_note  # the plots' label of the same figure
+
+    note = time_note(str(result.algorithm))
     rows.append(
-        f"time per point: median {np.median(result.time) * 1e3:.2f} ms, mean {result.time.mean() * 1e3:.2f} ms; "
+        f"time per point{f' (not measured per point: {note})' if note else ''}: "
+        f"median {np.median(result.time) * 1e3:.2f} ms, mean {result.time.mean() * 1e3:.2f} ms; "
         f"total {result.time.sum():.2f} s; mean generations {result.generations.mean():.0f}, "
         f"evaluations {result.evaluations.mean():.1f}"
     )
@@ -370,7 +374,8 @@ def report(args, job: TrackJob, result, live: Live) -> bool:
     if not args.no_html:
         from coopik.viz import export_html
 
-        print(f"animation: {export_html(result, job.out / 'animation.html')}")
+        page = export_html(result, job.out / "animation.html", progress=not getattr(args, "no_progress", False))
+        print(f"animation: {page}")
     if live.viewer is not None:
         live.viewer.animate(result.x, result.targets, result.positions)
         print(f"meshcat: {live.viewer.url} plays the whole motion; press Enter to quit")

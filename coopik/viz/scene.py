@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 import tempfile
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -22,9 +22,10 @@ import numpy as np
 from coopik.exceptions import InputError
 from coopik.viz.codec import import_meshcat
 from coopik.viz.goal_markers import GoalFrames, GoalMarkers, goal_frames, goal_legend, goal_notes
+from coopik.viz.meshes import display_meshes
 from coopik.viz.poses import bar_pose, pose_matrix
 from coopik.viz.recording import SceneRecorder
-from coopik.viz.visuals import visual_model, visualizer_class
+from coopik.viz.visuals import mesh_files, visual_model, visualizer_class
 
 if TYPE_CHECKING:
     import meshcat
@@ -134,7 +135,8 @@ def _mirror_rotation(scale: Sequence[float]) -> np.ndarray:
 class Scene:
     """The robots and markers drawn into one meshcat visualizer (live or recording)."""
 
-    def __init__(self, robot: CooperativeRobot, vis: meshcat.Visualizer):
+    def __init__(self, robot: CooperativeRobot, vis: meshcat.Visualizer, progress: Callable[[str], None] | None = None):
+        """Draw ``robot`` into ``vis``; ``progress`` is called with each mesh file's name once read."""
         import pinocchio as pin
 
         import_meshcat()
@@ -144,6 +146,7 @@ class Scene:
         self.data = self.model.createData()
         self.gdata = self.geom.createData()
         self.pin_viz = visualizer_class()(self.model, None, self.geom)
+        self.pin_viz.display_meshes = display_meshes(mesh_files(self.geom), progress=progress)
         self.pin_viz.initViewer(viewer=vis)
         with warnings.catch_warnings():
             # Pinocchio warns per geometry it cannot draw; the rest of the robot still shows.
@@ -383,13 +386,15 @@ class Scene:
 
         ``targets`` may run past ``X`` (a run stopped part way): the whole desired path is
         drawn, the target spheres follow the points solved. A motion of more than
-        ``max_frames`` points animates the points :func:`sampled_frames` picks (the paths are
-        drawn whole). ``goals`` (a run's :meth:`~coopik.goals.Goals.summary`) adds the
+        ``max_frames`` points animates the points :func:`sampled_frames` picks, ``start_frame``
+        among them (the paths are drawn whole). ``goals`` (a run's :meth:`~coopik.goals.Goals.summary`) adds the
         orientation arrows and the clearance line (:mod:`~coopik.viz.goal_markers`).
         """
         ee = self.robot.positions(X)
         obtained = ee if obtained is None else obtained
-        frames = sampled_frames(len(X), max_frames)
+        frames = sampled_frames(len(X), max_frames, keep=start_frame)
+        if self._recorder is not None:
+            self._recorder.points = None if len(frames) == len(X) else frames.tolist()
         placements = self.placements(X[frames])
         self.draw_paths("desired", targets)
         self.draw_paths("obtained", obtained)
@@ -400,7 +405,7 @@ class Scene:
         self.frame_camera(placements, ee if targets is None else np.concatenate([ee, targets]), force=True)
         shown = None if targets is None else targets[: len(X)][frames]
         goal = goal_frames(self.robot, goals, X[frames], shown, frames)
-        self.goal_markers.draw(goal, int(np.abs(frames - start_frame).argmin()))
+        self.goal_markers.draw(goal, int(np.searchsorted(frames, start_frame)))
         self._set_legend(goal, [] if goal is None or len(X) < 2 else goal_notes(goal, frames))
         shape_poses = self.draw_bodies(goals, frames, start_frame)
         if len(X) < 2:
@@ -447,16 +452,20 @@ def _draw_shape(node: Any, entry: dict, color: int, opacity: float = 1.0) -> Non
     node.set_transform(local)
 
 
-def sampled_frames(m: int, max_frames: int | None = MAX_FRAMES) -> np.ndarray:
-    """The indices of the path points an animation of ``m`` points shows.
+def sampled_frames(m: int, max_frames: int | None = MAX_FRAMES, keep: int | None = None) -> np.ndarray:
+    """The indices of the path points an animation of ``m`` points shows, in increasing order.
 
     All of them, or ``max_frames`` spread evenly from the first to the last: a browser replays a
     few hundred frames smoothly, while tens of thousands make a page of tens of megabytes that
-    takes minutes to build.
+    takes minutes to build. ``keep`` (the point a page opens at) is always one of them: it takes
+    the place of the sample nearest it, which lies between the same neighbours.
     """
     if max_frames is None or m <= max_frames:
         return np.arange(m)
-    return np.unique(np.linspace(0, m - 1, max(int(max_frames), 2)).round().astype(int))
+    frames = np.unique(np.linspace(0, m - 1, max(int(max_frames), 2)).round().astype(int))
+    if keep is not None and 0 <= keep < m:
+        frames[np.abs(frames - keep).argmin()] = keep
+    return frames
 
 
 def motion_inputs(

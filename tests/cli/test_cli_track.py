@@ -50,6 +50,15 @@ def test_the_summary_table_lists_each_end_effector_and_the_counts():
     assert "points found: 2/4 (tolerance 0.0001 m)" in text and "answers by phase: local 4" in text
 
 
+def test_the_summary_table_says_lm_and_hybrid_times_are_shared_out_not_measured():
+    result = hand_built(4)  # algorithm lm
+    line = next(r for r in cli_track.summary_table(result).splitlines() if r.startswith("time per point"))
+    assert "not measured per point: each compiled chunk's wall time shared out by iteration counts" in line
+    result.algorithm = "sde"
+    line = next(r for r in cli_track.summary_table(result).splitlines() if r.startswith("time per point"))
+    assert line.startswith("time per point: median")
+
+
 def test_report_says_whether_every_point_was_found_and_lists_those_that_were_not(capsys, tmp_path):
     args = SimpleNamespace(no_plots=True, no_html=True)
     job = SimpleNamespace(out=tmp_path)
@@ -104,3 +113,13 @@ def test_a_run_with_collision_avoidance_on_a_model_without_geometry_says_nothing
     assert "least inf" not in out
     note = f"coopik track: note: {task}: collision avoidance asked for, but the robot has no collision geometry"
     assert err.strip().startswith(note) and "Warning" not in err, err
+
+
+@pytest.mark.parametrize("quiet", [False, True])
+def test_track_shows_the_html_progress_line_unless_no_progress(quiet, tmp_path, capsys):
+    argv = ["track", str(EXAMPLES / "precise_circle.yaml"), "--points", "20"]  # small steps: no jump
+    argv += ["--out", str(tmp_path / "run"), "--no-plots", *(["--no-progress"] if quiet else [])]
+    assert cli.main(argv) == 0
+    err = capsys.readouterr().err
+    assert ("writing animation.html" in err) is not quiet
+    assert (tmp_path / "run" / "animation.html").is_file()
