@@ -349,7 +349,7 @@ def summary_table(result) -> str:
 
     note = time_note(str(result.algorithm))
     rows.append(
-        f"time per point{f' (not measured per point: {note})' if note else ''}: "
+        f"time per point{f' ({note})' if note else ''}: "
         f"median {np.median(result.time) * 1e3:.2f} ms, mean {result.time.mean() * 1e3:.2f} ms; "
         f"total {result.time.sum():.2f} s; mean generations {result.generations.mean():.0f}, "
         f"evaluations {result.evaluations.mean():.1f}"

@@ -191,7 +191,7 @@ def _errors_figure(result: Any, title: str, panels: Sequence[Sequence[JointPanel
     ax_time.set_ylabel("time per point [ms]")
     note = time_note(algorithm)
     if note:
-        ax_time.set_title(f"{algorithm_label(algorithm)}: not measured per point; {note}", fontsize="small", loc="left")
+        ax_time.set_title(f"{algorithm_label(algorithm)}: {note}", fontsize="small", loc="left")
     ax_time.set_xlabel("point k")
     for ax in axes:
         ax.grid(True, alpha=0.3)

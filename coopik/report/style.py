@@ -45,9 +45,9 @@ _ALGORITHM_COLORS = {
     "hybrid": "tab:brown",
     "lm": "tab:olive",
 }
-#: Algorithms whose per-point ``time`` is not measured per point: their compiled loop solves a
-#: chunk of points per call, and each call's wall time is shared out over its points by their
-#: iteration counts (a 200-point run has as many distinct values as chunks).
+#: Algorithms whose per-point ``time`` is each point's share of a compiled call: their loop solves
+#: a chunk of points per call and counts each point's CPU cycles, and the call's wall time is
+#: shared out over its points by those counts (coopik.solvers.kernel_clock).
 SHARED_TIME_ALGORITHMS = ("lm", "hybrid")
 _EE_COLORS = ("tab:blue", "tab:red", "tab:green", "tab:purple")
 
@@ -92,7 +92,7 @@ def path_label(path: str) -> str:
 
 
 def time_note(algorithm: str) -> str:
-    """What a run's per-point ``time`` is when it is not a per-point measurement; ``""`` when it is."""
+    """How a run's per-point ``time`` was measured when it is not a timer around each point; ``""`` when it is."""
     if algorithm in SHARED_TIME_ALGORITHMS:
-        return "each compiled chunk's wall time shared out by iteration counts"
+        return "each point's cycles in the compiled loop, scaled to its call's wall time"
     return ""

@@ -50,10 +50,10 @@ def test_the_summary_table_lists_each_end_effector_and_the_counts():
     assert "points found: 2/4 (tolerance 0.0001 m)" in text and "answers by phase: local 4" in text
 
 
-def test_the_summary_table_says_lm_and_hybrid_times_are_shared_out_not_measured():
+def test_the_summary_table_says_how_lm_and_hybrid_times_are_measured():
     result = hand_built(4)  # algorithm lm
     line = next(r for r in cli_track.summary_table(result).splitlines() if r.startswith("time per point"))
-    assert "not measured per point: each compiled chunk's wall time shared out by iteration counts" in line
+    assert "each point's cycles in the compiled loop, scaled to its call's wall time" in line
     result.algorithm = "sde"
     line = next(r for r in cli_track.summary_table(result).splitlines() if r.startswith("time per point"))
     assert line.startswith("time per point: median")

@@ -106,12 +106,12 @@ def test_joint_lines_carry_the_models_joint_names(youbot_pair):
 
 
 @pytest.mark.parametrize("algorithm, shared", [("hybrid", True), ("lm", True), ("sde", False)])
-def test_lm_and_hybrid_times_are_labelled_as_shared_out(algorithm, shared):
+def test_lm_and_hybrid_times_are_labelled_as_each_point_s_share_of_its_call(algorithm, shared):
     result = fake_result(m=30, algorithm=algorithm)
     ax_time = report.tracking_figures(result)["tracking_errors.png"].axes[-1]
     assert ax_time.get_ylabel() == "time per point [ms]"
     title = ax_time.get_title(loc="left")
-    assert ("shared out by iteration counts" in title) is shared and ("not measured per point" in title) is shared
+    assert ("cycles in the compiled loop" in title) is shared
     np.testing.assert_allclose(ax_time.get_lines()[0].get_ydata(), result.time * 1e3)  # the column as it is
 
 
