@@ -11,6 +11,7 @@ point belongs here as one more row of a table below.
 
 from __future__ import annotations
 
+import json
 import re
 import shutil
 import signal
@@ -666,7 +667,7 @@ def test_ctrl_c_at_any_moment_exits_130_in_one_line_and_the_folder_can_be_resume
     )
     if when == "mid-run":
         deadline = time.monotonic() + 120
-        while not (out / "summary.json").exists() and proc.poll() is None and time.monotonic() < deadline:
+        while _checkpointed(out) == 0 and proc.poll() is None and time.monotonic() < deadline:
             time.sleep(0.01)
         time.sleep(0.2)
     else:
@@ -698,6 +699,14 @@ def test_ctrl_c_at_any_moment_exits_130_in_one_line_and_the_folder_can_be_resume
     code, _, err = run(capsys, *argv, "--resume")
     assert code in (0, 1), err  # sde may miss its 1e-4 m on a point; that is exit 1, not a failure here
     assert coopik.TrackingResult.load(out).completed == m
+
+
+def _checkpointed(folder: Path) -> int:
+    """The points the folder's summary.json counts; 0 before it exists (the first one is a header, with none)."""
+    try:
+        return int(json.loads((folder / "summary.json").read_text())["completed"])
+    except FileNotFoundError:
+        return 0
 
 
 def _before_main(err: str) -> bool:
