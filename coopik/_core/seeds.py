@@ -2,11 +2,16 @@
 
 from __future__ import annotations
 
+from typing import TypeAlias
+
 import numpy as np
 
 from coopik.exceptions import InputError
 
-__all__ = ["as_generator", "as_seed"]
+__all__ = ["Seed", "as_generator", "as_seed"]
+
+# what a solver's ``rng`` takes: a seed, a Generator, a point's SeedSequence, or None (fresh entropy)
+Seed: TypeAlias = np.random.Generator | np.random.SeedSequence | int | None
 
 
 def _check_seed(rng) -> None:

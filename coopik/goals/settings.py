@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import math
 import numbers
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -48,7 +49,7 @@ def _unit(value, name: str) -> np.ndarray:
     return v / norm
 
 
-def rotation_matrix(value, name: str) -> np.ndarray:
+def rotation_matrix(value: Any, name: str) -> np.ndarray:
     """``value`` as a 3x3 proper rotation (within 1e-6), or a :class:`SettingsError` naming ``name``."""
     try:
         R = np.asarray(value, dtype=float)
@@ -194,7 +195,9 @@ def _refuse_unknown(values: dict, known: tuple[str, ...], what: str) -> None:
         )
 
 
-def as_orientations(orientation, n_ee: int) -> list[Orientation | None] | None:
+def as_orientations(
+    orientation: Sequence[Orientation | Mapping[str, Any] | None] | None, n_ee: int
+) -> list[Orientation | None] | None:
     """``orientation`` as one :class:`Orientation` or None per end-effector (None: no targets at all).
 
     Entries may be :class:`Orientation` objects or mappings (a task file's).
@@ -219,7 +222,7 @@ def as_orientations(orientation, n_ee: int) -> list[Orientation | None] | None:
     return out if any(o is not None for o in out) else None
 
 
-def as_collision(collision) -> CollisionSettings | None:
+def as_collision(collision: CollisionSettings | Mapping[str, Any] | bool | None) -> CollisionSettings | None:
     """``collision`` as :class:`CollisionSettings`: None/False off, True the defaults, a mapping its values."""
     if collision is None or collision is False:
         return None

@@ -15,6 +15,7 @@ from __future__ import annotations
 import warnings
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
@@ -34,6 +35,9 @@ from coopik.model.mimic import apply_mimic, mimic_relations, resolve_mimic
 from coopik.model.reach import checked_frames, moving_joints, reach_bound
 from coopik.model.shipped import SHIPPED, YOUBOT_END_EFFECTORS, shipped_model, youbots_xacro_path
 from coopik.model.variables import DecisionVariables, decision_bounds
+
+if TYPE_CHECKING:
+    from coopik.model.kinematics.tree import KinematicTree, TreeArrays
 
 __all__ = [
     "CooperativeRobot",
@@ -269,12 +273,12 @@ class CooperativeRobot:
         return self._fk.name
 
     @property
-    def tree(self):
+    def tree(self) -> KinematicTree | None:
         """The :class:`~coopik.model.kinematics.KinematicTree` (None with the Pinocchio backend)."""
         return getattr(self._fk, "tree", None)
 
     @property
-    def tree_arrays(self):
+    def tree_arrays(self) -> TreeArrays | None:
         """The tree packed for compiled kernels, :class:`~coopik.model.kinematics.TreeArrays`.
 
         None with the Pinocchio backend; built once, so per-call code can pass it without repacking.

@@ -8,7 +8,10 @@ wins over a file or an example-robot-data robot of the same name.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
+
+if TYPE_CHECKING:
+    from coopik.model.robot import CooperativeRobot
 
 __all__ = [
     "ShippedModel",
@@ -80,7 +83,7 @@ def shipped_path(name: str, file: str | None = None) -> Path:
         return Path(__file__).resolve().parents[2] / "urdf" / file
 
 
-def shipped_srdf(robot) -> Path | None:
+def shipped_srdf(robot: CooperativeRobot) -> Path | None:
     """The SRDF shipped with ``robot``'s model (its disabled collision pairs), or None."""
     model = (getattr(robot, "spec", None) or {}).get("model")
     name = shipped_name(model) if isinstance(model, str) else None

@@ -15,11 +15,15 @@ import xml.etree.ElementTree as ET
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from coopik.exceptions import ModelError
 from coopik.model.shipped import youbot_xacro_path
+
+if TYPE_CHECKING:
+    from coopik.model.description import ModelSource
 
 __all__ = ["TeamMember", "BASES", "YOUBOT", "compose_team", "youbot_xacro_path"]
 
@@ -97,7 +101,7 @@ def _copy(element: ET.Element) -> ET.Element:
     return ET.fromstring(ET.tostring(element))
 
 
-def compose_team(members: Sequence[TeamMember]):
+def compose_team(members: Sequence[TeamMember]) -> ModelSource:
     """One :class:`~coopik.model.robot.ModelSource` holding every member, placed in one world.
 
     Raises:

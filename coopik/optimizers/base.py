@@ -21,7 +21,7 @@ the compiled objectives :mod:`~coopik.optimizers.objective`, the compiled genera
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field, fields
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 from numba import njit
@@ -173,7 +173,7 @@ def check_settings(opt: Optimizer, settings: object) -> None:
         )
 
 
-def settings_from(cls: type, algorithm: str, values: dict):
+def settings_from(cls: type, algorithm: str, values: dict[str, Any]) -> Any:
     """An instance of the settings dataclass ``cls`` from keyword values, with a clear error for unknown keys.
 
     Used for every settings class, of the optimizers and of the solvers.
@@ -198,7 +198,7 @@ def settings_from(cls: type, algorithm: str, values: dict):
     return cls(**values)
 
 
-def make_settings(algorithm: str, **values) -> OptimizerSettings:
+def make_settings(algorithm: str, **values: Any) -> OptimizerSettings:
     """Settings of ``algorithm`` from keyword values, with a clear error for unknown keys."""
     return settings_from(get(algorithm).settings_class, algorithm, values)
 

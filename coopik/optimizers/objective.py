@@ -83,7 +83,7 @@ def register_objective(
     return entry
 
 
-def compiled_objective(objective) -> CompiledObjective | None:
+def compiled_objective(objective: object) -> CompiledObjective | None:
     """The registered compiled objective of ``objective.kernel``, or None (then the Python driver runs)."""
     return _OBJECTIVES.get(type(getattr(objective, "kernel", None)))
 

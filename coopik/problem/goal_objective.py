@@ -26,7 +26,7 @@ n_ee.. the weighted directions ``w_g d_g``, with the weighted tool axes ``w_g a_
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 from numba import njit
@@ -47,6 +47,9 @@ from coopik.problem.paper_objective import (
     relative_array,
     stop_test,
 )
+
+if TYPE_CHECKING:
+    from coopik.goals.resolved import Goals
 
 __all__ = ["GoalKernel", "GoalProblem", "evaluate_goals", "goals_finished"]
 
@@ -243,7 +246,7 @@ class GoalProblem(CooperativeIKProblem):
         relative: np.ndarray,
         x_prev: np.ndarray,
         settings: ProblemSettings | None,
-        goals,
+        goals: Goals,
     ) -> GoalProblem:
         """The problem of one path point of ``goals`` (a one-point :class:`~coopik.goals.Goals`).
 

@@ -16,10 +16,14 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from coopik.exceptions import SettingsError
+
+if TYPE_CHECKING:
+    from coopik.model.robot import CooperativeRobot
 
 __all__ = ["DEFAULT_MAX_STEP", "StepLimits", "Jumps", "step_limits", "find_jumps", "velocity_limited_steps"]
 
@@ -53,7 +57,7 @@ class Jumps:
         return self.joint >= 0
 
 
-def step_limits(robot, max_step: Mapping[str, float] | bool | None = None) -> StepLimits | None:
+def step_limits(robot: CooperativeRobot, max_step: Mapping[str, float] | bool | None = None) -> StepLimits | None:
     """The allowed step of every decision variable of ``robot``, or None when continuity is not checked.
 
     Args:

@@ -17,7 +17,7 @@ from collections import OrderedDict
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, fields, is_dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -29,6 +29,10 @@ from coopik.problem.paper_objective import ProblemSettings
 from coopik.run.checks import check_reach, check_target, is_plain, resolve_objective
 from coopik.run.continuity import StepLimits, find_jumps, step_limits
 from coopik.solvers import DEFAULT_ALGORITHM, IKSolution, SolvedPoints, Solver, get_solver
+
+if TYPE_CHECKING:
+    from coopik.run.batch import BatchResult
+    from coopik.run.result import TrackingResult
 
 __all__ = ["Problem", "bind", "bound", "PLANNERS"]
 
@@ -152,7 +156,7 @@ class Problem:
         *,
         rng: np.random.Generator | int | None = 0,
         workers: int | None = None,
-    ):
+    ) -> BatchResult:
         """Solve N independent points in parallel (see :func:`coopik.solve_many`); positions only."""
         from coopik.run.batch import solve_many
 
@@ -183,7 +187,7 @@ class Problem:
         on_point: Callable[[int, IKSolution], None] | None = None,
         object_rotations: np.ndarray | None = None,
         planner: str = "multistart",
-    ):
+    ) -> TrackingResult:
         """Track a master path (see :func:`coopik.track_path` for the arguments and what is raised).
 
         ``planner="multistart"`` (the default) plans the whole path: when point-by-point
@@ -284,7 +288,9 @@ def _key(value: Any) -> Any:
     return ("id", id(value))  # anything else: only the same object binds the same problem
 
 
-def bound(robot: CooperativeRobot, algorithm: str, settings: Any, objective: Any, orientation: Any, collision: Any):
+def bound(
+    robot: CooperativeRobot, algorithm: str, settings: Any, objective: Any, orientation: Any, collision: Any
+) -> Problem:
     """The problem :func:`bind` gives for these arguments, bound once and kept for equal ones."""
     if settings is None and objective is None and orientation is None and collision is None:
         key = (id(robot), algorithm)  # the common case: no key to build

@@ -12,13 +12,19 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
 from coopik._core.phases import PHASES
 from coopik._core.registry import Registry
 from coopik.exceptions import SettingsError
+
+if TYPE_CHECKING:
+    from coopik._core.seeds import Seed
+    from coopik.goals.resolved import Goals
+    from coopik.model.robot import CooperativeRobot
+    from coopik.problem.paper_objective import ProblemSettings
 
 __all__ = [
     "PHASES",
@@ -134,19 +140,29 @@ class Solver(ABC):
         settings.validate()
         return settings
 
-    def check_robot(self, robot) -> None:  # noqa: B027  (an optional hook, empty on purpose)
+    def check_robot(self, robot: CooperativeRobot) -> None:  # noqa: B027  (an optional hook, empty on purpose)
         """Raise a :class:`~coopik.exceptions.CoopikError` if this solver cannot run on ``robot``.
 
         An optional hook, called before any solving; the default accepts every robot.
         """
 
-    def point_seeds(self, seed: int, points: int) -> Sequence:
+    def point_seeds(self, seed: int, points: int) -> Sequence[np.random.SeedSequence]:
         """One seed per path point from a run's seed, so that a resumed run repeats every point."""
         return np.random.SeedSequence(seed).spawn(points)
 
     @abstractmethod
     def solve(
-        self, robot, target, relative, x_prev, objective, settings, rng, *, warm_start: bool = False, goals=None
+        self,
+        robot: CooperativeRobot,
+        target: np.ndarray,
+        relative: np.ndarray,
+        x_prev: np.ndarray,
+        objective: ProblemSettings,
+        settings: Any,
+        rng: Seed,
+        *,
+        warm_start: bool = False,
+        goals: Goals | None = None,
     ) -> IKSolution:
         """Solve one point.
 
@@ -164,7 +180,16 @@ class Solver(ABC):
                 how well they hold (:meth:`~coopik.goals.Goals.measure`).
         """
 
-    def solve_checked(self, robot, target, relative, x_prev, objective, settings, rng) -> IKSolution | None:
+    def solve_checked(
+        self,
+        robot: CooperativeRobot,
+        target: np.ndarray,
+        relative: np.ndarray,
+        x_prev: np.ndarray,
+        objective: ProblemSettings,
+        settings: Any,
+        rng: Seed,
+    ) -> IKSolution | None:
         """:meth:`solve` on inputs whose types and shapes are checked but whose values are not.
 
         An optional fast path of :func:`coopik.solve_ik`: ``target`` (3,), ``relative``
@@ -176,7 +201,17 @@ class Solver(ABC):
         return None
 
     def track(
-        self, robot, path, relative, x_prev, objective, settings, seeds, *, warm_start: bool = False, goals=None
+        self,
+        robot: CooperativeRobot,
+        path: np.ndarray,
+        relative: np.ndarray,
+        x_prev: np.ndarray,
+        objective: ProblemSettings,
+        settings: Any,
+        seeds: Sequence[Seed],
+        *,
+        warm_start: bool = False,
+        goals: Goals | None = None,
     ) -> SolvedPoints:
         """Solve the points ``path`` (K, 3) in order, each from the previous solution.
 
@@ -214,7 +249,7 @@ class Solver(ABC):
             x_prev = np.clip(sol.x, lower, upper)
         return SolvedPoints.from_solutions(solutions)
 
-    def warm_up(self, robot, goals=None) -> None:
+    def warm_up(self, robot: CooperativeRobot, goals: Goals | None = None) -> None:
         """Compile (or load from numba's cache) what this solver runs, so timed solves measure solving.
 
         Once per process: compiled code does not depend on the robot. With ``goals`` (a
@@ -227,10 +262,10 @@ class Solver(ABC):
             self._warm_up_goals(robot, goals.part(0, 1))
             self._warm_goals = True
 
-    def _warm_up(self, robot) -> None:  # noqa: B027  (an optional hook, empty on purpose)
+    def _warm_up(self, robot: CooperativeRobot) -> None:  # noqa: B027  (an optional hook, empty on purpose)
         """Run each compiled function of the solver once: an optional hook for compiled solvers."""
 
-    def _warm_up_goals(self, robot, goals) -> None:  # noqa: B027  (an optional hook, empty on purpose)
+    def _warm_up_goals(self, robot: CooperativeRobot, goals: Goals) -> None:  # noqa: B027  (an optional hook, empty on purpose)
         """Run what goals add to the solver once (a one-point ``goals``): an optional hook."""
 
 
@@ -252,7 +287,7 @@ def algorithms() -> list[str]:
     return _SOLVERS.names()
 
 
-def make_solver_settings(algorithm: str, **values) -> Any:
+def make_solver_settings(algorithm: str, **values: Any) -> Any:
     """Settings of ``algorithm`` (any name of :func:`algorithms`) from keyword values.
 
     Raises:

@@ -9,6 +9,8 @@ chords and the clearance shortfall.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from coopik.exceptions import BoundsError
@@ -16,6 +18,12 @@ from coopik.optimizers import get, minimize
 from coopik.problem.goal_objective import GoalProblem
 from coopik.problem.paper_objective import PAPER_TOLERANCE, CooperativeIKProblem
 from coopik.solvers.base import IKSolution, Solver
+
+if TYPE_CHECKING:
+    from coopik._core.seeds import Seed
+    from coopik.goals.resolved import Goals
+    from coopik.model.robot import CooperativeRobot
+    from coopik.problem.paper_objective import ProblemSettings
 
 __all__ = ["PopulationSolver"]
 
@@ -25,13 +33,13 @@ class PopulationSolver(Solver):
 
     default_tolerance = PAPER_TOLERANCE
 
-    def __init__(self, algorithm: str):
+    def __init__(self, algorithm: str) -> None:
         optimizer = get(algorithm)
         self.name = optimizer.name
         self.summary = optimizer.summary
         self.settings_class = optimizer.settings_class
 
-    def check_robot(self, robot) -> None:
+    def check_robot(self, robot: CooperativeRobot) -> None:
         """Raise :class:`BoundsError` if a variable has no bounds to draw the population within."""
         unbounded = robot.unbounded()
         if unbounded:
@@ -41,7 +49,17 @@ class PopulationSolver(Solver):
             )
 
     def solve(
-        self, robot, target, relative, x_prev, objective, settings, rng, *, warm_start=False, goals=None
+        self,
+        robot: CooperativeRobot,
+        target: np.ndarray,
+        relative: np.ndarray,
+        x_prev: np.ndarray,
+        objective: ProblemSettings,
+        settings: Any,
+        rng: Seed,
+        *,
+        warm_start: bool = False,
+        goals: Goals | None = None,
     ) -> IKSolution:
         """Solve one point by the population algorithm on the paper's objective (see :meth:`Solver.solve`).
 
@@ -75,21 +93,21 @@ class PopulationSolver(Solver):
             phase="global",
         )
 
-    def _warm_up(self, robot) -> None:
+    def _warm_up(self, robot: CooperativeRobot) -> None:
         x = robot.middle
         self._one_generation(robot, CooperativeIKProblem(robot, robot.positions(x)[0, 0], self._zeros(robot), x))
 
-    def _warm_up_goals(self, robot, goals) -> None:
+    def _warm_up_goals(self, robot: CooperativeRobot, goals: Goals) -> None:
         x = robot.middle
         if robot.tree_arrays is not None:  # the goal objective runs on the compiled kinematics only
             problem = GoalProblem.from_goals(robot, robot.positions(x)[0, 0], self._zeros(robot), x, None, goals)
             self._one_generation(robot, problem)
 
     @staticmethod
-    def _zeros(robot) -> np.ndarray:
+    def _zeros(robot: CooperativeRobot) -> np.ndarray:
         return np.zeros((robot.n_ee - 1, 3))
 
-    def _one_generation(self, robot, problem) -> None:
+    def _one_generation(self, robot: CooperativeRobot, problem: CooperativeIKProblem) -> None:
         x = robot.middle
         box = (
             np.where(np.isfinite(robot.lower), robot.lower, x - 1.0),
