@@ -30,6 +30,8 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
+import pytest
+
 PACKAGE = Path(__file__).resolve().parents[1] / "coopik"
 THRESHOLD = 0.95
 NUMBA_DECORATORS = {"njit", "jit", "overload", "generated_jit", "intrinsic"}
@@ -221,6 +223,13 @@ def test_every_pending_module_exists_and_still_lacks_an_annotation():
     unannotated = {s.module for s in package_slots() if not s.annotated}
     stale = sorted(PENDING - unannotated)
     assert not stale, f"annotated (or gone) now: remove from PENDING: {stale}"
+
+
+def test_the_package_ships_its_py_typed_marker_so_type_checkers_read_its_annotations():
+    tomllib = pytest.importorskip("tomllib")  # Python 3.11+
+    assert (PACKAGE / "py.typed").is_file()
+    project = tomllib.loads((PACKAGE.parent / "pyproject.toml").read_text())
+    assert "py.typed" in project["tool"]["setuptools"]["package-data"]["coopik"]
 
 
 def _report() -> None:

@@ -58,7 +58,7 @@ def configure() -> None:
         folder.mkdir(parents=True, exist_ok=True)
     import numba
 
-    numba.config.CACHE_DIR = str(folder)
+    numba.config.CACHE_DIR = str(folder)  # type: ignore[attr-defined]  # numba.config makes its options at run time
 
 
 configure()

@@ -10,8 +10,8 @@ from coopik.exceptions import InputError
 
 __all__ = ["Seed", "as_generator", "as_seed"]
 
-# what a solver's ``rng`` takes: a seed, a Generator, a point's SeedSequence, or None (fresh entropy)
-Seed: TypeAlias = np.random.Generator | np.random.SeedSequence | int | None
+# what an ``rng`` argument takes: a seed (an int >= 0), a Generator, or None (fresh entropy)
+Seed: TypeAlias = np.random.Generator | int | None
 
 
 def _check_seed(rng) -> None:
@@ -19,7 +19,7 @@ def _check_seed(rng) -> None:
         raise InputError(f"rng must be a seed (an int >= 0), a numpy.random.Generator or None, got {rng!r}", name="rng")
 
 
-def as_generator(rng: np.random.Generator | int | None) -> np.random.Generator:
+def as_generator(rng: Seed) -> np.random.Generator:
     """A ``numpy.random.Generator`` from a seed (int >= 0), a Generator or None (fresh entropy)."""
     if isinstance(rng, np.random.Generator):
         return rng
@@ -28,11 +28,11 @@ def as_generator(rng: np.random.Generator | int | None) -> np.random.Generator:
     return np.random.default_rng(rng)
 
 
-def as_seed(rng: np.random.Generator | int | None) -> int:
+def as_seed(rng: Seed) -> int:
     """An int seed that reproduces a run: the seed itself, one drawn from a Generator, or fresh entropy."""
     if isinstance(rng, np.random.Generator):
         return int(rng.integers(0, 2**63))
     if rng is None:
-        return int(np.random.SeedSequence().entropy % 2**63)
+        return int(np.random.SeedSequence().entropy % 2**63)  # type: ignore[operator]  # drawn entropy is an int
     _check_seed(rng)
     return int(rng)

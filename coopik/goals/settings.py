@@ -133,13 +133,13 @@ class Orientation:
         out = {"frame": self.frame, "weight": float(self.weight)}
         if self.rotation is None:
             out["axis"] = self.axis if isinstance(self.axis, str) else [float(v) for v in self.axis]
-            out["direction"] = [float(v) for v in self.direction]
+            out["direction"] = [float(v) for v in self.direction]  # type: ignore[union-attr]  # __post_init__: direction is set when rotation is None
         else:
             out["rotation"] = np.asarray(self.rotation, dtype=float).tolist()
         return out
 
     @classmethod
-    def from_dict(cls, values: dict) -> Orientation:
+    def from_dict(cls, values: Mapping[str, Any]) -> Orientation:
         """A target from a mapping (a task file's entry), rejecting unknown keys."""
         known = ("axis", "direction", "rotation", "frame", "weight")
         if not isinstance(values, dict):

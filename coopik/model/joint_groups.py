@@ -161,7 +161,7 @@ def joint_groups(robot: Any) -> list[JointGroup]:
     parents = {j.id: j.parent for j in joints}
     prefixes = team_prefixes(getattr(robot, "spec", None))
     if prefixes is not None:
-        members = _by_prefix([robot.model.names[j.id] for j in joints], prefixes)
+        members: list[Any] = _by_prefix([robot.model.names[j.id] for j in joints], prefixes)
         robots = [(prefix, [joints[i] for i in idx]) for prefix, idx in members]
     else:
         subtrees: dict[int, list[_Joint]] = {}

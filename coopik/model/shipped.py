@@ -90,7 +90,7 @@ def shipped_srdf(robot: CooperativeRobot) -> Path | None:
     shipped = shipped_model(name)
     if shipped is None or shipped.srdf is None:
         return None
-    return shipped_path(name, shipped.srdf)
+    return shipped_path(name, shipped.srdf)  # type: ignore[arg-type]  # a shipped model has a name
 
 
 YOUBOT_END_EFFECTORS = SHIPPED["youbots"].end_effectors

@@ -74,7 +74,7 @@ def _prefixed(root: ET.Element, prefix: str, origin: str) -> tuple[list[ET.Eleme
     rename = lambda name: prefix + name  # noqa: E731
     links = [e for e in root if e.tag == "link"]
     joints = [e for e in root if e.tag == "joint"]
-    children = {j.find("child").get("link") for j in joints if j.find("child") is not None}
+    children = {j.find("child").get("link") for j in joints if j.find("child") is not None}  # type: ignore[union-attr]  # the filter keeps joints with a child
     roots = [link.get("name") for link in links if link.get("name") not in children]
     if len(roots) != 1:
         raise ModelError(f"{origin}: a team member needs exactly one root link, found {roots or 'none'}")

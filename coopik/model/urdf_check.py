@@ -53,7 +53,7 @@ def _numbers(element: ElementTree.Element | None, attribute: str, count: int | N
     [] when it is, or when the element or the attribute is absent.
     """
     value = None if element is None else element.get(attribute)
-    if value is None:
+    if element is None or value is None:
         return []
     # yourdfpy, coopik's earlier validator, accepted commas between the numbers of these two
     parts = value.replace(",", " ").split() if element.tag in ("box", "mesh") else value.split()

@@ -77,7 +77,7 @@ def run_loop(name, X0, lower, upper, params, gmax, rng, kernel):
     raise TypeError("run_loop is called from numba-compiled code only")
 
 
-@overload(run_loop, jit_options={"cache": True, "nogil": True})
+@overload(run_loop, jit_options={"cache": True, "nogil": True})  # type: ignore[typeddict-unknown-key]  # numba's stub omits the cache option
 def _run_loop(name, X0, lower, upper, params, gmax, rng, kernel):
     if not isinstance(name, types.StringLiteral):
         return None

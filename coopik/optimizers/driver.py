@@ -106,7 +106,7 @@ def minimize(
     X0 = _initial_population(lower, upper, opt.initial_size(settings), rng, x0)
     start = time.perf_counter()
     if compiled is not None and callback is None:
-        result = _run_compiled(opt, objective.kernel, X0, lower, upper, settings, rng)
+        result = _run_compiled(opt, objective.kernel, X0, lower, upper, settings, rng)  # type: ignore[attr-defined]  # a compiled objective has a kernel
     else:
         result = _run_python(opt, objective, stopping, X0, lower, upper, settings, rng, callback, target)
     result.time = time.perf_counter() - start
@@ -120,7 +120,7 @@ def _run_python(opt, objective, stopping, X0, lower, upper, settings, rng, callb
     state = opt.init(X0, f0, params, rng)
     i = int(np.argmin(f0))
     best_x, best_f = X0[i].copy(), float(f0[i])
-    best_aux = aux0[i].copy() if stopping else None
+    best_aux = aux0[i].copy() if stopping else None  # type: ignore[index]  # aux0 is an array when stopping
     history = [best_f]
     evaluations = X0.shape[0]
 
@@ -141,7 +141,7 @@ def _run_python(opt, objective, stopping, X0, lower, upper, settings, rng, callb
         if fU[k] < best_f:
             best_x, best_f = U[k].copy(), float(fU[k])
             if stopping:
-                best_aux = auxU[k].copy()
+                best_aux = auxU[k].copy()  # type: ignore[index]  # auxU is an array when stopping
         history.append(best_f)
         stopped = done()
         if callback is not None and callback(best_x.copy(), best_f, g):

@@ -45,7 +45,7 @@ class CompiledObjective:
     aux_size: Callable  # aux_size(kernel) -> int: the number of auxiliary values per individual
 
 
-_OBJECTIVES: dict[type, CompiledObjective] = {}
+_OBJECTIVES: dict[type | None, CompiledObjective] = {}
 
 
 def register_objective(
@@ -136,7 +136,7 @@ def objective_aux_size(kernel):
     raise TypeError("objective_aux_size is called from numba-compiled code only")
 
 
-@overload(objective_evaluate, jit_options={"cache": True, "nogil": True})
+@overload(objective_evaluate, jit_options={"cache": True, "nogil": True})  # type: ignore[typeddict-unknown-key]  # numba's stub omits the cache option
 def _objective_evaluate(X, kernel, f_out, aux_out):
     evaluate = _registered(kernel).evaluate
 
@@ -146,7 +146,7 @@ def _objective_evaluate(X, kernel, f_out, aux_out):
     return impl
 
 
-@overload(objective_finished, jit_options={"cache": True, "nogil": True})
+@overload(objective_finished, jit_options={"cache": True, "nogil": True})  # type: ignore[typeddict-unknown-key]  # numba's stub omits the cache option
 def _objective_finished(x_best, f_best, aux_best, kernel):
     finished = _registered(kernel).finished
 
@@ -156,7 +156,7 @@ def _objective_finished(x_best, f_best, aux_best, kernel):
     return impl
 
 
-@overload(objective_aux_size, jit_options={"cache": True, "nogil": True})
+@overload(objective_aux_size, jit_options={"cache": True, "nogil": True})  # type: ignore[typeddict-unknown-key]  # numba's stub omits the cache option
 def _objective_aux_size(kernel):
     aux_size = _registered(kernel).aux_size
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 from coopik._core.registry import Registry
 
@@ -25,7 +26,7 @@ class Optimizer:
     tell: Callable  # @njit tell(state, U, fU, params, g, rng)
     drive: Callable  # the compiled loop with a registered objective kernel: ``return run_loop("<name>", ...)``
     summary: str  # one line for listings
-    initial_size: Callable[[object], int] = lambda s: s.population  # individuals of the initial population
+    initial_size: Callable[[Any], int] = lambda s: s.population  # individuals of the initial population
 
 
 _OPTIMIZERS: Registry[Optimizer] = Registry("optimizer", field="algorithm")

@@ -53,7 +53,7 @@ def count(value: object, name: str) -> int:
         raise InputError(f"{name} must be an integer >= 2, got {value!r}", name=name)
     if value < 2:
         raise InputError(f"{name} must be >= 2 (a path needs a first and a last point), got {value}", name=name)
-    if value > MAX_POINTS:  # before numpy is asked for the memory
+    if value > MAX_POINTS:  # type: ignore[operator]  # an Integral compares with an int; before numpy is asked for the memory
         raise InputError(f"{name} must be at most {MAX_POINTS} (coopik.paths.MAX_POINTS), got {value}", name=name)
     return int(value)
 

@@ -262,13 +262,13 @@ class GoalProblem(CooperativeIKProblem):
             settings,
             goals.frames,
             goals.axes * goals.weights[:, None],
-            None if goals.collision is None else goals.collision.arrays,
+            None if goals.collision is None else goals.collision.arrays,  # type: ignore[attr-defined]  # Goals.collision is a CollisionModel
             goals.clearance,
             goals.chord_tolerances((settings or ProblemSettings()).angle_tolerance),
         )
 
     @property
-    def kernel(self) -> GoalKernel:
+    def kernel(self) -> GoalKernel:  # type: ignore[override]  # the goal kernel extends the paper's, and its registered objective reads it
         """The data of the compiled goal objective."""
         return self._goal
 

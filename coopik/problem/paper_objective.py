@@ -307,7 +307,7 @@ class CooperativeIKProblem:
             beta=float(s.beta),
             delta=float(s.delta),
             squared=s.objective_norm == "squared",
-            tolerance=float(s.tolerance),
+            tolerance=float(s.tolerance),  # type: ignore[arg-type]  # resolved by the solver before a kernel is built
             rule=STOP_RULES.index(s.stop_rule),
             strict=bool(s.strict_bounds),
         )

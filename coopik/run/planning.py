@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import fields
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -32,7 +32,7 @@ _CHUNK = 64  # points tracked from a start before its first jump is looked for
 
 def concat_points(pieces: list[SolvedPoints], stop: int | None = None) -> SolvedPoints:
     """The points of consecutive ``pieces`` as one :class:`SolvedPoints`, cut after ``stop`` points."""
-    values = {}
+    values: dict[str, Any] = {}
     for f in fields(SolvedPoints):
         parts = [getattr(p, f.name) for p in pieces]
         values[f.name] = None if any(v is None for v in parts) else np.concatenate(parts)[:stop]
@@ -81,7 +81,7 @@ def replan_start(
             stop = min(M, k + _CHUNK * len(pieces))
             part = solve(problem, inputs, k, stop, np.clip(pieces[-1].x[-1], lower, upper), pieces[-1].x[-1])
             pieces.append(part)
-            jumped = np.flatnonzero(part.jump_joint >= 0)
+            jumped = np.flatnonzero(part.jump_joint >= 0)  # type: ignore[operator]  # the planner's solve judges every point
             if jumped.size:
                 reach = k + int(jumped[0])
                 break

@@ -56,7 +56,7 @@ class Problem:
     @property
     def tolerance(self) -> float:
         """[m] the position tolerance."""
-        return float(self.objective.tolerance)
+        return float(self.objective.tolerance)  # type: ignore[arg-type]  # bind resolves the tolerance
 
     @property
     def angle_tolerance(self) -> float:
@@ -255,7 +255,7 @@ def bind(
         held = any(t is not None and t.frame == "object" for t in targets or [])
         goals = resolve_goals(robot, targets, collision, 1, np.eye(3)[None] if held else None)
         if held:
-            goals = replace(goals, held=True)
+            goals = replace(goals, held=True)  # type: ignore[type-var]  # targets held by the object: goals were resolved
     return Problem(
         robot=robot,
         algorithm=algorithm,
@@ -293,7 +293,7 @@ def bound(
 ) -> Problem:
     """The problem :func:`bind` gives for these arguments, bound once and kept for equal ones."""
     if settings is None and objective is None and orientation is None and collision is None:
-        key = (id(robot), algorithm)  # the common case: no key to build
+        key: tuple[Any, ...] = (id(robot), algorithm)  # the common case: no key to build
     else:
         key = (id(robot), algorithm, _key(settings), _key(objective), _key(orientation), _key(collision))
     problem = _BOUND.get(key)

@@ -113,7 +113,7 @@ class Solver(ABC):
 
     name: str
     summary: str
-    settings_class: type
+    settings_class: type[Any]  # a settings dataclass with validate()
     default_tolerance: float  # [m] the tolerance when ProblemSettings.tolerance is None
     # points a track() call should get at once: 1 for solvers with Python per point, more for
     # compiled ones (track_path grows the chunks up to its checkpoint interval)
@@ -146,7 +146,7 @@ class Solver(ABC):
         An optional hook, called before any solving; the default accepts every robot.
         """
 
-    def point_seeds(self, seed: int, points: int) -> Sequence[np.random.SeedSequence]:
+    def point_seeds(self, seed: int, points: int) -> Sequence[np.random.SeedSequence] | np.ndarray:
         """One seed per path point from a run's seed, so that a resumed run repeats every point."""
         return np.random.SeedSequence(seed).spawn(points)
 
@@ -173,7 +173,7 @@ class Solver(ABC):
             x_prev: (D,) previous configuration inside the bounds, checked.
             objective: :class:`~coopik.ProblemSettings` with its tolerance resolved.
             settings: this solver's settings, checked.
-            rng: a seed or a ``numpy.random.Generator`` (or a ``SeedSequence`` from :meth:`point_seeds`).
+            rng: a seed or a ``numpy.random.Generator`` (:meth:`track` makes one per point from :meth:`point_seeds`).
             warm_start: put ``x_prev`` into a population's first generation (population solvers).
             goals: the point's orientation targets and collision avoidance
                 (:class:`~coopik.goals.Goals` of one point), or None. The caller measures
@@ -208,7 +208,7 @@ class Solver(ABC):
         x_prev: np.ndarray,
         objective: ProblemSettings,
         settings: Any,
-        seeds: Sequence[Seed],
+        seeds: Sequence[np.random.SeedSequence] | np.ndarray,
         *,
         warm_start: bool = False,
         goals: Goals | None = None,

@@ -81,7 +81,7 @@ class PopulationSolver(Solver):
         step = np.abs(res.x - problem.x_prev)
         return IKSolution(
             x=res.x,
-            errors=res.errors[: robot.n_ee],
+            errors=res.errors[: robot.n_ee],  # type: ignore[index]  # a cooperative problem reports its errors
             motion=float(np.linalg.norm(step)),
             max_step=float(step.max()),
             found=res.found,

@@ -68,7 +68,7 @@ def lane_placements(lanes, X, n0, count, ji, jf, positions_only, R, P, c, s):
     raise TypeError("lane_placements is called from numba-compiled code only")
 
 
-@overload(lane_placements, jit_options={"cache": True, "nogil": True}, inline="always")
+@overload(lane_placements, jit_options={"cache": True, "nogil": True}, inline="always")  # type: ignore[typeddict-unknown-key]  # numba's stub omits the cache option
 def _lane_placements(lanes, X, n0, count, ji, jf, positions_only, R, P, c, s):
     if not isinstance(lanes, types.IntegerLiteral):
         return None

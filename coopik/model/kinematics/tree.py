@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -125,6 +125,13 @@ class KinematicTree:
             j: model.joints[j].idx_v - int(np.searchsorted(skipped, model.joints[j].idx_v))
             for j in range(1, model.njoints)
         }
+        # lists while the nodes are collected, arrays after
+        parent: Any
+        kind: Any
+        x_index: Any
+        R0: Any
+        p0: Any
+        axes: Any
         parent, kind, x_index, R0, p0, axes, follows = [], [], [], [], [], [], []
         last = {0: -1}  # Pinocchio joint -> its last node (children hang from it)
         data = q_ref = None
