@@ -26,6 +26,7 @@ __all__ = [
     "ResultsError",
     "ResultsWarning",
     "VizError",
+    "MissingExtraError",
 ]
 
 
@@ -157,3 +158,17 @@ class ResultsWarning(UserWarning):
 
 class VizError(CoopikError):
     """The meshcat server cannot be started or reached, or a view cannot be built."""
+
+
+class MissingExtraError(CoopikError, ImportError):
+    """A feature needs a package of an optional extra that is not installed.
+
+    Attributes:
+        package: the missing top-level package (``"matplotlib"``).
+        extra: the extra of coopik that installs it (``"report"``: ``pip install "coopik[report]"``).
+    """
+
+    def __init__(self, message: str, package: str, extra: str) -> None:
+        super().__init__(message)
+        self.package = package
+        self.extra = extra

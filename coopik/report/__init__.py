@@ -18,6 +18,11 @@ numbers (reconstruction §7, :mod:`coopik.paper`) sit beside ours in every table
 
 from __future__ import annotations
 
+from coopik._core.extras import require
+
+# every figure is matplotlib's, an optional extra: say which before a module fails on it
+require("matplotlib", "report", "coopik's plots and reports")
+
 from coopik.report.run_plots import plot_tracking, tracking_figures
 from coopik.report.study_figures import (
     plot_joints,

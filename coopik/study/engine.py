@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from coopik._core.extras import require
 from coopik.exceptions import CoopikError, InputError
 from coopik.study.jobs import Job
 from coopik.study.results import store_files
@@ -53,6 +54,7 @@ class _Engine:
     def __init__(self, workers: int, scheduler: str | None):
         import logging
 
+        require("distributed", "study", "studies (Dask)")
         from distributed import Client, LocalCluster
 
         self.cluster = self.client = self._config = None
