@@ -144,6 +144,9 @@ def _page(title: str, intro: str, modules: list[str]) -> str:
 def pages() -> dict[str, str]:
     """The reference's pages (file name -> text): an index, then per topic its public and internals pages."""
     modules = public_modules()
+    homeless = [m for m in modules if not topic_of(m)]
+    if homeless:  # a new top-level package: give it a topic rather than leave it out of the reference
+        raise ValueError(f"docs/conf.py: no topic in TOPICS holds {', '.join(homeless)}")
     out: dict[str, str] = {}
     public_toc, internal_toc = [], []
     for page, title, public, _ in TOPICS:
