@@ -20,11 +20,15 @@ import xml.etree.ElementTree as ET
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from coopik.exceptions import ModelError
 from coopik.model.shipped import youbot_xacro_path
+
+if TYPE_CHECKING:
+    from coopik.model.description import ModelSource
 
 __all__ = [
     "TeamMember",
@@ -111,7 +115,7 @@ def _prefixed(root: ET.Element, prefix: str, origin: str) -> tuple[list[ET.Eleme
     rename = lambda name: prefix + name  # noqa: E731
     links = [e for e in root if e.tag == "link"]
     joints = [e for e in root if e.tag == "joint"]
-    children = {j.find("child").get("link") for j in joints if j.find("child") is not None}
+    children = {j.find("child").get("link") for j in joints if j.find("child") is not None}  # type: ignore[union-attr]  # the filter keeps joints with a child
     roots = [link.get("name") for link in links if link.get("name") not in children]
     if len(roots) != 1:
         raise ModelError(f"{origin}: a team member needs exactly one root link, found {roots or 'none'}")
@@ -138,7 +142,7 @@ def _copy(element: ET.Element) -> ET.Element:
     return ET.fromstring(ET.tostring(element))
 
 
-def compose_team(members: Sequence[TeamMember]):
+def compose_team(members: Sequence[TeamMember]) -> ModelSource:
     """One :class:`~coopik.model.robot.ModelSource` holding every member, placed in one world.
 
     Raises:

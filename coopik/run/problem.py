@@ -17,7 +17,7 @@ from collections import OrderedDict
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, fields, is_dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -30,6 +30,10 @@ from coopik.run.checks import check_reach, check_target, is_plain, resolve_objec
 from coopik.run.continuity import StepLimits, find_jumps, step_limits
 from coopik.run.tracker import PLANNERS, run_tracking
 from coopik.solvers import DEFAULT_ALGORITHM, IKSolution, SolvedPoints, Solver, get_solver
+
+if TYPE_CHECKING:
+    from coopik.run.batch import BatchResult
+    from coopik.run.result import TrackingResult
 
 __all__ = ["Problem", "bind", "bound", "PLANNERS"]
 
@@ -53,7 +57,7 @@ class Problem:
     @property
     def tolerance(self) -> float:
         """[m] the position tolerance."""
-        return float(self.objective.tolerance)
+        return float(self.objective.tolerance)  # type: ignore[arg-type]  # bind resolves the tolerance
 
     @property
     def angle_tolerance(self) -> float:
@@ -165,7 +169,7 @@ class Problem:
         *,
         rng: np.random.Generator | int | None = 0,
         workers: int | None = None,
-    ):
+    ) -> BatchResult:
         """Solve N independent points in parallel (see :func:`coopik.solve_many`); positions only."""
         from coopik.run.batch import solve_many
 
@@ -197,7 +201,7 @@ class Problem:
         object_rotations: np.ndarray | None = None,
         object_positions: np.ndarray | None = None,
         planner: str = "multistart",
-    ):
+    ) -> TrackingResult:
         """Track a master path (see :func:`coopik.track_path` for the arguments and what is raised).
 
         ``planner="multistart"`` (the default) plans the whole path: when point-by-point
@@ -324,7 +328,7 @@ def bound(
 ) -> Problem:
     """The problem :func:`bind` gives for these arguments, bound once and kept for equal ones."""
     if settings is None and objective is None and orientation is None and collision is None and obstacles is None:
-        key = (id(robot), algorithm)  # the common case: no key to build
+        key: tuple[Any, ...] = (id(robot), algorithm)  # the common case: no key to build
     else:
         key = (id(robot), algorithm, _key(settings), _key(objective), _key(orientation), _key(collision))
         key += (_key(obstacles),)
