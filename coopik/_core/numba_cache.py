@@ -88,7 +88,7 @@ def _strip_docstrings(tree: ast.AST) -> ast.AST:
         if not isinstance(body, list):
             continue
         kept = [s for s in body if not (isinstance(s, ast.Expr) and isinstance(s.value, ast.Constant))]
-        node.body = kept or [ast.Pass()]
+        node.body = kept or [ast.Pass()]  # type: ignore[attr-defined]  # every node with a list body
     return tree
 
 
@@ -141,6 +141,7 @@ def fingerprint(package: Path) -> str:
     kernel_files, compile_time = _sources(package)
     for path in kernel_files + compile_time:
         tree = _strip_docstrings(ast.parse(path.read_bytes(), filename=str(path)))
+        assert isinstance(tree, ast.Module)  # what ast.parse gives, docstrings stripped
         statements = tree.body if path in compile_time else _compiled_part(tree)
         if not statements:
             continue
@@ -181,7 +182,7 @@ def cache_folder() -> Path:
 
     if not _configured:
         configure()
-    return Path(numba.config.CACHE_DIR)
+    return Path(numba.config.CACHE_DIR)  # type: ignore[attr-defined]  # numba.config sets its names at import
 
 
 def indexed(dispatchers: Iterable) -> bool:
@@ -296,7 +297,7 @@ def _use_keyed_locator(package: Path, key: str) -> None:
     _key = key
     _kernel_files = frozenset(str(p.resolve()) for p in _sources(package)[0])
     KeyedCacheLocator = _locator_class()
-    numba.config.CACHE_LOCATOR_CLASSES = f"{__name__}.KeyedCacheLocator,{_NUMBA_LOCATORS}"
+    numba.config.CACHE_LOCATOR_CLASSES = f"{__name__}.KeyedCacheLocator,{_NUMBA_LOCATORS}"  # type: ignore[attr-defined]  # as CACHE_DIR
 
 
 def configure() -> None:

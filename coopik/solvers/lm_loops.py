@@ -60,9 +60,9 @@ def specialised(kernel: LocalKernel) -> LocalKernel:
     empty goal arrays, compiling every row.
     """
     if kernel.goal_frames is not None and kernel.goal_frames.shape[0] == 0:
-        kernel = kernel._replace(goal_frames=None, goal_axes=None)
+        kernel = kernel._replace(goal_frames=None, goal_axes=None)  # type: ignore[arg-type]  # None: no axis rows to compile
     if kernel.pairs is not None and kernel.pairs.shape[0] == 0:
-        kernel = kernel._replace(obj_ints=None, obj_reals=None, pairs=None)
+        kernel = kernel._replace(obj_ints=None, obj_reals=None, pairs=None)  # type: ignore[arg-type]  # None: no clearance row
     return kernel
 
 

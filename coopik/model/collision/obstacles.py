@@ -203,8 +203,8 @@ class Obstacle:
                 mesh = trimesh.load(self.path, force="mesh")
             except Exception as err:  # trimesh raises many kinds for a bad file
                 raise InputError(f"{self.path}: cannot read the mesh: {err}", name=str(self.path)) from None
-            vertices = np.asarray(mesh.vertices, dtype=float) * np.asarray(self.size)
-            faces = np.asarray(mesh.faces, dtype=np.int64)
+            vertices = np.asarray(mesh.vertices, dtype=np.float64) * np.asarray(self.size)  # type: ignore[attr-defined]  # force="mesh" gives a Trimesh
+            faces = np.asarray(mesh.faces, dtype=np.int64)  # type: ignore[attr-defined]  # as vertices
             if not len(vertices) or not len(faces):
                 raise InputError(f"{self.path}: the mesh has no triangles", name=str(self.path))
             object.__setattr__(self, "_mesh", (vertices, faces))
@@ -239,6 +239,7 @@ class Obstacle:
     def to_dict(self) -> dict:
         """The shape as a task file's entry (the rotation as a quaternion x, y, z, w)."""
         q = pin.Quaternion(np.array(self.rotation, dtype=float)).coeffs()
+        size: float | dict[str, float] | str | list[float]
         if self.kind == "sphere":
             size = self.size[0]
         elif self.kind in ("cylinder", "capsule"):
