@@ -244,7 +244,7 @@ _ONE_LINE = (
     "points_missing_tolerance",
     "points_outside_bounds",
     "points_too_close",
-    "timing",  # a timed run's (coopik.run.motion_files): its per-segment list is as long as the path
+    "timing",  # a timed run's (coopik.motion.run_files): its per-segment list is as long as the path
 )
 _INPUTS = ("path", "x0", "relative", "goals")  # what a run is given: the same at every checkpoint
 

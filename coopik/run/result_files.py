@@ -9,7 +9,7 @@ says where and why it ends. Rows past the summary's count are an unfinished chun
 ignored (see :mod:`coopik.run.checkpoint` for the order of the writes). A run with orientation
 targets or collision avoidance has their columns after the positions (:func:`metric_columns`);
 a run without them writes the columns it wrote before goals existed. A timed run's
-``trajectory.csv`` ends with a column ``t`` [s] (see :mod:`coopik.run.motion_files`), which the
+``trajectory.csv`` ends with a column ``t`` [s] (see :mod:`coopik.motion.run_files`), which the
 checksums do not cover; it is read past.
 """
 
