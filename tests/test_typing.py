@@ -39,8 +39,6 @@ NUMBA_DECORATORS = {"njit", "jit", "overload", "generated_jit", "intrinsic"}
 # Modules owned by other branches at the time of the typing pass (see the module docstring).
 PENDING = {
     "coopik.cli.track",
-    "coopik.goals.positions",
-    "coopik.goals.resolved",
     "coopik.run.batch",
     "coopik.run.checks",
     "coopik.run.ik",
@@ -52,7 +50,6 @@ PENDING = {
     "coopik.study.engine",
     "coopik.study.results",
     "coopik.study.worker",
-    "coopik.task.goals",
     "coopik.task.sizes",
     "coopik.task.taskfile",
 }

@@ -8,6 +8,8 @@ object that turns, see :func:`coopik.poses.master_and_relative`).
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from coopik.exceptions import InputError
@@ -35,7 +37,7 @@ def _not_real(value) -> str | None:
     return None
 
 
-def real_array(value, name: str, expected: str) -> np.ndarray:
+def real_array(value: Any, name: str, expected: str) -> np.ndarray:
     """``value`` as a float64 array, refusing what numpy converts without a word.
 
     ``True`` would become 1.0 m and ``1+2j`` lose its imaginary part with only a warning.
@@ -57,7 +59,7 @@ def real_array(value, name: str, expected: str) -> np.ndarray:
         raise InputError(f"{name} must be {expected}, got {value!r}", name=name) from None
 
 
-def checked_vector(value, shape: tuple[int, ...], name: str) -> np.ndarray:
+def checked_vector(value: Any, shape: tuple[int, ...], name: str) -> np.ndarray:
     """``value`` as a C-contiguous float64 array of ``shape``, or an :class:`InputError` naming ``name``."""
     arr = real_array(value, name, f"numbers of shape {shape}")
     if arr.shape != shape:
@@ -67,7 +69,7 @@ def checked_vector(value, shape: tuple[int, ...], name: str) -> np.ndarray:
     return np.ascontiguousarray(arr)
 
 
-def relative_array(relative, n_ee: int) -> np.ndarray:
+def relative_array(relative: Any, n_ee: int) -> np.ndarray:
     """``relative`` as an (n_ee - 1, 3) array [m]; a flat vector of 3 (n_ee - 1) numbers is accepted."""
     if (
         isinstance(relative, np.ndarray)
@@ -83,7 +85,7 @@ def relative_array(relative, n_ee: int) -> np.ndarray:
     return checked_vector(arr, (n_ee - 1, 3), "relative (one row p_k* - p_1* per non-master end-effector)")
 
 
-def relative_for_path(relative, n_ee: int, points: int) -> np.ndarray:
+def relative_for_path(relative: Any, n_ee: int, points: int) -> np.ndarray:
     """``relative`` checked for a path of ``points`` points: (n_ee - 1, 3), or (points, n_ee - 1, 3).
 
     Raises:

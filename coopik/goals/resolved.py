@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import math
 import warnings
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -21,6 +23,11 @@ from coopik.goals.settings import (
     rotation_matrix,
 )
 from coopik.poses.rotations import as_rotations
+
+if TYPE_CHECKING:
+    from coopik.model.collision.model import CollisionArrays, CollisionModel
+    from coopik.model.collision.obstacles import Obstacle
+    from coopik.model.robot import CooperativeRobot
 
 __all__ = [
     "NOTHING_CHECKED",
@@ -47,7 +54,7 @@ class Goals:
     weights: np.ndarray  # (G,) [m/rad] each goal's weight
     directions: np.ndarray  # (M, G, 3) each goal's unit world direction at every path point
     targets: list[Orientation | None] | None  # the targets asked for, one per end-effector (None: no orientation)
-    collision: object | None  # the robot's coopik.model.collision.CollisionModel (None: no collision avoidance)
+    collision: CollisionModel | None  # the robot's coopik.model.collision.CollisionModel (None: no collision avoidance)
     settings: CollisionSettings | None  # the collision settings (None: off)
     rotations: np.ndarray | None = None  # (M, n_ee, 3, 3) the full-rotation targets in the world (NaN where none)
     auto_disabled: tuple[tuple[str, str], ...] = ()  # link pairs of one robot never checked: always closer than c
@@ -81,15 +88,16 @@ class Goals:
         """The goals of path points ``start:stop``."""
         rotations = None if self.rotations is None else self.rotations[start:stop]
         poses = None if self.object_poses is None else tuple(a[start:stop] for a in self.object_poses)
-        return replace(self, directions=self.directions[start:stop], rotations=rotations, object_poses=poses)
+        # poses has object_poses' two entries: tuple() over a generator types as a tuple of any length
+        return replace(self, directions=self.directions[start:stop], rotations=rotations, object_poses=poses)  # type: ignore[arg-type]
 
-    def collision_arrays(self, k: int = 0):
+    def collision_arrays(self, k: int = 0) -> CollisionArrays | None:
         """The collision kernels' arrays at point ``k`` (the held object placed there), or None without collision avoidance."""
         if self.collision is None:
             return None
         if not self.moves_object:
             return self.collision.arrays
-        return self.collision.arrays_at(self.object_poses[0][k], self.object_poses[1][k])
+        return self.collision.arrays_at(self.object_poses[0][k], self.object_poses[1][k])  # type: ignore[index]  # moves_object: object_poses is set
 
     def chord_tolerances(self, angle_tolerance: float) -> np.ndarray:
         """(G,) the chord ``|d - R a|`` below which each axis goal holds its target within ``angle_tolerance`` [rad].
@@ -100,7 +108,7 @@ class Goals:
         """
         eps = np.full(self.count, min(float(angle_tolerance), math.pi))
         for g, e in enumerate(self.frames):
-            if self.targets[e].rotation is not None:
+            if self.targets[e].rotation is not None:  # type: ignore[index]  # a goal's end-effector has a target
                 eps[g] /= math.sqrt(2.0)
         return 2.0 * np.sin(0.5 * eps)
 
@@ -119,7 +127,7 @@ class Goals:
         """Weighted world directions ``w d`` of point(s) ``k``: the target rows after the positions."""
         return self.directions[k] * self.weights[:, None]
 
-    def measure(self, robot, X: np.ndarray) -> tuple[np.ndarray | None, np.ndarray | None]:
+    def measure(self, robot: CooperativeRobot, X: np.ndarray) -> tuple[np.ndarray | None, np.ndarray | None]:
         """Orientation errors (K, n_ee) [rad] (NaN where free) and clearance (K,) [m] of X (K, D).
 
         Point k of X is path point k of these goals (take a :meth:`part` first). Each is None
@@ -133,19 +141,22 @@ class Goals:
                 if target is None:
                     continue
                 if target.rotation is not None:
-                    errors[:, e] = rotation_angles(rotations[:, e], self.rotations[: X.shape[0], e])
+                    # a rotation target's rotations are resolved with it
+                    errors[:, e] = rotation_angles(rotations[:, e], self.rotations[: X.shape[0], e])  # type: ignore[index]
                 else:
                     g = int(np.flatnonzero(self.frames == e)[0])
                     world_axes = rotations[:, e] @ self.axes[g]
                     errors[:, e] = axis_angles(world_axes, self.directions[: X.shape[0], g])
         if self.collision is not None:
             poses = None if self.object_poses is None else tuple(a[: X.shape[0]] for a in self.object_poses)
-            clearance, _ = self.collision.clearances(X, poses)
+            clearance, _ = self.collision.clearances(X, poses)  # type: ignore[arg-type]  # object_poses' two entries
         return errors, clearance
 
-    def met(self, orientation_errors, clearance, tolerance: float) -> np.ndarray | bool:
+    def met(
+        self, orientation_errors: np.ndarray | None, clearance: np.ndarray | float | None, tolerance: float
+    ) -> np.ndarray | bool:
         """Where the measured goals hold: every orientation error below ``tolerance`` [rad], the clearance kept."""
-        ok = True
+        ok: np.ndarray | bool = True
         if orientation_errors is not None:
             ok = np.all(np.isnan(orientation_errors) | (orientation_errors < tolerance), axis=-1)
         if clearance is not None:
@@ -178,9 +189,9 @@ class Goals:
         if self.moves_object:  # the viewer draws the shape at these poses
             import pinocchio as pin
 
-            out["object_poses"] = {
-                "positions": self.object_poses[1].tolist(),
-                "quaternions": [pin.Quaternion(R).coeffs().tolist() for R in self.object_poses[0]],
+            out["object_poses"] = {  # moves_object: object_poses is set
+                "positions": self.object_poses[1].tolist(),  # type: ignore[index]
+                "quaternions": [pin.Quaternion(R).coeffs().tolist() for R in self.object_poses[0]],  # type: ignore[index]
             }
         if self.note:
             out["collision_note"] = self.note
@@ -208,7 +219,7 @@ def _collision_model(robot, settings: CollisionSettings, obstacles=(), held=None
     return cache[key]
 
 
-def has_collision_geometry(robot) -> bool:
+def has_collision_geometry(robot: CooperativeRobot) -> bool:
     """Whether ``robot`` was loaded from a description whose links have collision geometry."""
     if getattr(robot, "source", None) is None:
         return False
@@ -224,7 +235,7 @@ def has_collision_geometry(robot) -> bool:
     return cache["_has_collision_geometry"]
 
 
-def collision_default(robot, algorithm: str | None = None) -> tuple[CollisionSettings | None, str]:
+def collision_default(robot: CooperativeRobot, algorithm: str | None = None) -> tuple[CollisionSettings | None, str]:
     """What ``collision=None`` means for ``robot`` and ``algorithm``: the settings (None: off) and why.
 
     On, with the default clearance, where the model has collision geometry and compiled
@@ -248,7 +259,7 @@ def collision_default(robot, algorithm: str | None = None) -> tuple[CollisionSet
     )
 
 
-def nothing_checked_reason(model) -> str | None:
+def nothing_checked_reason(model: CollisionModel) -> str | None:
     """Why the collision ``model`` checks no pair (its clearance is then inf), or None when it checks some."""
     if model.n_pairs:
         return None
@@ -281,14 +292,14 @@ def _always_within(robot, model, clearance: float) -> tuple[tuple[str, str], ...
 
 
 def resolve_goals(
-    robot,
-    orientation=None,
-    collision=None,
+    robot: CooperativeRobot,
+    orientation: Sequence[Orientation | Mapping | None] | None = None,
+    collision: CollisionSettings | Mapping | bool | None = None,
     points: int = 1,
     object_rotations: np.ndarray | None = None,
     *,
-    obstacles=None,
-    object_shape=None,
+    obstacles: Sequence[Obstacle | Mapping] | None = None,
+    object_shape: Obstacle | Mapping | None = None,
     object_positions: np.ndarray | None = None,
     algorithm: str | None = None,
 ) -> Goals | None:

@@ -15,9 +15,9 @@ held object's (:class:`coopik.Obstacle` entries, mesh files relative to the task
 from __future__ import annotations
 
 import numbers
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -25,6 +25,10 @@ from coopik.exceptions import CoopikError, FrameNotFound, InputError, SettingsEr
 from coopik.goals import CollisionSettings, Orientation, as_collision, resolve_goals
 from coopik.model.collision.obstacles import OBJECT_SHAPES, SHAPES, Obstacle
 from coopik.task.errors import Loc, short
+
+if TYPE_CHECKING:
+    from coopik.model.robot import CooperativeRobot
+    from coopik.task.taskfile import Task
 
 __all__ = [
     "goal_problems",
@@ -143,7 +147,7 @@ def _obstacle_problems(task) -> list[tuple[Loc, str]]:
     return problems
 
 
-def goal_problems(task) -> list[tuple[Loc, str]]:
+def goal_problems(task: Task) -> list[tuple[Loc, str]]:
     """What is wrong with ``task.orientation`` and ``task.collision`` of a validated task file.
 
     Args:
@@ -157,16 +161,16 @@ def goal_problems(task) -> list[tuple[Loc, str]]:
     spec = task.task
     problems: list[tuple[Loc, str]] = []
     if spec.orientation is not None:
-        end_effectors = task.robot.end_effectors
+        end_effectors: Sequence[str] | None = task.robot.end_effectors
         if end_effectors is None:  # the load check let it through: a shipped model
-            end_effectors = shipped_model(task.robot.model).end_effectors
+            end_effectors = shipped_model(task.robot.model).end_effectors  # type: ignore[union-attr]  # loaded: shipped
         problems += _orientation_problems(spec.orientation, len(end_effectors), spec.object is not None)
     problems += _collision_problems(spec.collision, task.folder)
     problems += _obstacle_problems(task)
     return problems
 
 
-def orientation_targets(task) -> list[Orientation | None] | None:
+def orientation_targets(task: Task) -> list[Orientation | None] | None:
     """``task.orientation`` as one :class:`~coopik.goals.Orientation` (or None, free) per end-effector, or None."""
     raw = task.task.orientation
     if raw is None:
@@ -175,7 +179,7 @@ def orientation_targets(task) -> list[Orientation | None] | None:
     return targets if any(t is not None for t in targets) else None
 
 
-def collision_settings(task) -> CollisionSettings | bool | None:
+def collision_settings(task: Task) -> CollisionSettings | bool | None:
     """``task.collision`` as :class:`~coopik.goals.CollisionSettings` (its SRDF made absolute), False (off) or None (the default)."""
     raw = task.task.collision
     if raw is None or raw is False:
@@ -189,12 +193,12 @@ def collision_settings(task) -> CollisionSettings | bool | None:
     return as_collision(raw)
 
 
-def obstacles(task) -> tuple[Obstacle, ...]:
+def obstacles(task: Task) -> tuple[Obstacle, ...]:
     """``task.obstacles`` as :class:`~coopik.Obstacle` shapes (mesh paths made absolute)."""
     return tuple(Obstacle.from_dict(entry, task.folder) for entry in task.task.obstacles or [])
 
 
-def object_shape(task) -> Obstacle | None:
+def object_shape(task: Task) -> Obstacle | None:
     """``task.object.shape`` as an :class:`~coopik.Obstacle` in the object's frame, or None."""
     spec = task.task.object
     if spec is None or spec.shape is None:
@@ -202,7 +206,7 @@ def object_shape(task) -> Obstacle | None:
     return Obstacle.from_dict(spec.shape, task.folder, OBJECT_SHAPES)
 
 
-def robot_problems(task, robot) -> list[tuple[Loc, str]]:
+def robot_problems(task: Task, robot: CooperativeRobot) -> list[tuple[Loc, str]]:
     """What the robot refuses of the task's goals: unknown links in ``disabled``, no collision geometry, ...
 
     Builds the robot's collision model when ``task.collision`` asks for one (it is kept on the

@@ -109,29 +109,62 @@ class Obstacle:
         return cls(kind, size, tuple(xyz), tuple(map(tuple, _rotation(rpy, quaternion).tolist())), **more)
 
     @classmethod
-    def box(cls, sides, xyz=(0.0, 0.0, 0.0), rpy=None, quaternion=None, name: str = "") -> Obstacle:
+    def box(
+        cls,
+        sides: Sequence[float],
+        xyz: Sequence[float] = (0.0, 0.0, 0.0),
+        rpy: Sequence[float] | None = None,
+        quaternion: Sequence[float] | None = None,
+        name: str = "",
+    ) -> Obstacle:
         """A box of full side lengths ``sides`` (3) [m], centred at ``xyz`` [m], turned by ``rpy`` [rad] or ``quaternion`` (x, y, z, w)."""
         return cls._placed("box", tuple(sides), xyz, rpy, quaternion, name=name)
 
     @classmethod
-    def sphere(cls, radius: float, xyz=(0.0, 0.0, 0.0), name: str = "") -> Obstacle:
+    def sphere(cls, radius: float, xyz: Sequence[float] = (0.0, 0.0, 0.0), name: str = "") -> Obstacle:
         """A sphere of ``radius`` [m] about ``xyz`` [m]."""
         return cls._placed("sphere", (radius,), xyz, None, None, name=name)
 
     @classmethod
-    def cylinder(cls, radius: float, length: float, xyz=(0.0, 0.0, 0.0), rpy=None, quaternion=None, name: str = ""):
+    def cylinder(
+        cls,
+        radius: float,
+        length: float,
+        xyz: Sequence[float] = (0.0, 0.0, 0.0),
+        rpy: Sequence[float] | None = None,
+        quaternion: Sequence[float] | None = None,
+        name: str = "",
+    ) -> Obstacle:
         """A cylinder of ``radius`` and ``length`` [m] along its z axis, centred at ``xyz`` [m]."""
         return cls._placed("cylinder", (radius, length), xyz, rpy, quaternion, name=name)
 
     @classmethod
-    def capsule(cls, radius: float, length: float, xyz=(0.0, 0.0, 0.0), rpy=None, quaternion=None, name: str = ""):
+    def capsule(
+        cls,
+        radius: float,
+        length: float,
+        xyz: Sequence[float] = (0.0, 0.0, 0.0),
+        rpy: Sequence[float] | None = None,
+        quaternion: Sequence[float] | None = None,
+        name: str = "",
+    ) -> Obstacle:
         """A capsule: a segment of ``length`` [m] along z, centred at ``xyz``, swept by a ball of ``radius`` [m]."""
         return cls._placed("capsule", (radius, length), xyz, rpy, quaternion, name=name)
 
     @classmethod
-    def mesh(cls, path, scale=1.0, xyz=(0.0, 0.0, 0.0), rpy=None, quaternion=None, name: str = "") -> Obstacle:
+    def mesh(
+        cls,
+        path: str | Path,
+        scale: float | Sequence[float] = 1.0,
+        xyz: Sequence[float] = (0.0, 0.0, 0.0),
+        rpy: Sequence[float] | None = None,
+        quaternion: Sequence[float] | None = None,
+        name: str = "",
+    ) -> Obstacle:
         """The mesh file ``path`` (STL, OBJ, ...), scaled by ``scale`` (one factor or 3), placed at ``xyz`` [m]."""
-        factors = (scale,) * 3 if isinstance(scale, numbers.Real) and not isinstance(scale, bool) else tuple(scale)
+        factors = (  # mypy does not narrow by numbers.Real: past the check, scale is a sequence
+            (scale,) * 3 if isinstance(scale, numbers.Real) and not isinstance(scale, bool) else tuple(scale)  # type: ignore[arg-type]
+        )
         return cls._placed("mesh", factors, xyz, rpy, quaternion, path=str(path), name=name)
 
     @classmethod
@@ -256,7 +289,7 @@ class Obstacle:
         return out
 
 
-def as_obstacles(obstacles, folder: str | Path = ".") -> tuple[Obstacle, ...]:
+def as_obstacles(obstacles: Sequence[Obstacle | Mapping] | None, folder: str | Path = ".") -> tuple[Obstacle, ...]:
     """``obstacles`` (None, or a list of :class:`Obstacle` or task-file mappings) as a tuple of obstacles.
 
     Raises:
@@ -281,7 +314,7 @@ def as_obstacles(obstacles, folder: str | Path = ".") -> tuple[Obstacle, ...]:
     return tuple(out)
 
 
-def as_object_shape(shape, folder: str | Path = ".") -> Obstacle | None:
+def as_object_shape(shape: Obstacle | Mapping | None, folder: str | Path = ".") -> Obstacle | None:
     """The held object's shape (None, an :class:`Obstacle` or a mapping), placed in the object's frame.
 
     Raises:
