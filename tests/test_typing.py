@@ -45,8 +45,6 @@ PENDING = {
     "coopik.run.result_files",
     "coopik.run.tracker",
     "coopik.run.tracking",
-    "coopik.solvers.hybrid",
-    "coopik.solvers.lm",
     "coopik.study.engine",
     "coopik.study.results",
     "coopik.study.worker",

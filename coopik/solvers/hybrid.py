@@ -12,6 +12,7 @@ which phase solved it.
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -23,6 +24,9 @@ from coopik.problem.paper_objective import CooperativeIKProblem, ProblemSettings
 from coopik.solvers.lm import LMSettings, LocalSolver, run_local
 from coopik.solvers.lm_kernels import LocalKernel
 from coopik.solvers.population import PopulationSolver
+
+if TYPE_CHECKING:
+    from coopik.model.robot import CooperativeRobot
 
 __all__ = ["HybridSettings", "HybridSolver"]
 
@@ -69,7 +73,15 @@ class HybridSolver(LocalSolver):
     summary = "lm first; where it fails, a global population search (sde) polished by lm (the default)"
     settings_class = HybridSettings
 
-    def rescue(self, robot, x_prev, targets, seed, kernel: LocalKernel, settings: HybridSettings):
+    def rescue(  # type: ignore[override]  # a solver is always given its own settings_class, HybridSettings here
+        self,
+        robot: CooperativeRobot,
+        x_prev: np.ndarray,
+        targets: np.ndarray,
+        seed: int,
+        kernel: LocalKernel,
+        settings: HybridSettings,
+    ) -> tuple[np.ndarray, bool, int, int]:
         """The global phase: searches of the reach-first objective, each polished by ``lm``.
 
         Up to ``global_rounds`` searches, each seeded with ``x_prev`` and polished by ``lm`` (no
@@ -85,7 +97,7 @@ class HybridSolver(LocalSolver):
         n_ee = robot.n_ee
         if kernel.goal_frames.shape[0] > 0 or kernel.pairs.shape[0] > 0:
             collision = CollisionArrays(kernel.obj_ints, kernel.obj_reals, kernel.pairs)
-            problem = GoalProblem(
+            problem: GoalProblem | CooperativeIKProblem = GoalProblem(
                 robot, targets, x_prev, reach_first, kernel.goal_frames, kernel.goal_axes, collision, kernel.clearance
             )
         else:

@@ -10,6 +10,8 @@ its :class:`~coopik.solvers.base.Solver`. Path tracking runs the whole loop over
 from __future__ import annotations
 
 import time
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -19,9 +21,14 @@ from coopik.goals.positions import stacked_targets
 from coopik.model.kinematics.compiled import fk_positions
 from coopik.problem.paper_objective import ProblemSettings
 from coopik.solvers.base import IKSolution, SolvedPoints, Solver
-from coopik.solvers.lm_kernels import DONE, PLAIN_FIELDS, local_ask, local_result, local_state, local_tell
+from coopik.solvers.lm_kernels import DONE, PLAIN_FIELDS, LocalKernel, local_ask, local_result, local_state, local_tell
 from coopik.solvers.lm_loops import CHECKED, local_checked, local_run, local_track, specialised
 from coopik.solvers.lm_settings import LOCAL_TOLERANCE, LMSettings, goal_kernel, goal_targets, local_kernel
+
+if TYPE_CHECKING:
+    from coopik._core.seeds import Seed
+    from coopik.goals.resolved import Goals
+    from coopik.model.robot import CooperativeRobot
 
 __all__ = [
     "LMSettings",
@@ -82,7 +89,14 @@ def _python_track(robot):
     return track
 
 
-def run_local(robot, x_start, x_prev, targets, kernel, seed) -> tuple[np.ndarray, bool, int, int]:
+def run_local(
+    robot: CooperativeRobot,
+    x_start: np.ndarray,
+    x_prev: np.ndarray,
+    targets: np.ndarray,
+    kernel: LocalKernel,
+    seed: int,
+) -> tuple[np.ndarray, bool, int, int]:
     """One local solve from ``x_start`` with least motion from ``x_prev``: ``(x, found, evaluations, starts)``."""
     tree = robot.tree_arrays
     if tree is None:
@@ -91,7 +105,16 @@ def run_local(robot, x_start, x_prev, targets, kernel, seed) -> tuple[np.ndarray
 
 
 def point_solution(
-    robot, x, x_prev, targets, found, evaluations, elapsed, phase, tolerance, generations=0
+    robot: CooperativeRobot,
+    x: np.ndarray,
+    x_prev: np.ndarray,
+    targets: np.ndarray,
+    found: bool,
+    evaluations: int,
+    elapsed: float,  # [s]
+    phase: str,
+    tolerance: float,  # [m]
+    generations: int = 0,
 ) -> IKSolution:
     """The :class:`IKSolution` of a local answer, its errors measured by the robot's FK."""
     tree = robot.tree_arrays  # x comes from the solver: the compiled FK needs no input checks
@@ -153,7 +176,17 @@ class LocalSolver(Solver):
         return np.random.SeedSequence(seed).generate_state(points).astype(np.int64)
 
     def solve(
-        self, robot, target, relative, x_prev, objective, settings, rng, *, warm_start=False, goals=None
+        self,
+        robot: CooperativeRobot,
+        target: np.ndarray,
+        relative: np.ndarray,
+        x_prev: np.ndarray,
+        objective: ProblemSettings,
+        settings: LMSettings,
+        rng: Seed,
+        *,
+        warm_start: bool = False,
+        goals: Goals | None = None,
     ) -> IKSolution:
         """Solve one point from ``x_prev``: lm with its restarts, then :meth:`rescue` where none reached."""
         if goals is None:
@@ -163,14 +196,23 @@ class LocalSolver(Solver):
         start = time.perf_counter()
         goals = _local_goals(goals, objective)
         targets = goal_targets(_targets(target, relative), goals)
-        kernel = goal_kernel(local_kernel(robot, objective.tolerance, settings), goals)
+        kernel = goal_kernel(local_kernel(robot, objective.tolerance, settings), goals)  # type: ignore[arg-type]  # resolved (Solver.solve)
         seed = _seed(rng)
         x, found, evaluations, starts = run_local(robot, x_prev, x_prev, targets, kernel, seed)
         return self._finish(
             robot, x, x_prev, targets, found, evaluations, starts, seed, kernel, settings, objective, start
         )
 
-    def solve_checked(self, robot, target, relative, x_prev, objective, settings, rng) -> IKSolution | None:
+    def solve_checked(
+        self,
+        robot: CooperativeRobot,
+        target: np.ndarray,
+        relative: np.ndarray,
+        x_prev: np.ndarray,
+        objective: ProblemSettings,
+        settings: LMSettings,
+        rng: Seed,
+    ) -> IKSolution | None:
         """:meth:`solve` with the inputs' values checked in the same compiled call as the solve.
 
         ``target`` (3,), ``relative`` (n_ee - 1, 3) and ``x_prev`` (D,) must be C-contiguous float64
@@ -185,13 +227,14 @@ class LocalSolver(Solver):
         tree = robot.tree_arrays
         if tree is None:
             return None
-        kernel = local_kernel(robot, objective.tolerance, settings)
+        kernel = local_kernel(robot, objective.tolerance, settings)  # type: ignore[arg-type]  # resolved (Solver.solve)
         cached = cache_for(robot, "local_reach")
         reach = cached.get("reach")
         if reach is None:  # robot.reach() copies its array for the caller: this one is only read
             reach = cached["reach"] = robot.reach()
         seed = _seed(rng)
-        status, out, found, evaluations, starts, motion, max_step, fun = local_checked(
+        # a numba Dispatcher's __call__ is typed with fewer parameters than the kernel it compiles
+        status, out, found, evaluations, starts, motion, max_step, fun = local_checked(  # type: ignore[call-arg]
             target, relative, x_prev, *tree, *kernel[:PLAIN_FIELDS], seed, robot.lower, robot.upper, reach
         )
         if status != CHECKED:
@@ -241,19 +284,38 @@ class LocalSolver(Solver):
         )
 
     def track(
-        self, robot, path, relative, x_prev, objective, settings, seeds, *, warm_start=False, goals=None
+        self,
+        robot: CooperativeRobot,
+        path: np.ndarray,
+        relative: np.ndarray,
+        x_prev: np.ndarray,
+        objective: ProblemSettings,
+        settings: LMSettings,
+        seeds: Sequence[np.random.SeedSequence] | np.ndarray,
+        *,
+        warm_start: bool = False,
+        goals: Goals | None = None,
     ) -> SolvedPoints:
         """Track ``path`` in the compiled local loop, rescuing what it misses (see :meth:`Solver.track`)."""
         start = time.perf_counter()
         goals = _local_goals(goals, objective)
-        kernel = goal_kernel(local_kernel(robot, objective.tolerance, settings), goals)
+        kernel = goal_kernel(local_kernel(robot, objective.tolerance, settings), goals)  # type: ignore[arg-type]  # resolved (Solver.solve)
 
         def rescue(prev, targets, seed):
             return self.rescue(robot, prev, targets, seed, kernel, settings)
 
-        return track_local(robot, path, relative, x_prev, kernel, seeds, objective.tolerance, rescue, goals, start)
+        # seeds: lm's own point_seeds, an int64 array; the tolerance is resolved (Solver.track)
+        return track_local(robot, path, relative, x_prev, kernel, seeds, objective.tolerance, rescue, goals, start)  # type: ignore[arg-type]
 
-    def rescue(self, robot, x_prev, targets, seed, kernel, settings):
+    def rescue(
+        self,
+        robot: CooperativeRobot,
+        x_prev: np.ndarray,
+        targets: np.ndarray,
+        seed: int,
+        kernel: LocalKernel,
+        settings: LMSettings,
+    ) -> tuple[np.ndarray, bool, int, int] | None:
         """What runs where no local start reaches a point.
 
         Returns ``(x, found, evaluations, generations)``, or None (``lm`` has nothing more;
@@ -272,7 +334,16 @@ class LocalSolver(Solver):
 
 
 def track_local(
-    robot, path, relative, x_prev, kernel, seeds, tolerance, rescue, goals=None, start=None
+    robot: CooperativeRobot,
+    path: np.ndarray,
+    relative: np.ndarray,
+    x_prev: np.ndarray,
+    kernel: LocalKernel,
+    seeds: np.ndarray,
+    tolerance: float,  # [m]
+    rescue: Callable[[np.ndarray, np.ndarray, int], tuple[np.ndarray, bool, int, int] | None],
+    goals: Goals | None = None,
+    start: float | None = None,  # [s] time.perf_counter()
 ) -> SolvedPoints:
     """Track ``path`` with the compiled local loop, handing what it misses to ``rescue``.
 

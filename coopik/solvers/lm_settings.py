@@ -8,12 +8,18 @@ from __future__ import annotations
 
 import operator
 from dataclasses import asdict, dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from coopik._core.caches import cache_for
 from coopik.exceptions import SettingsError
 from coopik.solvers.lm_kernels import LocalKernel
+
+if TYPE_CHECKING:
+    from coopik.goals.resolved import Goals
+    from coopik.model.collision.model import CollisionArrays
+    from coopik.model.robot import CooperativeRobot
 
 __all__ = ["LMSettings", "LOCAL_TOLERANCE", "local_kernel", "goal_kernel", "goal_targets"]
 
@@ -69,7 +75,9 @@ def _box(robot, margin: float, unbounded_span: float) -> tuple[np.ndarray, np.nd
     return cache[key]
 
 
-def local_kernel(robot, tolerance: float, settings: LMSettings, restarts: int | None = None) -> LocalKernel:
+def local_kernel(
+    robot: CooperativeRobot, tolerance: float, settings: LMSettings, restarts: int | None = None
+) -> LocalKernel:
     """The kernel data of ``settings`` for ``robot`` (bounds shrunk by the margin).
 
     Kept per robot, tolerance and settings values: a warm solve costs less than building it.
@@ -122,7 +130,7 @@ _NO_GOALS = (np.zeros(0, dtype=np.int64), np.zeros((0, 3)))
 _NO_OBJECTS = (np.zeros((0, 2), dtype=np.int64), np.zeros((0, 15)), np.zeros((0, 2), dtype=np.int64))
 
 
-def goal_kernel(kernel: LocalKernel, goals) -> LocalKernel:
+def goal_kernel(kernel: LocalKernel, goals: Goals | None) -> LocalKernel:
     """``kernel`` with the axis goals and the clearance row of ``goals`` (a :class:`~coopik.goals.Goals`).
 
     The axis rows are weighted (tool axis and direction both times the weight): give the goals
@@ -137,9 +145,8 @@ def goal_kernel(kernel: LocalKernel, goals) -> LocalKernel:
         goal_axes=np.ascontiguousarray(goals.axes * goals.weights[:, None]),
     )
     if goals.collision is not None:
-        arrays = goals.collision_arrays(
-            0
-        )  # a held object's placement at the first point (tracking passes one at a time)
+        # a held object's placement at the first point (tracking passes one at a time); set with collision
+        arrays: CollisionArrays = goals.collision_arrays(0)  # type: ignore[assignment]
         kernel = kernel._replace(
             obj_ints=arrays.obj_ints,
             obj_reals=arrays.obj_reals,
@@ -149,7 +156,7 @@ def goal_kernel(kernel: LocalKernel, goals) -> LocalKernel:
     return kernel
 
 
-def goal_targets(targets: np.ndarray, goals, k: int | slice = 0) -> np.ndarray:
+def goal_targets(targets: np.ndarray, goals: Goals | None, k: int | slice = 0) -> np.ndarray:
     """The position targets (n_ee, 3) or (K, n_ee, 3) with the goals' weighted directions appended."""
     if goals is None or goals.count == 0:
         return targets
