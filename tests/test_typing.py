@@ -39,20 +39,15 @@ NUMBA_DECORATORS = {"njit", "jit", "overload", "generated_jit", "intrinsic"}
 # Modules owned by other branches at the time of the typing pass (see the module docstring).
 PENDING = {
     "coopik.cli.track",
-    "coopik.goals.positions",
-    "coopik.goals.resolved",
     "coopik.run.batch",
     "coopik.run.checks",
     "coopik.run.ik",
     "coopik.run.result_files",
     "coopik.run.tracker",
     "coopik.run.tracking",
-    "coopik.solvers.hybrid",
-    "coopik.solvers.lm",
     "coopik.study.engine",
     "coopik.study.results",
     "coopik.study.worker",
-    "coopik.task.goals",
     "coopik.task.sizes",
     "coopik.task.taskfile",
 }

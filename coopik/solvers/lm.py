@@ -2,15 +2,16 @@
 
 Reach first (every end-effector within the tolerance), then least motion from ``x_prev``;
 every iterate strictly inside the bounds; restarts near ``x_prev`` first, then uniform. The
-algorithm is in :mod:`coopik.solvers.lm_kernels`; this module holds its settings and its
-:class:`~coopik.solvers.base.Solver`. Path tracking runs the whole loop over points compiled.
+algorithm is in :mod:`coopik.solvers.lm_kernels`, its settings and the kernels' data in
+:mod:`coopik.solvers.lm_settings` (named here too, where callers import them); this module holds
+its :class:`~coopik.solvers.base.Solver`. Path tracking runs the whole loop over points compiled.
 """
 
 from __future__ import annotations
 
-import operator
 import time
-from dataclasses import asdict, dataclass
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -22,6 +23,12 @@ from coopik.problem.paper_objective import ProblemSettings
 from coopik.solvers.base import IKSolution, SolvedPoints, Solver
 from coopik.solvers.lm_kernels import DONE, PLAIN_FIELDS, LocalKernel, local_ask, local_result, local_state, local_tell
 from coopik.solvers.lm_loops import CHECKED, local_checked, local_run, local_track, specialised
+from coopik.solvers.lm_settings import LOCAL_TOLERANCE, LMSettings, goal_kernel, goal_targets, local_kernel
+
+if TYPE_CHECKING:
+    from coopik._core.seeds import Seed
+    from coopik.goals.resolved import Goals
+    from coopik.model.robot import CooperativeRobot
 
 __all__ = [
     "LMSettings",
@@ -34,148 +41,10 @@ __all__ = [
     "point_solution",
 ]
 
-LOCAL_TOLERANCE = 1e-9  # [m] lm's and hybrid's default tolerance: machine-level precision unless asked for less
-
-
-@dataclass
-class LMSettings:
-    """Settings of the local solver (defaults measured on the youBot pair, three youBots and tiago_dual)."""
-
-    max_iterations: int = 50  # reach steps per start before it counts as stalled
-    refine_iterations: int = 10  # least-motion (null-space) steps after reaching
-    restarts: int = 20  # starts after the first, when a start stalls
-    near_restarts: int = 4  # how many restarts perturb x_prev (the rest are uniform in the bounds)
-    near_scale: float = 0.05  # first perturbation's standard deviation, as a share of each range (doubled per restart)
-    damping: float = 0.1  # c in the damping lam = mu c |r|^2 [1/m^2]
-    margin: float = 1e-9  # [m or rad] every iterate stays this far inside the bounds
-    unbounded_span: float = (
-        2.0  # [m] restarts of an unbounded length (a planar base's x, y) spread over this around x_prev (angles: 2 pi)
-    )
-
-    def __post_init__(self):
-        self.validate()
-
-    def validate(self) -> None:
-        """Raise :class:`SettingsError` for a value out of range (names the field)."""
-        for name, low in (("max_iterations", 1), ("refine_iterations", 0), ("restarts", 0), ("near_restarts", 0)):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
-                raise SettingsError(f"'{name}' must be an integer >= {low}, got {value!r}")
-        for name in ("near_scale", "damping", "margin", "unbounded_span"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value) or value < 0:
-                raise SettingsError(f"'{name}' must be a finite number >= 0, got {value!r}")
-
-    def to_dict(self) -> dict:
-        """The settings as a plain dict (for summaries)."""
-        return asdict(self)
-
-
-def _box(robot, margin: float, unbounded_span: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(lower, upper, span) of the kernel: the bounds shrunk by the margin, and the restarts' ranges.
-
-    Kept per robot and settings: rebuilding them costs more than a warm solve.
-    """
-    cache = cache_for(robot, "local_boxes")
-    key = (float(margin), float(unbounded_span), robot.lower.tobytes(), robot.upper.tobytes())
-    if key not in cache:
-        shrink = np.minimum(margin, 0.25 * (robot.upper - robot.lower))
-        lower, upper = robot.lower + shrink, robot.upper - shrink
-        default = np.where(robot.angular, 2.0 * np.pi, unbounded_span)
-        cache[key] = (lower, upper, np.where(np.isfinite(upper - lower), upper - lower, default))
-    return cache[key]
-
-
-def local_kernel(robot, tolerance: float, settings: LMSettings, restarts: int | None = None) -> LocalKernel:
-    """The kernel data of ``settings`` for ``robot`` (bounds shrunk by the margin).
-
-    Kept per robot, tolerance and settings values: a warm solve costs less than building it.
-    """
-    cache = cache_for(robot, "local_kernels")
-    key = (float(tolerance), restarts) + _KERNEL_FIELDS(settings)
-    kernel = cache.get(key)
-    if kernel is None:
-        kernel = cache[key] = _local_kernel(robot, tolerance, settings, restarts)
-    return kernel
-
-
-# the settings the kernel data is made of (hybrid's own fields do not enter it)
-_KERNEL_FIELDS = operator.attrgetter(
-    "max_iterations",
-    "refine_iterations",
-    "restarts",
-    "near_restarts",
-    "near_scale",
-    "damping",
-    "margin",
-    "unbounded_span",
-)
-
-
-def _local_kernel(robot, tolerance: float, settings: LMSettings, restarts: int | None) -> LocalKernel:
-    lower, upper, span = _box(robot, settings.margin, settings.unbounded_span)
-    return LocalKernel(
-        lower=lower,
-        upper=upper,
-        span=span,
-        tolerance=float(tolerance),
-        max_iterations=int(settings.max_iterations),
-        refine_iterations=int(settings.refine_iterations),
-        restarts=int(settings.restarts if restarts is None else restarts),
-        near_restarts=int(settings.near_restarts),
-        near_scale=float(settings.near_scale),
-        damping=float(settings.damping),
-        goal_frames=_NO_GOALS[0],
-        goal_axes=_NO_GOALS[1],
-        obj_ints=_NO_OBJECTS[0],
-        obj_reals=_NO_OBJECTS[1],
-        pairs=_NO_OBJECTS[2],
-        clearance=-np.inf,
-    )
-
-
-# no axis goals, no collision objects: position targets only (goal_kernel replaces them)
-_NO_GOALS = (np.zeros(0, dtype=np.int64), np.zeros((0, 3)))
-_NO_OBJECTS = (np.zeros((0, 2), dtype=np.int64), np.zeros((0, 15)), np.zeros((0, 2), dtype=np.int64))
-
-
-def goal_kernel(kernel: LocalKernel, goals) -> LocalKernel:
-    """``kernel`` with the axis goals and the clearance row of ``goals`` (a :class:`~coopik.goals.Goals`).
-
-    The axis rows are weighted (tool axis and direction both times the weight): give the goals
-    of :meth:`~coopik.goals.Goals.for_tolerances`, whose weights make a row below the position
-    tolerance an angle below the angle tolerance. The clearance row's target sits two
-    tolerances above the clearance, so that a reached point keeps it with round-off to spare.
-    """
-    if goals is None:
-        return kernel
-    kernel = kernel._replace(
-        goal_frames=np.ascontiguousarray(goals.frames, dtype=np.int64),
-        goal_axes=np.ascontiguousarray(goals.axes * goals.weights[:, None]),
-    )
-    if goals.collision is not None:
-        arrays = goals.collision_arrays(
-            0
-        )  # a held object's placement at the first point (tracking passes one at a time)
-        kernel = kernel._replace(
-            obj_ints=arrays.obj_ints,
-            obj_reals=arrays.obj_reals,
-            pairs=arrays.pairs,
-            clearance=float(goals.clearance + 2.0 * kernel.tolerance),
-        )
-    return kernel
-
 
 def _local_goals(goals, objective):
     """``goals`` weighted for lm's rows and ``objective``'s tolerances (None stays None)."""
     return None if goals is None else goals.for_tolerances(objective.tolerance, objective.angle_tolerance)
-
-
-def goal_targets(targets: np.ndarray, goals, k: int | slice = 0) -> np.ndarray:
-    """The position targets (n_ee, 3) or (K, n_ee, 3) with the goals' weighted directions appended."""
-    if goals is None or goals.count == 0:
-        return targets
-    return np.ascontiguousarray(np.concatenate([targets, goals.goal_rows(k)], axis=-2))
 
 
 def _python_run(robot, x_start, x_prev, targets, kernel, seed):
@@ -220,7 +89,14 @@ def _python_track(robot):
     return track
 
 
-def run_local(robot, x_start, x_prev, targets, kernel, seed) -> tuple[np.ndarray, bool, int, int]:
+def run_local(
+    robot: CooperativeRobot,
+    x_start: np.ndarray,
+    x_prev: np.ndarray,
+    targets: np.ndarray,
+    kernel: LocalKernel,
+    seed: int,
+) -> tuple[np.ndarray, bool, int, int]:
     """One local solve from ``x_start`` with least motion from ``x_prev``: ``(x, found, evaluations, starts)``."""
     tree = robot.tree_arrays
     if tree is None:
@@ -229,7 +105,16 @@ def run_local(robot, x_start, x_prev, targets, kernel, seed) -> tuple[np.ndarray
 
 
 def point_solution(
-    robot, x, x_prev, targets, found, evaluations, elapsed, phase, tolerance, generations=0
+    robot: CooperativeRobot,
+    x: np.ndarray,
+    x_prev: np.ndarray,
+    targets: np.ndarray,
+    found: bool,
+    evaluations: int,
+    elapsed: float,  # [s]
+    phase: str,
+    tolerance: float,  # [m]
+    generations: int = 0,
 ) -> IKSolution:
     """The :class:`IKSolution` of a local answer, its errors measured by the robot's FK."""
     tree = robot.tree_arrays  # x comes from the solver: the compiled FK needs no input checks
@@ -291,7 +176,17 @@ class LocalSolver(Solver):
         return np.random.SeedSequence(seed).generate_state(points).astype(np.int64)
 
     def solve(
-        self, robot, target, relative, x_prev, objective, settings, rng, *, warm_start=False, goals=None
+        self,
+        robot: CooperativeRobot,
+        target: np.ndarray,
+        relative: np.ndarray,
+        x_prev: np.ndarray,
+        objective: ProblemSettings,
+        settings: LMSettings,
+        rng: Seed,
+        *,
+        warm_start: bool = False,
+        goals: Goals | None = None,
     ) -> IKSolution:
         """Solve one point from ``x_prev``: lm with its restarts, then :meth:`rescue` where none reached."""
         if goals is None:
@@ -301,14 +196,23 @@ class LocalSolver(Solver):
         start = time.perf_counter()
         goals = _local_goals(goals, objective)
         targets = goal_targets(_targets(target, relative), goals)
-        kernel = goal_kernel(local_kernel(robot, objective.tolerance, settings), goals)
+        kernel = goal_kernel(local_kernel(robot, objective.tolerance, settings), goals)  # type: ignore[arg-type]  # resolved (Solver.solve)
         seed = _seed(rng)
         x, found, evaluations, starts = run_local(robot, x_prev, x_prev, targets, kernel, seed)
         return self._finish(
             robot, x, x_prev, targets, found, evaluations, starts, seed, kernel, settings, objective, start
         )
 
-    def solve_checked(self, robot, target, relative, x_prev, objective, settings, rng) -> IKSolution | None:
+    def solve_checked(
+        self,
+        robot: CooperativeRobot,
+        target: np.ndarray,
+        relative: np.ndarray,
+        x_prev: np.ndarray,
+        objective: ProblemSettings,
+        settings: LMSettings,
+        rng: Seed,
+    ) -> IKSolution | None:
         """:meth:`solve` with the inputs' values checked in the same compiled call as the solve.
 
         ``target`` (3,), ``relative`` (n_ee - 1, 3) and ``x_prev`` (D,) must be C-contiguous float64
@@ -323,13 +227,14 @@ class LocalSolver(Solver):
         tree = robot.tree_arrays
         if tree is None:
             return None
-        kernel = local_kernel(robot, objective.tolerance, settings)
+        kernel = local_kernel(robot, objective.tolerance, settings)  # type: ignore[arg-type]  # resolved (Solver.solve)
         cached = cache_for(robot, "local_reach")
         reach = cached.get("reach")
         if reach is None:  # robot.reach() copies its array for the caller: this one is only read
             reach = cached["reach"] = robot.reach()
         seed = _seed(rng)
-        status, out, found, evaluations, starts, motion, max_step, fun = local_checked(
+        # a numba Dispatcher's __call__ is typed with fewer parameters than the kernel it compiles
+        status, out, found, evaluations, starts, motion, max_step, fun = local_checked(  # type: ignore[call-arg]
             target, relative, x_prev, *tree, *kernel[:PLAIN_FIELDS], seed, robot.lower, robot.upper, reach
         )
         if status != CHECKED:
@@ -379,19 +284,38 @@ class LocalSolver(Solver):
         )
 
     def track(
-        self, robot, path, relative, x_prev, objective, settings, seeds, *, warm_start=False, goals=None
+        self,
+        robot: CooperativeRobot,
+        path: np.ndarray,
+        relative: np.ndarray,
+        x_prev: np.ndarray,
+        objective: ProblemSettings,
+        settings: LMSettings,
+        seeds: Sequence[np.random.SeedSequence] | np.ndarray,
+        *,
+        warm_start: bool = False,
+        goals: Goals | None = None,
     ) -> SolvedPoints:
         """Track ``path`` in the compiled local loop, rescuing what it misses (see :meth:`Solver.track`)."""
         start = time.perf_counter()
         goals = _local_goals(goals, objective)
-        kernel = goal_kernel(local_kernel(robot, objective.tolerance, settings), goals)
+        kernel = goal_kernel(local_kernel(robot, objective.tolerance, settings), goals)  # type: ignore[arg-type]  # resolved (Solver.solve)
 
         def rescue(prev, targets, seed):
             return self.rescue(robot, prev, targets, seed, kernel, settings)
 
-        return track_local(robot, path, relative, x_prev, kernel, seeds, objective.tolerance, rescue, goals, start)
+        # seeds: lm's own point_seeds, an int64 array; the tolerance is resolved (Solver.track)
+        return track_local(robot, path, relative, x_prev, kernel, seeds, objective.tolerance, rescue, goals, start)  # type: ignore[arg-type]
 
-    def rescue(self, robot, x_prev, targets, seed, kernel, settings):
+    def rescue(
+        self,
+        robot: CooperativeRobot,
+        x_prev: np.ndarray,
+        targets: np.ndarray,
+        seed: int,
+        kernel: LocalKernel,
+        settings: LMSettings,
+    ) -> tuple[np.ndarray, bool, int, int] | None:
         """What runs where no local start reaches a point.
 
         Returns ``(x, found, evaluations, generations)``, or None (``lm`` has nothing more;
@@ -410,7 +334,16 @@ class LocalSolver(Solver):
 
 
 def track_local(
-    robot, path, relative, x_prev, kernel, seeds, tolerance, rescue, goals=None, start=None
+    robot: CooperativeRobot,
+    path: np.ndarray,
+    relative: np.ndarray,
+    x_prev: np.ndarray,
+    kernel: LocalKernel,
+    seeds: np.ndarray,
+    tolerance: float,  # [m]
+    rescue: Callable[[np.ndarray, np.ndarray, int], tuple[np.ndarray, bool, int, int] | None],
+    goals: Goals | None = None,
+    start: float | None = None,  # [s] time.perf_counter()
 ) -> SolvedPoints:
     """Track ``path`` with the compiled local loop, handing what it misses to ``rescue``.
 
