@@ -14,11 +14,9 @@ mislead. So are the stubs that ``@overload(stub)`` implements (``run_loop``,
 ``objective_evaluate``, ...): numba's strict overload compares the stub's signature with the
 implementation's, annotations included, so annotating a stub alone breaks compilation.
 
-The 95 % floor holds for the package without :data:`PENDING`: modules that other branches are
-editing while this one annotates its own, so that merges stay easy. Each entry is checked to
-still lack an annotation, so an entry fails the test once its module is annotated; the lead
-removes entries after merging, until the list is empty and the floor covers the whole package.
-The figure for the whole package is printed either way.
+The 95 % floor holds for the whole package. :data:`PENDING` names modules left out while
+another branch edits them (so that merges stay easy); each entry must still lack an
+annotation, so an entry fails the test once its module is annotated. It is empty on main.
 
 Run ``python tests/test_typing.py`` for the figures and the least annotated modules.
 """
@@ -36,21 +34,8 @@ PACKAGE = Path(__file__).resolve().parents[1] / "coopik"
 THRESHOLD = 0.95
 NUMBA_DECORATORS = {"njit", "jit", "overload", "generated_jit", "intrinsic"}
 
-# Modules owned by other branches at the time of the typing pass (see the module docstring).
-PENDING = {
-    "coopik.cli.track",
-    "coopik.run.batch",
-    "coopik.run.checks",
-    "coopik.run.ik",
-    "coopik.run.result_files",
-    "coopik.run.tracker",
-    "coopik.run.tracking",
-    "coopik.study.engine",
-    "coopik.study.results",
-    "coopik.study.worker",
-    "coopik.task.sizes",
-    "coopik.task.taskfile",
-}
+# Modules another branch is editing, left out of the floor until it merges (see the docstring).
+PENDING: set[str] = set()
 
 
 @dataclass
