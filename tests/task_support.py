@@ -28,6 +28,19 @@ def write(tmp_path: Path, text: str, name: str = "task.yaml") -> Path:
     return file
 
 
+def coarse(task: Path, tmp_path: Path) -> Path:
+    """A copy of ``task`` in ``tmp_path`` that judges no continuity (``task.max_step: false``).
+
+    For tests that track a few points of a whole path: points that far apart are steps larger
+    than the default allowed step, and the test is about something else.
+    """
+    text = task.read_text()
+    assert "\ntask:\n" in text, f"{task} has no task section"
+    copy = tmp_path / f"coarse_{task.name}"
+    copy.write_text(text.replace("\ntask:\n", "\ntask:\n  max_step: false\n", 1))
+    return copy
+
+
 def task_error(file: Path) -> str:
     with pytest.raises(TaskError) as info:
         load_task(file)

@@ -381,7 +381,7 @@ def test_plot_tracking_draws_the_results_errors_motion_time_positions_targets_an
     assert all(p.is_file() for p in written)
     (paths_fig, _), (errors_fig, _), (joints_fig, _) = drawn
     K, targets, obtained = result.completed, result.targets, result.positions
-    k = np.arange(1, K + 1)
+    k = np.arange(K)  # points counted from 0, as in the CSV files
 
     # paths: desired (the whole path of every end-effector) and obtained, x-y and z vs k
     ax_xy, ax_z = paths_fig.axes[:2]
@@ -390,20 +390,22 @@ def test_plot_tracking_draws_the_results_errors_motion_time_positions_targets_an
         np.testing.assert_allclose(x, obtained[:, e, 0])
         np.testing.assert_allclose(y, obtained[:, e, 1])
         _assert_has_line(ax_xy, targets[:, e, 0], targets[:, e, 1], f"the desired x-y path of {name}")
-        x, y = _by_label(ax_z, name)
-        np.testing.assert_allclose(x, k)
-        np.testing.assert_allclose(y, obtained[:, e, 2])
-        _assert_has_line(ax_z, np.arange(1, result.n_points + 1), targets[:, e, 2], f"the desired height of {name}")
+        _assert_has_line(ax_z, k, obtained[:, e, 2], f"the obtained height of {name}")
+        _assert_has_line(ax_z, np.arange(result.n_points), targets[:, e, 2], f"the desired height of {name}")
 
-    # errors per end-effector (each its own), the tolerance, motion and time vs k
-    ax_err, ax_motion, ax_time = errors_fig.axes[:3]
+    # errors per end-effector (each its own), the tolerance, the motion split by unit, time vs k
+    ax_err, *ax_motion, ax_time = errors_fig.axes
     for e, name in enumerate(result.end_effectors):
-        x, y = _by_label(ax_err, f"e{e + 1} ({name})")
+        x, y = _by_label(ax_err, f"e{e} ({name})")
         np.testing.assert_allclose(x, k)
         np.testing.assert_allclose(y, np.maximum(result.errors[:, e], 1e-12))
     _, tol = _by_label(ax_err, "tolerance")
     np.testing.assert_allclose(tol, result.tolerance)
-    _assert_has_line(ax_motion, k, np.maximum(result.motion, 1e-12), "the motion")
+    assert [ax.get_ylabel() for ax in ax_motion] == ["step of the lengths [m]", "step of the angles [rad]"]
+    parts = [next(y for _, x, y, _ in _lines(ax) if x.shape == k.shape) for ax in ax_motion]
+    # the squares of the lengths' and the angles' steps add up to the step from the point before
+    step = np.linalg.norm(np.diff(np.vstack([result.x0, result.x]), axis=0), axis=1)
+    np.testing.assert_allclose(np.hypot(*parts), step, rtol=1e-9, atol=2e-12)
     _assert_has_line(ax_time, k, result.time * 1e3, "the solve time [ms]")
 
     # every joint vs k, each once
@@ -418,8 +420,8 @@ def test_plot_tracking_error_lines_differ_per_end_effector(mixed_run, tmp_path, 
     result, _ = mixed_run
     report.plot_tracking(result, tmp_path)
     ax_err = drawn[1][0].axes[0]
-    _, y1 = _by_label(ax_err, f"e1 ({result.end_effectors[0]})")
-    _, y2 = _by_label(ax_err, f"e2 ({result.end_effectors[1]})")
+    _, y1 = _by_label(ax_err, f"e0 ({result.end_effectors[0]})")
+    _, y2 = _by_label(ax_err, f"e1 ({result.end_effectors[1]})")
     assert not np.allclose(y1, y2)
     # and the desired path moves, so a path frozen at its first point would show
     assert np.ptp(result.targets[:, 0, 0]) > 1e-3 or np.ptp(result.targets[:, 0, 2]) > 1e-3

@@ -200,7 +200,8 @@ _FIRST_COMPILE = {"local": 45.0, "global": 10.0}
 
 def _compile_key(job: TrackJob) -> str:
     """What a run compiles: its algorithm and the goal rows its kernels specialise for."""
-    return "+".join([job.algorithm, *(name for name, value in sorted(job.goals.items()) if value is not None)])
+    rows = ("collision", "orientation")  # the options that add rows (obstacles ride with collision)
+    return "+".join([job.algorithm, *(name for name in rows if job.goals.get(name) is not None)])
 
 
 def _entry_points(job: TrackJob) -> tuple[list, float]:

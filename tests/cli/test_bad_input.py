@@ -495,9 +495,13 @@ def test_an_unreachable_scheduler_exits_2_in_one_line_within_the_connect_timeout
 
 @pytest.fixture(scope="module")
 def saved_run(tmp_path_factory) -> tuple[Path, Path]:
-    """A task and a complete 4-point run of it (copy the folder before changing anything)."""
+    """A task and a complete 4-point run of it (copy the folder before changing anything).
+
+    Four points a quarter-circle apart are steps larger than the default allowed step, so the
+    task judges no continuity: the run is complete and exits 0.
+    """
     folder = tmp_path_factory.mktemp("saved")
-    task = write(folder, BASE)
+    task = write(folder, BASE + "  max_step: false\n")
     out = folder / "run"
     assert cli.main(["track", str(task), "--out", str(out), *QUIET]) == 0
     return task, out
@@ -711,7 +715,7 @@ def test_a_ctrl_c_during_the_first_checkpoint_leaves_a_folder_the_next_run_can_u
         return real(self, result)
 
     monkeypatch.setattr(ResultWriter, "write_summary", interrupted_once)
-    argv = ["track", write(tmp_path, BASE), "--out", tmp_path / "out", *QUIET]
+    argv = ["track", write(tmp_path, BASE + "  max_step: false\n"), "--out", tmp_path / "out", *QUIET]
     assert run(capsys, *argv)[0] == 130
     code, _, err = run(capsys, *argv, "--resume")
     assert code == 0, err
@@ -736,7 +740,7 @@ def _restore_sigint() -> None:  # a test run started in the background ignores S
 def test_ctrl_c_at_any_moment_exits_130_in_one_line_and_the_folder_can_be_resumed(capsys, tmp_path, when):
     # a delay after the start [s], or "mid-run": 0.2 s after the first checkpoint of a slower (sde) run
     out = tmp_path / "run"
-    m = 120 if when != "mid-run" else 40
+    m = 120 if when != "mid-run" else 200
     argv = ["track", str(EXAMPLES / "precise_circle.yaml"), "--out", str(out), "--points", str(m), *QUIET]
     argv += ["--algorithm", "sde"] if when == "mid-run" else []
     proc = subprocess.Popen(

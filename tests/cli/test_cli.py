@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pinocchio as pin
 import pytest
+from task_support import coarse
 
 from coopik.cli import commands as cli
 from coopik.model.robot import youbots_xacro_path
@@ -121,7 +122,7 @@ def test_urdf_on_a_broken_xacro_prints_a_one_line_message(capsys, tmp_path):
 def test_track_circular_5_points_exits_0_and_writes_the_results(capsys, tmp_path):
     out_dir = tmp_path / "circ"
     code, out, err = run(
-        capsys, "track", EXAMPLES / "circular.yaml", "--points", 5, "--out", out_dir, "--no-html", "--no-progress"
+        capsys, "track", coarse(EXAMPLES / "circular.yaml", tmp_path), "--points", 5, "--out", out_dir, "--no-html", "--no-progress"
     )
     assert code == 0, err
     for name in ("trajectory.csv", "metrics.csv", "summary.json"):
@@ -158,7 +159,7 @@ def test_track_overrides_seed_and_algorithm(capsys, tmp_path):
 
 def test_track_writes_animation_html_without_no_html(capsys, tmp_path):
     out_dir = tmp_path / "anim"
-    code, _, err = run(capsys, "track", EXAMPLES / "circular.yaml", "--points", 3, "--out", out_dir, "--no-progress")
+    code, _, err = run(capsys, "track", coarse(EXAMPLES / "circular.yaml", tmp_path), "--points", 3, "--out", out_dir, "--no-progress")
     assert code == 0, err
     html = out_dir / "animation.html"
     assert html.is_file() and html.stat().st_size > 1000
@@ -343,7 +344,7 @@ def test_track_resume_after_metrics_lost_its_last_row_solves_it_again_and_says_o
     out_dir = tmp_path / "circ"
     argv = [
         "track",
-        EXAMPLES / "circular.yaml",
+        coarse(EXAMPLES / "circular.yaml", tmp_path),
         "--points",
         3,
         "--out",
@@ -370,7 +371,7 @@ def test_view_of_a_folder_with_a_truncated_row_writes_the_consistent_points_and_
         run(
             capsys,
             "track",
-            EXAMPLES / "circular.yaml",
+            coarse(EXAMPLES / "circular.yaml", tmp_path),
             "--points",
             3,
             "--out",

@@ -8,6 +8,7 @@ from pathlib import Path
 from types import SimpleNamespace
 
 import pytest
+from task_support import coarse
 from tracking_support import hand_built
 
 from coopik.cli import commands as cli
@@ -75,7 +76,7 @@ def test_report_says_whether_every_point_was_found_and_lists_those_that_were_not
 def test_a_model_of_primitives_is_tracked_and_exported_without_the_mesh_reader(tmp_path):
     probe = (
         "import sys; from coopik import cli; "
-        f"code = cli.main(['track', {str(EXAMPLES / 'circular.yaml')!r}, '--points', '3', '--algorithm', 'lm', "
+        f"code = cli.main(['track', {str(coarse(EXAMPLES / 'circular.yaml', tmp_path))!r}, '--points', '3', '--algorithm', 'lm', "
         f"'--out', {str(tmp_path / 'run')!r}, '--no-progress', '--no-plots']); "
         "print(code, 'trimesh' in sys.modules)"
     )
@@ -102,7 +103,7 @@ def test_the_largest_joint_step_is_between_consecutive_points_and_the_move_from_
 def test_a_run_with_collision_avoidance_on_a_model_without_geometry_says_nothing_is_checked(capsys, tmp_path):
     text = (EXAMPLES / "planar_bases.yaml").read_text().replace("../models/", f"{EXAMPLES.parent}/models/")
     text = text.replace(
-        "  path: {type: circular, points: 200}\n", "  path: {type: circular, points: 3}\n  collision: true\n"
+        "  path: {type: circular, points: 200}\n", "  path: {type: circular, points: 3}\n  collision: true\n  max_step: false\n"
     )
     task = tmp_path / "task.yaml"
     task.write_text(text)

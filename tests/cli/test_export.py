@@ -30,6 +30,9 @@ def _task(tmp_path: Path, example: str, timing: dict | None) -> Path:
     """``example`` with ``timing`` as its task.timing (None: as shipped), written beside the test."""
     data = yaml.safe_load((EXAMPLES / example).read_text())
     data.pop("output", None)
+    # a few points of a whole path are steps larger than the default allowed step: the files, not
+    # the continuity (tests/run/test_continuity.py), are what is tested here
+    data["task"]["max_step"] = False
     if timing is not None:
         data["task"]["timing"] = timing
     path = tmp_path / example

@@ -18,7 +18,7 @@ def cache_dir(tmp_path, monkeypatch):
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
     monkeypatch.setattr(numba.config, "CACHE_DIR", str(tmp_path))
     calls = []
-    monkeypatch.setattr("coopik.run.ik.warm_up", lambda robot, algorithm, goals=None: calls.append(algorithm))
+    monkeypatch.setattr("coopik.run.checks.warm_up", lambda robot, algorithm, goals=None: calls.append(algorithm))
     return calls
 
 

@@ -15,6 +15,7 @@ from coopik import paper
 from coopik.exceptions import ResultsError
 from coopik.goals import Orientation
 from coopik.report import tracking_figures
+from coopik.report.canvas import FLOOR_LABEL
 from coopik.run.checkpoint import open_output, summary_text
 from coopik.run.result_files import CHECKSUMS, METRICS, SUMMARY, metric_columns, read_run
 
@@ -198,17 +199,22 @@ def test_a_run_saved_without_goals_is_not_resumed_with_goals(tmp_path):
 def test_the_errors_plot_has_an_orientation_and_a_clearance_panel_when_the_run_has_them(tmp_path):
     labels = lambda fig: [ax.get_ylabel() for ax in fig.axes]  # noqa: E731
     plain = tracking_figures(hand_built(5))["tracking_errors.png"]
-    assert labels(plain) == ["position error [m]", "||x(k) − x(k−1)||", "solve time [ms]"]
+    assert labels(plain) == [
+        "position error [m]",
+        "joint motion\n[m and rad, one norm]",  # hand_built's joints have no known unit
+        "time per point [ms]",
+    ]
     result = with_goals(5)
     fig = tracking_figures(result)["tracking_errors.png"]
     assert labels(fig)[:3] == ["position error [m]", "orientation error [rad]", "clearance [m]"]
     orientation, clearance = fig.axes[1], fig.axes[2]
-    assert orientation.get_yscale() == "log" and len(orientation.get_lines()) == 2  # e1 and its tolerance; e2 free
-    assert orientation.get_legend().get_title().get_text() == "free: b"
+    drawn = [line.get_label() for line in orientation.get_lines() if len(line.get_xdata()) and line.get_label() != FLOOR_LABEL]
+    assert orientation.get_yscale() == "log" and drawn == ["e0 (a)", "tolerance"]  # b is free: no line
+    assert "free: b" in [t.get_text() for t in orientation.get_legend().get_texts()]
     asked = [line for line in clearance.get_lines() if line.get_linestyle() == "--"]
     assert len(asked) == 1 and asked[0].get_ydata()[0] == CLEARANCE
     marked = clearance.collections[0].get_offsets()
-    np.testing.assert_array_equal(np.asarray(marked)[:, 0], [1, 2])  # k of the points too close
+    np.testing.assert_array_equal(np.asarray(marked)[:, 0], [0, 1])  # k (from 0) of the points too close
     only = tracking_figures(with_goals(5, orientation=False))["tracking_errors.png"]
     assert labels(only)[1] == "clearance [m]" and len(only.axes) == 4
     fig.savefig(tmp_path / "errors.png")

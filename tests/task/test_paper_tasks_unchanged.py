@@ -3,6 +3,9 @@
 The digests were taken from ``coopik track examples/tasks/<task>.yaml --points 5`` at commit
 c811391 (before collision avoidance was on by default): the bytes of ``trajectory.csv``, and
 of ``metrics.csv`` without its ``time`` and ``crc32`` columns (the wall time differs per run).
+Five points of a whole path are steps far larger than the default allowed step, so the copy
+tracked here judges no continuity (``max_step: false``), as nothing did at c811391; the paper's
+200-point tasks have no jump (their largest joint step is 0.011).
 """
 
 from __future__ import annotations
@@ -12,6 +15,7 @@ import hashlib
 from pathlib import Path
 
 import pytest
+import yaml
 
 from coopik.cli import commands as cli
 from coopik.task import load_task
@@ -55,7 +59,12 @@ def test_the_papers_task_says_collision_false(name):
 @pytest.mark.parametrize("name", sorted(BEFORE))
 def test_the_papers_task_writes_the_same_bytes_as_before(name, tmp_path):
     out = tmp_path / name
-    args = [str(EXAMPLES / f"{name}.yaml"), "--points", "5", "--out", str(out), "--no-html", "--no-plots"]
+    data = yaml.safe_load((EXAMPLES / f"{name}.yaml").read_text())
+    data.pop("output")
+    data["task"]["max_step"] = False
+    task = tmp_path / f"{name}.yaml"
+    task.write_text(yaml.safe_dump(data))
+    args = [str(task), "--points", "5", "--out", str(out), "--no-html", "--no-plots"]
     status = cli.main(["track", *args, "--no-progress"])
     assert status == 0
     assert _digests(out) == BEFORE[name]

@@ -50,7 +50,12 @@ def _problems(tmp_path, goals: str, base: str = BASE):
 def test_a_task_without_goals_asks_for_none(tmp_path):
     task = load_task(write(tmp_path, BASE))
     assert task.task.orientation is None and task.task.collision is None
-    assert task.goal_options(task.build_robot()) == {"orientation": None, "collision": None}
+    assert task.goal_options(task.build_robot()) == {
+        "orientation": None,
+        "collision": None,
+        "max_step": None,
+        "planner": "multistart",
+    }
 
 
 def test_orientation_targets_are_orientations_master_first_and_null_is_free(tmp_path):
