@@ -19,6 +19,12 @@ def youbot_pair() -> coopik.CooperativeRobot:
 
 
 @pytest.fixture(scope="module")
+def free_heading_pair() -> coopik.CooperativeRobot:
+    """The two youBots with their bases' heading unbounded (the xacro's ``base_heading:=continuous``)."""
+    return coopik.CooperativeRobot.youbots(xacro_args={"base_heading": "continuous"})
+
+
+@pytest.fixture(scope="module")
 def youbot_collision(youbot_pair):
     """The pair's collision model with its shipped SRDF's pairs disabled, built once per module."""
     from coopik.model.collision import CollisionModel

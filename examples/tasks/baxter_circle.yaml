@@ -20,6 +20,14 @@ task:
     right_w1: 0.9
   # 0.05 m around (0.72, 0.375), 0.05 m below the base frame (baxter's base is at its torso)
   path: {type: circular, points: 24, center: [0.72, 0.375], radius: 0.05, z: -0.05}
+  # Baxter ships no SRDF: these pairs are closer than the clearance in each of 2000 random
+  # configurations (CollisionModel.always_colliding), the torso's fitted box reaching the shoulders
+  collision:
+    disabled:
+      - [torso, left_lower_shoulder]
+      - [torso, left_upper_elbow]
+      - [torso, right_lower_shoulder]
+      - [torso, right_upper_elbow]
 
 output:
   dir: ../../results/baxter_circle

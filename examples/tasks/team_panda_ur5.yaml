@@ -18,6 +18,10 @@ task:
     ur_elbow_joint: 1.6
     ur_wrist_1_joint: -0.4
   path: {type: circular, points: 24, center: [0.55, 0.0], radius: 0.05, z: 0.25}
+  # the UR's base and upper arm are closer than the clearance in each of 2000 random
+  # configurations (CollisionModel.always_colliding): the model ships no SRDF that disables them
+  collision:
+    disabled: [[ur_base_link, ur_upper_arm_link]]
 
 output:
   dir: ../../results/team_panda_ur5

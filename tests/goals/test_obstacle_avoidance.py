@@ -43,7 +43,10 @@ def test_a_box_across_the_bases_path_and_the_bar_keep_the_clearance_by_coal_or_a
     assert kept.min() >= DEFAULT_CLEARANCE - 1e-9
     assert kept[:, box].min() >= DEFAULT_CLEARANCE - 1e-9 and kept[:, bar].min() >= DEFAULT_CLEARANCE - 1e-9
     np.testing.assert_array_less(res.clearance[res.found], reference[res.found].min(axis=1) + 1e-9)
-    assert np.all(res.clearance[~res.found & (res.errors.max(axis=1) < 1e-9)] < DEFAULT_CLEARANCE)
+    # a point on target that is not found keeps no clearance, or is reached only by a jump (12
+    # points of the path are steps of up to 0.3 m)
+    on_target = ~res.found & (res.errors.max(axis=1) < 1e-9) & (res.jump_joint < 0)
+    assert np.all(res.clearance[on_target] < DEFAULT_CLEARANCE)
     # the box is in the way: tracked without avoidance, the bases come closer to it than the clearance
     plain = coopik.track_object(youbot_pair, poses, GRASPS, paper.x0(1), progress=False, collision=False)
     assert _coal(youbot_pair, plain.x, poses, **bodies)[0][:, box].min() < DEFAULT_CLEARANCE
@@ -52,11 +55,12 @@ def test_a_box_across_the_bases_path_and_the_bar_keep_the_clearance_by_coal_or_a
 @pytest.mark.slow
 def test_by_default_two_youbots_03_m_apart_no_longer_overlap_at_a_found_point(youbot_pair):
     path, relative = coopik.paths.circular(6), 0.6 * paper.RELATIVE  # the grippers 0.3 m apart
-    res = coopik.track_path(youbot_pair, path, relative, paper.x0(1), progress=False)
+    # six points of a circle are jumps; judged, the planner would replan both runs from other starts
+    res = coopik.track_path(youbot_pair, path, relative, paper.x0(1), progress=False, max_step=False)
     goals = resolve_goals(youbot_pair, algorithm="hybrid")
     assert res.goals["collision_note"] == goals.note and res.clearance is not None
     reference = goals.collision.reference_distances(res.x)
     assert res.found.any() and reference[res.found].min() >= DEFAULT_CLEARANCE - 1e-9
-    off = coopik.track_path(youbot_pair, path, relative, paper.x0(1), progress=False, collision=False)
+    off = coopik.track_path(youbot_pair, path, relative, paper.x0(1), progress=False, collision=False, max_step=False)
     assert off.clearance is None and off.goals is None
     assert goals.collision.reference_distances(off.x).min() < 0.0  # the links overlap without it

@@ -86,11 +86,13 @@ def test_a_full_gripper_rotation_is_reached_exactly(youbot_pair) -> None:
     np.testing.assert_allclose(robot.placements(sol.x)[1][0, 0], target, atol=1e-9)
 
 
-def test_grippers_facing_along_the_object_y_axis_turn_with_the_rose_bar(youbot_pair) -> None:
-    poses = from_path(coopik.paths.rose(60), yaw="tangent")
-    result = _carry_facing(youbot_pair, poses)
+def test_grippers_facing_along_the_object_y_axis_turn_with_the_rose_bar(free_heading_pair) -> None:
+    # the tangent turns three times: only bases whose heading is unbounded follow it without a jump,
+    # and at 60 points the bases swing 0.2-0.35 m per point round the petals' tips (120: 0.2 at most)
+    poses = from_path(coopik.paths.rose(120), yaw="tangent")
+    result = _carry_facing(free_heading_pair, poses)
     assert result.found.all() and result.orientation_errors.max() < 1e-9
-    _, rot = youbot_pair.placements(result.x)
+    _, rot = free_heading_pair.placements(result.x)
     np.testing.assert_allclose(rot[:, 1, :, 2], poses.rotations[:, :, 1], atol=1e-9)
 
 

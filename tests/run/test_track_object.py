@@ -16,9 +16,10 @@ BAR = [[0.0, 0.25, 0.0], [0.0, -0.25, 0.0]]  # the grippers at the bar's ends, o
 REPO_TASK = Path(__file__).resolve().parents[2] / "examples" / "tasks" / "rose_object.yaml"
 
 
-def test_a_bar_carried_along_the_rose_turning_with_its_tangent_reaches_every_point(youbot_pair) -> None:
+def test_a_bar_carried_along_the_rose_turning_with_its_tangent_reaches_every_point(free_heading_pair) -> None:
+    # the tangent turns three times: only bases whose heading is unbounded follow it without a jump
     rose = poses.from_path(coopik.paths.rose(200), yaw="tangent")
-    res = coopik.track_object(youbot_pair, rose, BAR, paper.x0(1), progress=False)
+    res = coopik.track_object(free_heading_pair, rose, BAR, paper.x0(1), progress=False)
     assert res.found.all() and res.errors.max() <= 1e-6
     targets = poses.grasp_targets(rose, BAR)
     np.testing.assert_allclose(res.positions, targets, atol=1e-6)

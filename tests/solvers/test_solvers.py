@@ -108,7 +108,8 @@ def test_lm_from_x_prev_on_its_limits_reaches_its_own_targets_inside_the_bounds(
     P = youbot_pair.positions(X)
     margin = LMSettings().margin
     for k in range(X.shape[0]):
-        sol = coopik.solve_ik(youbot_pair, P[k, 0], P[k, 1:] - P[k, 0], X[k], algorithm="lm", rng=k)
+        # random configurations on their limits may overlap themselves: the bounds, not collision, are tested
+        sol = coopik.solve_ik(youbot_pair, P[k, 0], P[k, 1:] - P[k, 0], X[k], algorithm="lm", rng=k, collision=False)
         assert sol.found, k
         assert _margin_inside(youbot_pair, sol.x) >= margin * (1 - 1e-6), k
 

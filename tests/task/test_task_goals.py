@@ -260,7 +260,12 @@ def test_circle_facing_runs_with_its_targets_and_reports_the_orientation_errors(
 
 def test_circle_collision_runs_with_its_clearance_and_reports_it(tmp_path):
     job, result = _track(EXAMPLES / "circle_collision.yaml", tmp_path / "run")
-    assert job.goals == {"orientation": None, "collision": CollisionSettings(clearance=0.02)}
+    assert job.goals == {
+        "orientation": None,
+        "collision": CollisionSettings(clearance=0.02),
+        "max_step": None,
+        "planner": "multistart",
+    }
     assert result.completed == 3 and result.clearance.shape == (3,) and result.orientation_errors is None
     assert np.isfinite(result.clearance).all()
     assert result.asked_clearance == 0.02

@@ -5,9 +5,11 @@ Every pair of objects on different joints is checked, except:
 - objects on the same joint: they are rigidly attached (links joined by fixed joints included);
 - adjacent objects: on a joint and on its nearest ancestor joint that carries geometry (joints
   whose links have none, such as the x and y joints of a planar base, are looked through), as
-  their links touch at the joint by construction. Geometry fixed in the world (the world's
-  links, and the links of locked joints, which are welded to it) is adjacent to nothing: it is
-  checked against everything that moves (disable the pair with a link bolted to it by name);
+  their links touch at the joint by construction. A chain that hangs from the world (a fixed
+  arm's first joint, Baxter's shoulders on its torso) is adjacent, at its first joint carrying
+  geometry, to the nearest world link with geometry it is bolted to (through fixed joints). Other
+  geometry fixed in the world (the world's links, the links of locked joints, obstacles) is
+  checked against everything that moves (disable a pair by name);
 - disabled link pairs: given as ``(link_a, link_b)`` names, or read from an SRDF file's
   ``<disable_collisions link1="..." link2="..."/>`` entries (the MoveIt convention), for links
   that overlap in every configuration or can never meet.
@@ -37,6 +39,7 @@ __all__ = [
     "CollisionPair",
     "collision_pairs",
     "adjacent_joints",
+    "world_adjacent",
     "parse_srdf",
     "read_srdf",
 ]
@@ -116,6 +119,35 @@ def adjacent_joints(model: pin.Model, joints: Iterable[int]) -> set[frozenset[in
     return adjacent
 
 
+def world_adjacent(model: pin.Model, objects: Sequence[CollisionObject]) -> set[tuple[int, str]]:
+    """``(joint, link)`` pairs: a joint carrying geometry whose chain hangs from the world, and the
+    world link with geometry nearest to it below (through fixed joints), if any.
+    """
+    world_links = {o.link for o in objects if o.joint == 0}
+    carrying = {o.joint for o in objects}
+    out = set()
+    for j in carrying:
+        if j == 0:
+            continue
+        top, p = j, model.parents[j]
+        while p != 0:  # through the joints without geometry (a planar base's x and y) to the world
+            if p in carrying:
+                break
+            top, p = p, model.parents[p]
+        if p != 0:
+            continue  # adjacent to a moving joint (adjacent_joints)
+        frame = model.frames[model.getFrameId(model.names[top], pin.FrameType.JOINT)].parentFrame
+        while True:  # the body the chain is bolted to, then down the fixed joints to the root
+            f = model.frames[frame]
+            if f.type == pin.FrameType.BODY and f.name in world_links:
+                out.add((j, f.name))
+                break
+            if frame == 0 or f.parentFrame == frame:
+                break
+            frame = f.parentFrame
+    return out
+
+
 def _disabled_links(model: pin.Model, disabled: Iterable[Sequence[str]]) -> set[frozenset[str]]:
     links = [f.name for f in model.frames if f.type == pin.FrameType.BODY]
     known = set(links)
@@ -151,10 +183,13 @@ def collision_pairs(
     entries = list(disabled) + (read_srdf(srdf) if srdf is not None else [])
     off = _disabled_links(model, entries)
     adjacent = adjacent_joints(model, (o.joint for o in objects))
+    bolted = world_adjacent(model, objects)
     pairs = []
     for i, a in enumerate(objects):
         for b in objects[i + 1 :]:
             if a.joint == b.joint or frozenset((a.joint, b.joint)) in adjacent:
+                continue
+            if (a.joint, b.link) in bolted or (b.joint, a.link) in bolted:
                 continue
             if frozenset((a.link, b.link)) in off:
                 continue

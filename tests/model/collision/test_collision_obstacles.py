@@ -40,7 +40,8 @@ def _obstacle(kind: str, rng: np.random.Generator, mesh: str) -> Obstacle:
 @pytest.fixture(scope="module")
 def mesh_file(tmp_path_factory) -> str:
     path = tmp_path_factory.mktemp("mesh") / "crate.stl"
-    trimesh.creation.box((0.3, 0.2, 0.1)).union(trimesh.creation.icosphere(radius=0.09)).export(path)
+    # two shells in one file (a union would need a boolean backend trimesh does not bring)
+    trimesh.util.concatenate([trimesh.creation.box((0.3, 0.2, 0.1)), trimesh.creation.icosphere(radius=0.09)]).export(path)
     return str(path)
 
 

@@ -139,3 +139,14 @@ def test_links_two_joints_apart_with_geometry_between_them_are_checked(tmp_path)
     urdf = _chain_urdf(tmp_path, {"l1": True, "l2": True, "l3": True, "l4": True})
     robot = coopik.CooperativeRobot.from_file(urdf, ["l4"])
     assert _links(CollisionModel(robot)) == {frozenset(p) for p in (("l1", "l3"), ("l1", "l4"), ("l2", "l4"))}
+
+
+def test_a_chain_bolted_to_the_world_is_adjacent_to_its_mount_and_checked_against_the_rest(tmp_path):
+    # a fixed arm: the world link "base" has geometry; l1 touches it at j1, l2 and l3 do not
+    urdf = _chain_urdf(tmp_path, {"l1": True, "l2": True, "l3": True})
+    box = '<collision><geometry><box size="0.05 0.05 0.05"/></geometry></collision>'
+    urdf.write_text(urdf.read_text().replace('<link name="base"/>', f'<link name="base">{box}</link>'))
+    robot = coopik.CooperativeRobot.from_file(urdf, ["l3"])
+    pairs = CollisionModel(robot).pairs
+    assert {frozenset(p.links) for p in pairs} == {frozenset(p) for p in (("base", "l2"), ("base", "l3"), ("l1", "l3"))}
+    assert {p.kind for p in pairs if "base" in p.links} == {WORLD}
