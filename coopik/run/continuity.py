@@ -8,8 +8,8 @@ wherever the robots start, not a point of the path.
 
 The allowed step per decision variable comes from :data:`DEFAULT_MAX_STEP` (per kind: angles
 [rad] and lengths [m]), overridden per kind or per joint name (``max_step={"angle": 0.3,
-"mm1_base_theta": 1.0}``), or from the velocity limits times the time between points when the
-motion is timed (:func:`velocity_limited_steps`).
+"mm1_base_theta": 1.0}``). A timed task is judged by the same steps: its times come from
+:func:`coopik.retime` after tracking, which slows the motion to the limits rather than jump.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from coopik.exceptions import SettingsError
 if TYPE_CHECKING:
     from coopik.model.robot import CooperativeRobot
 
-__all__ = ["DEFAULT_MAX_STEP", "StepLimits", "Jumps", "step_limits", "find_jumps", "velocity_limited_steps"]
+__all__ = ["DEFAULT_MAX_STEP", "StepLimits", "Jumps", "step_limits", "find_jumps"]
 
 # The largest step between consecutive path points, per kind of decision variable. The paper's
 # paths move every joint by at most 0.011 per point; the jumps this catches are 3-6 rad.
@@ -97,18 +97,6 @@ def step_limits(robot: CooperativeRobot, max_step: Mapping[str, float] | bool | 
         if name in spec:
             allowed[j] = spec[name]
     return StepLimits(allowed, spec)
-
-
-def velocity_limited_steps(velocity: np.ndarray, dt: float, floor: StepLimits | None = None) -> np.ndarray:
-    """(D,) the steps the velocity limits allow in ``dt`` seconds [m or rad], at least ``floor``'s.
-
-    Args:
-        velocity: (D,) each variable's velocity limit [m/s or rad/s].
-        dt: the time between two points [s].
-        floor: limits that hold anyway (None: none).
-    """
-    steps = np.asarray(velocity, dtype=float) * float(dt)
-    return steps if floor is None else np.maximum(steps, floor.allowed)
 
 
 def find_jumps(x: np.ndarray, before: np.ndarray | None, allowed: np.ndarray) -> Jumps:
