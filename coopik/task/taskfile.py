@@ -9,8 +9,6 @@ failure is a :class:`~coopik.exceptions.TaskError` naming the file, the line and
 
 from __future__ import annotations
 
-import math
-import numbers
 from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -31,8 +29,8 @@ from coopik.exceptions import (
 from coopik.model.shipped import SHIPPED, shipped_model
 from coopik.paths.schema import Spec
 from coopik.run.continuity import step_limits
-from coopik.task import goals, timing
-from coopik.task.errors import Loc, line_of, short, task_error, validated
+from coopik.task import goals, initial, timing
+from coopik.task.errors import Loc, line_of, task_error, validated
 from coopik.task.schema import OutputSpec, RobotSpec, SolverSpec, TaskSpec
 from coopik.task.sizes import run_bytes_per_point, run_size_problem
 
@@ -294,39 +292,7 @@ class Task(Spec):
         if problem is not None:
             raise self._error(*problem)
         self._check_solver_bounds(robot)
-        init = self.task.initial
-        lower, upper = robot.bounds
-        x = robot.neutral
-        where: dict[int, Loc] = {}  # decision-variable index -> the field that set it
-        if isinstance(init, list):
-            if len(init) != robot.dof:
-                raise self._error(
-                    ("task", "initial"),
-                    f"expected {robot.dof} numbers, one per decision variable "
-                    f"({', '.join(robot.joint_names)}), got {len(init)}",
-                )
-            x = np.array(init, dtype=np.float64)
-            where = {i: ("task", "initial", i) for i in range(robot.dof)}
-        elif isinstance(init, dict):
-            unknown = [name for name in init if name not in robot.joint_names]
-            if unknown:
-                raise self._error(
-                    ("task", "initial", unknown[0]),
-                    f"unknown joint {unknown[0]!r}; robot.joint_names are: {', '.join(robot.joint_names)}",
-                )
-            for name, value in init.items():
-                i = robot.joint_names.index(name)
-                x[i] = value
-                where[i] = ("task", "initial", name)
-        outside = np.flatnonzero((x < lower) | (x > upper))
-        if outside.size:
-            i = int(outside[0])
-            raise self._error(
-                where.get(i, ("task", "initial")),
-                f"{float(x[i])!r} for joint {robot.joint_names[i]} is outside its bounds "
-                f"[{float(lower[i])!r}, {float(upper[i])!r}] (robot.bounds)",
-            )
-        return x
+        return initial.initial_vector(self, robot)
 
     def orientation_targets(self) -> list[Orientation | None] | None:
         """``task.orientation``: one :class:`~coopik.goals.Orientation` (None: free) per end-effector, or None."""
@@ -447,7 +413,7 @@ class Task(Spec):
                 ("task", "relative"),
                 "with task.object the offsets come from its grasps: leave task.relative out",
             )
-        self.task.initial = self._normalized_initial(self.task.initial)
+        self.task.initial = initial.normalized(self, self.task.initial)
         problems = goals.goal_problems(self)
         if problems:
             raise task_error(self._display, [(loc, line_of(self._nodes, loc), text) for loc, text in problems])
@@ -471,28 +437,6 @@ class Task(Spec):
             looks_like_file = path.suffix in (".urdf", ".xacro") or len(path.parts) > 1
             if looks_like_file and not isinstance(self._model_file(model), Path):  # type: ignore[arg-type]
                 raise self._error(loc, f"robot description file not found: {self.folder / path.expanduser()}")
-
-    def _normalized_initial(self, init: Any) -> Any:
-        expected = "'neutral', a list of numbers (one per decision variable) or a mapping joint name -> number"
-        if isinstance(init, str):
-            if init != "neutral":
-                raise self._error(("task", "initial"), f"expected {expected}, got {short(init)}")
-            return init
-        if isinstance(init, list):
-            return [self._initial_number(v, ("task", "initial", i)) for i, v in enumerate(init)]
-        if isinstance(init, dict):
-            out = {}
-            for name, value in init.items():
-                if not isinstance(name, str):
-                    raise self._error(("task", "initial", name), f"joint names must be text, got {name!r}")
-                out[name] = self._initial_number(value, ("task", "initial", name))
-            return out
-        raise self._error(("task", "initial"), f"expected {expected}, got {short(init)}")
-
-    def _initial_number(self, value: Any, loc: Loc) -> float:
-        if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
-            raise self._error(loc, f"expected a finite number [m or rad], got {short(value)}")
-        return float(value)
 
 
 def validate(
