@@ -1,7 +1,8 @@
 """Are the shipped example tasks collision-free? Each one, a few points, checked by coal on the true shapes.
 
 For every ``examples/tasks/*.yaml``: the task is run as ``coopik track`` runs it (its own
-algorithm, goals, obstacles and object shape), on its first ``--points`` points. Where the model
+algorithm, goals, obstacles and object shape), on all its points, or on ``--points`` points along its
+path for a quick look. Where the model
 has collision geometry, coal's signed distance of every checked pair's true collision shapes
 (cylinders and meshes, not the kernels' primitives; the held object at each point's pose) is
 computed at every solved point, with the task's own collision model where avoidance is on and
@@ -12,7 +13,7 @@ points closer than the clearance (by coal). The check's claim, printed as PASS o
 task with avoidance on: no *found* point is closer than the clearance by coal. The paper's
 tasks (``collision: false``) are reported, not judged.
 
-Run:  python benchmarks/check_examples_collision.py [--points 5] [--only NAME ...]
+Run:  python benchmarks/check_examples_collision.py [--points N] [--only NAME ...]
 """
 
 from __future__ import annotations
@@ -34,8 +35,10 @@ from coopik.task import load_task
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "tasks"
 
 
-def check(file: Path, points: int) -> str:
-    task = load_task(file).with_overrides(points=points)
+def check(file: Path, points: int | None) -> str:
+    task = load_task(file)
+    if points is not None:
+        task = task.with_overrides(points=points)
     robot = task.build_robot()
     options = task.goal_options(robot)
     poses = task.object_poses()
@@ -86,10 +89,11 @@ def check(file: Path, points: int) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--points", type=int, default=5, help="points per task (default 5)")
+    parser.add_argument("--points", type=int, default=None, help="points per task (default: the task's own)")
     parser.add_argument("--only", nargs="*", help="task names (default: every example)")
     args = parser.parse_args()
-    print(f"check_examples_collision: {args.points} points per task; load average {os.getloadavg()[0]:.1f}")
+    per_task = "each task's own points" if args.points is None else f"{args.points} points per task"
+    print(f"check_examples_collision: {per_task}; load average {os.getloadavg()[0]:.1f}")
     for file in sorted(EXAMPLES.glob("*.yaml")):
         if args.only and file.stem not in args.only:
             continue
