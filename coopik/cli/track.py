@@ -194,14 +194,29 @@ def run(args, job: TrackJob, live: Live):
 
 
 # [s] a first compile when this machine has none on record: the CPU time of lm's three drivers and of
-# sde's on the project's 2-core machine (36 + 2 + 7 s and 10 s, split by driver); a busy machine takes longer
-_FIRST_COMPILE = {"local": 45.0, "global": 10.0}
+# sde's on the project's 2-core machine (36 + 2 + 7 s and 10 s, split by driver), and of the clearance
+# rows the local drivers add with collision avoidance (116 s for precise_circle cold, less the rest);
+# a busy machine takes longer
+_FIRST_COMPILE = {"local": 45.0, "global": 10.0, "collision": 60.0}
+
+
+def _rows(job: TrackJob) -> list[str]:
+    """The goal rows the run's kernels specialise for: ``orientation``, ``collision`` (on by default)."""
+    goals = job.goals
+    collision = goals.get("collision")
+    if collision is None and (goals.get("obstacles") or goals.get("object_shape")):
+        collision = True
+    if collision is None and job.robot is not None:
+        from coopik.goals import collision_default
+
+        collision = collision_default(job.robot, job.algorithm)[0]
+    rows = ["collision"] if collision not in (None, False) else []
+    return (["orientation"] if goals.get("orientation") is not None else []) + rows
 
 
 def _compile_key(job: TrackJob) -> str:
     """What a run compiles: its algorithm and the goal rows its kernels specialise for."""
-    rows = ("collision", "orientation")  # the options that add rows (obstacles ride with collision)
-    return "+".join([job.algorithm, *(name for name in rows if job.goals.get(name) is not None)])
+    return "+".join([job.algorithm, *sorted(_rows(job))])
 
 
 def _entry_points(job: TrackJob) -> tuple[list, float]:
@@ -213,9 +228,10 @@ def _entry_points(job: TrackJob) -> tuple[list, float]:
         return [get(job.algorithm).drive], _FIRST_COMPILE["global"]
     entries = [lm_loops.local_track, lm_loops.local_run, lm_loops.local_checked]
     rescue = getattr(job.settings, "global_algorithm", None)  # hybrid's global search
+    local = _FIRST_COMPILE["local"] + (_FIRST_COMPILE["collision"] if "collision" in _rows(job) else 0.0)
     if rescue is None:
-        return entries, _FIRST_COMPILE["local"]
-    return entries + [get(rescue).drive], _FIRST_COMPILE["local"] + _FIRST_COMPILE["global"]
+        return entries, local
+    return entries + [get(rescue).drive], local + _FIRST_COMPILE["global"]
 
 
 def _compile_first(job: TrackJob) -> tuple[float, bool] | None:

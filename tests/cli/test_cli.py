@@ -122,7 +122,15 @@ def test_urdf_on_a_broken_xacro_prints_a_one_line_message(capsys, tmp_path):
 def test_track_circular_5_points_exits_0_and_writes_the_results(capsys, tmp_path):
     out_dir = tmp_path / "circ"
     code, out, err = run(
-        capsys, "track", coarse(EXAMPLES / "circular.yaml", tmp_path), "--points", 5, "--out", out_dir, "--no-html", "--no-progress"
+        capsys,
+        "track",
+        coarse(EXAMPLES / "circular.yaml", tmp_path),
+        "--points",
+        5,
+        "--out",
+        out_dir,
+        "--no-html",
+        "--no-progress",
     )
     assert code == 0, err
     for name in ("trajectory.csv", "metrics.csv", "summary.json"):
@@ -159,7 +167,9 @@ def test_track_overrides_seed_and_algorithm(capsys, tmp_path):
 
 def test_track_writes_animation_html_without_no_html(capsys, tmp_path):
     out_dir = tmp_path / "anim"
-    code, _, err = run(capsys, "track", coarse(EXAMPLES / "circular.yaml", tmp_path), "--points", 3, "--out", out_dir, "--no-progress")
+    code, _, err = run(
+        capsys, "track", coarse(EXAMPLES / "circular.yaml", tmp_path), "--points", 3, "--out", out_dir, "--no-progress"
+    )
     assert code == 0, err
     html = out_dir / "animation.html"
     assert html.is_file() and html.stat().st_size > 1000

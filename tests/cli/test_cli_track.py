@@ -103,7 +103,8 @@ def test_the_largest_joint_step_is_between_consecutive_points_and_the_move_from_
 def test_a_run_with_collision_avoidance_on_a_model_without_geometry_says_nothing_is_checked(capsys, tmp_path):
     text = (EXAMPLES / "planar_bases.yaml").read_text().replace("../models/", f"{EXAMPLES.parent}/models/")
     text = text.replace(
-        "  path: {type: circular, points: 200}\n", "  path: {type: circular, points: 3}\n  collision: true\n  max_step: false\n"
+        "  path: {type: circular, points: 200}\n",
+        "  path: {type: circular, points: 3}\n  collision: true\n  max_step: false\n",
     )
     task = tmp_path / "task.yaml"
     task.write_text(text)

@@ -56,3 +56,14 @@ def test_a_cached_run_says_nothing_and_compiles_nothing_before_the_bar(cache_dir
     # the same solver with a clearance row: another specialisation, not compiled yet
     assert step._compile_first(_job("lm", collision=object())) is not None
     assert "compiling the solver's kernels once" in capsys.readouterr().out
+
+
+def test_the_compile_key_counts_the_clearance_rows_collision_turns_on_by_default(youbot_pair):
+    job = _job("hybrid")
+    job.robot = youbot_pair  # has collision geometry: avoidance is on unless the task says false
+    assert step._compile_key(job) == "hybrid+collision"
+    job.goals = {"orientation": None, "collision": False}
+    assert step._compile_key(job) == "hybrid"
+    job.robot, job.algorithm = youbot_pair, "sde"  # the paper's algorithms keep it off
+    job.goals = {"orientation": None, "collision": None}
+    assert step._compile_key(job) == "sde"

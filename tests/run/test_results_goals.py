@@ -208,7 +208,11 @@ def test_the_errors_plot_has_an_orientation_and_a_clearance_panel_when_the_run_h
     fig = tracking_figures(result)["tracking_errors.png"]
     assert labels(fig)[:3] == ["position error [m]", "orientation error [rad]", "clearance [m]"]
     orientation, clearance = fig.axes[1], fig.axes[2]
-    drawn = [line.get_label() for line in orientation.get_lines() if len(line.get_xdata()) and line.get_label() != FLOOR_LABEL]
+    drawn = [
+        line.get_label()
+        for line in orientation.get_lines()
+        if len(line.get_xdata()) and line.get_label() != FLOOR_LABEL
+    ]
     assert orientation.get_yscale() == "log" and drawn == ["e0 (a)", "tolerance"]  # b is free: no line
     assert "free: b" in [t.get_text() for t in orientation.get_legend().get_texts()]
     asked = [line for line in clearance.get_lines() if line.get_linestyle() == "--"]

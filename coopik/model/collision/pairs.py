@@ -120,8 +120,9 @@ def adjacent_joints(model: pin.Model, joints: Iterable[int]) -> set[frozenset[in
 
 
 def world_adjacent(model: pin.Model, objects: Sequence[CollisionObject]) -> set[tuple[int, str]]:
-    """``(joint, link)`` pairs: a joint carrying geometry whose chain hangs from the world, and the
-    world link with geometry nearest to it below (through fixed joints), if any.
+    """``(joint, link)``: a joint with geometry whose chain hangs from the world, and the world link it is mounted on.
+
+    The link is the nearest one with geometry below the chain's first joint, through fixed joints.
     """
     world_links = {o.link for o in objects if o.joint == 0}
     carrying = {o.joint for o in objects}

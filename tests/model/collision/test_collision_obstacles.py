@@ -41,7 +41,9 @@ def _obstacle(kind: str, rng: np.random.Generator, mesh: str) -> Obstacle:
 def mesh_file(tmp_path_factory) -> str:
     path = tmp_path_factory.mktemp("mesh") / "crate.stl"
     # two shells in one file (a union would need a boolean backend trimesh does not bring)
-    trimesh.util.concatenate([trimesh.creation.box((0.3, 0.2, 0.1)), trimesh.creation.icosphere(radius=0.09)]).export(path)
+    trimesh.util.concatenate([trimesh.creation.box((0.3, 0.2, 0.1)), trimesh.creation.icosphere(radius=0.09)]).export(
+        path
+    )
     return str(path)
 
 
