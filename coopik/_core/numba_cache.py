@@ -251,6 +251,7 @@ def _write_records(data: dict, shared: bool = False) -> None:
 
 _key: str | None = None  # the cache folder's key, once configured
 _kernel_files: frozenset[str] = frozenset()  # the files it covers
+_package: Path = Path(__file__).resolve().parents[1]  # where they are
 
 
 def _locator_class():
@@ -265,6 +266,12 @@ def _locator_class():
     class KeyedCacheLocator(UserProvidedCacheLocator):
         def get_source_stamp(self):
             return _key
+
+        @classmethod
+        def get_suitable_cache_subpath(cls, py_file):
+            # numba names the folder after a hash of the file's absolute path; the key covers every
+            # kernel's code, so clones and installs of the same code share one cache instead
+            return "_".join(Path(py_file).resolve().parent.relative_to(_package).parts) or "coopik"
 
         def get_disambiguator(self):
             # numba names the index file after the function's line too: an edit above it would

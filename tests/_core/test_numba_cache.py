@@ -122,27 +122,31 @@ print(sum(v.dot.stats.cache_hits.values()), sum(v.dot.stats.cache_misses.values(
 """
 
 
-@pytest.mark.slow
-def test_a_kernel_files_docstring_and_line_shifts_keep_its_cached_code(package: Path, tmp_path: Path):
+def _hits_and_misses(package: Path, cwd: Path, xdg: Path) -> list[str]:
+    """Load ``vectors.dot`` of the copy ``package`` in a fresh interpreter: its cache hits and misses."""
     import os
     import subprocess
     import sys
 
-    env = dict(os.environ, PYTHONPATH=str(package.parent), XDG_CACHE_HOME=str(tmp_path / "xdg"))
+    env = dict(os.environ, PYTHONPATH=str(package.parent), XDG_CACHE_HOME=str(xdg))
     env.pop("NUMBA_CACHE_DIR", None)
     env.pop("NUMBA_CACHE_LOCATOR_CLASSES", None)
+    run = subprocess.run(  # from cwd: the copy, not the checkout, is the coopik imported
+        [sys.executable, "-c", _LOAD_DOT.format(root=str(package))],
+        env=env,
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert run.returncode == 0, run.stderr
+    return run.stdout.split()
 
-    def hits_and_misses() -> str:
-        run = subprocess.run(  # from tmp_path: the copy, not the checkout, is the coopik imported
-            [sys.executable, "-c", _LOAD_DOT.format(root=str(package))],
-            env=env,
-            cwd=tmp_path,
-            capture_output=True,
-            text=True,
-            timeout=300,
-        )
-        assert run.returncode == 0, run.stderr
-        return run.stdout.split()
+
+@pytest.mark.slow
+def test_a_kernel_files_docstring_and_line_shifts_keep_its_cached_code(package: Path, tmp_path: Path):
+    def hits_and_misses() -> list[str]:
+        return _hits_and_misses(package, tmp_path, tmp_path / "xdg")
 
     assert hits_and_misses() == ["0", "1"]  # compiled
     assert hits_and_misses() == ["1", "0"]  # loaded
@@ -156,3 +160,12 @@ def test_a_kernel_files_docstring_and_line_shifts_keep_its_cached_code(package: 
     assert hits_and_misses() == ["1", "0"]  # loaded from the cache
     _edit(vectors, "return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]", "return b[0] * a[0] + a[1] * b[1] + a[2] * b[2]")
     assert hits_and_misses() == ["0", "1"]  # a kernel edit: compiled again
+
+
+@pytest.mark.slow
+def test_a_clone_of_the_same_code_elsewhere_loads_the_kernels_another_one_compiled(package: Path, tmp_path: Path):
+    other = tmp_path / "elsewhere" / "coopik"
+    shutil.copytree(package, other)
+    xdg = tmp_path / "xdg"
+    assert _hits_and_misses(package, tmp_path, xdg) == ["0", "1"]  # compiled
+    assert _hits_and_misses(other, other.parent, xdg) == ["1", "0"]  # another folder, the same code: loaded
