@@ -9,8 +9,13 @@ __all__ = ["axis_angles", "rotation_angles"]
 
 def axis_angles(tool_axes: np.ndarray, directions: np.ndarray) -> np.ndarray:
     """Angle [rad] between world tool axes and directions (..., 3), by atan2 (exact near 0 and pi)."""
-    cross = np.linalg.norm(np.cross(tool_axes, directions), axis=-1)
-    return np.arctan2(cross, np.sum(tool_axes * directions, axis=-1))
+    a, b = tool_axes, directions
+    # the cross product's components written out: np.cross costs ~20 us a call in axis handling
+    cx = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    cy = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    cz = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    dot = a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1] + a[..., 2] * b[..., 2]
+    return np.arctan2(np.sqrt(cx * cx + cy * cy + cz * cz), dot)
 
 
 def rotation_angles(rotations: np.ndarray, targets: np.ndarray) -> np.ndarray:
