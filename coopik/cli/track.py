@@ -197,7 +197,9 @@ def run(args, job: TrackJob, live: Live):
 # sde's on the project's 2-core machine (36 + 2 + 7 s and 10 s, split by driver), and of the clearance
 # rows the local drivers add with collision avoidance (116 s for precise_circle cold, less the rest);
 # a busy machine takes longer
-_FIRST_COMPILE = {"local": 45.0, "global": 10.0, "collision": 60.0}
+_FIRST_COMPILE = {"local": 45.0, "global": 10.0, "collision": 60.0, "rows": 30.0}
+# "rows": a new set of goal rows once the drivers are cached (carry_bar_circle's orientation rows
+# after precise_circle's collision rows: 32 s)
 
 
 def _rows(job: TrackJob) -> list[str]:
@@ -247,13 +249,21 @@ def _compile_first(job: TrackJob) -> tuple[float, bool] | None:
     entries, default = _entry_points(job)
     key = _compile_key(job)
     missing = not numba_cache.indexed(entries)
-    if not missing and numba_cache.recorded(key):
-        return None
-    seconds = numba_cache.compile_record(key) or default
+    if not missing and (_population(job) or numba_cache.recorded(key)):
+        return None  # a population driver has no goal rows: its index says it all
+    # the drivers cached, a local solver's new goal rows alone compile (recorded apart)
+    record = key if missing else f"{key}:rows"
+    seconds = numba_cache.compile_record(record) or (default if missing else _FIRST_COMPILE["rows"])
     print(f"compiling the solver's kernels once (about {seconds:.0f} s; cached afterwards)...", flush=True)
     begin = time.perf_counter()
     warm_up(job.robot, job.algorithm)  # the goals' rows compile in track_path's own warm-up
     return begin, missing
+
+
+def _population(job: TrackJob) -> bool:
+    from coopik.solvers import LocalSolver, get_solver
+
+    return not isinstance(get_solver(job.algorithm), LocalSolver)
 
 
 def _compiled(job: TrackJob, compiling: tuple[float, bool] | None) -> None:
@@ -261,8 +271,12 @@ def _compiled(job: TrackJob, compiling: tuple[float, bool] | None) -> None:
     if compiling is not None:
         from coopik._core import numba_cache
 
-        begin, timed = compiling
-        numba_cache.remember_compile(_compile_key(job), time.perf_counter() - begin if timed else None)
+        begin, missing = compiling
+        key = _compile_key(job)
+        seconds = time.perf_counter() - begin
+        numba_cache.remember_compile(key, seconds if missing else None)
+        if not missing:  # the rows' own time, for the next new set of rows' estimate
+            numba_cache.remember_compile(f"{key}:rows", seconds)
 
 
 def time_run(args, job: TrackJob, result) -> None:
@@ -287,11 +301,14 @@ def time_run(args, job: TrackJob, result) -> None:
     except InputError as err:
         raise TaskError(f"{job.task.source}: task.timing: {err}", file=job.task.source) from None
     written = [p.name for p in save_timing(job.out, motion)[:1]]
+    from coopik.motion.run_files import TIMING_PLOT
+
     if not args.no_plots:
-        from coopik.motion.run_files import TIMING_PLOT
         from coopik.report.timing_plot import plot_timing
 
         written.append(plot_timing(motion, job.out / TIMING_PLOT).name)
+    else:
+        _remove_earlier(job.out, (TIMING_PLOT,))
     cap = "" if motion.object_speed is None else f", object speed at most {motion.object_speed:g} m/s"
     counts = motion.summary()["limiting_counts"]
     top = max(counts, key=counts.get)
@@ -374,6 +391,15 @@ def summary_table(result) -> str:
     return "\n".join(rows)
 
 
+def _remove_earlier(folder: Path, names: tuple[str, ...]) -> None:
+    """Remove what an earlier run wrote in ``folder`` that this one does not write again (it describes that run)."""
+    for name in names:
+        path = folder / name
+        if path.is_file():
+            path.unlink()
+            print(f"note: removed {name}, left by an earlier run", file=sys.stderr)
+
+
 def report(args, job: TrackJob, result, live: Live) -> bool:
     """Print the run, write its plots and animation, play it live.
 
@@ -383,16 +409,22 @@ def report(args, job: TrackJob, result, live: Live) -> bool:
     if result.dropped:
         print(f"note: resumed {job.out}: {result.dropped_note}; they were solved again", file=sys.stderr)
     print(summary_table(result))
+    from coopik.run.result_files import ANIMATION, PLOT_FILES
+
     if not args.no_plots:
         from coopik.report import plot_tracking
 
         written = plot_tracking(result, job.out)
         print("plots: " + ", ".join(p.name for p in written))
+    else:
+        _remove_earlier(job.out, PLOT_FILES)
     if not args.no_html:
         from coopik.viz import export_html
 
-        page = export_html(result, job.out / "animation.html", progress=not getattr(args, "no_progress", False))
+        page = export_html(result, job.out / ANIMATION, progress=not getattr(args, "no_progress", False))
         print(f"animation: {page}")
+    else:
+        _remove_earlier(job.out, (ANIMATION,))
     if live.viewer is not None:
         live.viewer.animate(result.x, result.targets, result.positions)
         print(f"meshcat: {live.viewer.url} plays the whole motion; press Enter to quit")

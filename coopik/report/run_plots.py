@@ -21,10 +21,11 @@ from coopik.report.goal_panels import CLEARANCE, ORIENTATION, draw_clearance, dr
 from coopik.report.joint_panels import JointPanel, draw_joints, joint_panels
 from coopik.report.point_series import MARKED_POINTS, per_point, series
 from coopik.report.style import algorithm_label, ee_color, time_note
+from coopik.run.result_files import PLOT_FILES
 
 __all__ = ["MARKED_POINTS", "TRACKING_FILES", "tracking_figures", "plot_tracking"]
 
-TRACKING_FILES = ("tracking_paths.png", "tracking_errors.png", "tracking_joints.png")
+TRACKING_FILES = PLOT_FILES
 
 # Markers of the points a solver's later phases solved (the local solver's own are unmarked).
 _PHASE_MARKERS = {"restart": ("o", "tab:orange", "restart"), "global": ("D", "tab:red", "global search")}

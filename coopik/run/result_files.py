@@ -33,6 +33,8 @@ __all__ = [
     "METRICS",
     "SUMMARY",
     "RUN_FILES",
+    "PLOT_FILES",
+    "ANIMATION",
     "CHECKSUMS",
     "TIME_COLUMN",
     "metric_columns",
@@ -46,6 +48,10 @@ TRAJECTORY = "trajectory.csv"
 METRICS = "metrics.csv"
 SUMMARY = "summary.json"
 RUN_FILES = (TRAJECTORY, METRICS, SUMMARY)  # a folder holding any of them holds a run
+# what coopik track writes from a run besides it (the plots, the animation): an earlier run's
+# copies are removed when a run does not write them again
+PLOT_FILES = ("tracking_paths.png", "tracking_errors.png", "tracking_joints.png")
+ANIMATION = "animation.html"
 CHECKSUMS = ("trajectory_crc32", "crc32")  # the last two columns of metrics.csv
 TIME_COLUMN = "t"  # [s] the last column of a timed run's trajectory.csv: when each point is passed
 

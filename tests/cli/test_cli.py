@@ -411,3 +411,16 @@ def test_cli_help_of_info_and_urdf_says_model_files_are_trusted_like_code(capsys
         cli.main([command, "--help"])
     text = " ".join(capsys.readouterr().out.split())
     assert "trusted" in text and "Python" in text
+
+
+def test_an_overwriting_run_without_plots_and_html_leaves_none_of_the_earlier_runs(capsys, tmp_path):
+    out_dir = tmp_path / "circ"
+    task = coarse(EXAMPLES / "circular.yaml", tmp_path)
+    argv = ["track", task, "--points", 3, "--out", out_dir, "--no-progress", "--algorithm", "lm"]
+    assert run(capsys, *argv)[0] == 0
+    earlier = {"animation.html", "tracking_paths.png", "tracking_errors.png", "tracking_joints.png"}
+    assert earlier <= {p.name for p in out_dir.iterdir()}
+    code, _, err = run(capsys, *argv, "--overwrite", "--no-plots", "--no-html")
+    assert code == 0, err
+    assert not earlier & {p.name for p in out_dir.iterdir()}  # they described the run replaced
+    assert err.count("left by an earlier run") == len(earlier)

@@ -67,3 +67,25 @@ def test_the_compile_key_counts_the_clearance_rows_collision_turns_on_by_default
     job.robot, job.algorithm = youbot_pair, "sde"  # the paper's algorithms keep it off
     job.goals = {"orientation": None, "collision": None}
     assert step._compile_key(job) == "sde"
+
+
+def test_a_population_algorithm_whose_driver_is_cached_compiles_nothing_and_says_nothing(
+    cache_dir, capsys, monkeypatch
+):
+    monkeypatch.setattr(numba_cache, "indexed", lambda dispatchers: True)
+    assert step._compile_first(_job("sde")) is None  # never recorded: its driver has no goal rows
+    assert capsys.readouterr().out == "" and cache_dir == []
+
+
+def test_new_goal_rows_on_cached_drivers_are_estimated_and_timed_apart_from_a_whole_compile(
+    cache_dir, capsys, monkeypatch
+):
+    monkeypatch.setattr(numba_cache, "indexed", lambda dispatchers: True)
+    job = _job("lm", collision=object())
+    compiling = step._compile_first(job)
+    rows = step._FIRST_COMPILE["rows"]
+    assert f"(about {rows:.0f} s; cached afterwards)" in capsys.readouterr().out
+    step._compiled(job, (compiling[0] - 12.0, False))  # the rows took 12 s
+    assert numba_cache.compile_record("lm+collision:rows") == pytest.approx(12.0, abs=0.2)
+    assert numba_cache.compile_record("lm+collision") is None  # not a whole compile's time
+    assert step._compile_first(job) is None  # recorded: compiled
