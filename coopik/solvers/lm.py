@@ -47,6 +47,29 @@ def _local_goals(goals, objective):
     return None if goals is None else goals.for_tolerances(objective.tolerance, objective.angle_tolerance)
 
 
+_PREPARED = 64  # goal kernels kept per robot (a path's per-point goals churn through them)
+
+
+def _goal_kernel(robot, goals, objective, settings) -> tuple:
+    """``(goals for lm, kernel)`` of one solve, kept per robot for the same goals, objective and settings.
+
+    A bound problem solves many points with the same three: weighting the goals and building the
+    kernel cost more than the compiled solve. Kept by identity (a per-point goal of a moving
+    object is a new object, which is built afresh).
+    """
+    cache = cache_for(robot, "local_goal_kernels")
+    key = (id(goals), id(objective), id(settings))
+    hit = cache.get(key)
+    if hit is not None and hit[0] is goals and hit[1] is objective and hit[2] is settings:
+        return hit[3], hit[4]
+    local = _local_goals(goals, objective)
+    kernel = goal_kernel(local_kernel(robot, objective.tolerance, settings), local)
+    if len(cache) >= _PREPARED:
+        cache.clear()
+    cache[key] = (goals, objective, settings, local, kernel)
+    return local, kernel
+
+
 def _python_run(robot, x_start, x_prev, targets, kernel, seed):
     # The same ask/tell kernels, with Pinocchio's kinematics: models the compiled FK does not cover
     if kernel.goal_frames.shape[0] or kernel.pairs.shape[0]:
@@ -194,9 +217,8 @@ class LocalSolver(Solver):
             if solution is not None:
                 return solution
         start = time.perf_counter()
-        goals = _local_goals(goals, objective)
+        goals, kernel = _goal_kernel(robot, goals, objective, settings)
         targets = goal_targets(_targets(target, relative), goals)
-        kernel = goal_kernel(local_kernel(robot, objective.tolerance, settings), goals)  # type: ignore[arg-type]  # resolved (Solver.solve)
         seed = _seed(rng)
         x, found, evaluations, starts = run_local(robot, x_prev, x_prev, targets, kernel, seed)
         return self._finish(

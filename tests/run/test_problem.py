@@ -81,3 +81,25 @@ def test_an_object_frame_target_is_refused_for_one_point_and_tracked_with_an_obj
     problem = bind(youbot_pair, orientation=[along, None])
     with pytest.raises(InputError, match="held object"):
         problem.solve(TARGET, paper.RELATIVE, youbot_pair.middle)
+
+
+def test_a_bound_problems_goal_kernel_is_built_once_and_afresh_for_other_goals(youbot_pair):
+    from coopik._core.caches import cache_for
+    from coopik.goals import Orientation
+    from coopik.solvers.lm import _goal_kernel
+
+    down = [Orientation(axis="z", direction=(0.0, 0.0, -1.0)), None]
+    facing = [Orientation(axis="z", direction=(0.0, -1.0, 0.0)), Orientation(axis="z", direction=(0.0, 1.0, 0.0))]
+    first, second = (coopik.bind(youbot_pair, orientation=o, collision=False) for o in (down, facing))
+    kernel = _goal_kernel(youbot_pair, first.goals, first.objective, first.settings)[1]
+    assert _goal_kernel(youbot_pair, first.goals, first.objective, first.settings)[1] is kernel
+    other = _goal_kernel(youbot_pair, second.goals, second.objective, second.settings)[1]
+    assert other.goal_axes.shape[0] == 2 and kernel.goal_axes.shape[0] == 1
+    # the kept kernel answers as a fresh one does
+    target = youbot_pair.positions(paper.x0(1))[0]
+    a = first.solve(target[0], target[1:] - target[0], paper.x0(1))
+    cache_for(youbot_pair, "local_goal_kernels").clear()
+    b = coopik.bind(youbot_pair, orientation=down, collision=False).solve(
+        target[0], target[1:] - target[0], paper.x0(1)
+    )
+    np.testing.assert_array_equal(a.x, b.x)
