@@ -249,8 +249,8 @@ def _compile_first(job: TrackJob) -> tuple[float, bool] | None:
     entries, default = _entry_points(job)
     key = _compile_key(job)
     missing = not numba_cache.indexed(entries)
-    if not missing and (_population(job) or numba_cache.recorded(key)):
-        return None  # a population driver has no goal rows: its index says it all
+    if not missing and ((_population(job) and not _rows(job)) or numba_cache.recorded(key)):
+        return None  # a population driver without goals is its index; goals specialise it again
     # the drivers cached, a local solver's new goal rows alone compile (recorded apart)
     record = key if missing else f"{key}:rows"
     seconds = numba_cache.compile_record(record) or (default if missing else _FIRST_COMPILE["rows"])

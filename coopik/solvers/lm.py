@@ -51,22 +51,25 @@ _PREPARED = 64  # goal kernels kept per robot (a path's per-point goals churn th
 
 
 def _goal_kernel(robot, goals, objective, settings) -> tuple:
-    """``(goals for lm, kernel)`` of one solve, kept per robot for the same goals, objective and settings.
+    """``(goals for lm, kernel)`` of one solve, kept per robot for the same goals and kernel data.
 
-    A bound problem solves many points with the same three: weighting the goals and building the
-    kernel cost more than the compiled solve. Kept by identity (a per-point goal of a moving
-    object is a new object, which is built afresh).
+    A bound problem solves many points with the same goals: weighting them and building the kernel
+    cost more than the compiled solve. The kernel data of ``settings`` and ``objective`` is kept
+    by their values (:func:`local_kernel`), so a changed setting builds a new kernel; the goals by
+    identity, as resolved goals are not changed in place (a per-point goal of a moving object is
+    a new object, built afresh).
     """
+    base = local_kernel(robot, objective.tolerance, settings)
     cache = cache_for(robot, "local_goal_kernels")
-    key = (id(goals), id(objective), id(settings))
+    key = (id(goals), id(base), objective.angle_tolerance)
     hit = cache.get(key)
-    if hit is not None and hit[0] is goals and hit[1] is objective and hit[2] is settings:
-        return hit[3], hit[4]
+    if hit is not None and hit[0] is goals and hit[1] is base:
+        return hit[2], hit[3]
     local = _local_goals(goals, objective)
-    kernel = goal_kernel(local_kernel(robot, objective.tolerance, settings), local)
+    kernel = goal_kernel(base, local)
     if len(cache) >= _PREPARED:
         cache.clear()
-    cache[key] = (goals, objective, settings, local, kernel)
+    cache[key] = (goals, base, local, kernel)
     return local, kernel
 
 

@@ -69,12 +69,15 @@ def test_the_compile_key_counts_the_clearance_rows_collision_turns_on_by_default
     assert step._compile_key(job) == "sde"
 
 
-def test_a_population_algorithm_whose_driver_is_cached_compiles_nothing_and_says_nothing(
+def test_a_population_algorithm_whose_driver_is_cached_says_nothing_unless_goals_specialise_it(
     cache_dir, capsys, monkeypatch
 ):
     monkeypatch.setattr(numba_cache, "indexed", lambda dispatchers: True)
     assert step._compile_first(_job("sde")) is None  # never recorded: its driver has no goal rows
     assert capsys.readouterr().out == "" and cache_dir == []
+    # with collision avoidance asked for, the same driver compiles again for the goals' kernel
+    assert step._compile_first(_job("sde", collision=object())) is not None
+    assert "compiling the solver's kernels once" in capsys.readouterr().out
 
 
 def test_new_goal_rows_on_cached_drivers_are_estimated_and_timed_apart_from_a_whole_compile(

@@ -103,3 +103,17 @@ def test_a_bound_problems_goal_kernel_is_built_once_and_afresh_for_other_goals(y
         target[0], target[1:] - target[0], paper.x0(1)
     )
     np.testing.assert_array_equal(a.x, b.x)
+
+
+def test_a_setting_changed_after_bind_reaches_the_next_solve_as_a_fresh_bind_would(youbot_pair):
+    settings = coopik.make_settings("lm")
+    problem = coopik.bind(youbot_pair, algorithm="lm", settings=settings)  # collision on: the goal path
+    target = youbot_pair.positions(paper.x0(1) + 0.2)[0]
+    before = problem.solve(target[0], target[1:] - target[0], paper.x0(1))
+    settings.max_iterations, settings.restarts, settings.refine_iterations = 1, 0, 0
+    after = problem.solve(target[0], target[1:] - target[0], paper.x0(1))
+    fresh = coopik.bind(youbot_pair, algorithm="lm", settings=settings).solve(
+        target[0], target[1:] - target[0], paper.x0(1)
+    )
+    assert after.evaluations == fresh.evaluations < before.evaluations
+    np.testing.assert_array_equal(after.x, fresh.x)

@@ -143,7 +143,7 @@ class CollisionModel:
             self.objects[self.n_links + k] = _named(self.objects[self.n_links + k], shape)
         self.held = len(self.objects) - 1 if held is not None else None  # the object's index
         fixed = self.objects if self.held is None else self.objects[: self.held]
-        self.pairs: list[CollisionPair] = collision_pairs(self.model, fixed, disabled, srdf)
+        self.pairs: list[CollisionPair] = collision_pairs(self.model, fixed, disabled, srdf, links=self.n_links)
         if self.held is not None:
             self.pairs += self._held_pairs()
         nodes = joint_nodes(self.model)

@@ -5,11 +5,11 @@ Every pair of objects on different joints is checked, except:
 - objects on the same joint: they are rigidly attached (links joined by fixed joints included);
 - adjacent objects: on a joint and on its nearest ancestor joint that carries geometry (joints
   whose links have none, such as the x and y joints of a planar base, are looked through), as
-  their links touch at the joint by construction. A chain that hangs from the world (a fixed
-  arm's first joint, Baxter's shoulders on its torso) is adjacent, at its first joint carrying
-  geometry, to the nearest world link with geometry it is bolted to (through fixed joints). Other
-  geometry fixed in the world (the world's links, the links of locked joints, obstacles) is
-  checked against everything that moves (disable a pair by name);
+  their links touch at the joint by construction. A one-degree-of-freedom joint mounted on the
+  world (a fixed arm's first joint, Baxter's shoulders on its torso) is adjacent to the nearest
+  world link with geometry it is bolted to (through fixed joints); a base that drives is not.
+  Other geometry fixed in the world (the world's links, the links of locked joints, obstacles)
+  is checked against everything that moves (disable a pair by name);
 - disabled link pairs: given as ``(link_a, link_b)`` names, or read from an SRDF file's
   ``<disable_collisions link1="..." link2="..."/>`` entries (the MoveIt convention), for links
   that overlap in every configuration or can never meet.
@@ -120,25 +120,20 @@ def adjacent_joints(model: pin.Model, joints: Iterable[int]) -> set[frozenset[in
 
 
 def world_adjacent(model: pin.Model, objects: Sequence[CollisionObject]) -> set[tuple[int, str]]:
-    """``(joint, link)``: a joint with geometry whose chain hangs from the world, and the world link it is mounted on.
+    """``(joint, link)``: a joint mounted on the world, and the world link with geometry it is bolted to.
 
-    The link is the nearest one with geometry below the chain's first joint, through fixed joints.
+    A one-degree-of-freedom joint with geometry whose parent is the world (a fixed arm's first
+    joint) is adjacent to the nearest world link with geometry below it, through fixed joints.
+    A base that drives (x and y joints without geometry, a planar joint, a free flyer) is not:
+    it can go anywhere. ``objects`` are the robot's own (no obstacle is a mount).
     """
     world_links = {o.link for o in objects if o.joint == 0}
-    carrying = {o.joint for o in objects}
     out = set()
-    for j in carrying:
-        if j == 0:
+    for j in {o.joint for o in objects}:
+        if j == 0 or model.parents[j] != 0 or model.joints[j].nv != 1:
             continue
-        top, p = j, model.parents[j]
-        while p != 0:  # through the joints without geometry (a planar base's x and y) to the world
-            if p in carrying:
-                break
-            top, p = p, model.parents[p]
-        if p != 0:
-            continue  # adjacent to a moving joint (adjacent_joints)
-        frame = model.frames[model.getFrameId(model.names[top], pin.FrameType.JOINT)].parentFrame
-        while True:  # the body the chain is bolted to, then down the fixed joints to the root
+        frame = model.frames[model.getFrameId(model.names[j], pin.FrameType.JOINT)].parentFrame
+        while True:  # the body the joint is bolted to, then down the fixed joints to the root
             f = model.frames[frame]
             if f.type == pin.FrameType.BODY and f.name in world_links:
                 out.add((j, f.name))
@@ -168,6 +163,7 @@ def collision_pairs(
     objects: Sequence[CollisionObject],
     disabled: Iterable[Sequence[str]] = (),
     srdf: str | Path | None = None,
+    links: int | None = None,
 ) -> list[CollisionPair]:
     """The pairs of ``objects`` to check (see the module's rules), in GeometryModel order.
 
@@ -176,6 +172,8 @@ def collision_pairs(
         objects: from :func:`~coopik.model.collision.geometry.collision_objects`.
         disabled: ``(link_a, link_b)`` pairs never checked.
         srdf: an SRDF file whose ``<disable_collisions>`` entries are added to ``disabled``.
+        links: how many of ``objects``, first, are the robot's own geometry (None: all); the
+            rest (obstacles) are never a joint's mount.
 
     Raises:
         FrameNotFound: a disabled pair names a link the model does not have.
@@ -184,7 +182,7 @@ def collision_pairs(
     entries = list(disabled) + (read_srdf(srdf) if srdf is not None else [])
     off = _disabled_links(model, entries)
     adjacent = adjacent_joints(model, (o.joint for o in objects))
-    bolted = world_adjacent(model, objects)
+    bolted = world_adjacent(model, objects[:links] if links is not None else objects)
     pairs = []
     for i, a in enumerate(objects):
         for b in objects[i + 1 :]:

@@ -9,7 +9,7 @@ import pytest
 
 import coopik
 from coopik.exceptions import FrameNotFound, InputError
-from coopik.model.collision import BETWEEN, WITHIN, WORLD, CollisionModel, parse_srdf, read_srdf
+from coopik.model.collision import BETWEEN, WITHIN, WORLD, CollisionModel, Obstacle, parse_srdf, read_srdf
 
 DATA = Path(__file__).resolve().parents[2] / "data"
 SRDF = Path(__file__).resolve().parents[3] / "urdf" / "coop_youbots.srdf"
@@ -150,3 +150,20 @@ def test_a_chain_bolted_to_the_world_is_adjacent_to_its_mount_and_checked_agains
     pairs = CollisionModel(robot).pairs
     assert {frozenset(p.links) for p in pairs} == {frozenset(p) for p in (("base", "l2"), ("base", "l3"), ("l1", "l3"))}
     assert {p.kind for p in pairs if "base" in p.links} == {WORLD}
+
+
+def test_a_base_that_drives_is_checked_against_the_world_and_an_obstacle_is_no_joints_mount(tmp_path):
+    box = '<collision><geometry><box size="0.05 0.05 0.05"/></geometry></collision>'
+    # a world link with geometry, then a base on x and y joints without geometry and a heading joint
+    urdf = _chain_urdf(tmp_path, {"bx": False, "by": False, "body": True, "arm": True})
+    urdf.write_text(urdf.read_text().replace('<link name="base"/>', f'<link name="base">{box}</link>'))
+    robot = coopik.CooperativeRobot.from_file(urdf, ["arm"])
+    assert {frozenset(p.links) for p in CollisionModel(robot).pairs} == {
+        frozenset(p) for p in (("base", "body"), ("base", "arm"))
+    }
+    # a fixed arm on a mount without geometry, and an obstacle named after the mount: still checked
+    urdf = _chain_urdf(tmp_path, {"l1": True, "l2": True})
+    robot = coopik.CooperativeRobot.from_file(urdf, ["l2"])
+    named = Obstacle.box((0.1, 0.1, 0.1), xyz=(0.0, 0.0, 0.3), name="base")
+    links = {frozenset(p.links) for p in CollisionModel(robot, obstacles=[named]).pairs}
+    assert frozenset(("l1", "base")) in links and frozenset(("l2", "base")) in links
