@@ -175,10 +175,9 @@ def run(args, job: TrackJob, live: Live):
         **job.goals,
     )
     solver = (job.algorithm, job.settings, job.task.solver.seed)
-    if job.goals.get("collision") is None and not job.goals.get("obstacles") and not job.goals.get("object_shape"):
-        from coopik.goals import collision_default
-
-        print(f"note: {collision_default(job.robot, job.algorithm)[1]}")  # stdout: stderr is for problems
+    note = _collision(job)[1]
+    if note:
+        print(f"note: {note}")  # stdout: stderr is for problems
     try:
         compiling = _compile_first(job)
         with warnings.catch_warnings():
@@ -202,18 +201,19 @@ _FIRST_COMPILE = {"local": 45.0, "global": 10.0, "collision": 60.0, "rows": 30.0
 # after precise_circle's collision rows: 32 s)
 
 
+def _collision(job: TrackJob) -> tuple[Any, str]:
+    """What the task's ``collision`` asks of the run, and the note when a default applied (:func:`coopik.goals.collision_asked`)."""
+    from coopik.goals import collision_asked
+
+    goals = job.goals
+    bodies = bool(goals.get("obstacles")) or goals.get("object_shape") is not None
+    return collision_asked(job.robot, goals.get("collision"), job.algorithm, bodies)
+
+
 def _rows(job: TrackJob) -> list[str]:
     """The goal rows the run's kernels specialise for: ``orientation``, ``collision`` (on by default)."""
-    goals = job.goals
-    collision = goals.get("collision")
-    if collision is None and (goals.get("obstacles") or goals.get("object_shape")):
-        collision = True
-    if collision is None and job.robot is not None:
-        from coopik.goals import collision_default
-
-        collision = collision_default(job.robot, job.algorithm)[0]
-    rows = ["collision"] if collision not in (None, False) else []
-    return (["orientation"] if goals.get("orientation") is not None else []) + rows
+    rows = ["orientation"] if job.goals.get("orientation") is not None else []
+    return rows + (["collision"] if _collision(job)[0] not in (None, False) else [])
 
 
 def _compile_key(job: TrackJob) -> str:
@@ -291,8 +291,7 @@ def time_run(args, job: TrackJob, result) -> None:
     from coopik.motion.run_files import clear_timing, save_timing
 
     if job.timing is None:
-        for path in clear_timing(job.out):
-            print(f"note: removed {path.name}, left by an earlier timed run", file=sys.stderr)
+        _say_removed(clear_timing(job.out), "timed run")
         return
     from coopik.motion.timing import retime
 
@@ -302,13 +301,14 @@ def time_run(args, job: TrackJob, result) -> None:
         raise TaskError(f"{job.task.source}: task.timing: {err}", file=job.task.source) from None
     written = [p.name for p in save_timing(job.out, motion)[:1]]
     from coopik.motion.run_files import TIMING_PLOT
+    from coopik.run.result_files import remove_files
 
     if not args.no_plots:
         from coopik.report.timing_plot import plot_timing
 
         written.append(plot_timing(motion, job.out / TIMING_PLOT).name)
     else:
-        _remove_earlier(job.out, (TIMING_PLOT,))
+        _say_removed(remove_files(job.out, (TIMING_PLOT,)))
     cap = "" if motion.object_speed is None else f", object speed at most {motion.object_speed:g} m/s"
     counts = motion.summary()["limiting_counts"]
     top = max(counts, key=counts.get)
@@ -391,13 +391,10 @@ def summary_table(result) -> str:
     return "\n".join(rows)
 
 
-def _remove_earlier(folder: Path, names: tuple[str, ...]) -> None:
-    """Remove what an earlier run wrote in ``folder`` that this one does not write again (it describes that run)."""
-    for name in names:
-        path = folder / name
-        if path.is_file():
-            path.unlink()
-            print(f"note: removed {name}, left by an earlier run", file=sys.stderr)
+def _say_removed(paths: list[Path], run: str = "run") -> None:
+    """One note per file an earlier ``run`` left that was removed (it described that run)."""
+    for path in paths:
+        print(f"note: removed {path.name}, left by an earlier {run}", file=sys.stderr)
 
 
 def report(args, job: TrackJob, result, live: Live) -> bool:
@@ -409,7 +406,7 @@ def report(args, job: TrackJob, result, live: Live) -> bool:
     if result.dropped:
         print(f"note: resumed {job.out}: {result.dropped_note}; they were solved again", file=sys.stderr)
     print(summary_table(result))
-    from coopik.run.result_files import ANIMATION, PLOT_FILES
+    from coopik.run.result_files import ANIMATION, PLOT_FILES, remove_files
 
     if not args.no_plots:
         from coopik.report import plot_tracking
@@ -417,14 +414,14 @@ def report(args, job: TrackJob, result, live: Live) -> bool:
         written = plot_tracking(result, job.out)
         print("plots: " + ", ".join(p.name for p in written))
     else:
-        _remove_earlier(job.out, PLOT_FILES)
+        _say_removed(remove_files(job.out, PLOT_FILES))
     if not args.no_html:
         from coopik.viz import export_html
 
         page = export_html(result, job.out / ANIMATION, progress=not getattr(args, "no_progress", False))
         print(f"animation: {page}")
     else:
-        _remove_earlier(job.out, (ANIMATION,))
+        _say_removed(remove_files(job.out, (ANIMATION,)))
     if live.viewer is not None:
         live.viewer.animate(result.x, result.targets, result.positions)
         print(f"meshcat: {live.viewer.url} plays the whole motion; press Enter to quit")

@@ -24,7 +24,7 @@ and their checks), :mod:`~coopik.goals.angles` (the orientation errors' angles) 
 """
 
 from coopik.goals.angles import axis_angles, rotation_angles
-from coopik.goals.resolved import Goals, collision_default, has_collision_geometry, resolve_goals
+from coopik.goals.resolved import Goals, collision_asked, collision_default, has_collision_geometry, resolve_goals
 from coopik.goals.settings import (
     AXES,
     DEFAULT_CLEARANCE,
@@ -44,6 +44,7 @@ __all__ = [
     "Goals",
     "resolve_goals",
     "collision_default",
+    "collision_asked",
     "has_collision_geometry",
     "as_orientations",
     "as_collision",

@@ -34,6 +34,7 @@ __all__ = [
     "Goals",
     "resolve_goals",
     "collision_default",
+    "collision_asked",
     "has_collision_geometry",
     "nothing_checked_reason",
 ]
@@ -259,6 +260,24 @@ def collision_default(robot: CooperativeRobot, algorithm: str | None = None) -> 
     )
 
 
+def collision_asked(
+    robot: CooperativeRobot,
+    collision: CollisionSettings | Mapping | bool | None,
+    algorithm: str | None = None,
+    bodies: bool = False,
+) -> tuple[CollisionSettings | Mapping | bool | None, str]:
+    """What ``collision`` asks of a run: ``(collision, note)``, the note empty unless a default applied.
+
+    None is on with the defaults when the run has collision bodies (obstacles, an object shape),
+    else :func:`collision_default`'s for ``robot`` and ``algorithm``; any other value stands.
+    """
+    if collision is None and bodies:
+        return True, ""
+    if collision is None:
+        return collision_default(robot, algorithm)
+    return collision, ""
+
+
 def nothing_checked_reason(model: CollisionModel) -> str | None:
     """Why the collision ``model`` checks no pair (its clearance is then inf), or None when it checks some."""
     if model.n_pairs:
@@ -332,17 +351,14 @@ def resolve_goals(
     targets = as_orientations(orientation, robot.n_ee)
     bodies = as_obstacles(obstacles)
     held = as_object_shape(object_shape)
-    note = ""
-    if collision is None and (bodies or held is not None):
-        collision = True
-    elif collision is None:
-        collision, note = collision_default(robot, algorithm)
-    elif collision is False and (bodies or held is not None):
+    with_bodies = bool(bodies) or held is not None
+    if collision is False and with_bodies:
         raise SettingsError(
             "obstacles and an object shape are collision bodies: they need collision avoidance, "
             "which collision=False turns off",
             field="collision",
         )
+    collision, note = collision_asked(robot, collision, algorithm, with_bodies)
     settings = as_collision(collision)
     if targets is None and settings is None:
         return None

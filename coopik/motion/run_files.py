@@ -19,7 +19,7 @@ import numpy as np
 from coopik.exceptions import ResultsError
 from coopik.motion.trajectory import MOTION, TimedMotion, replace_text, write_motion
 from coopik.run.checkpoint import lock_folder, summary_text
-from coopik.run.result_files import SUMMARY, TIME_COLUMN, TRAJECTORY
+from coopik.run.result_files import SUMMARY, TIME_COLUMN, TRAJECTORY, remove_files
 
 __all__ = ["TIMING_PLOT", "save_timing", "clear_timing"]
 
@@ -69,10 +69,4 @@ def save_timing(folder: str | Path, motion: TimedMotion) -> list[Path]:
 
 def clear_timing(folder: str | Path) -> list[Path]:
     """Remove an earlier timed run's ``motion.csv`` and ``timing.png`` from ``folder``: the files removed."""
-    removed = []
-    for name in (MOTION, TIMING_PLOT):
-        path = Path(folder) / name
-        if path.exists():
-            path.unlink()
-            removed.append(path)
-    return removed
+    return remove_files(folder, (MOTION, TIMING_PLOT))

@@ -19,6 +19,7 @@ import csv
 import io
 import json
 import zlib
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -42,6 +43,7 @@ __all__ = [
     "header_line",
     "rows_text",
     "read_run",
+    "remove_files",
 ]
 
 TRAJECTORY = "trajectory.csv"
@@ -343,3 +345,14 @@ def read_run(folder: Path) -> dict[str, Any]:
         raise ResultsError(
             f"{folder / SUMMARY}: not a valid coopik summary ({type(err).__name__}: {err})", folder=folder
         ) from None
+
+
+def remove_files(folder: str | Path, names: Sequence[str]) -> list[Path]:
+    """Remove the files ``names`` that ``folder`` holds (an earlier run's, which no longer describe it): the removed."""
+    removed = []
+    for name in names:
+        path = Path(folder) / name
+        if path.is_file():
+            path.unlink()
+            removed.append(path)
+    return removed
