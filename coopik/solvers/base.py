@@ -258,9 +258,12 @@ class Solver(ABC):
         if not getattr(self, "_warm", False):
             self._warm_up(robot)
             self._warm = True
-        if goals is not None and not getattr(self, "_warm_goals", False):
-            self._warm_up_goals(robot, goals.part(0, 1))
-            self._warm_goals = True
+        # compiled code differs by the rows goals add (axis rows, a clearance row): once per kind
+        kind = None if goals is None else (goals.count > 0, goals.collision is not None)
+        warm = self.__dict__.setdefault("_warm_goals", set())
+        if kind is not None and kind not in warm:
+            self._warm_up_goals(robot, goals.part(0, 1))  # type: ignore[union-attr]  # kind is None without goals
+            warm.add(kind)
 
     def _warm_up(self, robot: CooperativeRobot) -> None:  # noqa: B027  (an optional hook, empty on purpose)
         """Run each compiled function of the solver once: an optional hook for compiled solvers."""

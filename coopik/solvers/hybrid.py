@@ -128,4 +128,5 @@ class HybridSolver(LocalSolver):
         PopulationSolver(HybridSettings().global_algorithm)._warm_up(robot)
 
     def _warm_up_goals(self, robot, goals) -> None:
+        super()._warm_up_goals(robot, goals)
         PopulationSolver(HybridSettings().global_algorithm)._warm_up_goals(robot, goals)

@@ -357,6 +357,15 @@ class LocalSolver(Solver):
         self.solve_checked(robot, p[0].copy(), p[1:] - p[0], x, ProblemSettings(tolerance=1e-3), settings, 0)
         track_local(robot, p[:1], p[1:] - p[0], x, kernel, self.point_seeds(0, 1), 1e-3, lambda *args: None)
 
+    def _warm_up_goals(self, robot, goals) -> None:
+        # the drivers compile apart for each kind of goal rows (specialised): the first timed chunk
+        # of a run with goals would otherwise hold their loading (about 50 ms on the youBot pair)
+        x = robot.middle
+        kernel = goal_kernel(local_kernel(robot, 1e-3, LMSettings()), goals)
+        p = robot.positions(x)[0]
+        track_local(robot, p[:1], p[1:] - p[0], x, kernel, self.point_seeds(0, 1), 1e-3, lambda *args: None, goals)
+        run_local(robot, x, x, goal_targets(_targets(p[0], p[1:] - p[0]), goals), kernel, 0)
+
 
 def track_local(
     robot: CooperativeRobot,

@@ -64,3 +64,41 @@ def test_the_compiled_loop_counts_each_points_cycles(youbot_pair):
     assert (cost > 0).all()
     # the first point, from the paper's x0, takes more iterations than a warm one: more cycles
     assert evaluations[0] > np.median(evaluations) and cost[0] > np.median(cost)
+
+
+_FIRST_CHUNK_SCRIPT = """
+import coopik
+from coopik import paper
+from coopik.run import tracker
+from coopik.solvers.lm_loops import local_run, local_track
+
+def compiled():
+    return len(local_track.signatures) + len(local_run.signatures)
+
+warm_up, after = tracker.warm_up, []
+def recording(*args):
+    warm_up(*args)
+    after.append(compiled())
+tracker.warm_up = recording
+robot = coopik.CooperativeRobot.youbots()
+coopik.track_path(robot, coopik.paths.circular(20), paper.RELATIVE, paper.x0(1), {algorithm!r}, collision=True)
+print(after[0], compiled())
+"""
+
+
+@pytest.mark.parametrize("algorithm", ["hybrid", "lm"])
+def test_a_run_with_goals_compiles_its_drivers_before_the_first_timed_point(algorithm):
+    # a fresh process: the drivers the goal rows specialise are loaded in the warm-up, not in
+    # the first chunk, whose points would otherwise each carry a share of that loading
+    import subprocess
+    import sys
+
+    out = subprocess.run(
+        [sys.executable, "-c", _FIRST_CHUNK_SCRIPT.format(algorithm=algorithm)],
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=300,
+    ).stdout.split()
+    warmed, used = map(int, out[-2:])
+    assert warmed == used
