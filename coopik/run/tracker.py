@@ -185,7 +185,10 @@ def _run(
     bar = None
     # a held object that is a collision body moves its collision row at every point: one point per call
     batched = solver.batched and not (inputs.goals is not None and inputs.goals.moves_object)
-    chunk = FIRST_CHUNK if batched else 1
+    # chunks let a folder, a progress bar or on_point follow the run; with none of them watching,
+    # a compiled solver takes the whole path in one call (each call costs Python around it)
+    watched = writer is not None or progress or on_point is not None
+    chunk = (FIRST_CHUNK if watched else M) if batched else 1
     try:  # from here on the folder is locked: every way out must reach the finally that unlocks it
         warm_up(robot, problem.algorithm, inputs.goals)  # so the first point's time is solving, not compiling
         bar = _progress(M, k, problem.algorithm, progress)

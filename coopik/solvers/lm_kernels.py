@@ -120,12 +120,14 @@ def local_state(D, m, x_start):
 def reset_state(state, x_start):
     """Start ``state`` over at ``x_start`` (reusing its arrays: path points solve without allocating)."""
     ints, reals, x, xt, r, J, best, work = state
-    ints[:] = 0
-    reals[:] = 0.0
+    for i in range(ints.shape[0]):
+        ints[i] = 0
+    for i in range(reals.shape[0]):
+        reals[i] = 0.0
     reals[_MU] = 1.0
     reals[_BEST_MAXE] = np.inf
-    xt[:] = x_start
-    best[:] = x_start
+    _copy(x_start, xt)
+    _copy(x_start, best)
 
 
 @njit(cache=True, nogil=True)
@@ -139,6 +141,32 @@ def local_start(state, x_start, kernel):
 def local_done(state):
     """Whether the solve of ``state`` has ended (reached, or every start used)."""
     return state[0][_PHASE] == DONE
+
+
+@njit(cache=True, nogil=True)
+def _copy(a, out):
+    """``out[:] = a`` for 1-D arrays, as an explicit loop.
+
+    numba compiles the loop to a few instructions, where a slice assignment builds views and
+    checks broadcasting (a tenth of a microsecond a copy, several per iteration).
+    """
+    for i in range(a.shape[0]):
+        out[i] = a[i]
+
+
+@njit(cache=True, nogil=True)
+def _zero(out):
+    """``out[:] = 0.0`` (see :func:`_copy`)."""
+    for i in range(out.shape[0]):
+        out[i] = 0.0
+
+
+@njit(cache=True, nogil=True)
+def _copy2(a, out):
+    """``out[:, :] = a`` for 2-D arrays (see :func:`_copy`)."""
+    for i in range(a.shape[0]):
+        for j in range(a.shape[1]):
+            out[i, j] = a[i, j]
 
 
 @njit(cache=True, nogil=True)
@@ -177,6 +205,64 @@ def _solve_spd(A, b, y):
 
 
 @njit(cache=True, nogil=True)
+def _residual_rhs(J, r, w, rhs):
+    """``rhs = r - J w``, four rows at a time.
+
+    Each row's terms are summed in the order of one dot product (the answers are the same bit
+    for bit), but four rows accumulate side by side: one row alone waits on each addition.
+    """
+    m, D = J.shape
+    for i in range(0, m, 4):
+        n = min(4, m - i)
+        v0, v1, v2, v3 = r[i], r[i + 1] if n > 1 else 0.0, r[i + 2] if n > 2 else 0.0, r[i + 3] if n > 3 else 0.0
+        for j in range(D):
+            wj = w[j]
+            if wj != 0.0:
+                v0 -= J[i, j] * wj
+                if n > 1:
+                    v1 -= J[i + 1, j] * wj
+                if n > 2:
+                    v2 -= J[i + 2, j] * wj
+                if n > 3:
+                    v3 -= J[i + 3, j] * wj
+        rhs[i] = v0
+        if n > 1:
+            rhs[i + 1] = v1
+        if n > 2:
+            rhs[i + 2] = v2
+        if n > 3:
+            rhs[i + 3] = v3
+
+
+@njit(cache=True, nogil=True)
+def _free_gram(J, free, lam, A):
+    """The lower triangle of ``A = J_F J_F^T + lam I`` over the free columns, four entries at a time (see :func:`_residual_rhs`)."""
+    m, D = J.shape
+    for a in range(m):
+        for b in range(0, a + 1, 4):
+            n = min(4, a + 1 - b)
+            v0 = v1 = v2 = v3 = 0.0
+            for j in range(D):
+                if free[j]:
+                    Ja = J[a, j]
+                    v0 += Ja * J[b, j]
+                    if n > 1:
+                        v1 += Ja * J[b + 1, j]
+                    if n > 2:
+                        v2 += Ja * J[b + 2, j]
+                    if n > 3:
+                        v3 += Ja * J[b + 3, j]
+            A[a, b] = v0
+            if n > 1:
+                A[a, b + 1] = v1
+            if n > 2:
+                A[a, b + 2] = v2
+            if n > 3:
+                A[a, b + 3] = v3
+        A[a, a] += lam
+
+
+@njit(cache=True, nogil=True)
 def _bounded_step(J, r, x, z, lam, lower, upper, work):
     """The bounded damped step ``dx`` over the free variables F, with an active set.
 
@@ -185,33 +271,21 @@ def _bounded_step(J, r, x, z, lam, lower, upper, work):
 
     Returns ``dx`` (a work array): ``x + dx`` lies inside ``[lower, upper]``.
     """
-    dx, zf, free, A, y, rhs = work[0], work[1], work[2], work[3], work[4], work[5]
+    dx, w, free, A, y, rhs = work[0], work[1], work[2], work[3], work[4], work[5]
     m, D = J.shape
+    # w: the step's known part, z on the free variables and the fixed ones' steps to their bounds
     for j in range(D):
         free[j] = True
-        zf[j] = z[j]
+        w[j] = z[j]
     for _ in range(D + 1):
-        for i in range(m):
-            v = r[i]
-            for j in range(D):
-                w = zf[j] if free[j] else dx[j]
-                if w != 0.0:
-                    v -= J[i, j] * w
-            rhs[i] = v
-        for a in range(m):
-            for b in range(a + 1):
-                v = 0.0
-                for j in range(D):
-                    if free[j]:
-                        v += J[a, j] * J[b, j]
-                A[a, b] = v
-            A[a, a] += lam
+        _residual_rhs(J, r, w, rhs)
+        _free_gram(J, free, lam, A)
         _solve_spd(A, rhs, y)
         hit, first = -1, 1.0
         for j in range(D):
             if not free[j]:
                 continue
-            v = zf[j]
+            v = w[j]
             for i in range(m):
                 v += J[i, j] * y[i]
             dx[j] = v
@@ -226,6 +300,7 @@ def _bounded_step(J, r, x, z, lam, lower, upper, work):
         if hit < 0:
             break
         dx[hit] = (upper[hit] if dx[hit] > 0 else lower[hit]) - x[hit]
+        w[hit] = dx[hit]
         free[hit] = False
     return dx
 
@@ -263,10 +338,10 @@ def local_ask(state, kernel, x_prev):
     pull = work[6]
     base, rb, Jb = x, r, J  # where the step starts: the accepted point, or a refine trial being corrected
     if phase == REACH:
-        pull[:] = 0.0
+        _zero(pull)
         lam = reals[_MU] * kernel.damping * reals[_RR] + _LAMBDA_FLOOR
     elif phase == CORRECT:
-        pull[:] = 0.0
+        _zero(pull)
         lam = _PROJECTOR_LAMBDA
         base, rb, Jb = work[7], work[8], work[9]
     else:
@@ -304,9 +379,9 @@ def _finish(state):
 @njit(cache=True, nogil=True)
 def _accept(state, rt, Jt, rr, maxe, motion):
     ints, reals, x, xt, r, J, best, work = state
-    x[:] = xt
-    r[:] = rt
-    J[:, :] = Jt
+    _copy(xt, x)
+    _copy(rt, r)
+    _copy2(Jt, J)
     reals[_RR], reals[_MAXE], reals[_MOTION] = rr, maxe, motion
 
 
@@ -316,7 +391,7 @@ def _restart_or_stop(state, kernel, x_prev, seed):
     ints, reals, x, xt, r, J, best, work = state
     if reals[_MAXE] < reals[_BEST_MAXE]:
         reals[_BEST_MAXE] = reals[_MAXE]
-        best[:] = x
+        _copy(x, best)
     if ints[_STARTS] > kernel.restarts:
         ints[_PHASE] = DONE
         return
@@ -389,9 +464,9 @@ def local_tell(state, kernel, x_prev, seed, rt, Jt):
     elif maxe >= reals[_TRIAL_MAXE] or ints[_CORRECTIONS] >= _MAX_CORRECTIONS:
         _finish(state)
         return
-    work[7][:] = xt
-    work[8][:] = rt
-    work[9][:, :] = Jt
+    _copy(xt, work[7])
+    _copy(rt, work[8])
+    _copy2(Jt, work[9])
     reals[_TRIAL_MAXE] = maxe
     ints[_CORRECTIONS] += 1
     ints[_PHASE] = CORRECT
