@@ -131,10 +131,12 @@ class Problem:
                 "(coopik.track_object, track_path's object_rotations, or a task's object:), or use frame 'world'",
                 name="orientation",
             )
-        if self.goals is None and is_plain(robot, target, relative, x_prev):
-            # a compiled solver checks the values in its own call; a wrong one falls through to the
-            # checks below, which say what is wrong
-            solution = solver.solve_checked(robot, target, relative, x_prev, self.objective, self.settings, rng)
+        if is_plain(robot, target, relative, x_prev):
+            # a compiled solver checks the values in its own call (and measures the goals); a wrong
+            # one falls through to the checks below, which say what is wrong
+            solution = solver.solve_checked(
+                robot, target, relative, x_prev, self.objective, self.settings, rng, goals=self.goals
+            )
             if solution is not None:
                 return solution
         from coopik.goals.positions import relative_array

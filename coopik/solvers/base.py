@@ -189,6 +189,8 @@ class Solver(ABC):
         objective: ProblemSettings,
         settings: Any,
         rng: Seed,
+        *,
+        goals: Goals | None = None,
     ) -> IKSolution | None:
         """:meth:`solve` on inputs whose types and shapes are checked but whose values are not.
 
@@ -197,6 +199,10 @@ class Solver(ABC):
         their values (finite, ``x_prev`` inside the bounds, targets within reach) as part of its
         solve returns the solution, and None where a value is wrong, so that the caller's checks
         say what. The default returns None: the caller checks, then calls :meth:`solve`.
+
+        With ``goals`` (resolved for this point), a solver may return a solution whose
+        orientation errors and clearance are measured and judged, or None to leave the point
+        to the general path (:meth:`solve`, then the caller's measures).
         """
         return None
 

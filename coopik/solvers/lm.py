@@ -21,6 +21,7 @@ from coopik.goals.positions import stacked_targets
 from coopik.model.kinematics.compiled import fk_positions
 from coopik.problem.paper_objective import ProblemSettings
 from coopik.solvers.base import IKSolution, SolvedPoints, Solver
+from coopik.solvers.lm_goal_checked import goal_checked_solution
 from coopik.solvers.lm_kernels import DONE, PLAIN_FIELDS, LocalKernel, local_ask, local_result, local_state, local_tell
 from coopik.solvers.lm_loops import CHECKED, local_checked, local_run, local_track, specialised
 from coopik.solvers.lm_settings import LOCAL_TOLERANCE, LMSettings, goal_kernel, goal_targets, local_kernel
@@ -237,21 +238,31 @@ class LocalSolver(Solver):
         objective: ProblemSettings,
         settings: LMSettings,
         rng: Seed,
+        *,
+        goals: Goals | None = None,
     ) -> IKSolution | None:
         """:meth:`solve` with the inputs' values checked in the same compiled call as the solve.
 
         ``target`` (3,), ``relative`` (n_ee - 1, 3) and ``x_prev`` (D,) must be C-contiguous float64
         arrays of those shapes; their values (finite, x_prev inside the bounds, targets within
-        reach) are checked here.
+        reach) are checked here. With ``goals``, the answer's orientation errors and clearance
+        are measured and judged in the same call (:mod:`coopik.solvers.lm_goal_checked`).
 
         Returns:
             The solution, or None where a value is wrong (the caller's checks then say what) or the
-            robot has no compiled kinematics.
+            robot has no compiled kinematics; with goals, None too where the point is not found
+            or the goals need what only the general path measures (full rotations, a moving
+            held object).
         """
         start = time.perf_counter()
         tree = robot.tree_arrays
         if tree is None:
             return None
+        if goals is not None:
+            local, kernel = _goal_kernel(robot, goals, objective, settings)
+            return goal_checked_solution(
+                robot, target, relative, x_prev, local, kernel, objective.angle_tolerance, _seed(rng), start
+            )
         kernel = local_kernel(robot, objective.tolerance, settings)  # type: ignore[arg-type]  # resolved (Solver.solve)
         cached = cache_for(robot, "local_reach")
         reach = cached.get("reach")
