@@ -306,6 +306,15 @@ _BOUND_SIZE = 8  # problems kept: a script that alternates a few set-ups binds e
 
 def _key(value: Any) -> Any:
     """A hashable stand-in that is equal for equal arguments (None, numbers, strings, lists, dicts, dataclasses)."""
+    # solve_ik builds the key on every call: the common types are told apart by type first
+    kind = type(value)
+    if kind in _SCALARS:
+        return value
+    if kind is list or kind is tuple:
+        return tuple(v if type(v) in _SCALARS else _key(v) for v in value)
+    names = _FIELDS.get(kind)
+    if names is not None:  # a dataclass seen before
+        return (kind.__name__, tuple(_key(getattr(value, name)) for name in names))
     if value is None or isinstance(value, (bool, int, float, str)):
         return value
     if isinstance(value, np.ndarray):
@@ -314,9 +323,14 @@ def _key(value: Any) -> Any:
         return tuple(_key(v) for v in value)
     if isinstance(value, Mapping):
         return tuple(sorted((str(k), _key(v)) for k, v in value.items()))
-    if is_dataclass(value):
-        return (type(value).__name__, tuple(_key(getattr(value, f.name)) for f in fields(value)))
+    if is_dataclass(value) and not isinstance(value, type):
+        _FIELDS[kind] = tuple(f.name for f in fields(value))
+        return _key(value)
     return ("id", id(value))  # anything else: only the same object binds the same problem
+
+
+_SCALARS = frozenset({bool, int, float, str, type(None)})
+_FIELDS: dict[type, tuple[str, ...]] = {}  # each dataclass's field names (dataclasses.fields costs microseconds)
 
 
 def bound(
