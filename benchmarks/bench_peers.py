@@ -293,7 +293,7 @@ class SubprocessPeer:
         """Choose the Python: the option, else the environment variable, else the conventional venv."""
         python = given if given is not None else os.environ.get(self.env) or str(PEERS_DIR / self.venv / "bin/python")
         if not python:
-            self.skipped = f"{self.option} ''"
+            self.skipped = f"{self.option} '' asks to skip it"
         elif not Path(python).exists():
             self.skipped = (
                 f"no Python at {python}; create it with: python3 -m venv benchmarks/peers/{self.venv} && "
