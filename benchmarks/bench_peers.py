@@ -397,9 +397,9 @@ def run_points(
 def run_track_path(
     robot: coopik.CooperativeRobot, algorithm: str, tolerance: float, path: np.ndarray, repeats: int = 1
 ) -> Run:
-    """``repeats`` calls of ``track_path`` on ``path``: the last call's answers and ``result.time``,
-    and the median call's wall time / M."""
-    walls = []
+    """``repeats`` calls of ``track_path`` on ``path``: the last call's answers, per point the median
+    over the calls of ``result.time``, and the median call's wall time / M."""
+    walls, times = [], []
     for _ in range(repeats):
         t0 = time.perf_counter()
         res = coopik.track_path(
@@ -414,7 +414,8 @@ def run_track_path(
             objective=coopik.ProblemSettings(tolerance=tolerance),
         )
         walls.append(time.perf_counter() - t0)
-    return Run(np.asarray(res.x), np.asarray(res.time), float(np.median(walls)) / len(path))
+        times.append(np.asarray(res.time))
+    return Run(np.asarray(res.x), np.median(times, axis=0), float(np.median(walls)) / len(path))
 
 
 def path_targets(name: str, points: int) -> np.ndarray:
