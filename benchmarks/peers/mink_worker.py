@@ -12,7 +12,8 @@ Run by ``bench_peers.py`` as ``MINK_PYTHON mink_worker.py REQUEST.npz RESPONSE.n
 * per point: both targets set, the configuration set to the start, then
   ``mink.solve_ik(configuration, tasks, dt, "daqp", limits=...)`` and
   ``configuration.integrate_inplace(v, dt)`` with dt = 1 s in turn until both position errors
-  (MuJoCo's kinematics) are at most the tolerance, or ``max_iterations`` steps.
+  (MuJoCo's body positions, ``data.xpos``) are at most the tolerance, or ``max_iterations``
+  steps.
 
 The whole of that is timed per point (``worker_io.run_job``).
 """
@@ -55,6 +56,7 @@ class MinkPair:
             model.jnt_range[j.id] = (lo, hi)
             model.jnt_limited[j.id] = 1
         self.frames = request.frames
+        self.bodies = np.array([model.body(frame).id for frame in request.frames])
         self.configuration = mink.Configuration(model)
         self.tasks = [mink.FrameTask(f, "body", position_cost=1.0, orientation_cost=0.0) for f in self.frames]
         self.limits = [mink.ConfigurationLimit(model)]
@@ -81,7 +83,11 @@ class MinkPair:
             task.set_target(mink.SE3.from_translation(p))
         self._set(x_start)
         iterations = 0
-        while iterations < max_iterations and np.linalg.norm(self._positions() - targets, axis=1).max() > tolerance:
+        data = self.configuration.data  # its kinematics are up to date after update / integrate_inplace
+        while iterations < max_iterations:
+            d = data.xpos[self.bodies] - targets
+            if np.sqrt((d * d).sum(axis=1).max()) <= tolerance:
+                break
             try:
                 v = mink.solve_ik(self.configuration, self.tasks, DT, "daqp", limits=self.limits)
             except mink.NoSolutionFound:

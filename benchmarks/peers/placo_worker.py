@@ -13,8 +13,10 @@ Run by ``bench_peers.py`` as ``PLACO_PYTHON placo_worker.py REQUEST.npz RESPONSE
   defaults (soft, weight 1), its internal regularisation of the step (1e-8, the default);
 * per point: both targets set, the configuration set to the start, then
   ``robot.update_kinematics()`` and ``solver.solve(True)`` (which applies the step) in turn
-  until both position errors (PlaCo's own forward kinematics) are at most the tolerance, or
-  ``max_iterations`` solves.
+  until both position errors are at most the tolerance, or ``max_iterations`` solves. The
+  errors are PlaCo's own: each task's ``update()`` then ``error_norm()``, the norm of target -
+  position in the world frame (a NumPy norm of ``get_T_world_frame`` costs more than PlaCo's
+  solve step itself).
 
 The whole of that is timed per point (``worker_io.run_job``).
 """
@@ -58,9 +60,12 @@ class PlacoPair:
         q[self.index] = x
         self.robot.state.q = q
 
-    def _error(self, targets: np.ndarray) -> float:
-        T = self.robot.get_T_world_frame
-        return max(float(np.linalg.norm(p - T(frame)[:3, 3])) for frame, p in zip(self.frames, targets))
+    def _error(self) -> float:
+        worst = 0.0
+        for task in self.tasks:
+            task.update()  # from the kinematics just updated: b = target - position (world frame)
+            worst = max(worst, task.error_norm())
+        return worst
 
     def positions(self, x: np.ndarray) -> np.ndarray:
         """The end-effectors' positions at ``x`` by PlaCo's kinematics."""
@@ -78,7 +83,7 @@ class PlacoPair:
         iterations = 0
         while True:
             self.robot.update_kinematics()
-            if iterations == max_iterations or self._error(targets) <= tolerance:
+            if iterations == max_iterations or self._error() <= tolerance:
                 break
             self.solver.solve(True)
             iterations += 1
