@@ -18,10 +18,20 @@ import hashlib
 import json
 import os
 import tempfile
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 
-__all__ = ["configure", "fingerprint", "cache_folder", "indexed", "recorded", "compile_record", "remember_compile"]
+__all__ = [
+    "configure",
+    "fingerprint",
+    "cache_folder",
+    "indexed",
+    "recorded",
+    "compile_record",
+    "remember_compile",
+    "on_compile",
+    "announce_compile",
+]
 
 
 # the files that may hold compiled kernels (those without any are left out of the hash)
@@ -195,6 +205,30 @@ def indexed(dispatchers: Iterable) -> bool:
         if index is None or not os.path.exists(index):
             return False
     return True
+
+
+_LISTENERS: list[Callable[[str], None]] = []  # who is told of a compile that starts mid-run (the CLI prints it)
+
+
+def on_compile(listener: Callable[[str], None]) -> Callable[[], None]:
+    """Tell ``listener(what)`` when a kernel a run needs later compiles (:func:`announce_compile`).
+
+    Returns:
+        A function that stops telling it.
+    """
+    _LISTENERS.append(listener)
+    return lambda: _LISTENERS.remove(listener) if listener in _LISTENERS else None
+
+
+def announce_compile(what: str, dispatchers: Iterable) -> None:
+    """Tell the listeners that ``what`` is about to compile, when ``dispatchers`` are not all in numba's cache.
+
+    For what compiles only when a run first needs it (hybrid's global search at its first miss):
+    the caller compiles it next, and a listener can say so while the run seems to stand still.
+    """
+    if _LISTENERS and not indexed(dispatchers):
+        for listener in list(_LISTENERS):
+            listener(what)
 
 
 def recorded(run: str) -> bool:

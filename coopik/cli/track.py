@@ -178,6 +178,11 @@ def run(args, job: TrackJob, live: Live):
     note = _collision(job)[1]
     if note:
         print(f"note: {note}")  # stdout: stderr is for problems
+    from coopik._core import numba_cache
+
+    # what compiles only when the run needs it (hybrid's global search, at the first miss) says so
+    # above the bar, which would otherwise stand still
+    quiet = numba_cache.on_compile(lambda what: _say(f"compiling {what} once (cached afterwards)..."))
     try:
         compiling = _compile_first(job)
         with warnings.catch_warnings():
@@ -188,17 +193,26 @@ def run(args, job: TrackJob, live: Live):
                 result = track_path(job.robot, job.path, job.relative, job.x0, *solver, **options)
     except InputError as err:
         raise TaskError(f"{job.task.source}: task: {err}", file=job.task.source) from None
+    finally:
+        quiet()
     _compiled(job, compiling)
     return result
 
 
-# [s] a first compile when this machine has none on record: the CPU time of lm's three drivers and of
-# sde's on the project's 2-core machine (36 + 2 + 7 s and 10 s, split by driver), and of the clearance
-# rows the local drivers add with collision avoidance (116 s for precise_circle cold, less the rest);
-# a busy machine takes longer
-_FIRST_COMPILE = {"local": 45.0, "global": 10.0, "collision": 60.0, "rows": 30.0}
+# [s] a first compile when this machine has none on record: the CPU time of lm's tracking loop and of
+# sde's driver on the project's 2-core machine (36 s and 10 s), and of the clearance rows the local
+# loop adds with collision avoidance (116 s for precise_circle cold, less the rest); a busy machine
+# takes longer. A local solver's run compiles its loop first, the rescue of a miss at the first miss.
+_FIRST_COMPILE = {"local": 36.0, "global": 10.0, "collision": 60.0, "rows": 30.0}
 # "rows": a new set of goal rows once the drivers are cached (carry_bar_circle's orientation rows
 # after precise_circle's collision rows: 32 s)
+
+
+def _say(line: str) -> None:
+    """Print ``line`` on stdout above a progress bar, if one is showing."""
+    from tqdm.auto import tqdm
+
+    tqdm.write(line)
 
 
 def _collision(job: TrackJob) -> tuple[Any, str]:
@@ -228,12 +242,9 @@ def _entry_points(job: TrackJob) -> tuple[list, float]:
 
     if not isinstance(get_solver(job.algorithm), LocalSolver):
         return [get(job.algorithm).drive], _FIRST_COMPILE["global"]
-    entries = [lm_loops.local_track, lm_loops.local_run, lm_loops.local_checked]
-    rescue = getattr(job.settings, "global_algorithm", None)  # hybrid's global search
+    # tracking compiles its loop first; what a miss runs (hybrid's search) compiles at the first miss
     local = _FIRST_COMPILE["local"] + (_FIRST_COMPILE["collision"] if "collision" in _rows(job) else 0.0)
-    if rescue is None:
-        return entries, local
-    return entries + [get(rescue).drive], local + _FIRST_COMPILE["global"]
+    return [lm_loops.local_track], local
 
 
 def _compile_first(job: TrackJob) -> tuple[float, bool] | None:
@@ -256,7 +267,7 @@ def _compile_first(job: TrackJob) -> tuple[float, bool] | None:
     seconds = numba_cache.compile_record(record) or (default if missing else _FIRST_COMPILE["rows"])
     print(f"compiling the solver's kernels once (about {seconds:.0f} s; cached afterwards)...", flush=True)
     begin = time.perf_counter()
-    warm_up(job.robot, job.algorithm)  # the goals' rows compile in track_path's own warm-up
+    warm_up(job.robot, job.algorithm, rescue=False)  # the goals' rows compile in track_path's own warm-up
     return begin, missing
 
 

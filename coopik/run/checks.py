@@ -70,12 +70,13 @@ def is_plain(robot: CooperativeRobot, target, relative, x_prev) -> bool:
     return True
 
 
-def warm_up(robot: CooperativeRobot, algorithm: str = DEFAULT_ALGORITHM, goals=None) -> None:
+def warm_up(robot: CooperativeRobot, algorithm: str = DEFAULT_ALGORITHM, goals=None, *, rescue: bool = True) -> None:
     """Compile (or load from numba's cache) the kernels ``algorithm`` needs (with ``goals``: theirs too).
 
-    Timed solves then measure solving, not just-in-time compilation.
+    Timed solves then measure solving, not just-in-time compilation. ``rescue=False``: only
+    what tracking runs at every point (:meth:`coopik.solvers.Solver.warm_up`).
     """
-    get_solver(algorithm).warm_up(robot, goals)
+    get_solver(algorithm).warm_up(robot, goals, rescue=rescue)
 
 
 def check_path(path) -> np.ndarray:

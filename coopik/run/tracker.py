@@ -190,7 +190,8 @@ def _run(
     watched = writer is not None or progress or on_point is not None
     chunk = (FIRST_CHUNK if watched else M) if batched else 1
     try:  # from here on the folder is locked: every way out must reach the finally that unlocks it
-        warm_up(robot, problem.algorithm, inputs.goals)  # so the first point's time is solving, not compiling
+        # so the first point's time is solving, not compiling; what only a miss runs compiles at the first one
+        warm_up(robot, problem.algorithm, inputs.goals, rescue=False)
         bar = _progress(M, k, problem.algorithm, progress)
         while k < M:
             stop = min(M, k + chunk)

@@ -255,11 +255,13 @@ class Solver(ABC):
             x_prev = np.clip(sol.x, lower, upper)
         return SolvedPoints.from_solutions(solutions)
 
-    def warm_up(self, robot: CooperativeRobot, goals: Goals | None = None) -> None:
+    def warm_up(self, robot: CooperativeRobot, goals: Goals | None = None, *, rescue: bool = True) -> None:
         """Compile (or load from numba's cache) what this solver runs, so timed solves measure solving.
 
         Once per process: compiled code does not depend on the robot. With ``goals`` (a
-        :class:`~coopik.goals.Goals`), what solving them takes as well.
+        :class:`~coopik.goals.Goals`), what solving them takes as well. ``rescue=False`` asks only
+        for what tracking runs at every point: a solver whose misses run other code (``hybrid``'s
+        global search) then compiles that at the first miss, outside the point's time.
         """
         if not getattr(self, "_warm", False):
             self._warm_up(robot)

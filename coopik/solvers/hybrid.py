@@ -19,9 +19,11 @@ import numpy as np
 from coopik.exceptions import SettingsError
 from coopik.model.collision.model import CollisionArrays
 from coopik.optimizers import make_settings, minimize, names
+from coopik.optimizers.registry import get
 from coopik.problem.goal_objective import GoalProblem
 from coopik.problem.paper_objective import CooperativeIKProblem, ProblemSettings
-from coopik.solvers.lm import LMSettings, LocalSolver, run_local
+from coopik.solvers import lm_loops
+from coopik.solvers.lm import LMSettings, LocalSolver, goal_kernel, goal_targets, local_kernel, run_local
 from coopik.solvers.lm_kernels import LocalKernel
 from coopik.solvers.population import PopulationSolver
 
@@ -130,3 +132,18 @@ class HybridSolver(LocalSolver):
     def _warm_up_goals(self, robot, goals) -> None:
         super()._warm_up_goals(robot, goals)
         PopulationSolver(HybridSettings().global_algorithm)._warm_up_goals(robot, goals)
+
+    def _rescue_entries(self) -> list:
+        return [lm_loops.local_run, get(HybridSettings().global_algorithm).drive]
+
+    def _warm_up_rescue(self, robot, goals) -> None:
+        # the polish (lm from the search's answer) and the search, with the goals' rows if any
+        one = None if goals is None else goals.part(0, 1)
+        x = robot.middle
+        p = robot.positions(x)[0]
+        kernel = goal_kernel(local_kernel(robot, 1e-3, LMSettings()), one)
+        run_local(robot, x, x, goal_targets(np.ascontiguousarray(p), one), kernel, 0)
+        population = PopulationSolver(HybridSettings().global_algorithm)
+        population._warm_up(robot)
+        if one is not None:
+            population._warm_up_goals(robot, one)

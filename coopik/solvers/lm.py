@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from coopik._core import numba_cache
 from coopik._core.caches import cache_for
 from coopik.exceptions import SettingsError
 from coopik.goals.positions import stacked_targets
@@ -41,6 +42,16 @@ __all__ = [
     "run_local",
     "point_solution",
 ]
+
+
+def _no_rescue(x_prev, targets, seed):
+    """A warm-up's rescue: nothing, at once."""
+    return None, time.perf_counter()
+
+
+def _kind(goals) -> tuple[bool, bool] | None:
+    """The rows ``goals`` add to the compiled drivers (axis rows, a clearance row), or None without goals."""
+    return None if goals is None else (goals.count > 0, goals.collision is not None)
 
 
 def _local_goals(goals, objective):
@@ -338,10 +349,47 @@ class LocalSolver(Solver):
         kernel = goal_kernel(local_kernel(robot, objective.tolerance, settings), goals)  # type: ignore[arg-type]  # resolved (Solver.solve)
 
         def rescue(prev, targets, seed):
-            return self.rescue(robot, prev, targets, seed, kernel, settings)
+            self._rescue_ready(robot, goals)  # compiled at the first miss: timed apart from the point
+            begin = time.perf_counter()
+            return self.rescue(robot, prev, targets, seed, kernel, settings), begin
 
         # seeds: lm's own point_seeds, an int64 array; the tolerance is resolved (Solver.track)
         return track_local(robot, path, relative, x_prev, kernel, seeds, objective.tolerance, rescue, goals, start)  # type: ignore[arg-type]
+
+    def warm_up(self, robot: CooperativeRobot, goals: Goals | None = None, *, rescue: bool = True) -> None:
+        """See :meth:`Solver.warm_up`; ``rescue=False`` compiles the tracking loop only."""
+        if rescue:
+            super().warm_up(robot, goals)
+            return
+        warm = self.__dict__.setdefault("_warm_points", set())
+        x = robot.middle
+        p = robot.positions(x)[0]
+        for part in (None, goals):
+            if _kind(part) in warm:
+                continue
+            one = None if part is None else part.part(0, 1)
+            kernel = goal_kernel(local_kernel(robot, 1e-3, LMSettings()), one)
+            track_local(robot, p[:1], p[1:] - p[0], x, kernel, self.point_seeds(0, 1), 1e-3, _no_rescue, one)
+            warm.add(_kind(part))
+
+    def _rescue_ready(self, robot: CooperativeRobot, goals: Goals | None) -> None:
+        """Compile what a miss runs (once per kind of goals), saying so to the listeners of a compile."""
+        warm = self.__dict__.setdefault("_warm_rescue", set())
+        kind = _kind(goals)
+        if kind in warm:
+            return
+        entries = self._rescue_entries()
+        if entries:
+            numba_cache.announce_compile(f"{self.name}'s rescue of a missed point", entries)
+            self._warm_up_rescue(robot, goals)
+        warm.add(kind)
+
+    def _rescue_entries(self) -> list:
+        """The compiled functions a miss runs (none for ``lm``, whose miss is reported as it is)."""
+        return []
+
+    def _warm_up_rescue(self, robot: CooperativeRobot, goals: Goals | None) -> None:  # noqa: B027  (an optional hook)
+        """Run what a miss runs once (with ``goals``' rows): an optional hook."""
 
     def rescue(
         self,
@@ -366,7 +414,7 @@ class LocalSolver(Solver):
         p = robot.positions(x)[0]
         run_local(robot, x, x, p, kernel, 0)
         self.solve_checked(robot, p[0].copy(), p[1:] - p[0], x, ProblemSettings(tolerance=1e-3), settings, 0)
-        track_local(robot, p[:1], p[1:] - p[0], x, kernel, self.point_seeds(0, 1), 1e-3, lambda *args: None)
+        track_local(robot, p[:1], p[1:] - p[0], x, kernel, self.point_seeds(0, 1), 1e-3, _no_rescue)
 
     def _warm_up_goals(self, robot, goals) -> None:
         # the drivers compile apart for each kind of goal rows (specialised): the first timed chunk
@@ -374,7 +422,7 @@ class LocalSolver(Solver):
         x = robot.middle
         kernel = goal_kernel(local_kernel(robot, 1e-3, LMSettings()), goals)
         p = robot.positions(x)[0]
-        track_local(robot, p[:1], p[1:] - p[0], x, kernel, self.point_seeds(0, 1), 1e-3, lambda *args: None, goals)
+        track_local(robot, p[:1], p[1:] - p[0], x, kernel, self.point_seeds(0, 1), 1e-3, _no_rescue, goals)
         run_local(robot, x, x, goal_targets(_targets(p[0], p[1:] - p[0]), goals), kernel, 0)
 
 
@@ -393,7 +441,8 @@ def track_local(
     """Track ``path`` with the compiled local loop, handing what it misses to ``rescue``.
 
     ``rescue(x_prev, targets, seed)`` solves a point no local start reached and returns
-    ``(x, found, evaluations, generations)`` or None. ``goals``: the points'
+    ``((x, found, evaluations, generations) or None, when its solve began)``: what it prepares
+    first (a compile) is not the point's time. ``goals``: the points'
     :class:`~coopik.goals.Goals` (``kernel`` carries their rows, see :func:`goal_kernel`).
 
     Each point's time is the call's wall time shared out by the point's own cost, the CPU
@@ -420,8 +469,7 @@ def track_local(
         stop = k + track(targets[k:], prev, tree, data, seeds[k:], X[k:], evaluations[k:], starts[k:], cost[k:])
         solved = min(stop + 1, K) if stop < K else K  # the missed point's attempt is in X too
         if stop < K:
-            begin = time.perf_counter()
-            rescued = rescue(prev if stop == k else X[stop - 1], targets[stop], int(seeds[stop]))
+            rescued, begin = rescue(prev if stop == k else X[stop - 1], targets[stop], int(seeds[stop]))
             rescue_time[stop] = time.perf_counter() - begin
             found[stop] = False
             if rescued is not None:

@@ -35,7 +35,7 @@ def test_editing_docstrings_comments_and_pure_python_in_lm_keeps_the_key(package
     _edit(
         kernels, '"""Whether the solve of ``state`` has ended', '"""Whether (edited) the solve of ``state`` has ended'
     )
-    _edit(kernels, "    ints[:] = 0\n", "    ints[:] = 0  # an added comment\n\n")
+    _edit(kernels, "    reals[_BEST_MAXE] = np.inf\n", "    reals[_BEST_MAXE] = np.inf  # an added comment\n\n")
     loops = package / "solvers" / "lm_loops.py"
     loops.write_text(loops.read_text() + "\n\ndef unused_helper(a: int) -> int:\n    return a + 1\n")
     assert numba_cache.fingerprint(package) == before

@@ -18,7 +18,9 @@ def cache_dir(tmp_path, monkeypatch):
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
     monkeypatch.setattr(numba.config, "CACHE_DIR", str(tmp_path))
     calls = []
-    monkeypatch.setattr("coopik.run.checks.warm_up", lambda robot, algorithm, goals=None: calls.append(algorithm))
+    monkeypatch.setattr(
+        "coopik.run.checks.warm_up", lambda robot, algorithm, goals=None, rescue=True: calls.append((algorithm, rescue))
+    )
     return calls
 
 
@@ -35,8 +37,9 @@ def test_a_cold_run_says_it_compiles_with_the_default_then_the_recorded_time(cac
     monkeypatch.setattr(numba_cache, "indexed", lambda dispatchers: False)  # the drivers are not cached
     job = _job("hybrid")
     compiling = step._compile_first(job)
-    assert compiling is not None and cache_dir == ["hybrid"]
-    expected = step._FIRST_COMPILE["local"] + step._FIRST_COMPILE["global"]
+    # the tracking loop only: hybrid's global search compiles at the first miss, if one comes
+    assert compiling is not None and cache_dir == [("hybrid", False)]
+    expected = step._FIRST_COMPILE["local"]
     assert (
         capsys.readouterr().out
         == f"compiling the solver's kernels once (about {expected:.0f} s; cached afterwards)...\n"

@@ -76,8 +76,8 @@ def compiled():
     return len(local_track.signatures) + len(local_run.signatures)
 
 warm_up, after = tracker.warm_up, []
-def recording(*args):
-    warm_up(*args)
+def recording(*args, **kwargs):
+    warm_up(*args, **kwargs)
     after.append(compiled())
 tracker.warm_up = recording
 robot = coopik.CooperativeRobot.youbots()

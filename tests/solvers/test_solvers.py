@@ -12,6 +12,7 @@ planar two-link arm (tests/data/planar_limited_arm.urdf).
 from __future__ import annotations
 
 import math
+import time
 from pathlib import Path
 
 import numpy as np
@@ -520,3 +521,57 @@ def test_a_step_crossing_a_lower_bound_pins_that_variable_on_it_and_the_others_s
     # the other variables moved to compensate: not the free answer with one joint changed
     others = np.arange(robot.dof) != j
     assert np.abs(pinned.x[others] - free.x[others]).max() > 1e-3
+
+
+def _fresh_hybrid():
+    """A hybrid solver of its own: the registry's instance remembers what this process warmed up."""
+    from coopik.solvers.hybrid import HybridSolver
+
+    return HybridSolver()
+
+
+def test_hybrids_tracking_warm_up_leaves_the_global_search_for_the_first_miss(youbot_pair, monkeypatch):
+    from coopik.solvers.population import PopulationSolver
+
+    warmed = []
+    monkeypatch.setattr(PopulationSolver, "_warm_up", lambda self, robot: warmed.append(self.name))
+    solver = _fresh_hybrid()
+    solver.warm_up(youbot_pair, rescue=False)
+    assert warmed == []
+    solver.warm_up(youbot_pair)
+    assert warmed == ["sde"]
+
+
+def test_the_first_miss_compiles_the_rescue_outside_its_points_time_and_says_so(planar_arm, monkeypatch):
+    from coopik._core import numba_cache
+    from coopik.problem.paper_objective import ProblemSettings
+
+    solver = _fresh_hybrid()
+    warm_up_rescue = solver._warm_up_rescue
+    pause = 0.5  # [s] a stand-in for the compile
+
+    def slow(robot, goals):
+        time.sleep(pause)
+        warm_up_rescue(robot, goals)
+
+    monkeypatch.setattr(solver, "_warm_up_rescue", slow)
+    monkeypatch.setattr(numba_cache, "indexed", lambda dispatchers: False)  # as on a fresh install
+    told = []
+    quiet = numba_cache.on_compile(told.append)
+    try:
+        settings = HybridSettings(restarts=0)
+        path = np.array([STALL_TARGET, STALL_TARGET])  # the joint-limit local minimum: lm alone misses it
+        solved = solver.track(
+            planar_arm, path, NO_RELATIVE, STALL_X_PREV, ProblemSettings(tolerance=1e-9), settings,
+            solver.point_seeds(0, 2),
+        )  # fmt: skip
+        again = solver.track(
+            planar_arm, path, NO_RELATIVE, STALL_X_PREV, ProblemSettings(tolerance=1e-9), settings,
+            solver.point_seeds(0, 2),
+        )  # fmt: skip
+    finally:
+        quiet()
+    assert solved.phase[0] == "global" and solved.found.all()
+    assert solved.time[0] < pause  # the rescue's own search, not its compile
+    assert told == ["hybrid's rescue of a missed point"]  # once: the second track has it compiled
+    np.testing.assert_array_equal(solved.x, again.x)
