@@ -434,7 +434,7 @@ def track_local(
     kernel: LocalKernel,
     seeds: np.ndarray,
     tolerance: float,  # [m]
-    rescue: Callable[[np.ndarray, np.ndarray, int], tuple[np.ndarray, bool, int, int] | None],
+    rescue: Callable[[np.ndarray, np.ndarray, int], tuple[tuple[np.ndarray, bool, int, int] | None, float]],
     goals: Goals | None = None,
     start: float | None = None,  # [s] time.perf_counter()
 ) -> SolvedPoints:
