@@ -255,7 +255,6 @@ def _compile_first(job: TrackJob) -> tuple[float, bool] | None:
         whether the drivers themselves were missing, so that the time is a compile's).
     """
     from coopik._core import numba_cache
-    from coopik.run.checks import warm_up
 
     entries, default = _entry_points(job)
     key = _compile_key(job)
@@ -266,9 +265,9 @@ def _compile_first(job: TrackJob) -> tuple[float, bool] | None:
     record = key if missing else f"{key}:rows"
     seconds = numba_cache.compile_record(record) or (default if missing else _FIRST_COMPILE["rows"])
     print(f"compiling the solver's kernels once (about {seconds:.0f} s; cached afterwards)...", flush=True)
-    begin = time.perf_counter()
-    warm_up(job.robot, job.algorithm, rescue=False)  # the goals' rows compile in track_path's own warm-up
-    return begin, missing
+    # track_path's warm-up compiles them next, with the goals' rows (the loop without them would be
+    # a compile of its own), before the progress bar
+    return time.perf_counter(), missing
 
 
 def _population(job: TrackJob) -> bool:

@@ -361,16 +361,16 @@ class LocalSolver(Solver):
         if rescue:
             super().warm_up(robot, goals)
             return
+        # a run with goals never runs the loop without their rows: only its own kind compiles
         warm = self.__dict__.setdefault("_warm_points", set())
+        if _kind(goals) in warm:
+            return
         x = robot.middle
         p = robot.positions(x)[0]
-        for part in (None, goals):
-            if _kind(part) in warm:
-                continue
-            one = None if part is None else part.part(0, 1)
-            kernel = goal_kernel(local_kernel(robot, 1e-3, LMSettings()), one)
-            track_local(robot, p[:1], p[1:] - p[0], x, kernel, self.point_seeds(0, 1), 1e-3, _no_rescue, one)
-            warm.add(_kind(part))
+        one = None if goals is None else goals.part(0, 1)
+        kernel = goal_kernel(local_kernel(robot, 1e-3, LMSettings()), one)
+        track_local(robot, p[:1], p[1:] - p[0], x, kernel, self.point_seeds(0, 1), 1e-3, _no_rescue, one)
+        warm.add(_kind(goals))
 
     def _rescue_ready(self, robot: CooperativeRobot, goals: Goals | None) -> None:
         """Compile what a miss runs (once per kind of goals), saying so to the listeners of a compile."""

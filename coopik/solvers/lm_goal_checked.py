@@ -17,7 +17,7 @@ import numpy as np
 from numba import njit
 
 from coopik._core.caches import cache_for
-from coopik.model.collision.clearance import lane_clearance
+from coopik.model.collision.clearance import LANE0, NO_HINT, lane_clearance
 from coopik.model.kinematics.compiled import frame_rotation, placements
 from coopik.model.kinematics.tree import TreeArrays
 from coopik.solvers.base import IKSolution
@@ -167,8 +167,9 @@ def local_goal_checked(
     if pairs is not None:
         world, spheres, bounds, witness, scratch, _, _ = near
         least, _ = lane_clearance(
-            0, ji, jf, obj_ints, obj_reals, pairs, R, P, world, spheres, bounds, witness, scratch, np.empty(0), -1
-        )
+            LANE0, ji, jf, obj_ints, obj_reals, pairs, R, P, world, spheres, bounds, witness, scratch, np.empty(0),
+            NO_HINT, math.inf,
+        )  # fmt: skip
     out[D + 2 * n_ee] = least
     if not least >= clearance:
         found = False

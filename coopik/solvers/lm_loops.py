@@ -17,7 +17,7 @@ import math
 import numpy as np
 from numba import njit
 
-from coopik.model.collision.clearance import lane_clearance
+from coopik.model.collision.clearance import LANE0, lane_clearance
 from coopik.model.kinematics.compiled import block_buffers, frame_position, frame_rotation, placements
 from coopik.model.kinematics.jacobian import frame_jacobian
 from coopik.model.kinematics.tree import TreeArrays
@@ -120,7 +120,7 @@ def _clearance_row(ji, jf, R, P, near, kernel, rt, Jt):
     """
     world, spheres, lower, witness, scratch, g, last = near
     d, i = lane_clearance(
-        0,
+        LANE0,
         ji,
         jf,
         kernel.obj_ints,

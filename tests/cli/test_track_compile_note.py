@@ -14,7 +14,7 @@ from coopik.solvers import make_solver_settings
 
 @pytest.fixture
 def cache_dir(tmp_path, monkeypatch):
-    """An empty numba cache folder, and a warm-up that records its calls instead of compiling."""
+    """An empty numba cache folder, and a warm-up that records its calls instead of compiling (none are made)."""
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
     monkeypatch.setattr(numba.config, "CACHE_DIR", str(tmp_path))
     calls = []
@@ -37,8 +37,9 @@ def test_a_cold_run_says_it_compiles_with_the_default_then_the_recorded_time(cac
     monkeypatch.setattr(numba_cache, "indexed", lambda dispatchers: False)  # the drivers are not cached
     job = _job("hybrid")
     compiling = step._compile_first(job)
-    # the tracking loop only: hybrid's global search compiles at the first miss, if one comes
-    assert compiling is not None and cache_dir == [("hybrid", False)]
+    # the note only: track_path's warm-up compiles the loop with the run's goal rows next, and
+    # hybrid's global search compiles at the first miss, if one comes
+    assert compiling is not None and cache_dir == []
     expected = step._FIRST_COMPILE["local"]
     assert (
         capsys.readouterr().out

@@ -33,7 +33,14 @@ from numba import njit
 from coopik.model.collision.distance import BOX, pair_distance, point_box
 from coopik.model.kinematics.compiled import LANES, block_buffers, block_placements, placements
 
+# lane 0 and "no hint" as int64 values, not literals, and every ceiling given: each kernel below
+# then compiles once for all its callers (a literal 0 or an omitted default is a signature of its own)
+LANE0 = np.int64(0)
+NO_HINT = np.int64(-1)
+
 __all__ = [
+    "LANE0",
+    "NO_HINT",
     "place_objects",
     "bounding_spheres",
     "closest_pair",
@@ -137,7 +144,7 @@ def closest_pair(kinds, world, spheres, pairs, lower, witness, scratch, hint, ce
     if first >= pairs.shape[0]:
         first = 0
     if lower[first] < ceiling:
-        best = pair_distance(kinds, world, pairs[first, 0], pairs[first, 1], witness)
+        best = pair_distance(kinds, world, pairs[first, 0], pairs[first, 1], witness, math.inf)
         index = first
     else:
         best, index = math.inf, -1
@@ -225,7 +232,22 @@ def clearances(X, ji, jf, obj_ints, obj_reals, pairs, gradients):
         for lane in range(count):
             g = grad[n0 + lane] if gradients else none
             dist[n0 + lane], hint = lane_clearance(
-                lane, ji, jf, obj_ints, obj_reals, pairs, R, P, world, spheres, lower, witness, scratch, g, hint
+                lane,
+                ji,
+                jf,
+                obj_ints,
+                obj_reals,
+                pairs,
+                R,
+                P,
+                world,
+                spheres,
+                lower,
+                witness,
+                scratch,
+                g,
+                hint,
+                math.inf,
             )
             index[n0 + lane] = hint
     return dist, index, grad
@@ -261,7 +283,7 @@ def pair_distances(X, ji, jf, obj_ints, obj_reals, pairs):
             place_objects(lane, obj_ints, obj_reals, R, P, world)
             for i in range(pairs.shape[0]):
                 a, b = pairs[i, 0], pairs[i, 1]
-                out[n0 + lane, i] = pair_distance(kinds, world, a, b, scratch)
+                out[n0 + lane, i] = pair_distance(kinds, world, a, b, scratch, math.inf)
     return out
 
 
@@ -292,7 +314,7 @@ def clearance_at(x, ji, jf, obj_ints, obj_reals, pairs, buffers, g):
     R, P, c, s, world, spheres, lower, witness, scratch, last = buffers
     placements(x, ji, jf, False, R, P, c, s)
     d, i = lane_clearance(
-        0, ji, jf, obj_ints, obj_reals, pairs, R, P, world, spheres, lower, witness, scratch, g, last[0]
+        LANE0, ji, jf, obj_ints, obj_reals, pairs, R, P, world, spheres, lower, witness, scratch, g, last[0], math.inf
     )
     last[0] = i
     return d, i
@@ -311,7 +333,7 @@ def world_clearances(world, kinds, pairs):
     spheres, lower, scratch = np.empty((n_obj, 5)), np.empty(pairs.shape[0]), np.empty(9)
     hint = -1
     for n in range(N):
-        dist[n], hint = closest_pair(kinds, world[n], spheres, pairs, lower, witness[n], scratch, hint)
+        dist[n], hint = closest_pair(kinds, world[n], spheres, pairs, lower, witness[n], scratch, hint, math.inf)
         index[n] = hint
     return dist, index, witness
 
@@ -324,5 +346,5 @@ def world_pair_distances(world, kinds, pairs):
     for n in range(world.shape[0]):
         for i in range(pairs.shape[0]):
             a, b = pairs[i, 0], pairs[i, 1]
-            out[n, i] = pair_distance(kinds, world[n], a, b, scratch)
+            out[n, i] = pair_distance(kinds, world[n], a, b, scratch, math.inf)
     return out
