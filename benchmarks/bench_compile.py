@@ -41,7 +41,7 @@ x, settings, solver = robot.middle, LMSettings(), LocalSolver()
 kernel = local_kernel(robot, 1e-3, settings)
 p = robot.positions(x)[0]
 mark("fk")
-track_local(robot, p[:1], p[1:] - p[0], x, kernel, solver.point_seeds(0, 1), 1e-3, lambda *args: None)
+track_local(robot, p[:1], p[1:] - p[0], x, kernel, solver.point_seeds(0, 1), 1e-3, lambda *args: (None, time.perf_counter()))
 mark("track")
 run_local(robot, x, x, p, kernel, 0)
 mark("run")

@@ -6,7 +6,7 @@ import math
 import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -84,6 +84,28 @@ class Goals:
     def moves_object(self) -> bool:
         """Whether a held object with a shape is a collision body: its placement changes from point to point."""
         return self.collision is not None and self.collision.held is not None and self.object_poses is not None
+
+    @property
+    def kernel_rows(self) -> tuple[bool, bool]:
+        """(axis rows?, a clearance row?): the rows the goals add to the compiled solvers.
+
+        Each combination compiles apart; collision avoidance that checks no pair adds no row.
+        """
+        return self.count > 0, self.collision is not None and self.collision.arrays.pairs.shape[0] > 0
+
+    def judge(self, robot: CooperativeRobot, solution: Any, angle_tolerance: float) -> None:
+        """Measure one solved point's goals and judge it, in place (an :class:`~coopik.solvers.IKSolution`).
+
+        Sets its ``orientation_errors`` (n_ee,) [rad] and ``clearance`` [m] (None where the run
+        has no such goal) and keeps it ``found`` only if they meet ``angle_tolerance`` and the
+        clearance asked.
+        """
+        errors, clearance = self.measure(robot, solution.x[None])
+        solution.orientation_errors = None if errors is None else errors[0]
+        solution.clearance = None if clearance is None else float(clearance[0])
+        solution.found = bool(
+            solution.found and self.met(solution.orientation_errors, solution.clearance, angle_tolerance)
+        )
 
     def part(self, start: int, stop: int) -> Goals:
         """The goals of path points ``start:stop``."""

@@ -155,12 +155,7 @@ class Problem:
         solution = solver.solve(
             robot, target, relative, x_prev, self.objective, self.settings, rng, warm_start=warm_start, goals=self.goals
         )
-        errors, clearance = self.goals.measure(robot, solution.x[None])
-        solution.orientation_errors = None if errors is None else errors[0]
-        solution.clearance = None if clearance is None else float(clearance[0])
-        solution.found = bool(
-            solution.found and self.goals.met(solution.orientation_errors, solution.clearance, self.angle_tolerance)
-        )
+        self.goals.judge(robot, solution, self.angle_tolerance)
         return solution
 
     def solve_many(

@@ -267,7 +267,7 @@ class Solver(ABC):
             self._warm_up(robot)
             self._warm = True
         # compiled code differs by the rows goals add (axis rows, a clearance row): once per kind
-        kind = None if goals is None else (goals.count > 0, goals.collision is not None)
+        kind = None if goals is None else goals.kernel_rows
         warm = self.__dict__.setdefault("_warm_goals", set())
         if kind is not None and kind not in warm:
             self._warm_up_goals(robot, goals.part(0, 1))  # type: ignore[union-attr]  # kind is None without goals

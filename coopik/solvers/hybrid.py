@@ -133,17 +133,17 @@ class HybridSolver(LocalSolver):
         super()._warm_up_goals(robot, goals)
         PopulationSolver(HybridSettings().global_algorithm)._warm_up_goals(robot, goals)
 
-    def _rescue_entries(self) -> list:
-        return [lm_loops.local_run, get(HybridSettings().global_algorithm).drive]
+    def _rescue_entries(self, settings) -> list:
+        return [lm_loops.local_run, get(settings.global_algorithm).drive]
 
-    def _warm_up_rescue(self, robot, goals) -> None:
-        # the polish (lm from the search's answer) and the search, with the goals' rows if any
+    def _warm_up_rescue(self, robot, goals, settings) -> None:
+        # the polish (lm from the search's answer) and the run's own search, with the goals' rows if any
         one = None if goals is None else goals.part(0, 1)
         x = robot.middle
         p = robot.positions(x)[0]
         kernel = goal_kernel(local_kernel(robot, 1e-3, LMSettings()), one)
         run_local(robot, x, x, goal_targets(np.ascontiguousarray(p), one), kernel, 0)
-        population = PopulationSolver(HybridSettings().global_algorithm)
+        population = PopulationSolver(settings.global_algorithm)
         population._warm_up(robot)
         if one is not None:
             population._warm_up_goals(robot, one)

@@ -17,14 +17,14 @@ import numpy as np
 
 from coopik._core import numba_cache
 from coopik._core.caches import cache_for
-from coopik.exceptions import SettingsError
 from coopik.goals.positions import stacked_targets
 from coopik.model.kinematics.compiled import fk_positions
 from coopik.problem.paper_objective import ProblemSettings
 from coopik.solvers.base import IKSolution, SolvedPoints, Solver
-from coopik.solvers.lm_goal_checked import goal_checked_solution
-from coopik.solvers.lm_kernels import DONE, PLAIN_FIELDS, LocalKernel, local_ask, local_result, local_state, local_tell
+from coopik.solvers.lm_goal_checked import found_solution, goal_checked_point, takes
+from coopik.solvers.lm_kernels import PLAIN_FIELDS, LocalKernel
 from coopik.solvers.lm_loops import CHECKED, local_checked, local_run, local_track, specialised
+from coopik.solvers.lm_python import python_run, python_track
 from coopik.solvers.lm_settings import LOCAL_TOLERANCE, LMSettings, goal_kernel, goal_targets, local_kernel
 
 if TYPE_CHECKING:
@@ -50,8 +50,8 @@ def _no_rescue(x_prev, targets, seed):
 
 
 def _kind(goals) -> tuple[bool, bool] | None:
-    """The rows ``goals`` add to the compiled drivers (axis rows, a clearance row), or None without goals."""
-    return None if goals is None else (goals.count > 0, goals.collision is not None)
+    """The rows ``goals`` add to the compiled drivers (:attr:`~coopik.goals.Goals.kernel_rows`), or None without goals."""
+    return None if goals is None else goals.kernel_rows
 
 
 def _local_goals(goals, objective):
@@ -85,48 +85,6 @@ def _goal_kernel(robot, goals, objective, settings) -> tuple:
     return local, kernel
 
 
-def _python_run(robot, x_start, x_prev, targets, kernel, seed):
-    # The same ask/tell kernels, with Pinocchio's kinematics: models the compiled FK does not cover
-    if kernel.goal_frames.shape[0] or kernel.pairs.shape[0]:
-        raise SettingsError(
-            "orientation targets and collision avoidance need the compiled kinematics; "
-            "this robot runs on the Pinocchio backend"
-        )
-    D, m = robot.dof, 3 * targets.shape[0]
-    state = local_state(D, m, np.clip(x_start, kernel.lower, kernel.upper))
-    while state[0][0] != DONE:
-        xt = local_ask(state, kernel, x_prev)
-        if state[0][0] == DONE:
-            break
-        pos, _, jac = robot.jacobians(xt)
-        local_tell(
-            state,
-            kernel,
-            x_prev,
-            seed,
-            np.ascontiguousarray((targets - pos[0]).ravel()),
-            np.ascontiguousarray(jac[0][:, :3, :].reshape(m, D)),
-        )
-    return local_result(state)
-
-
-def _python_track(robot):
-    """:func:`~coopik.solvers.lm_kernels.local_track`'s contract on Pinocchio's kinematics."""
-
-    def track(targets, x_prev, tree, kernel, seeds, X, evaluations, starts, cost):
-        prev = x_prev
-        for k in range(targets.shape[0]):
-            begin = time.perf_counter()
-            X[k], found, evaluations[k], starts[k] = _python_run(robot, prev, prev, targets[k], kernel, int(seeds[k]))
-            cost[k] = time.perf_counter() - begin
-            if not found:
-                return k
-            prev = X[k]
-        return targets.shape[0]
-
-    return track
-
-
 def run_local(
     robot: CooperativeRobot,
     x_start: np.ndarray,
@@ -138,7 +96,7 @@ def run_local(
     """One local solve from ``x_start`` with least motion from ``x_prev``: ``(x, found, evaluations, starts)``."""
     tree = robot.tree_arrays
     if tree is None:
-        return _python_run(robot, x_start, x_prev, targets, kernel, seed)
+        return python_run(robot, x_start, x_prev, targets, kernel, seed)
     return local_run(x_start, x_prev, targets, tree, specialised(kernel), seed)
 
 
@@ -270,10 +228,7 @@ class LocalSolver(Solver):
         if tree is None:
             return None
         if goals is not None:
-            local, kernel = _goal_kernel(robot, goals, objective, settings)
-            return goal_checked_solution(
-                robot, target, relative, x_prev, local, kernel, objective.angle_tolerance, _seed(rng), start
-            )
+            return self._goals_checked(robot, target, relative, x_prev, objective, settings, rng, goals, start)
         kernel = local_kernel(robot, objective.tolerance, settings)  # type: ignore[arg-type]  # resolved (Solver.solve)
         cached = cache_for(robot, "local_reach")
         reach = cached.get("reach")
@@ -306,6 +261,27 @@ class LocalSolver(Solver):
         return self._finish(
             robot, x, x_prev, targets, found, evaluations, starts, seed, kernel, settings, objective, start
         )
+
+    def _goals_checked(self, robot, target, relative, x_prev, objective, settings, rng, goals, start):
+        """:meth:`solve_checked` with goals: the compiled call, and a miss rescued and measured here."""
+        if not takes(goals):
+            return None  # before the seed is drawn: the general path draws it
+        local, kernel = _goal_kernel(robot, goals, objective, settings)
+        seed = _seed(rng)
+        answer = goal_checked_point(robot, target, relative, x_prev, local, kernel, objective.angle_tolerance, seed)
+        if answer is None:
+            return None  # a wrong value: nothing solved, nothing drawn that the caller's checks keep
+        if answer[2]:
+            return found_solution(robot, goals, answer, time.perf_counter() - start)
+        # a miss: what the general path does after its local starts, with this call's starts counted
+        out, reached, _, evaluations, starts = answer[:5]
+        targets = goal_targets(_targets(target, relative), local)
+        x = out[: robot.dof].copy()
+        solution = self._finish(
+            robot, x, x_prev, targets, reached, evaluations, starts, seed, kernel, settings, objective, start
+        )
+        goals.judge(robot, solution, objective.angle_tolerance)
+        return solution
 
     def _finish(self, robot, x, x_prev, targets, found, evaluations, starts, seed, kernel, settings, objective, start):
         """The solution of a point after its local starts: rescued where none reached."""
@@ -349,7 +325,7 @@ class LocalSolver(Solver):
         kernel = goal_kernel(local_kernel(robot, objective.tolerance, settings), goals)  # type: ignore[arg-type]  # resolved (Solver.solve)
 
         def rescue(prev, targets, seed):
-            self._rescue_ready(robot, goals)  # compiled at the first miss: timed apart from the point
+            self._rescue_ready(robot, goals, settings)  # compiled at the first miss: timed apart from the point
             begin = time.perf_counter()
             return self.rescue(robot, prev, targets, seed, kernel, settings), begin
 
@@ -372,23 +348,23 @@ class LocalSolver(Solver):
         track_local(robot, p[:1], p[1:] - p[0], x, kernel, self.point_seeds(0, 1), 1e-3, _no_rescue, one)
         warm.add(_kind(goals))
 
-    def _rescue_ready(self, robot: CooperativeRobot, goals: Goals | None) -> None:
-        """Compile what a miss runs (once per kind of goals), saying so to the listeners of a compile."""
+    def _rescue_ready(self, robot: CooperativeRobot, goals: Goals | None, settings: LMSettings) -> None:
+        """Compile what a miss runs (once per kind of goals and rescue), saying so to the listeners of a compile."""
         warm = self.__dict__.setdefault("_warm_rescue", set())
-        kind = _kind(goals)
-        if kind in warm:
+        key = (_kind(goals), getattr(settings, "global_algorithm", None))
+        if key in warm:
             return
-        entries = self._rescue_entries()
+        entries = self._rescue_entries(settings)
         if entries:
             numba_cache.announce_compile(f"{self.name}'s rescue of a missed point", entries)
-            self._warm_up_rescue(robot, goals)
-        warm.add(kind)
+            self._warm_up_rescue(robot, goals, settings)
+        warm.add(key)
 
-    def _rescue_entries(self) -> list:
+    def _rescue_entries(self, settings: LMSettings) -> list:
         """The compiled functions a miss runs (none for ``lm``, whose miss is reported as it is)."""
         return []
 
-    def _warm_up_rescue(self, robot: CooperativeRobot, goals: Goals | None) -> None:  # noqa: B027  (an optional hook)
+    def _warm_up_rescue(self, robot: CooperativeRobot, goals: Goals | None, settings: LMSettings) -> None:  # noqa: B027  (an optional hook)
         """Run what a miss runs once (with ``goals``' rows): an optional hook."""
 
     def rescue(
@@ -424,6 +400,11 @@ class LocalSolver(Solver):
         p = robot.positions(x)[0]
         track_local(robot, p[:1], p[1:] - p[0], x, kernel, self.point_seeds(0, 1), 1e-3, _no_rescue, goals)
         run_local(robot, x, x, goal_targets(_targets(p[0], p[1:] - p[0]), goals), kernel, 0)
+        if takes(goals):  # a bound problem's warm solve with these goals
+            settings = self.settings_class()
+            self.solve_checked(
+                robot, p[0].copy(), p[1:] - p[0], x, ProblemSettings(tolerance=1e-3), settings, 0, goals=goals
+            )
 
 
 def track_local(
@@ -463,14 +444,17 @@ def track_local(
     phase = np.full(K, "local", dtype="<U7")
     found = np.ones(K, dtype=bool)
     tree = robot.tree_arrays
-    track, data = (local_track, specialised(kernel)) if tree is not None else (_python_track(robot), kernel)
+    track, data = (local_track, specialised(kernel)) if tree is not None else (python_track(robot), kernel)
     k, prev = 0, np.ascontiguousarray(x_prev, dtype=float)
+    prepared = 0.0  # [s] what the rescues prepared (compiled) before solving
     while k < K:
         stop = k + track(targets[k:], prev, tree, data, seeds[k:], X[k:], evaluations[k:], starts[k:], cost[k:])
         solved = min(stop + 1, K) if stop < K else K  # the missed point's attempt is in X too
         if stop < K:
+            called = time.perf_counter()
             rescued, begin = rescue(prev if stop == k else X[stop - 1], targets[stop], int(seeds[stop]))
             rescue_time[stop] = time.perf_counter() - begin
+            prepared += begin - called  # a compile before the rescue's solve: no point's time
             found[stop] = False
             if rescued is not None:
                 x, found[stop], more, generations[stop] = rescued
@@ -487,7 +471,7 @@ def track_local(
     found &= errors.max(axis=1) < tolerance
     found &= robot.in_bounds(X)
     motion, max_step, fun = np.sqrt((steps**2).sum(axis=1)), steps.max(axis=1), 0.5 * (errors**2).sum(axis=1)
-    times = _shared(time.perf_counter() - start - rescue_time.sum(), cost, evaluations) + rescue_time
+    times = _shared(time.perf_counter() - start - prepared - rescue_time.sum(), cost, evaluations) + rescue_time
     return SolvedPoints(
         x=X,
         errors=errors,

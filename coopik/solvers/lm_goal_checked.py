@@ -10,7 +10,6 @@ solving it (about 0.04 ms for two axis goals).
 from __future__ import annotations
 
 import math
-import time
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -28,7 +27,7 @@ if TYPE_CHECKING:
     from coopik.goals.resolved import Goals
     from coopik.model.robot import CooperativeRobot
 
-__all__ = ["local_goal_checked", "goal_checked_solution"]
+__all__ = ["local_goal_checked", "takes", "goal_checked_point", "found_solution"]
 
 
 @njit(cache=True, nogil=True)
@@ -106,11 +105,11 @@ def local_goal_checked(
         reach: (n_ee,) each end-effector's largest distance from the world origin [m].
 
     Returns:
-        ``(status, out, found, evaluations, starts, motion, max_step, fun)`` with ``out`` the
-        answer x (D,), its position errors (n_ee,) [m], its orientation errors (n_ee,) [rad]
+        ``(status, out, reached, found, evaluations, starts, motion, max_step, fun)`` with ``out``
+        the answer x (D,), its position errors (n_ee,) [m], its orientation errors (n_ee,) [rad]
         (NaN for an end-effector without an axis goal; a frame's first goal measures it) and its
-        clearance [m] (inf without pairs). ``found``: positions, bounds, angles and clearance
-        all met. When ``status`` is not :data:`~coopik.solvers.lm_loops.CHECKED` nothing was
+        clearance [m] (inf without pairs). ``reached``: the local solve's own verdict (every row
+        below the tolerance); ``found``: positions, bounds, angles and clearance all measured met. When ``status`` is not :data:`~coopik.solvers.lm_loops.CHECKED` nothing was
         solved, and the Python checks say what is wrong.
     """
     D, n_ee = x_prev.shape[0], reach.shape[0]
@@ -119,7 +118,7 @@ def local_goal_checked(
     status = _check_inputs(target, relative, x_prev, lower, upper, reach, positions)
     out = np.empty(D + 2 * n_ee + 1)
     if status != CHECKED:
-        return status, out, False, 0, 0, 0.0, 0.0, 0.0
+        return status, out, False, False, 0, 0, 0.0, 0.0, 0.0
     targets = np.empty((n_ee + G, 3))
     for e in range(n_ee):
         for a in range(3):
@@ -147,8 +146,9 @@ def local_goal_checked(
         clearance_row,
     )
     workspace = _workspace(tree, D, n_ee + G, x_prev, kernel)
-    x, found, evaluations, starts = _run(workspace, x_prev, x_prev, targets, tree, kernel, seed)
+    x, reached, evaluations, starts = _run(workspace, x_prev, x_prev, targets, tree, kernel, seed)
     x = x.copy()
+    found = reached
     errors, motion, max_step, fun, found = _measured(workspace, x, found, x_prev, targets, tree, kernel, lower, upper)
     for j in range(D):
         out[j] = x[j]
@@ -173,7 +173,7 @@ def local_goal_checked(
     out[D + 2 * n_ee] = least
     if not least >= clearance:
         found = False
-    return status, out, found, evaluations, starts, motion, max_step, fun
+    return status, out, reached, found, evaluations, starts, motion, max_step, fun
 
 
 @njit(cache=True, nogil=True)
@@ -193,7 +193,12 @@ def _axis_angles(goal_frames, axes, directions, fi, ff, R, Rf, angles):
         angles[e] = math.atan2(math.sqrt(cx * cx + cy * cy + cz * cz), a0 * b0 + a1 * b1 + a2 * b2)
 
 
-def goal_checked_solution(
+def takes(goals: Goals) -> bool:
+    """Whether the compiled call measures ``goals``: axis goals and clearance, not full rotations or a moving held object."""
+    return goals.rotations is None and not goals.moves_object
+
+
+def goal_checked_point(
     robot: CooperativeRobot,
     target: np.ndarray,
     relative: np.ndarray,
@@ -202,35 +207,35 @@ def goal_checked_solution(
     kernel: LocalKernel,
     angle_tolerance: float,  # [rad]
     seed: int,
-    start: float,  # [s] time.perf_counter() when the solve began
-) -> IKSolution | None:
-    """The found, measured solution of one warm solve with ``goals`` (lm's weighted goals), or None.
+) -> tuple | None:
+    """One warm solve with ``goals`` (lm's weighted goals, :func:`takes`), compiled, measured and judged.
 
-    None where the compiled call cannot take the goals (a full-rotation target, a held object
-    that moves), where an input value is wrong (the caller's checks then say what) or where
-    the point is not found: the general path then rescues and measures it.
+    Returns:
+        :func:`local_goal_checked`'s answer after its status, ``(out, reached, found, evaluations,
+        starts, motion, max_step, fun)``, or None where an input value is wrong (nothing was
+        solved: the caller's checks say what).
     """
-    tree = robot.tree_arrays
-    if tree is None or goals.rotations is not None or goals.moves_object:
-        return None
     cache = cache_for(robot, "local_goal_checked")
     hit = cache.get(id(kernel))
     if hit is None or hit[0] is not kernel:
-        reach = robot.reach()
         rows = np.ascontiguousarray(goals.goal_rows(0))
         axes = np.ascontiguousarray(goals.axes, dtype=float)
         directions = np.ascontiguousarray(goals.directions[0], dtype=float)
         cache.clear()  # one bound problem at a time is the common case: keep its arrays only
-        hit = cache[id(kernel)] = (kernel, specialised(kernel), rows, axes, directions, reach)
+        hit = cache[id(kernel)] = (kernel, specialised(kernel), rows, axes, directions, robot.reach())
     _, compiled, rows, axes, directions, reach = hit
     # a numba Dispatcher's __call__ is typed with fewer parameters than the kernel it compiles
-    status, out, found, evaluations, starts, motion, max_step, fun = local_goal_checked(  # type: ignore[call-arg]
-        target, relative, x_prev, *tree, *compiled, rows, axes, directions, angle_tolerance, goals.clearance, seed,
-        robot.lower, robot.upper, reach,
+    status, *answer = local_goal_checked(  # type: ignore[call-arg]
+        target, relative, x_prev, *robot.tree_arrays, *compiled, rows, axes, directions, angle_tolerance,  # type: ignore[misc]
+        goals.clearance, seed, robot.lower, robot.upper, reach,
     )  # fmt: skip
-    if status != CHECKED or not found:
-        return None
-    D, n = x_prev.shape[0], robot.n_ee
+    return None if status != CHECKED else tuple(answer)
+
+
+def found_solution(robot: CooperativeRobot, goals: Goals, answer: tuple, elapsed: float) -> IKSolution:
+    """The :class:`IKSolution` of a found :func:`goal_checked_point` answer (``elapsed`` [s])."""
+    out, _, _, evaluations, starts, motion, max_step, fun = answer
+    D, n = robot.dof, robot.n_ee
     return IKSolution(
         x=out[:D],
         errors=out[D : D + n],
@@ -241,7 +246,7 @@ def goal_checked_solution(
         fun=fun,
         generations=0,
         evaluations=evaluations,
-        time=time.perf_counter() - start,
+        time=elapsed,
         phase="local" if starts <= 1 else "restart",
         orientation_errors=None if goals.targets is None else out[D + n : D + 2 * n],
         clearance=None if goals.collision is None else float(out[D + 2 * n]),

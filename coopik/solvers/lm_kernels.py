@@ -97,7 +97,8 @@ def local_state(D, m, x_start):
     """A fresh state for a problem of D variables and m residual rows, starting at ``x_start``."""
     ints = np.zeros(8, dtype=np.int64)
     reals = np.zeros(6)
-    # scratch of the step: dx, z over the free set, free flags, J J^T + lam I, y, rhs, the pull z;
+    # scratch of the step: dx, its known part w (z on the free set, the fixed ones' steps to their
+    # bounds), free flags, J J^T + lam I, y, rhs, the pull z;
     # then a refine trial being corrected back onto the targets: its x, r and J
     work = (
         np.empty(D),

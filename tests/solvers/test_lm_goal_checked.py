@@ -59,24 +59,33 @@ def test_the_compiled_goal_solve_gives_the_general_paths_answers_and_measures(
                 np.testing.assert_allclose(getattr(a, name), getattr(b, name), rtol=1e-12, atol=1e-15)
 
 
-def test_a_point_whose_orientation_goal_cannot_be_met_is_not_found_by_the_compiled_call(youbot_pair, monkeypatch):
-    # both tools facing straight up while the bar is held level: the arms cannot, and the compiled
-    # call must leave the point to the general path, which reports it missed
+@pytest.mark.parametrize("algorithm", ["hybrid", "lm"])
+def test_a_missed_point_is_rescued_and_measured_as_the_general_path_does_it(youbot_pair, monkeypatch, algorithm):
+    # both tools facing straight up while the bar is held level: the arms cannot; the compiled
+    # call's miss goes on to the rescue with its own starts counted, the generator drawn once
     up = [Orientation(axis="z", direction=(0.0, 0.0, 1.0))] * 2
-    problem = coopik.bind(youbot_pair, algorithm="lm", collision=False, orientation=up)
+    settings = (
+        coopik.HybridSettings(global_rounds=1, global_settings={"max_generations": 5})
+        if algorithm == "hybrid"
+        else None
+    )
+    problem = coopik.bind(youbot_pair, algorithm=algorithm, settings=settings, collision=False, orientation=up)
     target = coopik.paths.circular(2)[0]
-    calls = []
-    checked = LocalSolver.solve_checked
 
-    def recording(self, *args, **kwargs):
-        calls.append(checked(self, *args, **kwargs))
-        return calls[-1]
+    def solve() -> tuple:
+        rng = np.random.default_rng(7)
+        solution = problem.solve(target, paper.RELATIVE, paper.x0(1), rng=rng)
+        return solution, rng.integers(2**32)
 
-    monkeypatch.setattr(LocalSolver, "solve_checked", recording)
-    solution = problem.solve(target, paper.RELATIVE, paper.x0(1))
-    assert calls == [None]
-    assert not solution.found
-    assert np.nanmax(solution.orientation_errors) >= problem.angle_tolerance
+    compiled, after = solve()
+    _general_path(monkeypatch)
+    general, after_general = solve()
+    assert not compiled.found and not general.found
+    np.testing.assert_array_equal(compiled.x, general.x)
+    assert compiled.evaluations == general.evaluations and compiled.phase == general.phase
+    np.testing.assert_array_equal(compiled.orientation_errors, general.orientation_errors)
+    assert np.nanmax(compiled.orientation_errors) >= problem.angle_tolerance
+    assert after == after_general  # the same draws from the caller's generator
 
 
 def test_a_bad_value_with_goals_is_reported_by_the_checks_as_without_them(youbot_pair):

@@ -550,9 +550,9 @@ def test_the_first_miss_compiles_the_rescue_outside_its_points_time_and_says_so(
     warm_up_rescue = solver._warm_up_rescue
     pause = 0.5  # [s] a stand-in for the compile
 
-    def slow(robot, goals):
+    def slow(robot, goals, settings):
         time.sleep(pause)
-        warm_up_rescue(robot, goals)
+        warm_up_rescue(robot, goals, settings)
 
     monkeypatch.setattr(solver, "_warm_up_rescue", slow)
     monkeypatch.setattr(numba_cache, "indexed", lambda dispatchers: False)  # as on a fresh install
@@ -572,6 +572,23 @@ def test_the_first_miss_compiles_the_rescue_outside_its_points_time_and_says_so(
     finally:
         quiet()
     assert solved.phase[0] == "global" and solved.found.all()
-    assert solved.time[0] < pause  # the rescue's own search, not its compile
+    assert solved.time.sum() < pause  # the rescue's own search, not its compile, in no point's time
     assert told == ["hybrid's rescue of a missed point"]  # once: the second track has it compiled
     np.testing.assert_array_equal(solved.x, again.x)
+
+
+def test_the_first_miss_compiles_the_runs_own_global_search(planar_arm, monkeypatch):
+    from coopik.problem.paper_objective import ProblemSettings
+    from coopik.solvers.population import PopulationSolver
+
+    warmed = []
+    real = PopulationSolver._warm_up
+    monkeypatch.setattr(PopulationSolver, "_warm_up", lambda self, robot: (warmed.append(self.name), real(self, robot)))
+    solver = _fresh_hybrid()
+    settings = HybridSettings(restarts=0, global_algorithm="de")
+    path = np.array([STALL_TARGET, STALL_TARGET])
+    solved = solver.track(
+        planar_arm, path, NO_RELATIVE, STALL_X_PREV, ProblemSettings(tolerance=1e-9), settings, solver.point_seeds(0, 2)
+    )
+    assert solved.phase[0] == "global"
+    assert warmed == ["de"]
