@@ -93,7 +93,7 @@ def main(argv: list[str] | None = None) -> int:
     print()
 
     rows = []
-    arrays = robot.tree.arrays()
+    arrays = tuple(robot.tree.arrays())  # a plain tuple: numba star-unpacks it, not a named tuple
     for n in args.batches:
         X = robot.sample(n, rng)
         Q = [robot.to_q(x) for x in X]
