@@ -41,15 +41,13 @@ def tiago_page(tiago, tmp_path_factory) -> Path:
 # ---- rendering in a real browser -----------------------------------------------------------
 
 
-def test_exported_html_renders_robots_at_two_times(youbot_pair, tmp_path):
+def test_exported_html_renders_robots_at_two_times(youbot_pair, tmp_path, empty_shot):
     chromium = require_chromium()
     run = smooth_run(youbot_pair, 40)
     early = viz.export_html(run, tmp_path / "early.html", start_frame=0)
     late = viz.export_html(run, tmp_path / "late.html", start_frame=10)  # sin(t) = 1: the widest sway
-    empty = tmp_path / "empty.html"
-    empty.write_text(viz.offline_visualizer().static_html())
 
-    shots = screenshots(chromium, {"early": early, "late": late, "empty": empty}, tmp_path)
+    shots = screenshots(chromium, {"early": early, "late": late}, tmp_path) | {"empty": empty_shot}
     assert all(s.shape[:2] == (WINDOW[1], WINDOW[0]) for s in shots.values())
 
     empty_orange, empty_dark = robot_colour_shares(shots["empty"])
@@ -64,11 +62,9 @@ def test_exported_html_renders_robots_at_two_times(youbot_pair, tmp_path):
     assert changed > 0.02, f"only {changed:.4f} of the pixels differ between frames 0 and 10"
 
 
-def test_tiago_dual_export_renders_in_chromium(tiago_page, tmp_path):
+def test_tiago_dual_export_renders_in_chromium(tiago_page, tmp_path, empty_shot):
     chromium = require_chromium()
-    empty = tmp_path / "empty.html"
-    empty.write_text(viz.offline_visualizer().static_html())
-    shots = screenshots(chromium, {"tiago": tiago_page, "empty": empty}, tmp_path)
+    shots = screenshots(chromium, {"tiago": tiago_page}, tmp_path) | {"empty": empty_shot}
     empty_orange, empty_dark = robot_colour_shares(shots["empty"])
     orange, dark = robot_colour_shares(shots["tiago"])
     # The base's orange ring and the black arms, drawn from the simplified meshes.

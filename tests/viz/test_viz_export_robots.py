@@ -58,12 +58,13 @@ def test_collada_robots_export_within_size_and_time(exported):
 
 
 @pytest.mark.slow
-def test_collada_robots_render_in_chromium(exported, tmp_path):
+def test_collada_robots_render_in_chromium(exported, tmp_path, empty_shot):
     chromium = require_chromium()
     name, page, _ = exported
-    empty = tmp_path / "empty.html"
-    empty.write_text(viz.offline_visualizer().static_html())
-    shots = screenshots(chromium, {name: page, "empty": empty}, tmp_path)
+    # Opened at path point 0 (paused there), not playing: a playing page makes the software
+    # renderer draw every frame for as long as the page takes to load, 9-25 s of CPU for
+    # baxter against 4.5 s paused, and a paused frame shows the same meshes.
+    shots = screenshots(chromium, {name: f"{page.resolve().as_uri()}#frame=0"}, tmp_path) | {"empty": empty_shot}
     assert shots[name].shape[:2] == (WINDOW[1], WINDOW[0])
     # The robots cover a good part of the picture (the empty scene is a plain gradient).
     drawn = (np.abs(shots[name] - shots["empty"]).max(axis=-1) > 60).mean()
