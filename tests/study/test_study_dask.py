@@ -63,7 +63,7 @@ def _complete(out: Path) -> int:
     return count
 
 
-def test_a_worker_killed_mid_study_loses_nothing(tmp_path: Path) -> None:
+def test_a_worker_killed_mid_study_loses_nothing(tmp_path: Path, monkeypatch) -> None:
     dask = _dask()
     out = tmp_path / "out"
     procs: dict[str, subprocess.Popen] = {}
@@ -171,23 +171,44 @@ def test_a_worker_killed_mid_study_loses_nothing(tmp_path: Path) -> None:
         assert all(o["worker"] != victim_address for o in retried)  # done by the surviving worker
         assert record["scheduler"] == address
 
-        # the same numbers as one LocalCluster, and the exit status the command chose for them
+        # the same numbers as an undisturbed study, and the exit status the command chose for them:
+        # on a LocalCluster of two worker threads in this process, whose kernels are loaded already
+        # (two worker processes would each import and load them again: ~5 s of CPU), its report
+        # left out (the jobs' folders are compared; the report is tested in test_study.py)
         local = tmp_path / "local"
-        result = study.run_study(
-            paths=["circular"], algorithms=["sde", "hybrid"], runs=2, points=40, workers=2, out=local, progress=False
-        )
+        monkeypatch.setattr("coopik.report.write_report", lambda *a, **k: [])
+        with distributed.LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=False,
+            protocol="tcp",
+            host="127.0.0.1",
+            dashboard_address=None,
+            scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},  # as the study's own LocalCluster
+        ) as cluster:
+            result = study.run_study(
+                paths=["circular"],
+                algorithms=["sde", "hybrid"],
+                runs=2,
+                points=40,
+                workers=None,
+                scheduler=cluster.scheduler_address,
+                out=local,
+                progress=False,
+            )
         assert (1 if result.missed else 0) == status and result.failures == [] and result.ran == JOBS
         assert len(same_study(out, local)) == JOBS
     finally:
         if monitor is not None:
             monitor.close()
-        for proc in procs.values():
+        # the study and the workers first, the scheduler last: a worker told to stop while its
+        # scheduler is gone tries to reach it for its goodbye until it is killed (a 10 s wait here)
+        for proc in reversed(procs.values()):
             if proc.poll() is None:
                 try:
                     os.killpg(proc.pid, signal.SIGTERM)
                 except ProcessLookupError:
                     pass
-        for proc in procs.values():
             try:
                 proc.wait(timeout=10)
             except subprocess.TimeoutExpired:
@@ -211,6 +232,7 @@ def test_a_worker_of_the_default_local_cluster_killed_mid_job_has_its_job_run_ag
         engines.append(self)
 
     monkeypatch.setattr(study_engine._Engine, "__init__", capture)
+    monkeypatch.setattr("coopik.report.write_report", lambda *a, **k: [])  # tested in test_study.py
     plan = study.plan_study(
         paths=["circular"], algorithms=["sde"], runs=1, points=40, workers=2, out=tmp_path / "s", progress=False
     )
