@@ -251,8 +251,9 @@ def test_results_csv_has_one_row_per_job(tiny) -> None:
         assert float(row["max_error"]) == result.errors.max() and int(row["points"]) == M
 
 
-def test_a_partial_job_is_resumed_to_the_uninterrupted_numbers(tiny, tmp_path: Path) -> None:
+def test_a_partial_job_is_resumed_to_the_uninterrupted_numbers(tiny, tmp_path: Path, monkeypatch) -> None:
     out, _ = tiny
+    monkeypatch.setattr("coopik.report.write_report", lambda *a, **k: [])  # the report was tested above
     copy = tmp_path / "study"
     shutil.copytree(out, copy)
     folder = copy / "part2" / "rose" / "run_02"
