@@ -8,7 +8,9 @@ import pytest
 from coopik.model.collision.segments import segment_segment
 
 
-def _brute_segments(p0, p1, q0, q1, m=401):
+def _brute_segments(p0, p1, q0, q1, m=201):
+    """The least distance over an m x m grid of the two segments' points: at least the true one,
+    and at most (|p1 - p0| + |q1 - q0|) / (2 (m - 1)) above it (0.0036 of the test's norm for m = 201)."""
     s = np.linspace(0, 1, m)
     P = p0 + s[:, None] * (p1 - p0)
     Q = q0 + s[:, None] * (q1 - q0)
@@ -29,5 +31,6 @@ def test_segment_segment_handles_parallel_and_degenerate_segments():
         assert 0 <= s <= 1 and 0 <= t <= 1
         gap = np.linalg.norm(p0 + s * (p1 - p0) - q0 - t * (q1 - q0))
         assert gap == pytest.approx(np.sqrt(d2), abs=1e-12)
-        assert np.sqrt(d2) <= _brute_segments(p0, p1, q0, q1) + 1e-12
-        assert np.sqrt(d2) >= _brute_segments(p0, p1, q0, q1) - 0.01 * np.linalg.norm(np.r_[p1 - p0, q1 - q0])
+        brute = _brute_segments(p0, p1, q0, q1)
+        assert np.sqrt(d2) <= brute + 1e-12
+        assert np.sqrt(d2) >= brute - 0.01 * np.linalg.norm(np.r_[p1 - p0, q1 - q0])
