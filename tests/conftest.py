@@ -6,10 +6,22 @@ module-scoped fixture (one load per module).
 
 from __future__ import annotations
 
+import os
+import sys
+
 import pytest
 from tracking_support import SIX, M, solved_run
 
 import coopik
+
+# The suite starts some 200 interpreters and forks of one (the xdist workers, the CLI and docs
+# subprocesses, test_imports' children), each importing coopik and most test modules: let them
+# share the bytecode the first one compiles even where the environment turns writing it off
+# (PYTHONDONTWRITEBYTECODE, as on CI's machines), in the __pycache__ folders git ignores. Set
+# here, before pytest-xdist starts its workers, which inherit it. On a fresh clone this took
+# test_imports.py from 17.0 s to 12.0 s of CPU, and a worker's collection from 6.1 s to 4.1 s.
+os.environ.pop("PYTHONDONTWRITEBYTECODE", None)
+sys.dont_write_bytecode = False
 
 
 @pytest.fixture(scope="module")
