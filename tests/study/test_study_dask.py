@@ -172,13 +172,14 @@ def test_a_worker_killed_mid_study_loses_nothing(tmp_path: Path, monkeypatch) ->
         assert record["scheduler"] == address
 
         # the same numbers as an undisturbed study, and the exit status the command chose for them:
-        # on a LocalCluster of two worker threads in this process, whose kernels are loaded already
+        # on a LocalCluster of one worker thread in this process, whose kernels are loaded already
         # (two worker processes would each import and load them again: ~5 s of CPU), its report
-        # left out (the jobs' folders are compared; the report is tested in test_study.py)
+        # left out (the jobs' folders are compared; the report is tested in test_study.py). One
+        # thread: two would build the robot at once, and xacro's expansion is not thread-safe.
         local = tmp_path / "local"
         monkeypatch.setattr("coopik.report.write_report", lambda *a, **k: [])
         with distributed.LocalCluster(
-            n_workers=2,
+            n_workers=1,
             threads_per_worker=1,
             processes=False,
             protocol="tcp",
