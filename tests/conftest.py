@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import os
 import sys
+from pathlib import Path
 
 import pytest
 from tracking_support import SIX, M, solved_run
@@ -69,3 +70,40 @@ def tracked(youbot_pair, tmp_path_factory):
 def tracked6(youbot_pair, tmp_path_factory):
     """An uninterrupted 6-point run, written to disk."""
     return solved_run(youbot_pair, tmp_path_factory, SIX)
+
+
+# The modules that take longest, longest first (seconds of CPU in one run of the whole suite on
+# the 2-core machine: 25, 22, 16, 15, 11, 11, 10, 10, 9, 8, 8, 7, 7). pytest-xdist hands each
+# module whole to a worker (--dist loadfile), in the order of the collection here
+# (--no-loadscope-reorder in pyproject.toml; by default it starts with the modules that have the
+# most tests, which left test_study_dask.py and test_imports.py, two tests each, to the end: the
+# other worker idled for the last 14 s). Long modules first, the many short ones after them,
+# fill both workers to the end. A module not listed keeps its collection order.
+LONG_MODULES = (
+    "test_docs.py",
+    "cli/test_bad_input.py",
+    "study/test_study_dask.py",
+    "report/test_report.py",
+    "viz/test_viz_export_robots.py",
+    "_core/test_numba_cache.py",
+    "viz/test_viz_export.py",
+    "test_imports.py",
+    "study/test_study.py",
+    "cli/test_export.py",
+    "cli/test_cli.py",
+    "model/test_team.py",
+    "report/test_run_plots.py",
+)
+
+
+def pytest_collection_modifyitems(config, items):
+    tests = Path(__file__).parent
+    rank = {name: i for i, name in enumerate(LONG_MODULES)}
+
+    def module_rank(item) -> int:
+        try:
+            return rank.get(item.path.relative_to(tests).as_posix(), len(rank))
+        except ValueError:  # outside tests/
+            return len(rank)
+
+    items.sort(key=module_rank)  # stable: each module's tests keep their order
