@@ -33,23 +33,29 @@ def precise(youbot_pair, m: int = 30):
     return result
 
 
+@pytest.fixture(scope="module")
+def precise_figures(youbot_pair) -> dict:
+    """``precise``'s figures, drawn once for the tests that only read them (0.7 s a drawing)."""
+    return drawn_figures(precise(youbot_pair))
+
+
 def overlaps(a, b) -> bool:
     return a.x0 < b.x1 and b.x0 < a.x1 and a.y0 < b.y1 and b.y0 < a.y1
 
 
-def test_no_axis_shows_an_offset_or_a_multiplier(youbot_pair):
-    for name, fig in drawn_figures(precise(youbot_pair)).items():
+def test_no_axis_shows_an_offset_or_a_multiplier(precise_figures):
+    for name, fig in precise_figures.items():
         for ax in fig.axes:
             for axis in (ax.xaxis, ax.yaxis):
                 assert axis.get_major_formatter().get_offset() == "", f"{name} {ax.get_ylabel()!r}"
     # the constant height reads as 0.35 with few digits, not as 1e-13 around it
-    z = drawn_figures(precise(youbot_pair))["tracking_paths.png"].axes[1]
+    z = precise_figures["tracking_paths.png"].axes[1]
     labels = [t.get_text() for t in z.get_yticklabels() if t.get_text()]
     assert "0.350" in labels and max(len(t) for t in labels) <= 6, labels
 
 
-def test_legends_lie_beside_the_data_not_on_it(youbot_pair):
-    for name, fig in drawn_figures(precise(youbot_pair)).items():
+def test_legends_lie_beside_the_data_not_on_it(precise_figures):
+    for name, fig in precise_figures.items():
         renderer = fig.canvas.get_renderer()
         data = [ax.get_window_extent(renderer) for ax in fig.axes]
         legends = [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None] + list(fig.legends)
@@ -60,8 +66,8 @@ def test_legends_lie_beside_the_data_not_on_it(youbot_pair):
             assert 0 <= box.x0 and box.x1 <= fig.bbox.width, f"{name}: a legend runs off the figure"
 
 
-def test_every_axis_has_one_unit(youbot_pair):
-    figures = drawn_figures(precise(youbot_pair))
+def test_every_axis_has_one_unit(precise_figures):
+    figures = precise_figures
     for name, fig in figures.items():
         for ax in fig.axes:
             label = ax.get_ylabel()
@@ -71,8 +77,8 @@ def test_every_axis_has_one_unit(youbot_pair):
     assert [ax.get_xlabel() for ax in paths] == ["x [m]", "point k"]
 
 
-def test_errors_drawn_at_the_log_floor_are_said_so(youbot_pair):
-    errors = drawn_figures(precise(youbot_pair))["tracking_errors.png"].axes[0]
+def test_errors_drawn_at_the_log_floor_are_said_so(precise_figures):
+    errors = precise_figures["tracking_errors.png"].axes[0]
     labels = [t.get_text() for t in errors.get_legend().get_texts()]
     assert FLOOR_LABEL in labels and FLOOR_LABEL == "values below 1e-12 drawn at 1e-12"
     floor = next(line for line in errors.get_lines() if line.get_label() == FLOOR_LABEL)
@@ -94,8 +100,8 @@ def test_points_are_counted_from_zero_as_in_the_csv_files(youbot_pair):
                     np.testing.assert_array_equal(k, np.arange(m), err_msg=f"{name} {line.get_label()}")
 
 
-def test_joint_lines_carry_the_models_joint_names(youbot_pair):
-    joints = drawn_figures(precise(youbot_pair))["tracking_joints.png"]
+def test_joint_lines_carry_the_models_joint_names(precise_figures):
+    joints = precise_figures["tracking_joints.png"]
     names = [t.get_text() for ax in joints.axes for t in ax.get_legend().get_texts()]
     assert sorted(names) == sorted(JOINTS)
     assert not any(n.startswith("q") for n in names)
