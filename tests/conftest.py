@@ -73,7 +73,7 @@ def tracked6(youbot_pair, tmp_path_factory):
 
 
 # The modules that take longest, longest first (seconds of CPU in one run of the whole suite on
-# the 2-core machine: 25, 22, 16, 15, 11, 11, 10, 10, 9, 8, 8, 7, 7). pytest-xdist hands each
+# the 2-core machine: 23, 22, 16, 15, 11, 11, 10, 10, 9, 8, 8, 7). pytest-xdist hands each
 # module whole to a worker (--dist loadfile), in the order of the collection here
 # (--no-loadscope-reorder in pyproject.toml; by default it starts with the modules that have the
 # most tests, which left test_study_dask.py and test_imports.py, two tests each, to the end: the
@@ -92,7 +92,6 @@ LONG_MODULES = (
     "cli/test_export.py",
     "cli/test_cli.py",
     "model/test_team.py",
-    "report/test_run_plots.py",
 )
 
 
