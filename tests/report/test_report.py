@@ -56,6 +56,21 @@ def drawn(monkeypatch) -> list:
     return figures
 
 
+@pytest.fixture
+def unwritten(monkeypatch) -> list:
+    """The (Figure, file) pairs the figure modules would save, in order, none of them written:
+    for the tests that read the figures alone (saving one draws it, about 0.15 s at dpi 30)."""
+    figures = []
+    for module in (study_figures, run_plots):
+
+        def record(fig, file, dpi):
+            figures.append((fig, Path(file)))
+            return Path(file)
+
+        monkeypatch.setattr(module, "save_figure", record)
+    return figures
+
+
 def legend_labels(ax) -> list[str]:
     legend = ax.get_legend()
     return [t.get_text() for t in legend.get_texts()] if legend is not None else []
@@ -169,17 +184,17 @@ def test_path_and_joint_plots_write_png(plot, results, tmp_path: Path) -> None:
     assert_png(plot(results["sde"], tmp_path / "sub" / "fig.png"))  # creates the folder
 
 
-def test_box_plots_have_a_panel_per_path_and_a_box_per_algorithm(results, tmp_path: Path, drawn) -> None:
+def test_box_plots_have_a_panel_per_path_and_a_box_per_algorithm(results, tmp_path: Path, unwritten) -> None:
     report.plot_time(results, tmp_path / "time.png")
-    ((fig, _),) = drawn
+    ((fig, _),) = unwritten
     assert [ax.get_title() for ax in fig.axes] == ["path 1 sinusoidal", "path 4 rose"]
     assert [t.get_text() for t in fig.axes[0].get_xticklabels()] == ["CFPSO", "SDE"]
 
 
-def test_joint_plots_by_the_models_groups_have_a_row_per_part(results, youbot_pair, tmp_path: Path, drawn) -> None:
+def test_joint_plots_by_the_models_groups_have_a_row_per_part(results, youbot_pair, tmp_path: Path, unwritten) -> None:
     groups = joint_groups(youbot_pair)
     report.plot_joints(results["cfpso"], tmp_path / "mm2.png", robot=1, groups=groups)
-    ((fig, _),) = drawn
+    ((fig, _),) = unwritten
     assert len(fig.axes) == 2 * len(PATHS)  # base and arm rows, a column per path
     assert [ax.get_ylabel() for ax in fig.axes if ax.get_ylabel()] == ["base [m, rad]", "arm [rad]"]
     assert fig.get_suptitle() == "Joint motion of MM2"
@@ -188,18 +203,18 @@ def test_joint_plots_by_the_models_groups_have_a_row_per_part(results, youbot_pa
     np.testing.assert_array_equal(fig.axes[0].get_lines()[0].get_ydata(), results["cfpso"]["sinusoidal"].x[:, 8])
 
 
-def test_joint_plots_from_names_alone_have_one_row_per_robot(results, tmp_path: Path, drawn) -> None:
+def test_joint_plots_from_names_alone_have_one_row_per_robot(results, tmp_path: Path, unwritten) -> None:
     report.plot_joints(results["sde"], tmp_path / "mm1.png")
-    ((fig, _),) = drawn
+    ((fig, _),) = unwritten
     assert len(fig.axes) == len(PATHS) and fig.axes[0].get_ylabel() == "joints"
     assert fig.get_suptitle() == "Joint motion of MM1"
     assert len(fig.axes[0].get_lines()) == 8
 
 
-def test_paths_3d_draw_the_platforms_of_the_bases_that_have_x_and_y(results, youbot_pair, tmp_path, drawn) -> None:
+def test_paths_3d_draw_the_platforms_of_the_bases_that_have_x_and_y(results, youbot_pair, tmp_path, unwritten) -> None:
     report.plot_paths_3d(results["sde"], tmp_path / "a.png", groups=joint_groups(youbot_pair))
     report.plot_paths_3d(results["sde"], tmp_path / "b.png")  # names alone: no base known
-    (with_model, _), (names_only, _) = drawn
+    (with_model, _), (names_only, _) = unwritten
     assert legend_labels(with_model.axes[0]) == ["mm1_tool", "mm2_tool", "MM1 platform", "MM2 platform"]
     platform = [line for line in with_model.axes[0].get_lines() if line.get_label() == "MM2 platform"][0]
     np.testing.assert_array_equal(platform.get_data_3d()[1], results["sde"]["sinusoidal"].x[:, 9])  # mm2_base_y
@@ -253,7 +268,7 @@ def test_write_report_names_the_joint_figures_after_the_groups(results, tmp_path
     assert "part2_runs.md" not in names and "fig13_runs_overlay_sde.png" not in names
 
 
-def test_write_report_finds_the_groups_once_from_the_results_robot(results, youbot_pair, tmp_path, drawn) -> None:
+def test_write_report_finds_the_groups_once_from_the_results_robot(results, youbot_pair, tmp_path, unwritten) -> None:
     calls = []
 
     def robot():
@@ -263,7 +278,7 @@ def test_write_report_finds_the_groups_once_from_the_results_robot(results, youb
     with_robot = {"sde": {p: types.SimpleNamespace(**vars(r), robot=robot) for p, r in results["sde"].items()}}
     report.write_report(tmp_path, with_robot, dpi=30)
     assert len(calls) == 1
-    joints = [fig for fig, file in drawn if file.name == "fig11_joints_mm1_sde.png"][0]
+    joints = [fig for fig, file in unwritten if file.name == "fig11_joints_mm1_sde.png"][0]
     assert [ax.get_ylabel() for ax in joints.axes if ax.get_ylabel()] == ["base [m, rad]", "arm [rad]"]
 
 
@@ -354,7 +369,7 @@ def test_a_long_run_draws_its_per_point_series_as_lines_and_a_short_one_as_dots(
         assert lines and {line.get_marker() for line in lines} == {marker}, points
 
 
-def test_study_path_and_joint_figures_show_no_offset_on_their_axes(youbot_pair, tmp_path: Path, drawn) -> None:
+def test_study_path_and_joint_figures_show_no_offset_on_their_axes(youbot_pair, tmp_path: Path, unwritten) -> None:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
     still = {p: fake_result(m=20, seed=i) for i, p in enumerate(PATHS)}
@@ -364,8 +379,8 @@ def test_study_path_and_joint_figures_show_no_offset_on_their_axes(youbot_pair, 
     report.plot_joints(still, tmp_path / "joints.png", groups=joint_groups(youbot_pair))
     report.plot_runs_overlay({p: [r] for p, r in still.items()}, tmp_path / "overlay.png")
     report.plot_paths_xy(still, tmp_path / "xy.png")
-    assert len(drawn) == 3
-    for fig, file in drawn:
+    assert len(unwritten) == 3
+    for fig, file in unwritten:
         FigureCanvasAgg(fig).draw()
         for ax in fig.axes:
             for axis in (ax.xaxis, ax.yaxis):
