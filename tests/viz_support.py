@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import base64
+import json
 import os
 import re
+import select
 import shutil
 import subprocess
+import time
 import types
 from pathlib import Path
 
@@ -51,34 +54,114 @@ def require_chromium() -> str:
     return chromium
 
 
-def screenshots(chromium: str, pages: dict[str, Path | str], folder: Path) -> dict[str, np.ndarray]:
-    """Render every page headless (in parallel) and return the screenshots as (H, W, 3) arrays.
+class HeadlessChromium:
+    """One headless Chromium, driven over its DevTools pipe, that screenshots pages one by one.
+
+    Each page opens in a new tab of the window size, loads, then runs for VIRTUAL_TIME of the
+    browser's virtual time (as ``--virtual-time-budget`` lets it) before its screenshot; the
+    tab is closed after it. One browser for all of a test process's pages: a browser start
+    costs about 1 s of CPU, as much as a small page.
+    """
+
+    VIRTUAL_TIME = 4000  # [ms]
+    TIMEOUT = 90.0  # [s] per page
+
+    def __init__(self, chromium: str, profile: Path):
+        commands, self._to_browser = os.pipe()  # the browser reads its commands from fd 3
+        self._from_browser, replies = os.pipe()  # and writes its replies to fd 4
+
+        def on_fds_3_and_4() -> None:
+            a, b = os.dup(commands), os.dup(replies)  # a pipe's end may already be fd 3 or 4
+            os.dup2(a, 3)
+            os.dup2(b, 4)
+            os.set_inheritable(3, True)
+            os.set_inheritable(4, True)
+
+        cmd = [chromium, *CHROMIUM_FLAGS, f"--user-data-dir={profile}", f"--window-size={WINDOW[0]},{WINDOW[1]}"]
+        self.proc = subprocess.Popen(
+            [*cmd, "--remote-debugging-pipe", "about:blank"],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            close_fds=False,
+            preexec_fn=on_fds_3_and_4,
+        )
+        os.close(commands)
+        os.close(replies)
+        self._buffer, self._id, self._events = b"", 0, []
+
+    def _message(self, deadline: float) -> dict:
+        while b"\0" not in self._buffer:
+            if not select.select([self._from_browser], [], [], max(0.0, deadline - time.monotonic()))[0]:
+                raise AssertionError(f"chromium did not answer within {self.TIMEOUT:.0f} s")
+            chunk = os.read(self._from_browser, 1 << 16)
+            assert chunk, f"chromium closed its DevTools pipe (status {self.proc.poll()})"
+            self._buffer += chunk
+        message, self._buffer = self._buffer.split(b"\0", 1)
+        return json.loads(message)
+
+    def _send(self, method: str, params: dict, session: str | None, deadline: float) -> dict:
+        self._id += 1
+        message = {"id": self._id, "method": method, "params": params} | ({"sessionId": session} if session else {})
+        os.write(self._to_browser, json.dumps(message).encode() + b"\0")
+        while True:
+            reply = self._message(deadline)
+            if reply.get("id") == self._id:
+                assert "error" not in reply, f"chromium: {method}: {reply['error']}"
+                return reply.get("result", {})
+            self._events.append(reply)
+
+    def _event(self, method: str, session: str, deadline: float) -> dict:
+        while True:
+            for i, event in enumerate(self._events):
+                if event.get("method") == method and event.get("sessionId") == session:
+                    return self._events.pop(i)
+            self._events.append(self._message(deadline))
+
+    def screenshot(self, url: str) -> bytes:
+        """The PNG of the page at ``url`` in a window of WINDOW's size."""
+        deadline = time.monotonic() + self.TIMEOUT
+        target = self._send("Target.createTarget", {"url": "about:blank"}, None, deadline)["targetId"]
+        session = self._send("Target.attachToTarget", {"targetId": target, "flatten": True}, None, deadline)
+        tab = session["sessionId"]
+        self._send("Page.enable", {}, tab, deadline)
+        size = {"width": WINDOW[0], "height": WINDOW[1], "deviceScaleFactor": 1, "mobile": False}
+        self._send("Emulation.setDeviceMetricsOverride", size, tab, deadline)
+        self._send("Page.navigate", {"url": url}, tab, deadline)
+        self._event("Page.loadEventFired", tab, deadline)
+        policy = {"policy": "pauseIfNetworkFetchesPending", "budget": self.VIRTUAL_TIME}
+        self._send("Emulation.setVirtualTimePolicy", policy, tab, deadline)
+        self._event("Emulation.virtualTimeBudgetExpired", tab, deadline)
+        png = self._send("Page.captureScreenshot", {"format": "png"}, tab, deadline)["data"]
+        self._send("Target.closeTarget", {"targetId": target}, None, deadline)
+        self._events = [e for e in self._events if e.get("sessionId") != tab]
+        return base64.b64decode(png)
+
+    def close(self) -> None:
+        try:
+            self._send("Browser.close", {}, None, time.monotonic() + 10)
+        except (AssertionError, OSError):
+            pass
+        try:
+            self.proc.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.proc.wait()
+        os.close(self._to_browser)
+        os.close(self._from_browser)
+
+
+def screenshots(browser: HeadlessChromium, pages: dict[str, Path | str], folder: Path) -> dict[str, np.ndarray]:
+    """Render every page headless and return the screenshots as (H, W, 3) arrays (each also saved
+    as ``folder/<name>.png``).
 
     A page is a file, or a URL (a file's URI with a ``#frame=K`` fragment, say).
     """
     from PIL import Image
 
-    procs = {}
-    for name, page in pages.items():
-        cmd = [
-            chromium,
-            *CHROMIUM_FLAGS,
-            f"--user-data-dir={folder / f'profile-{name}'}",
-            f"--window-size={WINDOW[0]},{WINDOW[1]}",
-            "--virtual-time-budget=4000",
-            f"--screenshot={folder / f'{name}.png'}",
-            page.resolve().as_uri() if isinstance(page, Path) else page,
-        ]
-        procs[name] = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     shots = {}
-    for name, proc in procs.items():
-        try:
-            _, err = proc.communicate(timeout=90)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            _, err = proc.communicate()
+    for name, page in pages.items():
         out = folder / f"{name}.png"
-        assert out.is_file(), f"chromium wrote no screenshot of {name} (status {proc.returncode}): {err[-2000:]!r}"
+        out.write_bytes(browser.screenshot(page.resolve().as_uri() if isinstance(page, Path) else page))
         shots[name] = np.asarray(Image.open(out).convert("RGB")).astype(int)
     return shots
 

@@ -10,7 +10,6 @@ import pytest
 from viz_support import (
     WINDOW,
     page_commands,
-    require_chromium,
     robot_colour_shares,
     screenshots,
     smooth_run,
@@ -41,13 +40,12 @@ def tiago_page(tiago, tmp_path_factory) -> Path:
 # ---- rendering in a real browser -----------------------------------------------------------
 
 
-def test_exported_html_renders_robots_at_two_times(youbot_pair, tmp_path, empty_shot):
-    chromium = require_chromium()
+def test_exported_html_renders_robots_at_two_times(youbot_pair, tmp_path, browser, empty_shot):
     run = smooth_run(youbot_pair, 40)
     early = viz.export_html(run, tmp_path / "early.html", start_frame=0)
     late = viz.export_html(run, tmp_path / "late.html", start_frame=10)  # sin(t) = 1: the widest sway
 
-    shots = screenshots(chromium, {"early": early, "late": late}, tmp_path) | {"empty": empty_shot}
+    shots = screenshots(browser, {"early": early, "late": late}, tmp_path) | {"empty": empty_shot}
     assert all(s.shape[:2] == (WINDOW[1], WINDOW[0]) for s in shots.values())
 
     empty_orange, empty_dark = robot_colour_shares(shots["empty"])
@@ -62,9 +60,8 @@ def test_exported_html_renders_robots_at_two_times(youbot_pair, tmp_path, empty_
     assert changed > 0.02, f"only {changed:.4f} of the pixels differ between frames 0 and 10"
 
 
-def test_tiago_dual_export_renders_in_chromium(tiago_page, tmp_path, empty_shot):
-    chromium = require_chromium()
-    shots = screenshots(chromium, {"tiago": tiago_page}, tmp_path) | {"empty": empty_shot}
+def test_tiago_dual_export_renders_in_chromium(tiago_page, tmp_path, browser, empty_shot):
+    shots = screenshots(browser, {"tiago": tiago_page}, tmp_path) | {"empty": empty_shot}
     empty_orange, empty_dark = robot_colour_shares(shots["empty"])
     orange, dark = robot_colour_shares(shots["tiago"])
     # The base's orange ring and the black arms, drawn from the simplified meshes.
@@ -255,13 +252,12 @@ def test_long_path_export_opens_at_its_start_point_with_markers_at_the_sampled_p
 
 
 @pytest.mark.slow
-def test_frame_in_the_url_opens_a_long_motion_at_that_path_point(youbot_pair, tmp_path):
-    chromium = require_chromium()
+def test_frame_in_the_url_opens_a_long_motion_at_that_path_point(youbot_pair, tmp_path, browser):
     run = smooth_run(youbot_pair, LONG_POINTS)
     opened = viz.export_html(run, tmp_path / "opened.html", start_frame=LONG_START, progress=False)
     playing = viz.export_html(run, tmp_path / "playing.html", progress=False)
     shots = screenshots(
-        chromium,
+        browser,
         {
             "opened": opened,
             "url": f"{playing.resolve().as_uri()}#frame={LONG_START}",

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from viz_support import WINDOW, page_commands, require_chromium, screenshots
+from viz_support import WINDOW, page_commands, screenshots
 
 from coopik import cli, viz
 from coopik.run.tracking import TrackingResult
@@ -58,13 +58,12 @@ def test_collada_robots_export_within_size_and_time(exported):
 
 
 @pytest.mark.slow
-def test_collada_robots_render_in_chromium(exported, tmp_path, empty_shot):
-    chromium = require_chromium()
+def test_collada_robots_render_in_chromium(exported, tmp_path, browser, empty_shot):
     name, page, _ = exported
     # Opened at path point 0 (paused there), not playing: a playing page makes the software
     # renderer draw every frame for as long as the page takes to load, 9-25 s of CPU for
     # baxter against 4.5 s paused, and a paused frame shows the same meshes.
-    shots = screenshots(chromium, {name: f"{page.resolve().as_uri()}#frame=0"}, tmp_path) | {"empty": empty_shot}
+    shots = screenshots(browser, {name: f"{page.resolve().as_uri()}#frame=0"}, tmp_path) | {"empty": empty_shot}
     assert shots[name].shape[:2] == (WINDOW[1], WINDOW[0])
     # The robots cover a good part of the picture (the empty scene is a plain gradient).
     drawn = (np.abs(shots[name] - shots["empty"]).max(axis=-1) > 60).mean()
