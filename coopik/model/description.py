@@ -87,6 +87,17 @@ class _Arguments(dict):
         return super().__getitem__(name)
 
 
+def _interrupted(err: BaseException) -> bool:
+    """Whether a KeyboardInterrupt is among the exceptions ``err`` was raised from or while handling."""
+    seen: set[int] = set()
+    while err is not None and id(err) not in seen:
+        if isinstance(err, KeyboardInterrupt):
+            return True
+        seen.add(id(err))
+        err = err.__cause__ or err.__context__  # type: ignore[assignment]
+    return False
+
+
 def expand_xacro(path: Path, xacro_args: Mapping[str, str]) -> str:
     """The URDF text of ``path``: a ``.xacro`` file expanded (xacro's Python API), any other read.
 
@@ -104,6 +115,10 @@ def expand_xacro(path: Path, xacro_args: Mapping[str, str]) -> str:
     try:
         doc = xacro.process_file(str(path), mappings=given)
     except Exception as err:  # xacro raises XacroException, XML and substitution errors alike
+        if _interrupted(err):
+            # Ctrl+C inside xacro's lazy import of its substitution module turns, in its own
+            # handler, into an UnboundLocalError: it is still the user's Ctrl+C, not a bad file
+            raise KeyboardInterrupt from None
         raise ModelError(f"{path}: xacro could not expand the file: {' '.join(str(err).split())}") from None
     unknown = [name for name in xacro_args if str(name) not in given.known]
     if unknown:

@@ -132,3 +132,27 @@ def test_build_model_passes_pinocchios_remarks_on_a_model_it_builds_through(capf
     assert model.njoints == 1
     assert "visual" in capfd.readouterr().err
     assert np.isfinite(model.lowerPositionLimit).all()
+
+
+def test_ctrl_c_inside_xacros_substitution_import_is_a_ctrl_c_not_a_bad_file(monkeypatch):
+    # xacro imports its substitution module lazily; a Ctrl+C there becomes, in xacro's own
+    # handler, an UnboundLocalError (its exception names were never bound): still the user's Ctrl+C
+    import sys
+    import types
+
+    import xacro  # noqa: F401  (loaded first: its own imports stay untouched)
+
+    from coopik.model.description import expand_xacro
+    from coopik.model.shipped import youbots_xacro_path
+
+    interrupting = types.ModuleType("xacro.substitution_args")
+
+    def interrupt(name):
+        if name.startswith("__"):  # what a traceback's formatting asks of a module
+            raise AttributeError(name)
+        raise KeyboardInterrupt  # the Ctrl+C, as xacro takes its names from the module
+
+    interrupting.__getattr__ = interrupt  # type: ignore[method-assign]
+    monkeypatch.setitem(sys.modules, "xacro.substitution_args", interrupting)
+    with pytest.raises(KeyboardInterrupt):
+        expand_xacro(youbots_xacro_path(), {})
