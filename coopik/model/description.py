@@ -11,6 +11,7 @@ import importlib.metadata
 import os
 import sys
 import tempfile
+import threading
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -87,6 +88,9 @@ class _Arguments(dict):
         return super().__getitem__(name)
 
 
+_XACRO = threading.Lock()  # threads building robots at once (a Dask worker's) share xacro's globals
+
+
 def _interrupted(err: BaseException) -> bool:
     """Whether a KeyboardInterrupt is among the exceptions ``err`` was raised from or while handling."""
     seen: set[int] = set()
@@ -113,7 +117,8 @@ def expand_xacro(path: Path, xacro_args: Mapping[str, str]) -> str:
 
     given = _Arguments({str(k): str(v) for k, v in xacro_args.items()})
     try:
-        doc = xacro.process_file(str(path), mappings=given)
+        with _XACRO:  # xacro keeps a file's arguments in module globals: one expansion at a time
+            doc = xacro.process_file(str(path), mappings=given)
     except Exception as err:  # xacro raises XacroException, XML and substitution errors alike
         if _interrupted(err):
             # Ctrl+C inside xacro's lazy import of its substitution module turns, in its own

@@ -156,3 +156,19 @@ def test_ctrl_c_inside_xacros_substitution_import_is_a_ctrl_c_not_a_bad_file(mon
     monkeypatch.setitem(sys.modules, "xacro.substitution_args", interrupting)
     with pytest.raises(KeyboardInterrupt):
         expand_xacro(youbots_xacro_path(), {})
+
+
+def test_robots_expanded_from_xacro_in_several_threads_at_once_are_each_the_serial_expansion():
+    # xacro keeps a file's arguments in module globals: without one expansion at a time, most of
+    # these fail with "Undefined substitution argument" (25 of 30 measured), as a Dask worker
+    # running study jobs on several threads would
+    from concurrent.futures import ThreadPoolExecutor
+
+    from coopik.model.description import expand_xacro
+    from coopik.model.shipped import youbots_xacro_path
+
+    path = youbots_xacro_path()
+    serial = expand_xacro(path, {})
+    with ThreadPoolExecutor(6) as pool:
+        texts = list(pool.map(lambda _: expand_xacro(path, {}), range(18)))
+    assert all(text == serial for text in texts)
