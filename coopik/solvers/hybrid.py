@@ -23,7 +23,7 @@ from coopik.optimizers.registry import get
 from coopik.problem.goal_objective import GoalProblem
 from coopik.problem.paper_objective import CooperativeIKProblem, ProblemSettings
 from coopik.solvers import lm_loops
-from coopik.solvers.lm import LMSettings, LocalSolver, goal_kernel, goal_targets, local_kernel, run_local
+from coopik.solvers.lm import LMSettings, LocalSolver, goal_targets, run_local, warm_point
 from coopik.solvers.lm_kernels import LocalKernel
 from coopik.solvers.population import PopulationSolver
 
@@ -139,9 +139,7 @@ class HybridSolver(LocalSolver):
     def _warm_up_rescue(self, robot, goals, settings) -> None:
         # the polish (lm from the search's answer) and the run's own search, with the goals' rows if any
         one = None if goals is None else goals.part(0, 1)
-        x = robot.middle
-        p = robot.positions(x)[0]
-        kernel = goal_kernel(local_kernel(robot, 1e-3, LMSettings()), one)
+        x, p, kernel = warm_point(robot, one)
         run_local(robot, x, x, goal_targets(np.ascontiguousarray(p), one), kernel, 0)
         population = PopulationSolver(settings.global_algorithm)
         population._warm_up(robot)

@@ -44,6 +44,12 @@ __all__ = [
 ]
 
 
+def warm_point(robot: CooperativeRobot, goals: Goals | None) -> tuple[np.ndarray, np.ndarray, LocalKernel]:
+    """What a warm-up solves: ``robot.middle``, its own end-effector positions (n_ee, 3) [m] and the kernel with ``goals``' rows."""
+    x = robot.middle
+    return x, robot.positions(x)[0], goal_kernel(local_kernel(robot, 1e-3, LMSettings()), goals)
+
+
 def _no_rescue(x_prev, targets, seed):
     """A warm-up's rescue: nothing, at once."""
     return None, time.perf_counter()
@@ -243,18 +249,8 @@ class LocalSolver(Solver):
             return None
         D = x_prev.shape[0]
         if found:  # the common case, measured in the kernel: no more Python than the answer
-            return IKSolution(
-                x=out[:D],
-                errors=out[D:],
-                motion=motion,
-                max_step=max_step,
-                found=True,
-                in_bounds=True,
-                fun=fun,
-                generations=0,
-                evaluations=evaluations,
-                time=time.perf_counter() - start,
-                phase="local" if starts <= 1 else "restart",
+            return found_solution(
+                robot, None, out, evaluations, starts, motion, max_step, fun, time.perf_counter() - start
             )
         targets = _targets(target, relative)
         x = out[:D].copy()
@@ -272,7 +268,8 @@ class LocalSolver(Solver):
         if answer is None:
             return None  # a wrong value: nothing solved, nothing drawn that the caller's checks keep
         if answer[2]:
-            return found_solution(robot, goals, answer, time.perf_counter() - start)
+            out, _, _, *rest = answer
+            return found_solution(robot, goals, out, *rest, time.perf_counter() - start)
         # a miss: what the general path does after its local starts, with this call's starts counted
         out, reached, _, evaluations, starts = answer[:5]
         targets = goal_targets(_targets(target, relative), local)
@@ -341,11 +338,7 @@ class LocalSolver(Solver):
         warm = self.__dict__.setdefault("_warm_points", set())
         if _kind(goals) in warm:
             return
-        x = robot.middle
-        p = robot.positions(x)[0]
-        one = None if goals is None else goals.part(0, 1)
-        kernel = goal_kernel(local_kernel(robot, 1e-3, LMSettings()), one)
-        track_local(robot, p[:1], p[1:] - p[0], x, kernel, self.point_seeds(0, 1), 1e-3, _no_rescue, one)
+        self._warm_track(robot, None if goals is None else goals.part(0, 1))
         warm.add(_kind(goals))
 
     def _rescue_ready(self, robot: CooperativeRobot, goals: Goals | None, settings: LMSettings) -> None:
@@ -383,22 +376,21 @@ class LocalSolver(Solver):
         """
         return None
 
+    def _warm_track(self, robot: CooperativeRobot, goals: Goals | None) -> tuple[np.ndarray, np.ndarray, LocalKernel]:
+        """Run the compiled tracking loop once, on one point (with ``goals``' rows): :func:`warm_point`'s answer."""
+        x, p, kernel = warm_point(robot, goals)
+        track_local(robot, p[:1], p[1:] - p[0], x, kernel, self.point_seeds(0, 1), 1e-3, _no_rescue, goals)
+        return x, p, kernel
+
     def _warm_up(self, robot) -> None:
-        x = robot.middle
-        settings = LMSettings()
-        kernel = local_kernel(robot, 1e-3, settings)
-        p = robot.positions(x)[0]
+        x, p, kernel = self._warm_track(robot, None)
         run_local(robot, x, x, p, kernel, 0)
-        self.solve_checked(robot, p[0].copy(), p[1:] - p[0], x, ProblemSettings(tolerance=1e-3), settings, 0)
-        track_local(robot, p[:1], p[1:] - p[0], x, kernel, self.point_seeds(0, 1), 1e-3, _no_rescue)
+        self.solve_checked(robot, p[0].copy(), p[1:] - p[0], x, ProblemSettings(tolerance=1e-3), LMSettings(), 0)
 
     def _warm_up_goals(self, robot, goals) -> None:
         # the drivers compile apart for each kind of goal rows (specialised): the first timed chunk
         # of a run with goals would otherwise hold their loading (about 50 ms on the youBot pair)
-        x = robot.middle
-        kernel = goal_kernel(local_kernel(robot, 1e-3, LMSettings()), goals)
-        p = robot.positions(x)[0]
-        track_local(robot, p[:1], p[1:] - p[0], x, kernel, self.point_seeds(0, 1), 1e-3, _no_rescue, goals)
+        x, p, kernel = self._warm_track(robot, goals)
         run_local(robot, x, x, goal_targets(_targets(p[0], p[1:] - p[0]), goals), kernel, 0)
         if takes(goals):  # a bound problem's warm solve with these goals
             settings = self.settings_class()

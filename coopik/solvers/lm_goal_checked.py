@@ -232,9 +232,23 @@ def goal_checked_point(
     return None if status != CHECKED else tuple(answer)
 
 
-def found_solution(robot: CooperativeRobot, goals: Goals, answer: tuple, elapsed: float) -> IKSolution:
-    """The :class:`IKSolution` of a found :func:`goal_checked_point` answer (``elapsed`` [s])."""
-    out, _, _, evaluations, starts, motion, max_step, fun = answer
+def found_solution(
+    robot: CooperativeRobot,
+    goals: Goals | None,
+    out: np.ndarray,
+    evaluations: int,
+    starts: int,
+    motion: float,
+    max_step: float,
+    fun: float,
+    elapsed: float,  # [s]
+) -> IKSolution:
+    """The :class:`IKSolution` of an answer a compiled call found and measured.
+
+    ``out``: x (D,) then its position errors (n_ee,) [m] and, with ``goals``, its orientation
+    errors (n_ee,) [rad] and clearance [m] (:func:`local_goal_checked`; ``local_checked``
+    without goals).
+    """
     D, n = robot.dof, robot.n_ee
     return IKSolution(
         x=out[:D],
@@ -248,6 +262,6 @@ def found_solution(robot: CooperativeRobot, goals: Goals, answer: tuple, elapsed
         evaluations=evaluations,
         time=elapsed,
         phase="local" if starts <= 1 else "restart",
-        orientation_errors=None if goals.targets is None else out[D + n : D + 2 * n],
-        clearance=None if goals.collision is None else float(out[D + 2 * n]),
+        orientation_errors=None if goals is None or goals.targets is None else out[D + n : D + 2 * n],
+        clearance=None if goals is None or goals.collision is None else float(out[D + 2 * n]),
     )
