@@ -324,12 +324,8 @@ def _always_within(robot, model, clearance: float) -> tuple[tuple[str, str], ...
     lower = np.where(np.isfinite(robot.lower), robot.lower, 0.0)
     upper = np.where(np.isfinite(robot.upper), robot.upper, 0.0)
     X = lower + rng.random((_SAMPLES, robot.dof)) * (upper - lower)
-    distances = model.pair_distances(X)
-    return tuple(
-        p.links
-        for p, d in zip(model.pairs, distances.max(axis=0) if len(X) else [])
-        if p.kind == WITHIN and d < clearance
-    )
+    within = [i for i, p in enumerate(model.pairs) if p.kind == WITHIN]
+    return tuple(p.links for p in model.always_colliding(X, clearance, among=np.array(within, dtype=np.int64)))
 
 
 def resolve_goals(

@@ -40,6 +40,9 @@ __all__ = ["CollisionArrays", "CollisionModel", "joint_nodes", "grasping_joints"
 ObjectPoses = tuple[np.ndarray, np.ndarray]  # the held object's rotations (N, 3, 3) and origins (N, 3) [m]
 
 
+_SCREENED = 16  # configurations every pair is measured in by always_colliding before the rest
+
+
 class CollisionArrays(NamedTuple):
     """The collision model packed for the kernels of :mod:`coopik.model.collision.clearance`."""
 
@@ -227,13 +230,20 @@ class CollisionModel:
         """Clearance (N,) [m], closest pair (N,) and d clearance / dx (N, D) (the closest pair's) for X (N, D)."""
         return self._evaluate(self._population(X), True, poses)
 
-    def pair_distances(self, X: np.ndarray, poses: ObjectPoses | None = None) -> np.ndarray:
-        """Signed distance [m] of every checked pair (N, n_pairs) for X (N, D)."""
+    def pair_distances(
+        self, X: np.ndarray, poses: ObjectPoses | None = None, among: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Signed distance [m] of every checked pair (N, n_pairs) for X (N, D).
+
+        ``among``: indices of the pairs to measure (default: all); the columns are theirs, in that order.
+        """
         X = self._population(X)
+        pairs = self.arrays.pairs if among is None else np.ascontiguousarray(self.arrays.pairs[among])
         if self.compiled:
-            each = self._each(X, poses, lambda x, arrays: pair_distances(x, *self._tree(), *arrays))
-            return pair_distances(X, *self._tree(), *self.arrays) if each is None else np.vstack(each)
-        return world_pair_distances(self.world_rows(X, poses), self._kinds, self.arrays.pairs)
+            tree = self._tree()
+            each = self._each(X, poses, lambda x, arrays: pair_distances(x, *tree, *arrays._replace(pairs=pairs)))
+            return pair_distances(X, *tree, *self.arrays._replace(pairs=pairs)) if each is None else np.vstack(each)
+        return world_pair_distances(self.world_rows(X, poses), self._kinds, pairs)
 
     def closest_points(
         self, X: np.ndarray, poses: ObjectPoses | None = None
@@ -291,14 +301,24 @@ class CollisionModel:
             pinocchio_gradients(self.model, joints, self.arrays.pairs, X, pair, witness, robot.to_q, robot.tangent_map),
         )
 
-    def always_colliding(self, X: np.ndarray, margin: float = 0.0) -> list[CollisionPair]:
+    def always_colliding(
+        self, X: np.ndarray, margin: float = 0.0, among: np.ndarray | None = None
+    ) -> list[CollisionPair]:
         """The pairs closer than ``margin`` [m] in every configuration of ``X`` (N, D).
 
         Candidates for ``disabled``: links that overlap wherever the joints go (a hub inside its
         mount, two links meeting at one joint), as a setup assistant finds them by sampling.
+        ``among``: indices of the pairs to consider, in the order returned (default: all, in order).
         """
-        distances = self.pair_distances(X)
-        return [p for p, always in zip(self.pairs, np.all(distances < margin, axis=0)) if always]
+        X = self._population(X)
+        candidates = np.arange(self.n_pairs) if among is None else np.asarray(among, dtype=np.int64)
+        # Nearly every pair is apart in one of the first few configurations: only the rest are
+        # measured in all of them (a team's thousands of pairs cost 20x less, the same answer).
+        for rows in (X[:_SCREENED], X[_SCREENED:]):
+            if candidates.size == 0 or rows.shape[0] == 0:
+                break
+            candidates = candidates[np.all(self.pair_distances(rows, among=candidates) < margin, axis=0)]
+        return [self.pairs[i] for i in candidates]
 
     def __repr__(self) -> str:
         kinds = self.pair_kinds()

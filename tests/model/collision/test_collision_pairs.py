@@ -96,6 +96,18 @@ def test_the_srdf_holds_exactly_the_pairs_that_always_collide(collision, youbot_
     assert always == {frozenset(p) for p in read_srdf(SRDF)}
 
 
+@pytest.mark.parametrize("margin", [0.0, 0.02, 0.3])
+def test_always_colliding_is_every_pair_closer_than_the_margin_in_every_configuration(collision, youbot_pair, margin):
+    X = youbot_pair.sample(200, rng=3)
+    close = np.all(collision.pair_distances(X) < margin, axis=0)  # the definition, every pair in every x
+    assert collision.always_colliding(X, margin) == [p for p, c in zip(collision.pairs, close) if c]
+    among = np.flatnonzero(collision.pair_kinds() == WITHIN)[::-1]  # a subset, given in another order
+    assert collision.always_colliding(X, margin, among=among) == [collision.pairs[i] for i in among if close[i]]
+    np.testing.assert_array_equal(
+        collision.pair_distances(X[:5], among=among), collision.pair_distances(X[:5])[:, among]
+    )
+
+
 def test_links_locked_in_the_world_make_world_pairs():
     robot = coopik.CooperativeRobot.from_file(PAIR, end_effectors=["mm1_tool"])
     collision = CollisionModel(robot, srdf=SRDF)
