@@ -27,6 +27,7 @@ from coopik.model.collision.distance import BOX, CAPSULE
 __all__ = ["Primitive", "fit_primitive", "fit_points", "axial_capsule", "row_of"]
 
 _STEPS = 512  # radii tried between the thinnest and the spherical capsule
+_BLOCK = 1 << 20  # radii x points measured at once by axial_capsule
 
 
 @dataclass(frozen=True)
@@ -113,17 +114,25 @@ def axial_capsule(t: np.ndarray, rho: np.ndarray) -> tuple[float, float, float]:
     t, rho = np.asarray(t, float).ravel(), np.asarray(rho, float).ravel()
     r_min = float(rho.max())
     r_max = math.hypot(0.5 * float(t.max() - t.min()), r_min)  # a sphere about the middle holds them
-    best = (math.inf, 0.0, 0.0, r_max)
-    for radius in np.linspace(r_min, r_max, _STEPS):
-        reach = np.sqrt(np.maximum(radius * radius - rho * rho, 0.0))
-        hi = float(np.max(t - reach))
-        lo = float(np.min(t + reach))
-        if lo >= hi:  # a sphere anywhere in [hi, lo] holds them all
-            lo = hi = 0.5 * (lo + hi)
-        volume = math.pi * radius * radius * (hi - lo) + 4.0 / 3.0 * math.pi * radius**3
-        if volume < best[0]:
-            best = (volume, lo, hi, float(radius))
-    return best[1], best[2], best[3]
+    radii = np.linspace(r_min, r_max, _STEPS)
+    lo, hi = np.empty(_STEPS), np.empty(_STEPS)
+    rho2 = rho * rho
+    block = max(1, _BLOCK // max(t.size, 1))  # radii at a time: a bounded (radii, points) array
+    for s in range(0, _STEPS, block):
+        r = radii[s : s + block, None]
+        reach = np.sqrt(np.maximum(r * r - rho2, 0.0))
+        hi[s : s + block] = (t - reach).max(axis=1)
+        lo[s : s + block] = (t + reach).min(axis=1)
+    sphere = lo >= hi  # a sphere anywhere in [hi, lo] holds them all
+    lo[sphere] = hi[sphere] = 0.5 * (lo[sphere] + hi[sphere])
+    # each radius cubed as a scalar, as the one-radius-at-a-time search did: numpy's array power
+    # may take a vectorised path that differs in the last bit, and the fits must not move
+    cubes = np.array([r**3 for r in radii])
+    volume = math.pi * radii * radii * (hi - lo) + 4.0 / 3.0 * math.pi * cubes
+    best = int(np.argmin(np.where(np.isnan(volume), math.inf, volume)))  # the first least one
+    if not volume[best] < math.inf:
+        return 0.0, 0.0, r_max
+    return float(lo[best]), float(hi[best]), float(radii[best])
 
 
 def _mesh_points(geometry: coal.CollisionGeometry) -> np.ndarray | None:
