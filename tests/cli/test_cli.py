@@ -158,6 +158,7 @@ def test_track_overrides_seed_and_algorithm(capsys, tmp_path):
         "--algorithm",
         "de",
         "--no-html",
+        "--no-plots",
         "--no-progress",
     )
     assert code in (0, 1), err
@@ -168,7 +169,15 @@ def test_track_overrides_seed_and_algorithm(capsys, tmp_path):
 def test_track_writes_animation_html_without_no_html(capsys, tmp_path):
     out_dir = tmp_path / "anim"
     code, _, err = run(
-        capsys, "track", coarse(EXAMPLES / "circular.yaml", tmp_path), "--points", 3, "--out", out_dir, "--no-progress"
+        capsys,
+        "track",
+        coarse(EXAMPLES / "circular.yaml", tmp_path),
+        "--points",
+        3,
+        "--out",
+        out_dir,
+        "--no-plots",
+        "--no-progress",
     )
     assert code == 0, err
     html = out_dir / "animation.html"
@@ -180,7 +189,9 @@ def test_track_exits_1_and_lists_the_points_that_missed_the_tolerance(capsys, tm
     text = (EXAMPLES / "circular.yaml").read_text().replace("max_generations: 1000", "max_generations: 1")
     assert "max_generations: 1\n" in text or "max_generations: 1 " in text
     task.write_text(text)
-    code, out, _ = run(capsys, "track", task, "--points", 3, "--out", tmp_path / "o", "--no-html", "--no-progress")
+    code, out, _ = run(
+        capsys, "track", task, "--points", 3, "--out", tmp_path / "o", "--no-html", "--no-plots", "--no-progress"
+    )
     assert code == 1
     assert "missed the tolerance" in out
 
