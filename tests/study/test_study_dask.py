@@ -1,6 +1,6 @@
 """A study on a real Dask cluster (``dask scheduler`` + two ``dask worker`` processes, each in its own
-folder), one worker SIGKILLed part-way through: the study still completes, with the numbers of a
-run on one LocalCluster, and the killed worker's job is run again on the other worker."""
+folder), one worker SIGKILLed part-way through: the study still completes, with the numbers of an
+undisturbed run, and the killed worker's job is run again on the other worker."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -20,9 +21,10 @@ distributed = pytest.importorskip("distributed")
 from study_support import same_study  # noqa: E402
 
 from coopik import study  # noqa: E402
+from coopik.cli.commands import main  # noqa: E402
 
-ARGS = ["--paths", "circular", "--algorithms", "sde", "hybrid", "--runs", "2", "--points", "40"]
-JOBS = 4  # sde and hybrid on the circle, and two SDE runs
+ARGS = ["--paths", "circular", "--algorithms", "sde", "hybrid", "--runs", "1", "--points", "40"]
+JOBS = 3  # sde and hybrid on the circle, and one SDE run: two left for the two workers once the first is done
 START_TIMEOUT = 40.0  # [s] for the scheduler file and both workers
 STUDY_TIMEOUT = 60.0  # [s] for each study
 
@@ -126,29 +128,15 @@ def test_a_worker_killed_mid_study_loses_nothing(tmp_path: Path, monkeypatch) ->
         monitor = distributed.Client(address, timeout=START_TIMEOUT)
         monitor.wait_for_workers(2, timeout=START_TIMEOUT)
 
-        log = tmp_path / "study.log"
-        logs.append(log)
-        with open(log, "w") as f:
-            run = subprocess.Popen(
-                [
-                    sys.executable,
-                    "-m",
-                    "coopik",
-                    "study",
-                    *ARGS,
-                    "--scheduler",
-                    address,
-                    "--out",
-                    str(out),
-                    "--no-progress",
-                ],
-                cwd=tmp_path,
-                stdout=f,
-                stderr=subprocess.STDOUT,
-            )
-        procs["study"] = run
-        _until("the first job", lambda: _complete(out) >= 1 or run.poll() is not None, STUDY_TIMEOUT, logs)
-        assert run.poll() is None, "the study ended before a worker could be killed\n" + _tails(logs)
+        # the command, run in this process (it is only the client: the jobs run in the workers), its
+        # report left out: the jobs' folders are compared below, and the report is tested in test_study.py
+        monkeypatch.setattr("coopik.report.write_report", lambda *a, **k: [])
+        argv = ["study", *ARGS, "--scheduler", address, "--out", str(out), "--no-progress"]
+        outcome: dict = {}
+        run = threading.Thread(target=lambda: outcome.update(status=main(argv)), daemon=True)
+        run.start()
+        _until("the first job", lambda: _complete(out) >= 1 or not run.is_alive(), STUDY_TIMEOUT, logs)
+        assert run.is_alive(), f"the study ended before a worker could be killed: {outcome}\n" + _tails(logs)
 
         # kill a worker that holds a job: its job must be run again by the other one
         busy = {addr: keys for addr, keys in monitor.processing().items() if keys}
@@ -158,7 +146,9 @@ def test_a_worker_killed_mid_study_loses_nothing(tmp_path: Path, monkeypatch) ->
         procs[victim].send_signal(signal.SIGKILL)
         procs[victim].wait(timeout=10)
 
-        status = run.wait(timeout=STUDY_TIMEOUT)
+        run.join(timeout=STUDY_TIMEOUT)
+        assert not run.is_alive(), f"the study did not finish within {STUDY_TIMEOUT:.0f} s\n" + _tails(logs)
+        status = outcome.get("status")
         assert status in (0, 1), _tails(logs)  # 1: some SDE point missed the tolerance, listed
         assert _complete(out) == JOBS
 
@@ -171,39 +161,28 @@ def test_a_worker_killed_mid_study_loses_nothing(tmp_path: Path, monkeypatch) ->
         assert all(o["worker"] != victim_address for o in retried)  # done by the surviving worker
         assert record["scheduler"] == address
 
-        # the same numbers as an undisturbed study, and the exit status the command chose for them:
-        # on a LocalCluster of one worker thread in this process, whose kernels are loaded already
-        # (two worker processes would each import and load them again: ~5 s of CPU), its report
-        # left out (the jobs' folders are compared; the report is tested in test_study.py). One
-        # thread: two would build the robot at once, and xacro's expansion is not thread-safe.
+        # the same numbers as an undisturbed study, and the exit status the command chose for them: the
+        # same study again on the surviving worker alone, into a folder of its own (its kernels are
+        # loaded already: another worker process would import and load them again, ~2 s of CPU)
         local = tmp_path / "local"
-        monkeypatch.setattr("coopik.report.write_report", lambda *a, **k: [])
-        with distributed.LocalCluster(
-            n_workers=1,
-            threads_per_worker=1,
-            processes=False,
-            protocol="tcp",
-            host="127.0.0.1",
-            dashboard_address=None,
-            scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},  # as the study's own LocalCluster
-        ) as cluster:
-            result = study.run_study(
-                paths=["circular"],
-                algorithms=["sde", "hybrid"],
-                runs=2,
-                points=40,
-                workers=None,
-                scheduler=cluster.scheduler_address,
-                out=local,
-                progress=False,
-            )
+        result = study.run_study(
+            paths=["circular"],
+            algorithms=["sde", "hybrid"],
+            runs=1,
+            points=40,
+            workers=None,
+            scheduler=address,
+            out=local,
+            progress=False,
+        )
+        assert result.workers == 1 and result.scheduler == address  # the killed worker is gone
         assert (1 if result.missed else 0) == status and result.failures == [] and result.ran == JOBS
         assert len(same_study(out, local)) == JOBS
     finally:
         if monitor is not None:
             monitor.close()
-        # the study and the workers first, the scheduler last: a worker told to stop while its
-        # scheduler is gone tries to reach it for its goodbye until it is killed (a 10 s wait here)
+        # the workers first, the scheduler last: a worker told to stop while its scheduler is gone
+        # tries to reach it for its goodbye until it is killed (a 10 s wait here)
         for proc in reversed(procs.values()):
             if proc.poll() is None:
                 try:
