@@ -1,8 +1,10 @@
-"""Helpers of the coopik.study tests: two saved runs compared number for number."""
+"""Helpers of the coopik.study tests: two saved runs compared number for number, and a Dask scheduler in this process."""
 
 from __future__ import annotations
 
 import csv
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 # the solve time differs from run to run, and the row checksum covers it
@@ -30,3 +32,32 @@ def same_study(a: Path, b: Path) -> list[Path]:
     for rel in folders:
         same_run(a / rel, b / rel)
     return folders
+
+
+@contextmanager
+def scheduler_here() -> Iterator[str]:
+    """The address of a LocalCluster of one worker thread in this process, for studies given ``scheduler=``.
+
+    Its jobs run on the kernels this process has loaded (or loads once for all its studies),
+    where a study's own LocalCluster starts a worker process that imports coopik and loads
+    them again (~2 s of CPU a study). One thread: as a study's own workers. The address is a
+    tcp:// one, as a study's ``scheduler`` must be.
+    """
+    import logging
+
+    import dask
+    import distributed
+
+    # as the study's own LocalCluster: no statistical profiler walking the job's stack every 10 ms
+    with dask.config.set({"distributed.worker.profile.enabled": False}):
+        with distributed.LocalCluster(
+            n_workers=1,
+            threads_per_worker=1,
+            processes=False,
+            protocol="tcp",
+            host="127.0.0.1",
+            dashboard_address=None,
+            scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},  # as the study's own LocalCluster
+            silence_logs=logging.ERROR,
+        ) as cluster:
+            yield cluster.scheduler_address

@@ -9,7 +9,7 @@ import shutil
 from pathlib import Path
 
 import pytest
-from study_support import same_run
+from study_support import same_run, scheduler_here
 
 import coopik
 from coopik import study
@@ -41,9 +41,18 @@ output: {dir: out}
 """
 
 
-def test_a_study_file_runs_its_grid(tmp_path: Path, capsys) -> None:
+@pytest.fixture(scope="module")
+def scheduler():
+    """A Dask scheduler in this process for the studies run here: a study's own LocalCluster (test_study.py)
+    would start a worker process, importing coopik and loading its kernels again, for each."""
+    pytest.importorskip("distributed")
+    with scheduler_here() as address:
+        yield address
+
+
+def test_a_study_file_runs_its_grid(tmp_path: Path, capsys, scheduler) -> None:
     file = _study_file(tmp_path, GRID)
-    assert main(["study", str(file), "--no-progress", "--workers", "1"]) in (0, 1)
+    assert main(["study", str(file), "--no-progress", "--scheduler", scheduler]) in (0, 1)
     out = tmp_path / "out"
     with open(out / "results.csv") as f:
         rows = list(csv.DictReader(f))
@@ -156,14 +165,16 @@ def test_the_job_cap_is_read_when_a_study_file_is_loaded(tmp_path: Path, monkeyp
 
 
 @pytest.mark.slow
-def test_coopik_study_exits_1_listing_the_jobs_whose_points_missed_the_tolerance(tmp_path: Path, capsys) -> None:
+def test_coopik_study_exits_1_listing_the_jobs_whose_points_missed_the_tolerance(
+    tmp_path: Path, capsys, scheduler
+) -> None:
     # one generation of a population of 5: sde cannot reach 1e-4 m on the circle's first points
     file = _study_file(
         tmp_path,
         "tasks: [tasks/circular.yaml]\nalgorithms: [sde]\nseeds: [1]\n"
         "settings: {population: 5, max_generations: 1}\npoints: 3\noutput: {dir: out}\n",
     )
-    code = main(["study", str(file), "--no-progress", "--workers", "1"])
+    code = main(["study", str(file), "--no-progress", "--scheduler", scheduler])
     err = capsys.readouterr().err
     assert code == 1, err
     assert "that missed the tolerance: " in err and "circular" in err, err
