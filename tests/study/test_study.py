@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from study_support import same_run
+from study_support import same_run, scheduler_here
 
 import coopik
 from coopik import paper, study
@@ -265,9 +265,20 @@ def test_a_partial_job_is_resumed_to_the_uninterrupted_numbers(tiny, tmp_path: P
     partial.save(folder)
     job = next(j for j in study.study_jobs(PATHS, ALGORITHMS, RUNS, M, 3, copy) if j.folder == str(folder))
     assert study.job_status(job) == "partial"
-    resumed = study.run_study(
-        paths=PATHS, algorithms=ALGORITHMS, runs=RUNS, points=M, seed=3, workers=1, out=copy, progress=False
-    )
+    # on a scheduler in this process: a LocalCluster of the study's own (as `tiny`'s) would start a
+    # worker process that imports coopik and loads its kernels again for this one job
+    with scheduler_here() as address:
+        resumed = study.run_study(
+            paths=PATHS,
+            algorithms=ALGORITHMS,
+            runs=RUNS,
+            points=M,
+            seed=3,
+            workers=None,
+            scheduler=address,
+            out=copy,
+            progress=False,
+        )
     assert (resumed.ran, resumed.resumed, resumed.skipped) == (0, 1, 7)
     record = json.loads((copy / "study.json").read_text())
     assert sorted(o["status"] for o in record["outcomes"]) == ["resumed"] + ["skipped"] * 7
