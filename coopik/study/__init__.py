@@ -22,7 +22,8 @@ Each job is one :func:`~coopik.run.tracking.track_path` on a Dask worker (:mod:`
 sends the three result files back; the client writes them into the job's folder and loads
 them again to check them before it counts the job done (:mod:`.results`). A worker that dies
 mid-job loses only that job's unsaved work: the job runs again on another worker
-(:mod:`.engine`). A folder that already holds a complete run of the same job is kept and
+(:mod:`.engine`); studies run one after another can share one LocalCluster
+(:func:`local_cluster`). A folder that already holds a complete run of the same job is kept and
 skipped, and a partial one is resumed with the same per-point seeds, so the numbers equal an
 uninterrupted run; an interrupted study therefore continues where it stopped.
 ``out/study.json`` records what ran, where, and how long it took; every study also writes
@@ -36,6 +37,7 @@ build, run, report).
 
 from __future__ import annotations
 
+from coopik.study.engine import local_cluster
 from coopik.study.jobs import PART1_ALGORITHMS, PART2_ALGORITHM, STUDY_PATHS, GridJob, StudyJob, job_status, study_jobs
 from coopik.study.results import RESULTS_FILE, STUDY_FILE, SUMMARY_FILE, load_study
 from coopik.study.run import StudyPlan, StudyResult, plan_study, plan_study_file, run_plan, run_study, run_study_file
@@ -63,4 +65,5 @@ __all__ = [
     "run_plan",
     "run_study",
     "run_study_file",
+    "local_cluster",
 ]

@@ -5,12 +5,17 @@ single-threaded worker process per CPU by default, or any cluster given by its s
 address. A worker that dies mid-job loses only that job's unsaved work: the scheduler runs
 the job again on another worker, and a job that raises is retried (``RETRIES``) as well. Each
 result is written into its job's folder as it arrives, so an interrupt (Ctrl+C) keeps every
-job finished so far; the cluster is closed on the way out.
+job finished so far; the cluster is closed on the way out. Studies run one after another can
+share one LocalCluster instead (:func:`local_cluster`): its workers import coopik and load its
+compiled kernels once, not once per study.
 """
 
 from __future__ import annotations
 
+import os
 import uuid
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -22,12 +27,24 @@ from coopik.study.jobs import Job
 from coopik.study.results import store_files
 from coopik.study.worker import run_work
 
-__all__ = ["RETRIES", "CONNECT_TIMEOUT", "WORKER_WAIT", "SCHEMES", "check_engine", "scheduler_host_port", "execute"]
+__all__ = [
+    "RETRIES",
+    "CONNECT_TIMEOUT",
+    "WORKER_WAIT",
+    "SCHEMES",
+    "check_engine",
+    "scheduler_host_port",
+    "local_cluster",
+    "execute",
+]
 
 RETRIES = 2  # a job that raises (other than a CoopikError, which would only raise again) is run again this often
 CONNECT_TIMEOUT = 10.0  # [s] to reach a scheduler given by --scheduler
 SCHEMES = ("tcp", "tls", "ws", "wss", "ucx")  # Dask's address schemes a scheduler on another machine can have
 WORKER_WAIT = 120.0  # [s] for a first worker to join that scheduler
+# while a LocalCluster of a study lives (its nannies pass the config on to every worker they start):
+# no statistical profiler waking each worker every 10 ms to walk the job's stack
+_QUIET_WORKERS = {"distributed.worker.profile.enabled": False}
 
 
 def check_engine(workers, scheduler) -> None:
@@ -99,14 +116,61 @@ def _reachable(scheduler: str) -> None:
         ) from None
 
 
+def _start_local_cluster(workers: int):
+    """A study's LocalCluster of ``workers`` processes.
+
+    One thread each (a job is one long compiled computation), no dashboard, and the scheduler's
+    HTTP endpoints (health, metrics) on a free local port.
+    """
+    import logging
+
+    from distributed import LocalCluster
+
+    return LocalCluster(
+        n_workers=workers,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=None,
+        scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+        silence_logs=logging.ERROR,
+    )
+
+
+@contextmanager
+def local_cluster(workers: int | None = None) -> Iterator[str]:
+    """A LocalCluster as a study starts its own, for several studies in a row; yields its scheduler's address.
+
+    A study given ``workers`` starts a LocalCluster and closes it when it is done, and its
+    worker processes import coopik and load its compiled kernels before their first job (a
+    second or two of CPU each). Studies given this address as their ``scheduler`` share one
+    cluster, which does that once:
+
+    >>> with local_cluster(workers=2) as scheduler:  # doctest: +SKIP
+    ...     run_study(out="results/study", scheduler=scheduler)
+    ...     run_study_file("examples/studies/sde_F_CR_sweep.yaml", scheduler=scheduler)
+
+    Args:
+        workers: single-threaded worker processes (default: one per CPU).
+
+    Raises:
+        InputError: ``workers`` is not an integer >= 1 (or None).
+    """
+    from coopik.run.batch import check_workers
+
+    check_workers(workers)
+    require("distributed", "study", "studies (Dask)")
+    import dask
+
+    with dask.config.set(_QUIET_WORKERS), _start_local_cluster(workers or os.cpu_count() or 1) as cluster:
+        yield cluster.scheduler_address
+
+
 class _Engine:
     """A Dask client on a new LocalCluster (``workers`` processes) or on the scheduler at ``scheduler``."""
 
     def __init__(self, workers: int, scheduler: str | None):
-        import logging
-
         require("distributed", "study", "studies (Dask)")
-        from distributed import Client, LocalCluster
+        from distributed import Client
 
         self.cluster = self.client = self._config = None
         if scheduler:
@@ -130,21 +194,10 @@ class _Engine:
         else:
             import dask
 
-            # while the cluster lives (its nannies pass the config on to every worker they start):
-            # no statistical profiler waking each worker every 10 ms to walk the job's stack
-            self._config = dask.config.set({"distributed.worker.profile.enabled": False})
+            self._config = dask.config.set(_QUIET_WORKERS)
             self._config.__enter__()
             try:
-                # one single-threaded process per worker: a job is one long compiled computation; no
-                # dashboard, and the scheduler's HTTP endpoints (health, metrics) on a free local port
-                self.cluster = LocalCluster(
-                    n_workers=workers,
-                    threads_per_worker=1,
-                    processes=True,
-                    dashboard_address=None,
-                    scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
-                    silence_logs=logging.ERROR,
-                )
+                self.cluster = _start_local_cluster(workers)
                 self.client = Client(self.cluster)
             except BaseException:
                 self.close()

@@ -329,3 +329,11 @@ def test_the_paper_study_refuses_more_jobs_than_the_cap_naming_it(tmp_path: Path
     with pytest.raises(InputError, match=r"4 paths x \(5 \+ 10000 runs\) = 40020 jobs, .*coopik.study.jobs.MAX_JOBS"):
         study.plan_study(runs=10_000, points=3, out=tmp_path / "s")
     assert not (tmp_path / "s").exists()
+
+
+@pytest.mark.parametrize("workers", [0, True, 1.5, "2"])
+def test_a_shared_local_cluster_refuses_bad_workers_before_it_starts(workers) -> None:
+    with pytest.raises(InputError) as caught:
+        with study.local_cluster(workers):
+            raise AssertionError("a cluster started")
+    assert caught.value.name == "workers"
