@@ -92,8 +92,30 @@ def _size_problem(root: yaml.Node | None) -> tuple[Loc, str] | None:
     return None
 
 
+_FLOW_DEPTH = 2 * MAX_DEPTH  # brackets open at once ("[[[...", "{{...") where the scanner stops
+
+
+class _TooDeep(Exception):
+    """The scanner stopped at :data:`_FLOW_DEPTH` open brackets; ``mark`` says where."""
+
+    def __init__(self, mark: yaml.Mark):
+        super().__init__(str(mark))
+        self.mark = mark
+
+
 class _TaskLoader(yaml.SafeLoader):
-    """SafeLoader that also reads YAML 1.2 floats such as ``1e-4`` (YAML 1.1 wants ``1.0e-4``)."""
+    """SafeLoader that also reads YAML 1.2 floats such as ``1e-4`` (YAML 1.1 wants ``1.0e-4``).
+
+    It stops at brackets nested :data:`_FLOW_DEPTH` deep: PyYAML's scanner keeps a possible key
+    per open bracket and looks at all of them at every token, so 3000 nested brackets took it
+    1.8 s to reach the composer's recursion limit. Shallower values past :data:`MAX_DEPTH` are
+    composed and refused with their field (:func:`_size_problem`).
+    """
+
+    def fetch_flow_collection_start(self, TokenClass: Any) -> None:
+        if self.flow_level >= _FLOW_DEPTH:
+            raise _TooDeep(self.get_mark())
+        super().fetch_flow_collection_start(TokenClass)
 
 
 _TaskLoader.add_implicit_resolver(
@@ -135,6 +157,12 @@ def read_yaml(path: Path, kind: str) -> tuple[Any, yaml.Node | None]:
             loc, message = problem
             raise task_error(display, [(loc, line_of(root, loc), message)])
         data = loader.construct_document(root) if root is not None else None
+    except _TooDeep as err:
+        raise TaskError(
+            f"{display}, line {err.mark.line + 1}: values nested more than {MAX_DEPTH} levels deep "
+            "(coopik.task.loader.MAX_DEPTH)",
+            file=display,
+        ) from None
     except RecursionError:  # PyYAML composes nested nodes recursively: a few hundred levels end it
         raise TaskError(
             f"{display}: values nested more than {MAX_DEPTH} levels deep (coopik.task.loader.MAX_DEPTH)", file=display

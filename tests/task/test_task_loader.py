@@ -100,6 +100,15 @@ def test_values_nested_past_the_depth_cap_are_a_task_error_not_a_recursion_error
     assert "coopik.task.loader.MAX_DEPTH" in str(info.value)
 
 
+def test_brackets_nested_a_hundred_thousand_deep_are_refused_at_once_naming_the_line(tmp_path):
+    # PyYAML's scanner alone is quadratic in the nesting: 3000 levels took it 1.8 s, these hours
+    text = BASE.replace("[[0.0, -0.5, 0.0]]", "[" * 100_000 + "]" * 100_000)
+    start = time.perf_counter()
+    with pytest.raises(TaskError, match=rf"line \d+: values nested more than {loader.MAX_DEPTH} levels deep"):
+        read_yaml(write(tmp_path, text), "task")
+    assert time.perf_counter() - start < 1.0
+
+
 def test_a_task_nested_as_deep_as_the_cap_allows_is_read(tmp_path):
     data, _ = read_yaml(write(tmp_path, "a: " + "[" * 99 + "]" * 99 + "\n"), "task")
     value, depth = data["a"], 1
