@@ -58,10 +58,26 @@ class DisplayMesh:
     colors: np.ndarray | None = None  # (N, 3) uint8 RGB per vertex, or None: the URDF's colour
 
 
+def _unique_rows(a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``np.unique(a, axis=0, return_index=True, return_inverse=True)`` of an (N, 3) array, sorted alike.
+
+    The distinct rows in lexicographic order, the first occurrence of each and every row's
+    index among them. numpy's own sorts the rows as structured records, three times slower:
+    half of the clustering's time on baxter's meshes.
+    """
+    order = np.lexsort((a[:, 2], a[:, 1], a[:, 0]))  # stable: equal rows keep their order
+    rows = a[order]
+    first = np.ones(len(rows), dtype=bool)
+    first[1:] = np.any(rows[1:] != rows[:-1], axis=1)
+    inverse = np.empty(len(a), dtype=np.int64)
+    inverse[order] = np.cumsum(first) - 1
+    return rows[first], order[first], inverse
+
+
 def _weld(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """One vertex per distinct position (an STL file repeats each corner for every triangle)."""
-    unique, inverse = np.unique(vertices, axis=0, return_inverse=True)
-    return unique, inverse.reshape(-1)[faces]
+    unique, _, inverse = _unique_rows(vertices)
+    return unique, inverse[faces]
 
 
 def _cluster(vertices: np.ndarray, faces: np.ndarray, cell: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -76,8 +92,7 @@ def _cluster(vertices: np.ndarray, faces: np.ndarray, cell: np.ndarray) -> tuple
     """
     lo = vertices.min(axis=0)
     keys = np.floor((vertices - lo) / cell).astype(np.int64)
-    unique_keys, cluster = np.unique(keys, axis=0, return_inverse=True)
-    cluster = cluster.reshape(-1)
+    unique_keys, _, cluster = _unique_rows(keys)
     n = len(unique_keys)
     counts = np.bincount(cluster, minlength=n)
     mean = np.stack([np.bincount(cluster, weights=vertices[:, i], minlength=n) for i in range(3)], axis=1)
@@ -102,7 +117,7 @@ def _cluster(vertices: np.ndarray, faces: np.ndarray, cell: np.ndarray) -> tuple
     merged = np.where(np.isfinite(merged), merged, mean)
     f = cluster[faces]
     f = f[(f[:, 0] != f[:, 1]) & (f[:, 1] != f[:, 2]) & (f[:, 0] != f[:, 2])]
-    _, first = np.unique(np.sort(f, axis=1), axis=0, return_index=True)
+    _, first, _ = _unique_rows(np.sort(f, axis=1))
     f = f[np.sort(first)]
     used, f = np.unique(f, return_inverse=True)
     return merged[used], f.reshape(-1, 3)
