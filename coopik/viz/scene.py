@@ -22,10 +22,9 @@ import numpy as np
 from coopik.exceptions import InputError
 from coopik.viz.codec import import_meshcat
 from coopik.viz.goal_markers import GoalFrames, GoalMarkers, goal_frames, goal_legend, goal_notes
-from coopik.viz.meshes import display_meshes
 from coopik.viz.poses import bar_pose, pose_matrix
 from coopik.viz.recording import SceneRecorder
-from coopik.viz.visuals import mesh_files, visual_model, visualizer_class
+from coopik.viz.visuals import display_model, visualizer_class
 
 if TYPE_CHECKING:
     import meshcat
@@ -142,11 +141,12 @@ class Scene:
         import_meshcat()
         self.robot = robot
         self.vis = vis
-        self.model, self.geom = visual_model(robot)
+        # each mesh file read once, for its display copy (Pinocchio does not load it into coal too)
+        self.model, self.geom, meshes = display_model(robot, progress=progress)
         self.data = self.model.createData()
         self.gdata = self.geom.createData()
         self.pin_viz = visualizer_class()(self.model, None, self.geom)
-        self.pin_viz.display_meshes = display_meshes(mesh_files(self.geom), progress=progress)
+        self.pin_viz.display_meshes = meshes
         self.pin_viz.initViewer(viewer=vis)
         with warnings.catch_warnings():
             # Pinocchio warns per geometry it cannot draw; the rest of the robot still shows.

@@ -9,22 +9,33 @@ from __future__ import annotations
 import os
 import re
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from functools import lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 from coopik.exceptions import ModelError
 from coopik.viz.codec import import_meshcat
-from coopik.viz.meshes import DisplayMesh, display_mesh, mesh_geometry_class
+from coopik.viz.meshes import DisplayMesh, display_mesh, display_meshes, mesh_geometry_class
 
 if TYPE_CHECKING:
     from coopik.model.robot import CooperativeRobot
 
-__all__ = ["PLACEHOLDER_RGBA", "PLACEHOLDER_SIZE", "mesh_files", "visual_model", "visualizer_class"]
+__all__ = [
+    "PLACEHOLDER_RGBA",
+    "PLACEHOLDER_SIZE",
+    "display_model",
+    "mesh_files",
+    "visual_model",
+    "visualizer_class",
+]
 
 PLACEHOLDER_SIZE = 0.05  # [m] edge of the grey box drawn for a mesh file that cannot be read
 PLACEHOLDER_RGBA = (0.55, 0.55, 0.55, 1.0)
+# [m] edge of the box Pinocchio builds in place of a mesh drawn from its display copy (never drawn)
+_STAND_IN_SIZE = 0.001
 
 
 def _material(geometry_object: Any, color: Sequence[float] | None = None, vertex_colors: bool = False) -> Any:
@@ -157,12 +168,38 @@ def visual_model(robot: CooperativeRobot) -> tuple[Any, Any]:
         first_error = err
     import xml.etree.ElementTree as ET
 
-    import pinocchio as pin
-
     try:
         root = ET.fromstring(source.xml)
     except ET.ParseError:
         raise first_error from None
+    return robot.full_model, _tolerant_geometry(robot, root, first_error)
+
+
+def _build_geometry(robot: CooperativeRobot, root: Any) -> Any:
+    """Pinocchio's visual geometry of the URDF ``root`` (an ElementTree element), its warnings silenced."""
+    import xml.etree.ElementTree as ET
+
+    import pinocchio as pin
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return pin.buildGeomFromUrdfString(
+            robot.full_model,
+            ET.tostring(root, encoding="unicode"),
+            pin.GeometryType.VISUAL,
+            package_dirs=robot.source.package_dirs,
+        )
+
+
+def _tolerant_geometry(robot: CooperativeRobot, root: Any, first_error: Exception, stacklevel: int = 5) -> Any:
+    """The visual geometry of the URDF ``root``, each mesh file Pinocchio cannot find or load a grey box.
+
+    ``root`` is changed in place (the boxes replace the failing ``<mesh>`` elements); one
+    warning per such file. Raises ``first_error`` when the failure is not a mesh file's.
+    """
+    import xml.etree.ElementTree as ET
+
+    source = robot.source
     dirs = list(source.package_dirs) + _ros_dirs()
     meshes: dict[str, list[tuple[str, ET.Element, ET.Element]]] = {}
     for link in root.iter("link"):
@@ -190,14 +227,7 @@ def visual_model(robot: CooperativeRobot) -> tuple[Any, Any]:
     geom = None
     for _ in range(len(meshes) + 1):
         try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                geom = pin.buildGeomFromUrdfString(
-                    robot.full_model,
-                    ET.tostring(root, encoding="unicode"),
-                    pin.GeometryType.VISUAL,
-                    package_dirs=source.package_dirs,
-                )
+            geom = _build_geometry(robot, root)
             break
         except Exception as err:  # noqa: BLE001 - Pinocchio raises ValueError or RuntimeError
             culprit = _failing_mesh(str(err), meshes, replaced, dirs)
@@ -211,9 +241,85 @@ def visual_model(robot: CooperativeRobot) -> tuple[Any, Any]:
         warnings.warn(
             f"{source.origin}: mesh file {filename} {why} (link {', '.join(links)}): drawn as a grey box",
             UserWarning,
-            stacklevel=4,
+            stacklevel=stacklevel,
         )
-    return robot.full_model, geom
+    return geom
+
+
+def _mesh_scale(mesh: Any) -> tuple[float, float, float] | None:
+    """A URDF ``<mesh>``'s ``scale`` (1 1 1 if it has none), or None if it is not three numbers."""
+    try:
+        scale = tuple(float(s) for s in (mesh.get("scale") or "1 1 1").split())
+    except ValueError:
+        return None
+    return (scale[0], scale[1], scale[2]) if len(scale) == 3 else None
+
+
+def display_model(
+    robot: CooperativeRobot, progress: Callable[[str], None] | None = None
+) -> tuple[Any, Any, dict[tuple[str, tuple[float, ...]], DisplayMesh | None]]:
+    """The robot's model, its visual geometry as :func:`visual_model` gives it, and its display meshes.
+
+    Each mesh file is read once, for its display copy (:func:`~coopik.viz.meshes.display_meshes`,
+    ``progress`` called with each file's name). Pinocchio places every visual as usual (parent
+    joint and frame, placement, colour and material, from the URDF), but builds a visual drawn
+    from a display copy from a small box in its ``<mesh>``'s place, whose geometry object then
+    gets the file's ``meshPath`` and ``meshScale``: loading the file into coal as well (assimp
+    and a bounding volume tree, the viewer's slowest step for baxter's COLLADA files) drew
+    nothing. A file with no display copy (trimesh cannot read it) is left to Pinocchio: drawn
+    from what coal loads, or as a grey box if that fails too.
+
+    Returns:
+        ``(model, geometry, {(path, scale): DisplayMesh or None})``.
+    """
+    import xml.etree.ElementTree as ET
+
+    source = getattr(robot, "source", None)
+    try:
+        root = None if source is None else ET.fromstring(source.xml)
+    except ET.ParseError:
+        root = None
+    if root is None:
+        model, geom = visual_model(robot)
+        return model, geom, display_meshes(mesh_files(geom), progress=progress)
+    dirs = list(source.package_dirs) + _ros_dirs()
+    files: dict[tuple[str, int], tuple[Any, Any, tuple[str, tuple[float, ...]]]] = {}  # (link, k) ->
+    for link in root.iter("link"):
+        for k, visual in enumerate(link.findall("visual")):
+            geometry = visual.find("geometry")
+            mesh = None if geometry is None else geometry.find("mesh")
+            if mesh is None:
+                continue
+            path, scale = _mesh_file(mesh.get("filename", ""), dirs), _mesh_scale(mesh)
+            if path is not None and scale is not None:
+                files[link.get("name", ""), k] = (geometry, mesh, (path, scale))
+    meshes = display_meshes([key for _, _, key in files.values()], progress=progress)
+    drawn = {slot: key for slot, (_, _, key) in files.items() if meshes[key] is not None}
+    for slot in drawn:
+        geometry, mesh, _ = files[slot]
+        geometry.remove(mesh)
+        ET.SubElement(geometry, "box", size=" ".join([repr(_STAND_IN_SIZE)] * 3))
+    try:
+        geom = _build_geometry(robot, root)
+    except Exception as err:  # noqa: BLE001 - Pinocchio raises ValueError or RuntimeError
+        error = ModelError(f"{source.origin}: could not load the visual geometry: {err}")
+        geom = _tolerant_geometry(robot, root, error)
+    # Pinocchio's geometry objects: each link's visuals in the URDF's order (checked: one object
+    # per <visual> of every link with a stand-in, each stand-in Pinocchio's box).
+    visuals = {link.get("name", ""): len(link.findall("visual")) for link in root.iter("link")}
+    links = [robot.full_model.frames[g.parentFrame].name for g in geom.geometryObjects]
+    slots, seen = [], {}
+    for link in links:
+        seen[link] = seen.get(link, -1) + 1
+        slots.append((link, seen[link]))
+    stand_ins = [(g, drawn[slot]) for g, slot in zip(geom.geometryObjects, slots) if slot in drawn]
+    if len(stand_ins) != len(drawn) or any(seen.get(link) != visuals[link] - 1 for link, _ in drawn):
+        model, geom = visual_model(robot)  # not the URDF's visuals one for one: Pinocchio's own way
+        return model, geom, display_meshes(mesh_files(geom))
+    for g, (path, scale) in stand_ins:
+        g.meshPath = path
+        g.meshScale = np.asarray(scale, dtype=float)
+    return robot.full_model, geom, meshes
 
 
 def _failing_mesh(

@@ -12,9 +12,14 @@ from coopik import viz
 
 
 @pytest.fixture(scope="module")
-def panda_visuals():
+def panda():
+    return coopik.CooperativeRobot.from_example_robot_data("panda", ["panda_hand_tcp"])
+
+
+@pytest.fixture(scope="module")
+def panda_visuals(panda):
     """Panda's visual geometry: COLLADA meshes, as Pinocchio (assimp) loads them."""
-    return coopik.CooperativeRobot.from_example_robot_data("panda", ["panda_hand_tcp"]).visual_model()[1]
+    return panda.visual_model()[1]
 
 
 def test_display_meshes_keep_their_place_and_size(tiago_visuals, tmp_path):
@@ -90,3 +95,34 @@ def test_a_scene_of_meshes_stays_within_its_triangle_budget(panda_visuals):
     assert 0.8 * budget <= total <= budget
     for key, mesh in shared.items():  # shares in proportion to size: the big links give most
         assert len(mesh.faces) <= len(alone[key].faces)
+
+
+@pytest.mark.parametrize("name", ["panda", "tiago"])
+def test_the_viewer_places_every_visual_as_pinocchio_does_and_reads_each_mesh_file_once(name, request):
+    """The viewer's geometry is Pinocchio's, but no mesh file drawn from its display copy is loaded into coal."""
+    import coal
+    import pinocchio as pin
+
+    from coopik.viz.visuals import display_model, mesh_files
+
+    robot, full = request.getfixturevalue(name), request.getfixturevalue(f"{name}_visuals")
+    model, geom, meshes = display_model(robot)
+    assert model is robot.full_model
+    assert [g.name for g in geom.geometryObjects] == [g.name for g in full.geometryObjects]
+    assert set(meshes) == set(mesh_files(full)) and all(m is not None for m in meshes.values())
+    for drawn, loaded in zip(geom.geometryObjects, full.geometryObjects):
+        assert (drawn.parentJoint, drawn.parentFrame) == (loaded.parentJoint, loaded.parentFrame), drawn.name
+        assert np.array_equal(drawn.placement.homogeneous, loaded.placement.homogeneous), drawn.name
+        assert drawn.meshPath == loaded.meshPath and np.array_equal(drawn.meshScale, loaded.meshScale), drawn.name
+        assert np.array_equal(drawn.meshColor, loaded.meshColor) and drawn.overrideMaterial == loaded.overrideMaterial
+        assert drawn.meshTexturePath == loaded.meshTexturePath
+        assert type(drawn.meshMaterial) is type(loaded.meshMaterial)
+        if isinstance(loaded.meshMaterial, pin.GeometryPhongMaterial):
+            assert np.array_equal(drawn.meshMaterial.meshEmissionColor, loaded.meshMaterial.meshEmissionColor)
+            assert np.array_equal(drawn.meshMaterial.meshSpecularColor, loaded.meshMaterial.meshSpecularColor)
+            assert drawn.meshMaterial.meshShininess == loaded.meshMaterial.meshShininess
+        if isinstance(loaded.geometry, coal.BVHModelBase):  # a mesh file: the viewer did not load it
+            assert not isinstance(drawn.geometry, coal.BVHModelBase), drawn.name
+            assert meshes[drawn.meshPath, tuple(float(s) for s in drawn.meshScale)] is not None
+        else:  # a box, cylinder or sphere of the URDF, as Pinocchio builds it
+            assert type(drawn.geometry) is type(loaded.geometry), drawn.name
