@@ -389,7 +389,8 @@ def summary_table(result) -> str:
     rows.append(
         f"motion ||x(k) - x(k-1)||: mean {result.motion.mean():.4f}, max {result.motion.max():.4f}; " + _steps(result)
     )
-    from coopik.report.style import time_note  # the plots' label of the same figure
+    # the plots' label of the same figure, from outside coopik.report: the summary needs no matplotlib
+    from coopik._core.point_times import time_note
 
     note = time_note(str(result.algorithm))
     rows.append(

@@ -10,6 +10,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
 from coopik import paper
+from coopik._core.point_times import SHARED_TIME_ALGORITHMS, time_note
 
 __all__ = [
     "ALGORITHM_LABELS",
@@ -45,10 +46,6 @@ _ALGORITHM_COLORS = {
     "hybrid": "tab:brown",
     "lm": "tab:olive",
 }
-#: Algorithms whose per-point ``time`` is each point's share of a compiled call: their loop solves
-#: a chunk of points per call and counts each point's CPU cycles, and the call's wall time is
-#: shared out over its points by those counts (coopik.solvers.kernel_clock).
-SHARED_TIME_ALGORITHMS = ("lm", "hybrid")
 _EE_COLORS = ("tab:blue", "tab:red", "tab:green", "tab:purple")
 
 Results = Mapping[str, Mapping[str, Any]]  # results[algorithm][path]
@@ -89,10 +86,3 @@ def paths_of(results: Results) -> list[str]:
 def path_label(path: str) -> str:
     """A path's name, numbered as in the paper's captions for the paper's four (``1 sinusoidal``)."""
     return f"{paper.PATHS.index(path) + 1} {path}" if path in paper.PATHS else path
-
-
-def time_note(algorithm: str) -> str:
-    """How a run's per-point ``time`` was measured when it is not a timer around each point; ``""`` when it is."""
-    if algorithm in SHARED_TIME_ALGORITHMS:
-        return "each point's cycles in the compiled loop, scaled to its call's wall time"
-    return ""

@@ -67,3 +67,43 @@ def test_solve_ik_runs_without_matplotlib_and_distributed():
     """)
     assert done.returncode == 0, done.stderr
     assert done.stdout.split() == ["True", "[]"]
+
+
+def test_coopik_tracks_summary_prints_without_matplotlib(monkeypatch):
+    """``coopik track`` prints its summary on a core install (it failed there, exit 2, once solved).
+
+    In this process, as without the report extra: coopik.report and matplotlib unloaded, and
+    matplotlib not importable (the summary must not import coopik.report, which needs it).
+    """
+    import types
+
+    import numpy as np
+
+    from coopik.cli.track import summary_table
+
+    for name in [m for m in sys.modules if m.split(".")[0] == "matplotlib" or m.startswith("coopik.report")]:
+        monkeypatch.delitem(sys.modules, name)
+    monkeypatch.setitem(sys.modules, "matplotlib", None)
+    m = 3
+    result = types.SimpleNamespace(
+        end_effectors=["mm1_tool"],
+        rms=np.array([1e-10]),
+        errors=np.zeros((m, 1)),
+        completed=m,
+        orientation_rms=None,
+        orientation_errors=None,
+        clearance=None,
+        tolerance=1e-9,
+        found=np.ones(m, dtype=bool),
+        summary=lambda: {"phases": {"local": m}},
+        motion=np.zeros(m),
+        x=np.zeros((m, 2)),
+        max_step=np.zeros(m),
+        algorithm="hybrid",
+        time=np.zeros(m),
+        generations=np.zeros(m),
+        evaluations=np.zeros(m),
+    )
+    text = summary_table(result)
+    assert "points found: 3/3" in text and "each point's cycles in the compiled loop" in text
+    assert "matplotlib" not in {m for m in sys.modules if sys.modules[m] is not None}
