@@ -1,7 +1,7 @@
 """Tests of the HTML export on robots drawn from COLLADA meshes: baxter, and a panda + UR5 team.
 
 Their meshes are .dae files (baxter's 26 MB of them); each example task is tracked by the CLI
-(the HTML left out), and the run's page is then written as the CLI writes it, timed, measured,
+(the HTML and the plots left out), and the run's page is then written as the CLI writes it, timed, measured,
 read back and, where Chromium is installed, rendered.
 """
 
@@ -26,7 +26,9 @@ MAX_BYTES = 5_000_000
 def exported(request, tmp_path_factory) -> tuple[str, Path, float]:
     """(task name, page, seconds to write it) of the example task tracked by ``coopik track``."""
     out = tmp_path_factory.mktemp(request.param)
-    code = cli.main(["track", str(TASKS / f"{request.param}.yaml"), "--out", str(out), "--no-html", "--no-progress"])
+    code = cli.main(
+        ["track", str(TASKS / f"{request.param}.yaml"), "--out", str(out), "--no-html", "--no-plots", "--no-progress"]
+    )
     assert code == 0, f"coopik track {request.param}.yaml exited {code}"
     result = TrackingResult.load(out)
     assert result.found.all()
