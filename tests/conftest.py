@@ -54,10 +54,15 @@ def tiago() -> coopik.CooperativeRobot:
     return tiago_dual()
 
 
-@pytest.fixture(scope="module")
-def tiago_visuals(tiago):
-    """tiago_dual's visual geometry (Pinocchio loads every mesh: a second or two)."""
-    return tiago.visual_model()[1]
+@pytest.fixture(scope="session")
+def tiago_visuals():
+    """tiago_dual's visual geometry, loaded once per test process (Pinocchio loads every mesh: 0.7 s).
+
+    Read-only: two modules compare their pages and display meshes with it.
+    """
+    from viz_support import tiago_dual
+
+    return tiago_dual().visual_model()[1]
 
 
 @pytest.fixture(scope="module")

@@ -214,17 +214,32 @@ LONG_POINTS = 1000  # more than viz.MAX_FRAMES: the animation leaves points out
 LONG_START = 437  # not one of the evenly spread samples
 
 
-def test_long_path_export_opens_at_its_start_point_with_markers_at_the_sampled_points(youbot_pair):
+@pytest.fixture(scope="module")
+def long_run(youbot_pair) -> types.SimpleNamespace:
+    return smooth_run(youbot_pair, LONG_POINTS)
+
+
+@pytest.fixture(scope="module")
+def long_opened(long_run, tmp_path_factory) -> Path:
+    """The long run's page, opened at path point LONG_START (read by one test, rendered by another)."""
+    return viz.export_html(
+        long_run, tmp_path_factory.mktemp("long") / "opened.html", start_frame=LONG_START, progress=False
+    )
+
+
+def test_long_path_export_opens_at_its_start_point_with_markers_at_the_sampled_points(
+    youbot_pair, long_run, long_opened
+):
     import re
 
-    run = smooth_run(youbot_pair, LONG_POINTS)
-    fps = 20.0
+    run = long_run
+    fps = 20.0  # export_html's
     frames = viz.sampled_frames(LONG_POINTS, viz.MAX_FRAMES, keep=LONG_START)
     even = viz.sampled_frames(LONG_POINTS, viz.MAX_FRAMES)
     assert LONG_START not in even and LONG_START in frames and len(frames) == len(even) == viz.MAX_FRAMES
     assert np.all(np.diff(frames) > 0)
 
-    html = viz.animation_html(youbot_pair, run.x, run.targets, run.positions, fps, start_frame=LONG_START)
+    html = long_opened.read_text()
     commands = viz.read_scene(html)
     animation = commands[-1]["animations"]
     tracks = {(a["path"], t["name"]): t for a in animation for t in a["clip"]["tracks"]}
@@ -252,10 +267,9 @@ def test_long_path_export_opens_at_its_start_point_with_markers_at_the_sampled_p
 
 
 @pytest.mark.slow
-def test_frame_in_the_url_opens_a_long_motion_at_that_path_point(youbot_pair, tmp_path, browser):
-    run = smooth_run(youbot_pair, LONG_POINTS)
-    opened = viz.export_html(run, tmp_path / "opened.html", start_frame=LONG_START, progress=False)
-    playing = viz.export_html(run, tmp_path / "playing.html", progress=False)
+def test_frame_in_the_url_opens_a_long_motion_at_that_path_point(long_run, long_opened, tmp_path, browser):
+    opened = long_opened  # start_frame=LONG_START
+    playing = viz.export_html(long_run, tmp_path / "playing.html", progress=False)
     shots = screenshots(
         browser,
         {
