@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import re
+import resource
 import shutil
 import signal
 import socket
@@ -188,12 +189,14 @@ def test_a_yaml_alias_bomb_in_task_relative_exits_2_at_once_in_process(capsys, t
 
 @pytest.mark.slow
 def test_a_yaml_alias_bomb_exits_2_as_fast_as_any_bad_task_file(tmp_path):
-    # the child's imports take seconds on a loaded machine: what the bomb may add to them is < 2 s
+    # what the bomb may add to the child's start-up (its imports) is < 2 s of CPU; CPU, not wall
+    # time, as a loaded machine can hold either child back for seconds
     def elapsed(text: str) -> tuple[float, subprocess.CompletedProcess]:
         argv = [sys.executable, "-m", "coopik", "track", str(write(tmp_path, text)), "--out", str(tmp_path / "o")]
-        start = time.perf_counter()
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         done = subprocess.run(argv, capture_output=True, text=True, timeout=120)
-        return time.perf_counter() - start, done
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime), done
 
     baseline, plain = elapsed(BASE + "robots: {}\n")
     bombed, done = elapsed(alias_bomb())
