@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.ticker import LogLocator
 
 __all__ = [
     "LOG_FLOOR",
@@ -22,6 +23,8 @@ __all__ = [
     "positive",
     "floor_line",
     "plain_ticks",
+    "MINOR_DECADES",
+    "log_minor_ticks",
     "legend_outside",
     "boxes",
     "legend_patch",
@@ -87,6 +90,34 @@ def plain_ticks(ax: Any, min_span: float | None = None) -> None:
         if hi - lo < min_span:
             middle = 0.5 * (lo + hi)
             ax.set_ylim(middle - 0.5 * min_span, middle + 0.5 * min_span)
+
+
+#: A log axis spanning more decades than this gets no minor ticks: matplotlib labels none of them
+#: beyond one decade, so there they are unlabelled clutter, and each costs a tick's artists
+#: (24-40 of them on a multi-decade axis were a third of a run's error figure's drawing time).
+MINOR_DECADES = 2.0
+
+
+def log_minor_ticks(ax: Any) -> None:
+    """Minor ticks (2..9 x 10^n) on the axes' log axes only while they span at most :data:`MINOR_DECADES`.
+
+    Decided when drawn, from the axis' limits then; call after the axis is made log.
+    """
+    for axis in (ax.xaxis, ax.yaxis):
+        if axis.get_scale() == "log":
+            axis.set_minor_locator(_FewDecadesMinor())
+
+
+class _FewDecadesMinor(LogLocator):
+    """A log axis' minor ticks, none when the axis spans more than :data:`MINOR_DECADES`."""
+
+    def __init__(self) -> None:
+        super().__init__(subs="auto")
+
+    def tick_values(self, vmin: float, vmax: float) -> Any:
+        if vmin > 0 and vmax > 0 and abs(math.log10(vmax / vmin)) > MINOR_DECADES:
+            return np.array([])
+        return super().tick_values(vmin, vmax)
 
 
 def legend_outside(ax: Any, **kwargs: Any) -> Any:

@@ -16,7 +16,7 @@ from matplotlib.figure import Figure
 
 from coopik.exceptions import InputError
 from coopik.model.joint_groups import JointGroup
-from coopik.report.canvas import floor_line, legend_outside, plain_ticks, positive, save_figure
+from coopik.report.canvas import floor_line, legend_outside, log_minor_ticks, plain_ticks, positive, save_figure
 from coopik.report.goal_panels import CLEARANCE, ORIENTATION, draw_clearance, draw_orientation_errors, goal_panels
 from coopik.report.joint_panels import JointPanel, draw_joints, joint_panels
 from coopik.report.point_series import MARKED_POINTS, per_point, series
@@ -197,6 +197,7 @@ def _errors_figure(result: Any, title: str, panels: Sequence[Sequence[JointPanel
     for ax in axes:
         ax.grid(True, alpha=0.3)
         plain_ticks(ax)
+        log_minor_ticks(ax)
         if ax.get_legend_handles_labels()[0]:
             legend_outside(ax)
     heading = ", ".join(["position error" if goals else "error", *(_GOAL_HEADINGS[panel] for panel in goals)])

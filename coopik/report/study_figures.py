@@ -18,7 +18,16 @@ from matplotlib.figure import Figure
 
 from coopik import paper
 from coopik.model.joint_groups import JointGroup, by_robot
-from coopik.report.canvas import boxes, grid, legend_patch, plain_ticks, positive, save_figure, solved_targets
+from coopik.report.canvas import (
+    boxes,
+    grid,
+    legend_patch,
+    log_minor_ticks,
+    plain_ticks,
+    positive,
+    save_figure,
+    solved_targets,
+)
 from coopik.report.joint_panels import draw_joints, groups_of
 from coopik.report.style import (
     Results,
@@ -92,6 +101,7 @@ def _panels(paths: Sequence[str], width: float, height: float, **subplot: Any) -
 def _box_axes(ax: Any, ticks: Sequence[float], algorithms: Sequence[str], ylabel: str) -> None:
     """A panel of box plots: a log scale, the algorithms' names at ``ticks``, a grid across."""
     ax.set_yscale("log")
+    log_minor_ticks(ax)
     ax.set_xticks(ticks, [algorithm_label(a) for a in algorithms])
     ax.set_ylabel(ylabel)
     ax.grid(True, axis="y", which="major", alpha=0.3)
