@@ -168,9 +168,13 @@ def _errors_figure(result: Any, title: str, panels: Sequence[Sequence[JointPanel
     motions = _motion_parts(result, panels)
     height = 5.5 + _GOAL_PANEL_HEIGHT * (len(goals) + len(motions))
     fig = Figure(figsize=(10.5, height))
-    fig.subplots_adjust(left=0.09, right=0.74, bottom=0.56 / height, top=1 - 0.56 / height, hspace=0.38)
+    fig.subplots_adjust(left=0.09, right=0.74, bottom=0.56 / height, top=1 - 0.56 / height, hspace=0.25)
     rows = 2 + len(goals) + len(motions)
-    axes = [fig.add_subplot(rows, 1, i + 1) for i in range(rows)]
+    # one k axis for the stack, labelled at the bottom only (the grid carries it up)
+    axes = [fig.add_subplot(rows, 1, 1)]
+    axes += [fig.add_subplot(rows, 1, i + 1, sharex=axes[0]) for i in range(1, rows)]
+    for ax in axes[:-1]:
+        ax.tick_params(labelbottom=False)
     style = per_point(len(k), line=True)
     for e, name in enumerate(result.end_effectors):
         series(axes[0], "semilogy", k, positive(errors[:, e]), style, color=ee_color(e), label=f"e{e} ({name})")
@@ -243,10 +247,14 @@ def _joints_figure(result: Any, title: str, robots: Sequence[Sequence[JointPanel
         bottom=0.55 / height,
         top=1 - 0.75 / height,
         wspace=(legend_width + left) / axes_width,
-        hspace=0.32,
+        hspace=0.22,
     )
     for c, panels in enumerate(robots):
-        axes = [fig.add_subplot(rows, cols, p * cols + c + 1) for p in range(len(panels))]
+        # one k axis per column, labelled under its last panel only (the grid carries it up)
+        axes = [fig.add_subplot(rows, cols, c + 1)]
+        axes += [fig.add_subplot(rows, cols, p * cols + c + 1, sharex=axes[0]) for p in range(1, len(panels))]
+        for ax in axes[:-1]:
+            ax.tick_params(labelbottom=False)
         for ax, panel in zip(axes, panels):
             draw_joints(ax, x, panel.group, columns=panel.columns, names=names)
             ax.set_ylabel(panel.title)
