@@ -20,6 +20,7 @@ __all__ = [
     "FLOOR_LABEL",
     "save_figure",
     "grid",
+    "fixed_grid",
     "positive",
     "floor_line",
     "plain_ticks",
@@ -52,6 +53,27 @@ def grid(n: int, max_cols: int = 2) -> tuple[int, int]:
     return math.ceil(max(n, 1) / cols), cols
 
 
+def fixed_grid(
+    fig: Figure, rows: int, cols: int, *, left: float, right: float, top: float, bottom: float, wgap: float, hgap: float
+) -> None:
+    """Place ``fig``'s ``rows`` x ``cols`` subplot grid by margins and gaps in inches.
+
+    Instead of ``layout="constrained"``, which lays a figure out by drawing it once more (a third
+    to a half of its drawing time): the figure's own margins, for its labels, titles and legends.
+    """
+    width, height = fig.get_size_inches()
+    axes_width = (width - left - right - (cols - 1) * wgap) / cols
+    axes_height = (height - top - bottom - (rows - 1) * hgap) / rows
+    fig.subplots_adjust(
+        left=left / width,
+        right=1 - right / width,
+        bottom=bottom / height,
+        top=1 - top / height,
+        wspace=wgap / axes_width,
+        hspace=hgap / axes_height,
+    )
+
+
 def positive(values: Any) -> np.ndarray:
     """``values`` flattened, with everything below :data:`LOG_FLOOR` raised to it (for log axes)."""
     return np.maximum(np.asarray(values, dtype=float).ravel(), LOG_FLOOR)
@@ -74,22 +96,27 @@ def plain_ticks(ax: Any, min_span: float | None = None) -> None:
     """Tick labels that read as they are: no offset ("1e-13+3.5e-1") and no multiplier on a linear axis.
 
     Args:
-        ax: the axes, drawn (its data limits set).
-        min_span: a y range narrower than this (a series constant to 1e-13) is widened to it
-            around its middle, so that the ticks need few digits; None keeps the limits.
+        ax: the axes, drawn (its data limits set); a 3-D one's z axis too.
+        min_span: a y range (a 3-D axes' z range) narrower than this (a series constant to
+            1e-13) is widened to it around its middle, so that the ticks need few digits; None
+            keeps the limits.
     """
     from matplotlib.ticker import ScalarFormatter
 
-    for axis in (ax.xaxis, ax.yaxis):
-        formatter = axis.get_major_formatter()
+    z = getattr(ax, "zaxis", None)
+    for axis in (ax.xaxis, ax.yaxis, z):
+        formatter = None if axis is None else axis.get_major_formatter()
         if isinstance(formatter, ScalarFormatter):
             formatter.set_useOffset(False)
             formatter.set_scientific(False)
-    if min_span is not None and ax.get_yscale() == "linear":
-        lo, hi = ax.get_ylim()
+    get, set_, scale = (
+        (ax.get_zlim, ax.set_zlim, "linear") if z is not None else (ax.get_ylim, ax.set_ylim, ax.get_yscale())
+    )
+    if min_span is not None and scale == "linear":
+        lo, hi = get()
         if hi - lo < min_span:
             middle = 0.5 * (lo + hi)
-            ax.set_ylim(middle - 0.5 * min_span, middle + 0.5 * min_span)
+            set_(middle - 0.5 * min_span, middle + 0.5 * min_span)
 
 
 #: A log axis spanning more decades than this gets no minor ticks: matplotlib labels none of them

@@ -20,6 +20,7 @@ from coopik import paper
 from coopik.model.joint_groups import JointGroup, by_robot
 from coopik.report.canvas import (
     boxes,
+    fixed_grid,
     grid,
     legend_patch,
     log_minor_ticks,
@@ -52,6 +53,15 @@ __all__ = [
 ]
 
 _DESIRED = {"color": "black", "linewidth": 2.5, "alpha": 0.25}  # the desired path, drawn under the obtained
+# [in] the margins of a grid of 2-D panels: tick labels and an axis label left of and below each
+# panel, the figure's title and a panel's title above (fixed: a constrained layout draws the
+# figure an extra time to place them)
+_MARGINS = {"left": 0.8, "right": 0.25, "top": 0.65, "bottom": 0.55, "wgap": 0.85, "hgap": 0.8}
+# a box plot's log axis within a decade labels its minor ticks too ("9 x 10^-3"): wider on the left
+_BOX_MARGINS = _MARGINS | {"left": 1.05, "wgap": 1.1, "bottom": 0.4}
+# a 3-D panel draws its axis labels inside its box, less the room its projection leaves
+_MARGINS_3D = {"left": 0.1, "right": 0.1, "top": 0.55, "bottom": 0.1, "wgap": 0.2, "hgap": 0.3}
+_LEGEND_ROOM = 1.75  # [in] to the right of the panels, for a legend of end-effector names
 
 
 def plot_position_error(results: Results, file: str | Path, *, dpi: float = 100) -> Path:
@@ -66,7 +76,7 @@ def plot_position_error(results: Results, file: str | Path, *, dpi: float = 100)
         ``file``.
     """
     algorithms, paths = algorithms_of(results), paths_of(results)
-    fig, axes = _panels(paths, 5.5, 3.6)
+    fig, axes = _panels(paths, 5.5, 3.6, legend=0.7, margins=_BOX_MARGINS)
     n_ee = max((np.asarray(r.errors).shape[1] for per in results.values() for r in per.values()), default=2)
     for ax, path in zip(axes, paths):
         data, pos, colors, ticks = [], [], [], []
@@ -83,19 +93,42 @@ def plot_position_error(results: Results, file: str | Path, *, dpi: float = 100)
         if tol:
             ax.axhline(tol, color="gray", linestyle=":", linewidth=1)
     handles = [legend_patch(ee_color(e), f"e{e + 1}") for e in range(n_ee)]
-    fig.legend(handles=handles, loc="outside upper right", ncols=n_ee)
+    _legend_right(fig, handles=handles)
     fig.suptitle("Position error per IK point (dotted: tolerance)")
     return save_figure(fig, file, dpi)
 
 
-def _panels(paths: Sequence[str], width: float, height: float, **subplot: Any) -> tuple[Figure, list[Any]]:
-    """A figure of one panel per path on a near-square grid, each ``width`` x ``height`` [in], titled by its path."""
+def _panels(
+    paths: Sequence[str], width: float, height: float, legend: float = 0.0, margins: dict | None = None, **subplot: Any
+) -> tuple[Figure, list[Any]]:
+    """A figure of one panel per path on a near-square grid, titled by its path.
+
+    Args:
+        paths: the paths, one panel each.
+        width: [in] the figure's width per panel, margins included.
+        height: [in] its height per panel, margins included.
+        legend: [in] more room right of the panels, for a legend there (:func:`_legend_right`).
+        margins: [in] as :data:`_MARGINS` (default).
+        subplot: passed to ``add_subplot`` (e.g. ``projection="3d"``).
+    """
     rows, cols = grid(len(paths))
-    fig = Figure(figsize=(width * cols, height * rows), layout="constrained")
+    fig = Figure(figsize=(width * cols + legend, height * rows))
+    margins = dict(_MARGINS if margins is None else margins)
+    margins["right"] += legend
+    fixed_grid(fig, rows, cols, **margins)
     axes = [fig.add_subplot(rows, cols, i + 1, **subplot) for i in range(len(paths))]
     for ax, path in zip(axes, paths):
         ax.set_title(f"path {path_label(path)}")
     return fig, axes
+
+
+def _legend_right(fig: Figure, ax: Any = None, **kwargs: Any) -> Any:
+    """A legend in the figure's right margin, level with the top of the panels (``ax``'s own, if given)."""
+    top = fig.subplotpars.top
+    where = {"loc": "upper left", "bbox_to_anchor": (fig.subplotpars.right + 0.01, top), "fontsize": "small"}
+    if ax is None:
+        return fig.legend(**where, **kwargs)
+    return ax.legend(**where, bbox_transform=fig.transFigure, **kwargs)
 
 
 def _box_axes(ax: Any, ticks: Sequence[float], algorithms: Sequence[str], ylabel: str) -> None:
@@ -118,7 +151,7 @@ def _tolerance(results: Results, path: str) -> float | None:
 
 def _per_algorithm_boxes(results: Results, field: str, file: str | Path, ylabel: str, title: str, dpi: float) -> Path:
     algorithms, paths = algorithms_of(results), paths_of(results)
-    fig, axes = _panels(paths, 5.0, 3.4)
+    fig, axes = _panels(paths, 5.0, 3.4, margins=_BOX_MARGINS)
     for ax, path in zip(axes, paths):
         data = [positive(getattr(results[a][path], field)) if path in results[a] else np.empty(0) for a in algorithms]
         boxes(ax, data, list(range(len(algorithms))), [algorithm_color(a, j) for j, a in enumerate(algorithms)])
@@ -168,7 +201,7 @@ def plot_paths_xy(results_by_path: Mapping[str, Any], file: str | Path, *, title
         ``file``.
     """
     paths = ordered(results_by_path, paper.PATHS)
-    fig, axes = _panels(paths, 4.8, 4.2)
+    fig, axes = _panels(paths, 4.8, 4.2, legend=_LEGEND_ROOM)
     for i, (ax, path) in enumerate(zip(axes, paths)):
         r = results_by_path[path]
         desired, obtained = solved_targets(r), np.asarray(r.positions, dtype=float)
@@ -183,8 +216,8 @@ def plot_paths_xy(results_by_path: Mapping[str, Any], file: str | Path, *, title
         ax.set_ylabel("y [m]")
         ax.grid(True, alpha=0.3)
         plain_ticks(ax)
-        if i == 0:
-            ax.legend(fontsize="small", loc="best")
+        if i == 0:  # one legend for all panels (the same colours), beside them
+            _legend_right(fig, ax)
     fig.suptitle(title or "Desired and obtained end-effector paths (x–y)")
     return save_figure(fig, file, dpi)
 
@@ -213,7 +246,7 @@ def plot_paths_3d(
     paths = ordered(results_by_path, paper.PATHS)
     groups = groups_of(results_by_path[paths[0]], groups) if paths else []
     platforms = [g for g in groups if g.floor is not None]
-    fig, axes = _panels(paths, 5.0, 4.4, projection="3d")
+    fig, axes = _panels(paths, 5.0, 4.4, legend=_LEGEND_ROOM, margins=_MARGINS_3D, projection="3d")
     for i, (ax, path) in enumerate(zip(axes, paths)):
         r = results_by_path[path]
         desired, obtained = solved_targets(r), np.asarray(r.positions, dtype=float)
@@ -235,8 +268,9 @@ def plot_paths_3d(
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
         ax.set_zlabel("z [m]")
-        if i == 0:
-            ax.legend(fontsize="x-small", loc="upper left")
+        plain_ticks(ax, min_span=0.01)  # [m] a height held constant to 1e-13 reads 0.345 ... 0.355
+        if i == 0:  # one legend for all panels (the same colours), beside them
+            _legend_right(fig, ax)
     fig.suptitle(title or "Desired (grey) and obtained end-effector paths, platform paths on the floor")
     return save_figure(fig, file, dpi)
 
@@ -267,7 +301,9 @@ def plot_joints(
     robots = by_robot(groups_of(results_by_path[paths[0]], groups))
     parts = robots[min(robot, len(robots) - 1)]
     rows, cols = len(parts), len(paths)
-    fig = Figure(figsize=(3.6 * cols + 1.0, 2.6 * rows + 0.6), layout="constrained")
+    fig = Figure(figsize=(3.6 * cols + 1.0, 2.6 * rows + 0.6))
+    # the rows' names left of the first column, the legends right of the last (joint names, x-small)
+    fixed_grid(fig, rows, cols, left=0.95, right=1.3, top=0.65, bottom=0.5, wgap=0.75, hgap=0.35)
     for c, path in enumerate(paths):
         x = np.asarray(results_by_path[path].x, dtype=float)
         axes = [fig.add_subplot(rows, cols, p * cols + c + 1) for p in range(rows)]
@@ -303,7 +339,11 @@ def plot_runs_overlay(
     paths = [p for p in ordered(runs, paper.PATHS) if runs[p]]
     columns = groups_of(runs[paths[0]][0], groups)
     rows, cols = len(paths), len(columns)
-    fig = Figure(figsize=(3.3 * cols + 0.8, 2.4 * rows + 0.6), layout="constrained")
+    # each column's legend (its group's joint names) under its last panel, off the data
+    legend_room = 0.16 * np.ceil(max(len(g.indices) for g in columns) / 3)
+    fig = Figure(figsize=(3.3 * cols + 0.8, 2.4 * rows + 0.6 + legend_room))
+    fixed_grid(fig, rows, cols, left=0.85, right=0.2, top=0.65, bottom=0.55 + legend_room, wgap=0.75, hgap=0.35)
+    height = fig.get_size_inches()[1]
     for r_i, path in enumerate(paths):
         for c_i, group in enumerate(columns):
             ax = fig.add_subplot(rows, cols, r_i * cols + c_i + 1)
@@ -313,7 +353,15 @@ def plot_runs_overlay(
             plain_ticks(ax, min_span=0.01)  # [m or rad] a joint held still reads plainly
             if r_i == 0:
                 ax.set_title(f"{group.robot} {group.title}", fontsize="medium")
-                ax.legend(fontsize="xx-small", loc="best", ncols=2)
+            if r_i == rows - 1:
+                box = ax.get_position()
+                ax.legend(
+                    fontsize="xx-small",
+                    loc="upper center",
+                    bbox_to_anchor=(box.x0 + box.width / 2, box.y0 - 0.45 / height),
+                    bbox_transform=fig.transFigure,
+                    ncols=3,
+                )
             if c_i == 0:
                 ax.set_ylabel(f"path {path_label(path)}")
             if r_i == rows - 1:

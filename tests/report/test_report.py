@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from report_support import JOINTS, fake_result
+from report_support import JOINTS, assert_laid_out, fake_result
 
 import coopik.report as report
 from coopik import paper
@@ -258,6 +258,19 @@ def test_write_report_writes_every_table_and_figure(results, runs, tmp_path: Pat
     assert {f.name for f in written} == STUDY_FILES == {f.name for f in tmp_path.iterdir()}
     assert "6.8059e-05" in (tmp_path / "table2.md").read_text()
     assert "| 1 sinusoidal | 3 |" in (tmp_path / "part2_runs.md").read_text()
+
+
+def test_the_study_figures_margins_hold_their_labels_titles_and_legends(
+    results, runs, youbot_pair, tmp_path, unwritten
+):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    report.write_report(tmp_path, results, runs, groups=joint_groups(youbot_pair))
+    assert len(unwritten) == 10
+    for fig, file in unwritten:
+        fig.set_dpi(30)  # as the tests write them: the layout is in inches, the text in points
+        FigureCanvasAgg(fig).draw()
+        assert_laid_out(fig, file.name)
 
 
 def test_write_report_names_the_joint_figures_after_the_groups(results, tmp_path: Path) -> None:

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from matplotlib.backends.backend_agg import FigureCanvasAgg
-from report_support import JOINTS, fake_result
+from report_support import JOINTS, assert_laid_out, fake_result
 
 import coopik.report as report
 from coopik.report.canvas import FLOOR_LABEL, LOG_FLOOR
@@ -64,6 +64,11 @@ def test_legends_lie_beside_the_data_not_on_it(precise_figures):
             box = legend.get_window_extent(renderer)
             assert not any(overlaps(box, d) for d in data), f"{name}: a legend covers a panel's data"
             assert 0 <= box.x0 and box.x1 <= fig.bbox.width, f"{name}: a legend runs off the figure"
+
+
+def test_nothing_is_clipped_or_crowded(precise_figures):
+    for name, fig in precise_figures.items():
+        assert_laid_out(fig, name)  # fixed margins, not a constrained layout: they must hold
 
 
 def test_every_axis_has_one_unit(precise_figures):
