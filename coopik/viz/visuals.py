@@ -284,11 +284,12 @@ def display_model(
         return model, geom, display_meshes(mesh_files(geom), progress=progress)
     dirs = list(source.package_dirs) + _ros_dirs()
     files: dict[tuple[str, int], tuple[Any, Any, tuple[str, tuple[float, ...]]]] = {}  # (link, k) ->
-    for link in root.iter("link"):
+    for link in root.findall("link"):  # the robot's own links (urdfdom reads no nested <link>)
         for k, visual in enumerate(link.findall("visual")):
             geometry = visual.find("geometry")
-            mesh = None if geometry is None else geometry.find("mesh")
-            if mesh is None:
+            # urdfdom draws the first element of <geometry>: a mesh anywhere else is not drawn
+            mesh = None if geometry is None else next(iter(geometry), None)
+            if mesh is None or mesh.tag != "mesh":
                 continue
             path, scale = _mesh_file(mesh.get("filename", ""), dirs), _mesh_scale(mesh)
             if path is not None and scale is not None:
@@ -298,7 +299,7 @@ def display_model(
     for slot in drawn:
         geometry, mesh, _ = files[slot]
         geometry.remove(mesh)
-        ET.SubElement(geometry, "box", size=" ".join([repr(_STAND_IN_SIZE)] * 3))
+        geometry.insert(0, ET.Element("box", size=" ".join([repr(_STAND_IN_SIZE)] * 3)))  # first, as the mesh was
     try:
         geom = _build_geometry(robot, root)
     except Exception as err:  # noqa: BLE001 - Pinocchio raises ValueError or RuntimeError
@@ -306,20 +307,28 @@ def display_model(
         geom = _tolerant_geometry(robot, root, error)
     # Pinocchio's geometry objects: each link's visuals in the URDF's order (checked: one object
     # per <visual> of every link with a stand-in, each stand-in Pinocchio's box).
-    visuals = {link.get("name", ""): len(link.findall("visual")) for link in root.iter("link")}
+    visuals = {link.get("name", ""): len(link.findall("visual")) for link in root.findall("link")}
     links = [robot.full_model.frames[g.parentFrame].name for g in geom.geometryObjects]
     slots, seen = [], {}
     for link in links:
         seen[link] = seen.get(link, -1) + 1
         slots.append((link, seen[link]))
     stand_ins = [(g, drawn[slot]) for g, slot in zip(geom.geometryObjects, slots) if slot in drawn]
-    if len(stand_ins) != len(drawn) or any(seen.get(link) != visuals[link] - 1 for link, _ in drawn):
+    matched = all(_is_stand_in(g.geometry) for g, _ in stand_ins)
+    if not matched or len(stand_ins) != len(drawn) or any(seen.get(link) != visuals[link] - 1 for link, _ in drawn):
         model, geom = visual_model(robot)  # not the URDF's visuals one for one: Pinocchio's own way
-        return model, geom, display_meshes(mesh_files(geom))
+        return model, geom, display_meshes(mesh_files(geom), progress=progress)
     for g, (path, scale) in stand_ins:
         g.meshPath = path
         g.meshScale = np.asarray(scale, dtype=float)
     return robot.full_model, geom, meshes
+
+
+def _is_stand_in(shape: Any) -> bool:
+    """Whether the coal ``shape`` is the box put in a drawn mesh's place (:data:`_STAND_IN_SIZE` a side)."""
+    import coal
+
+    return isinstance(shape, coal.Box) and np.allclose(2.0 * np.asarray(shape.halfSide), _STAND_IN_SIZE)
 
 
 def _failing_mesh(

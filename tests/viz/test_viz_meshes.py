@@ -97,19 +97,12 @@ def test_a_scene_of_meshes_stays_within_its_triangle_budget(panda_visuals):
         assert len(mesh.faces) <= len(alone[key].faces)
 
 
-@pytest.mark.parametrize("name", ["panda", "tiago"])
-def test_the_viewer_places_every_visual_as_pinocchio_does_and_reads_each_mesh_file_once(name, request):
-    """The viewer's geometry is Pinocchio's, but no mesh file drawn from its display copy is loaded into coal."""
+def _assert_drawn_as_pinocchio_loads(geom, full, meshes) -> None:
+    """The viewer's ``geom`` is Pinocchio's ``full`` visual model, object for object, but for the mesh files it drew itself."""
     import coal
     import pinocchio as pin
 
-    from coopik.viz.visuals import display_model, mesh_files
-
-    robot, full = request.getfixturevalue(name), request.getfixturevalue(f"{name}_visuals")
-    model, geom, meshes = display_model(robot)
-    assert model is robot.full_model
     assert [g.name for g in geom.geometryObjects] == [g.name for g in full.geometryObjects]
-    assert set(meshes) == set(mesh_files(full)) and all(m is not None for m in meshes.values())
     for drawn, loaded in zip(geom.geometryObjects, full.geometryObjects):
         assert (drawn.parentJoint, drawn.parentFrame) == (loaded.parentJoint, loaded.parentFrame), drawn.name
         assert np.array_equal(drawn.placement.homogeneous, loaded.placement.homogeneous), drawn.name
@@ -126,3 +119,47 @@ def test_the_viewer_places_every_visual_as_pinocchio_does_and_reads_each_mesh_fi
             assert meshes[drawn.meshPath, tuple(float(s) for s in drawn.meshScale)] is not None
         else:  # a box, cylinder or sphere of the URDF, as Pinocchio builds it
             assert type(drawn.geometry) is type(loaded.geometry), drawn.name
+
+
+@pytest.mark.parametrize("name", ["panda", "tiago"])
+def test_the_viewer_places_every_visual_as_pinocchio_does_and_reads_each_mesh_file_once(name, request):
+    """The viewer's geometry is Pinocchio's, but no mesh file drawn from its display copy is loaded into coal."""
+    from coopik.viz.visuals import display_model, mesh_files
+
+    robot, full = request.getfixturevalue(name), request.getfixturevalue(f"{name}_visuals")
+    model, geom, meshes = display_model(robot)
+    assert model is robot.full_model
+    assert set(meshes) == set(mesh_files(full)) and all(m is not None for m in meshes.values())
+    _assert_drawn_as_pinocchio_loads(geom, full, meshes)
+
+
+_ODD_VISUALS = """<robot name="odd">
+  <link name="base">
+    <visual><geometry><sphere radius="0.03"/><mesh filename="{ball}"/></geometry></visual>
+    <visual><origin xyz="0.1 0 0"/><geometry><mesh filename="{ball}" scale="2 2 2"/></geometry></visual>
+  </link>
+  <link name="tip"><visual><origin xyz="0 0 0.1"/><geometry><mesh filename="{ball}"/></geometry></visual></link>
+  <joint name="turn" type="revolute">
+    <parent link="base"/><child link="tip"/><origin xyz="0 0 0.2"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/>
+  </joint>
+  <gazebo reference="tip"><link name="tip"><visual><geometry><mesh filename="{box}"/></geometry></visual></link></gazebo>
+</robot>
+"""
+
+
+def test_the_viewer_draws_what_urdfdom_reads_a_geometrys_first_element_and_the_robots_own_links(tmp_path):
+    """A mesh after a sphere in one <geometry> is not drawn (urdfdom takes the first), nor a <link> nested in <gazebo>."""
+    import trimesh
+
+    from coopik.viz.visuals import display_model
+
+    trimesh.creation.icosphere(subdivisions=2, radius=0.05).export(tmp_path / "ball.stl")
+    trimesh.creation.box(extents=(0.3, 0.3, 0.3)).export(tmp_path / "box.stl")
+    urdf = tmp_path / "odd.urdf"
+    urdf.write_text(_ODD_VISUALS.format(ball=tmp_path / "ball.stl", box=tmp_path / "box.stl"))
+    robot = coopik.CooperativeRobot.from_file(urdf, end_effectors=["tip"])
+    _, full = robot.visual_model()
+    model, geom, meshes = display_model(robot)
+    _assert_drawn_as_pinocchio_loads(geom, full, meshes)
+    assert [g.meshPath.endswith("ball.stl") for g in geom.geometryObjects] == [False, True, True]
