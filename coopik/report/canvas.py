@@ -40,11 +40,39 @@ FLOOR_LABEL = f"values below {LOG_FLOOR:g} drawn at {LOG_FLOOR:g}"
 
 
 def save_figure(fig: Figure, file: str | Path, dpi: float) -> Path:
-    """Write ``fig`` as ``file`` (its folder created if needed) at ``dpi``; returns ``file``."""
+    """Write ``fig`` as ``file`` (its folder created if needed) at ``dpi``; returns ``file``.
+
+    The figures' margins are fixed (:func:`fixed_grid`), sized for the usual names; a legend
+    that runs off the figure (a team's long joint or end-effector names) widens the image to
+    hold it, at the cost of one more layout pass for that figure only.
+    """
     file = Path(file)
     file.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(file, dpi=dpi)
+    if _legend_outside(fig, dpi):
+        fig.savefig(file, dpi=dpi, bbox_inches="tight", pad_inches=0.05)
+    else:
+        fig.savefig(file, dpi=dpi)
     return file
+
+
+def _legend_outside(fig: Figure, dpi: float) -> bool:
+    """Whether a legend of ``fig`` drawn at ``dpi`` runs off the figure (measured without drawing the figure)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    legends = [*fig.legends, *(ax.get_legend() for ax in fig.axes)]
+    if not any(legend is not None for legend in legends):
+        return False
+    if not isinstance(fig.canvas, FigureCanvasAgg):
+        FigureCanvasAgg(fig)
+    fig.set_dpi(dpi)  # text is measured at the dpi it is written at
+    renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]  # Agg's
+    inside = fig.bbox.padded(1.0)  # [px] a pixel's rounding
+    for legend in legends:
+        if legend is not None:
+            box = legend.get_window_extent(renderer)
+            if box.x0 < inside.x0 or box.x1 > inside.x1 or box.y0 < inside.y0 or box.y1 > inside.y1:
+                return True
+    return False
 
 
 def grid(n: int, max_cols: int = 2) -> tuple[int, int]:

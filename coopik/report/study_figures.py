@@ -59,8 +59,9 @@ _DESIRED = {"color": "black", "linewidth": 2.5, "alpha": 0.25}  # the desired pa
 _MARGINS = {"left": 0.8, "right": 0.25, "top": 0.65, "bottom": 0.55, "wgap": 0.85, "hgap": 0.8}
 # a box plot's log axis within a decade labels its minor ticks too ("9 x 10^-3"): wider on the left
 _BOX_MARGINS = _MARGINS | {"left": 1.05, "wgap": 1.1, "bottom": 0.4}
-# a 3-D panel draws its axis labels inside its box, less the room its projection leaves
-_MARGINS_3D = {"left": 0.1, "right": 0.1, "top": 0.55, "bottom": 0.1, "wgap": 0.2, "hgap": 0.3}
+# a 3-D panel draws its axis labels inside its box, less the room its projection leaves; the top
+# holds the figure's title above the first row's panel titles
+_MARGINS_3D = {"left": 0.1, "right": 0.1, "top": 0.8, "bottom": 0.1, "wgap": 0.2, "hgap": 0.3}
 _LEGEND_ROOM = 1.75  # [in] to the right of the panels, for a legend of end-effector names
 
 

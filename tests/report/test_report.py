@@ -398,3 +398,23 @@ def test_study_path_and_joint_figures_show_no_offset_on_their_axes(youbot_pair, 
         for ax in fig.axes:
             for axis in (ax.xaxis, ax.yaxis):
                 assert axis.get_major_formatter().get_offset() == "", file.name
+
+
+def test_a_legend_past_the_fixed_margins_widens_the_image_and_one_inside_leaves_it_as_laid_out(tmp_path: Path) -> None:
+    from matplotlib.figure import Figure
+    from PIL import Image
+
+    from coopik.report.canvas import save_figure
+
+    def saved(label: str) -> tuple[int, int]:
+        fig = Figure(figsize=(4, 3))
+        ax = fig.add_subplot()
+        ax.plot([0, 1], label=label)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0))  # right of the panel, as the joint legends
+        fig.subplots_adjust(right=0.55)
+        with Image.open(save_figure(fig, tmp_path / f"{len(label)}.png", 100)) as image:
+            return image.size
+
+    assert saved("q1") == (400, 300)  # fits in the margin: the figure's own size
+    width, _ = saved("tg_arm_left_tool_link (a team's joint name)")
+    assert width > 400  # would have been cut at the figure's edge
