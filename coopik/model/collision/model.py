@@ -308,10 +308,15 @@ class CollisionModel:
 
         Candidates for ``disabled``: links that overlap wherever the joints go (a hub inside its
         mount, two links meeting at one joint), as a setup assistant finds them by sampling.
-        ``among``: indices of the pairs to consider, in the order returned (default: all, in order).
+        ``among``: indices of the pairs to consider, in the order returned, or a mask over them
+        (default: all, in order).
         """
         X = self._population(X)
-        candidates = np.arange(self.n_pairs) if among is None else np.asarray(among, dtype=np.int64)
+        if among is None:
+            candidates = np.arange(self.n_pairs)
+        else:  # indices, or a mask over the pairs (as pair_distances takes both)
+            among = np.asarray(among)
+            candidates = np.flatnonzero(among) if among.dtype == bool else among.astype(np.int64)
         # Nearly every pair is apart in one of the first few configurations: only the rest are
         # measured in all of them (a team's thousands of pairs cost 20x less, the same answer).
         for rows in (X[:_SCREENED], X[_SCREENED:]):

@@ -106,6 +106,10 @@ def test_always_colliding_is_every_pair_closer_than_the_margin_in_every_configur
     np.testing.assert_array_equal(
         collision.pair_distances(X[:5], among=among), collision.pair_distances(X[:5])[:, among]
     )
+    mask = collision.pair_kinds() == WITHIN  # the same pairs as a mask: indices, not 0 and 1
+    assert collision.always_colliding(X, margin, among=mask) == [
+        p for p, c, m in zip(collision.pairs, close, mask) if c and m
+    ]
 
 
 def test_links_locked_in_the_world_make_world_pairs():
