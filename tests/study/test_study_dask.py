@@ -12,6 +12,7 @@ import subprocess
 import sys
 import threading
 import time
+import traceback
 from pathlib import Path
 
 import pytest
@@ -133,7 +134,14 @@ def test_a_worker_killed_mid_study_loses_nothing(tmp_path: Path, monkeypatch) ->
         monkeypatch.setattr("coopik.report.write_report", lambda *a, **k: [])
         argv = ["study", *ARGS, "--scheduler", address, "--out", str(out), "--no-progress"]
         outcome: dict = {}
-        run = threading.Thread(target=lambda: outcome.update(status=main(argv)), daemon=True)
+
+        def study_command() -> None:  # what it raised is the failure's message, not just "no status"
+            try:
+                outcome["status"] = main(argv)
+            except BaseException:  # noqa: BLE001 - reported by the asserts below
+                outcome["error"] = traceback.format_exc()
+
+        run = threading.Thread(target=study_command, daemon=True)
         run.start()
         _until("the first job", lambda: _complete(out) >= 1 or not run.is_alive(), STUDY_TIMEOUT, logs)
         assert run.is_alive(), f"the study ended before a worker could be killed: {outcome}\n" + _tails(logs)
@@ -149,7 +157,7 @@ def test_a_worker_killed_mid_study_loses_nothing(tmp_path: Path, monkeypatch) ->
         run.join(timeout=STUDY_TIMEOUT)
         assert not run.is_alive(), f"the study did not finish within {STUDY_TIMEOUT:.0f} s\n" + _tails(logs)
         status = outcome.get("status")
-        assert status in (0, 1), _tails(logs)  # 1: some SDE point missed the tolerance, listed
+        assert status in (0, 1), outcome.get("error", "") + _tails(logs)  # 1: an SDE point missed, listed
         assert _complete(out) == JOBS
 
         record = json.loads((out / "study.json").read_text())
