@@ -356,13 +356,17 @@ def plot_runs_overlay(
                 ax.set_title(f"{group.robot} {group.title}", fontsize="medium")
             if r_i == rows - 1:
                 box = ax.get_position()
-                ax.legend(
+                legend = ax.legend(
                     fontsize="xx-small",
                     loc="upper center",
                     bbox_to_anchor=(box.x0 + box.width / 2, box.y0 - 0.45 / height),
                     bbox_transform=fig.transFigure,
                     ncols=3,
                 )
+                for handle in legend.legend_handles:  # the runs' thin lines are faint; their key is not
+                    if handle is not None:
+                        handle.set_alpha(1.0)
+                        handle.set_linewidth(1.2)
             if c_i == 0:
                 ax.set_ylabel(f"path {path_label(path)}")
             if r_i == rows - 1:
