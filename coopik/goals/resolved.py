@@ -324,8 +324,7 @@ def _always_within(robot, model, clearance: float) -> tuple[tuple[str, str], ...
     lower = np.where(np.isfinite(robot.lower), robot.lower, 0.0)
     upper = np.where(np.isfinite(robot.upper), robot.upper, 0.0)
     X = lower + rng.random((_SAMPLES, robot.dof)) * (upper - lower)
-    within = [i for i, p in enumerate(model.pairs) if p.kind == WITHIN]
-    return tuple(p.links for p in model.always_colliding(X, clearance, among=np.array(within, dtype=np.int64)))
+    return tuple(p.links for p in model.always_colliding(X, clearance, among=model.pair_kinds() == WITHIN))
 
 
 def resolve_goals(

@@ -48,14 +48,14 @@ def save_figure(fig: Figure, file: str | Path, dpi: float) -> Path:
     """
     file = Path(file)
     file.parent.mkdir(parents=True, exist_ok=True)
-    if _legend_outside(fig, dpi):
+    if _legend_runs_off(fig, dpi):
         fig.savefig(file, dpi=dpi, bbox_inches="tight", pad_inches=0.05)
     else:
         fig.savefig(file, dpi=dpi)
     return file
 
 
-def _legend_outside(fig: Figure, dpi: float) -> bool:
+def _legend_runs_off(fig: Figure, dpi: float) -> bool:
     """Whether a legend of ``fig`` drawn at ``dpi`` runs off the figure (measured without drawing the figure)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 

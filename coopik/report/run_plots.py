@@ -161,6 +161,18 @@ def _motion_parts(result: Any, panels: Sequence[Sequence[JointPanel]]) -> list[t
     return parts
 
 
+def _k_column(fig: Figure, rows: int, cols: int, column: int, count: int) -> list[Any]:
+    """The top ``count`` panels of ``column`` on a ``rows`` x ``cols`` grid, sharing one k axis.
+
+    Its tick labels are under the last panel only; the grid lines carry k up.
+    """
+    axes = [fig.add_subplot(rows, cols, column + 1)]
+    axes += [fig.add_subplot(rows, cols, p * cols + column + 1, sharex=axes[0]) for p in range(1, count)]
+    for ax in axes[:-1]:
+        ax.tick_params(labelbottom=False)
+    return axes
+
+
 def _errors_figure(result: Any, title: str, panels: Sequence[Sequence[JointPanel]]) -> Figure:
     errors = np.asarray(result.errors, dtype=float)
     k = np.arange(errors.shape[0])  # points counted from 0, as in the CSV files and the CLI
@@ -170,11 +182,7 @@ def _errors_figure(result: Any, title: str, panels: Sequence[Sequence[JointPanel
     fig = Figure(figsize=(10.5, height))
     fig.subplots_adjust(left=0.09, right=0.74, bottom=0.56 / height, top=1 - 0.56 / height, hspace=0.25)
     rows = 2 + len(goals) + len(motions)
-    # one k axis for the stack, labelled at the bottom only (the grid carries it up)
-    axes = [fig.add_subplot(rows, 1, 1)]
-    axes += [fig.add_subplot(rows, 1, i + 1, sharex=axes[0]) for i in range(1, rows)]
-    for ax in axes[:-1]:
-        ax.tick_params(labelbottom=False)
+    axes = _k_column(fig, rows, 1, 0, rows)
     style = per_point(len(k), line=True)
     for e, name in enumerate(result.end_effectors):
         series(axes[0], "semilogy", k, positive(errors[:, e]), style, color=ee_color(e), label=f"e{e} ({name})")
@@ -250,11 +258,7 @@ def _joints_figure(result: Any, title: str, robots: Sequence[Sequence[JointPanel
         hspace=0.22,
     )
     for c, panels in enumerate(robots):
-        # one k axis per column, labelled under its last panel only (the grid carries it up)
-        axes = [fig.add_subplot(rows, cols, c + 1)]
-        axes += [fig.add_subplot(rows, cols, p * cols + c + 1, sharex=axes[0]) for p in range(1, len(panels))]
-        for ax in axes[:-1]:
-            ax.tick_params(labelbottom=False)
+        axes = _k_column(fig, rows, cols, c, len(panels))
         for ax, panel in zip(axes, panels):
             draw_joints(ax, x, panel.group, columns=panel.columns, names=names)
             ax.set_ylabel(panel.title)

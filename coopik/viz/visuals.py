@@ -280,8 +280,7 @@ def display_model(
     except ET.ParseError:
         root = None
     if root is None:
-        model, geom = visual_model(robot)
-        return model, geom, display_meshes(mesh_files(geom), progress=progress)
+        return _pinocchio_display(robot, progress)
     dirs = list(source.package_dirs) + _ros_dirs()
     files: dict[tuple[str, int], tuple[Any, Any, tuple[str, tuple[float, ...]]]] = {}  # (link, k) ->
     for link in root.findall("link"):  # the robot's own links (urdfdom reads no nested <link>)
@@ -316,12 +315,19 @@ def display_model(
     stand_ins = [(g, drawn[slot]) for g, slot in zip(geom.geometryObjects, slots) if slot in drawn]
     matched = all(_is_stand_in(g.geometry) for g, _ in stand_ins)
     if not matched or len(stand_ins) != len(drawn) or any(seen.get(link) != visuals[link] - 1 for link, _ in drawn):
-        model, geom = visual_model(robot)  # not the URDF's visuals one for one: Pinocchio's own way
-        return model, geom, display_meshes(mesh_files(geom), progress=progress)
+        return _pinocchio_display(robot, progress)  # not the URDF's visuals one for one: Pinocchio's own way
     for g, (path, scale) in stand_ins:
         g.meshPath = path
         g.meshScale = np.asarray(scale, dtype=float)
     return robot.full_model, geom, meshes
+
+
+def _pinocchio_display(
+    robot: CooperativeRobot, progress: Callable[[str], None] | None
+) -> tuple[Any, Any, dict[tuple[str, tuple[float, ...]], DisplayMesh | None]]:
+    """:func:`display_model`'s answer the plain way: Pinocchio loads every mesh, then the display copies are read."""
+    model, geom = visual_model(robot)
+    return model, geom, display_meshes(mesh_files(geom), progress=progress)
 
 
 def _is_stand_in(shape: Any) -> bool:
